@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.25)
+project(coverpath VERSION 0.1.0
+        DESCRIPTION "Geometry-aware coverage path planning on 3D surfaces"
+        LANGUAGES CXX)
+
+set(COVERPATH_TOP_LEVEL OFF)
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(COVERPATH_TOP_LEVEL ON)
+endif()
+
+option(COVERPATH_BUILD_TESTS "Build the GoogleTest suite" ${COVERPATH_TOP_LEVEL})
+option(COVERPATH_BUILD_BENCHMARKS "Build the benchmark programs" ${COVERPATH_TOP_LEVEL})
+option(COVERPATH_BUILD_APPS "Build the coverpath command-line tool" ${COVERPATH_TOP_LEVEL})
+option(COVERPATH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(CoverpathDependencies)
+include(CoverpathWarnings)
+
+add_subdirectory(src)
+if(COVERPATH_BUILD_APPS)
+  add_subdirectory(apps/cli)
+endif()
+if(COVERPATH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(COVERPATH_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+include(CoverpathInstall)

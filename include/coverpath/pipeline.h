@@ -1,0 +1,51 @@
+#pragma once
+//! \file pipeline.h
+//! The whole flow on one screen. Each stage is a free function in its own
+//! folder; this file only strings them together and times them.
+//!
+//!   mesh file ──read_mesh──▶ TriMesh + MeshReport            (io/)
+//!             ──segment_ccvt──▶ clusters, generators          (segment/, next)
+//!             ──coverage tour──▶ geodesic path                (geodesic/, tour/)
+//!             ──viewpoints──▶ rays, occlusion                 (view/)
+//!             ──robot──▶ IK, collision-free trajectory        (robot/, traj/)
+//!             ──metrics──▶ coverage, overlap, RSD, report     (metrics/)
+
+#include "coverpath/io/read_mesh.h"
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace coverpath {
+
+//! Called with a stage name and the fraction of it done, in [0, 1].
+using ProgressFn = std::function<void(std::string_view stage, double fraction)>;
+
+struct PlanOptions {
+  ReadOptions read;
+};
+
+//! Wall time of one stage.
+struct StageTiming {
+  std::string stage;
+  double seconds = 0.0;
+};
+
+struct PlanResult {
+  LoadedMesh input;
+  MeshReport repaired_report;  //!< of the mesh the stages used (equals input.report without --repair)
+  std::vector<StageTiming> timings;
+};
+
+//! Runs every stage that exists on the mesh file. Throws coverpath::Error.
+PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& options = {},
+                    const ProgressFn& progress = {});
+
+//! Writes the run's artifacts into `out_dir` (prepared with prepare_output_dir):
+//! report.json now, one file per stage as stages land (docs/artifacts.md).
+void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
+                          const std::filesystem::path& out_dir);
+
+}  // namespace coverpath

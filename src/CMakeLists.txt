@@ -1,0 +1,27 @@
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.h.in
+               ${PROJECT_BINARY_DIR}/include/coverpath/version.h @ONLY)
+
+add_library(coverpath SHARED
+  core/exceptions.cpp
+  core/tri_mesh.cpp
+  io/artifacts.cpp
+  io/json.cpp
+  io/mesh_report.cpp
+  io/read_mesh.cpp
+  io/repair_mesh.cpp
+  io/detail/assimp_reader.cpp
+  io/detail/cgal_soup_reader.cpp
+  io/detail/preflight.cpp
+  pipeline.cpp
+)
+add_library(coverpath::coverpath ALIAS coverpath)
+coverpath_target_defaults(coverpath)
+set_target_properties(coverpath PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_include_directories(coverpath PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(coverpath
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE TBB::tbb CGAL::CGAL assimp::assimp OpenSSL::Crypto Threads::Threads)
+# CGAL's IO headers are heavy: they are confined to io/detail/cgal_soup_reader.cpp.
