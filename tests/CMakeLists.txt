@@ -1,1 +1,33 @@
+include(GoogleTest)
 
+add_library(coverpath_test_support STATIC support/fixtures.cpp)
+coverpath_target_defaults(coverpath_test_support)
+target_include_directories(coverpath_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(coverpath_test_support PUBLIC coverpath::coverpath GTest::gtest)
+target_compile_definitions(coverpath_test_support PRIVATE
+  COVERPATH_CLI_PATH="$<TARGET_FILE:coverpath_cli>")
+
+add_executable(coverpath_tests
+  core/tri_mesh_test.cpp
+  io/artifacts_test.cpp
+  io/bad_input_test.cpp
+  io/catalogue_test.cpp
+  io/mesh_report_test.cpp
+  io/read_mesh_test.cpp
+  cli/cli_test.cpp
+)
+coverpath_target_defaults(coverpath_tests)
+target_link_libraries(coverpath_tests PRIVATE coverpath_test_support GTest::gtest_main assimp::assimp)
+add_dependencies(coverpath_tests coverpath_cli)
+gtest_discover_tests(coverpath_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# The installed package must be usable by a project of its own.
+if(NOT COVERPATH_SANITIZE)
+  add_test(NAME install_and_consume
+    COMMAND ${CMAKE_COMMAND}
+      -DBUILD_DIR=${PROJECT_BINARY_DIR}
+      -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-check
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_install.cmake)
+  set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600)
+endif()

@@ -24,6 +24,7 @@ nlohmann::json to_json(const MeshReport& r) {
   j["duplicate_faces"] = r.num_duplicate_faces;
   j["inconsistent_edges"] = r.num_inconsistent_edges;
   j["consistently_oriented"] = r.consistently_oriented;
+  j["orientable"] = r.orientable;
   j["closed"] = r.closed;
   j["manifold"] = r.manifold;
   j["euler_characteristic"] = r.euler_characteristic;

@@ -52,6 +52,42 @@ int count_fans(const TriMesh& mesh, std::int32_t v,
   return groups;
 }
 
+// Tries to give every face a flip bit so that all two-face edges are traversed
+// in opposite directions; fails on a non-orientable surface.
+bool is_orientable(const TriMesh& mesh) {
+  const Faces& faces = mesh.faces();
+  std::vector<signed char> flip(static_cast<std::size_t>(mesh.num_faces()), -1);
+  std::vector<std::int32_t> stack;
+  // Direction of edge k of face f as stored (+1 when from the smaller vertex).
+  auto direction = [&](std::int32_t f, int k) { return faces(f, k) < faces(f, (k + 1) % 3) ? 1 : -1; };
+  for (std::int32_t seed = 0; seed < mesh.num_faces(); ++seed) {
+    if (flip[seed] >= 0) continue;
+    flip[seed] = 0;
+    stack.push_back(seed);
+    while (!stack.empty()) {
+      const std::int32_t f = stack.back();
+      stack.pop_back();
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t g = mesh.face_neighbors()(f, k);
+        if (g < 0) continue;
+        int j = 0;
+        while (j < 3 && !(mesh.face_neighbors()(g, j) == f && mesh.face_edges()(g, j) == mesh.face_edges()(f, k))) ++j;
+        if (j == 3) continue;
+        const int df = direction(f, k) * (flip[f] ? -1 : 1);
+        // g must traverse the shared edge opposite to f.
+        const signed char want = static_cast<signed char>(direction(g, j) == df ? 1 : 0);
+        if (flip[g] < 0) {
+          flip[g] = want;
+          stack.push_back(g);
+        } else if (flip[g] != want) {
+          return false;
+        }
+      }
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 std::vector<std::vector<std::int32_t>> connected_components(const TriMesh& mesh) {
@@ -154,6 +190,7 @@ MeshReport analyze_mesh(const TriMesh& mesh) {
   }
   for (std::int32_t e = 0; e < ne; ++e) r.num_inconsistent_edges += (direction[e] == 2 || direction[e] == -2);
   r.consistently_oriented = r.num_inconsistent_edges == 0;
+  r.orientable = r.consistently_oriented || is_orientable(mesh);
 
   r.num_nonmanifold_vertices = tbb::parallel_reduce(
       tbb::blocked_range<std::int32_t>(0, nv, 2048), std::int64_t{0},
@@ -178,7 +215,7 @@ MeshReport analyze_mesh(const TriMesh& mesh) {
   r.closed = r.num_faces > 0 && r.num_boundary_edges == 0 && r.num_nonmanifold_edges == 0;
   r.manifold = r.num_nonmanifold_edges == 0 && r.num_nonmanifold_vertices == 0;
   r.euler_characteristic = referenced - ne + r.num_faces;
-  if (r.closed && r.manifold && r.consistently_oriented && r.num_components == 1 &&
+  if (r.closed && r.manifold && r.orientable && r.num_components == 1 &&
       r.num_repeated_index_faces == 0) {
     r.genus = (2 - r.euler_characteristic) / 2;
   }

@@ -216,10 +216,19 @@ LoadedMesh read_mesh(const fs::path& path, const ReadOptions& options) {
       ok = detail::read_assimp(path, soup, library_error);
       break;
   }
+  if (!ok && library_error.empty() && !soup.library_messages.empty()) {
+    // The parser's last words name the problem best ("invalid face index").
+    library_error = soup.library_messages.back();
+    const auto colon = library_error.find(": ");
+    if (library_error.rfind("error", 0) == 0 || library_error.rfind("warning", 0) == 0) {
+      library_error = colon == std::string::npos ? library_error : library_error.substr(colon + 2);
+    }
+    library_error = "the parser (" + soup.reader + ") reports: " + library_error;
+  }
   if (!ok) {
     fail(ErrorKind::kMalformedFile, path,
          std::string("is not a valid ") + to_string(out.format) + " file" +
-             (library_error.empty() ? " (the reader rejected it: truncated or corrupt)" : ": " + library_error));
+             (library_error.empty() ? ": the parser rejected it (a face index out of range, a truncated file or a syntax error)" : ": " + library_error));
   }
   if (soup.polygons.empty()) {
     fail(ErrorKind::kEmptyMesh, path,

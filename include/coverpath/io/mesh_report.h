@@ -25,7 +25,8 @@ namespace coverpath {
 //! - duplicate face: same three vertices as an earlier face, in any order;
 //! - inconsistently oriented edge: a two-face edge both faces traverse in the
 //!   same direction;
-//! - closed: no boundary and no non-manifold edge.
+//! - closed: no boundary and no non-manifold edge;
+//! - genus: (2 - χ)/2, given for a closed, manifold, orientable single component.
 struct MeshReport {
   std::int64_t num_faces = 0;
   std::int64_t num_vertices = 0;
@@ -42,10 +43,13 @@ struct MeshReport {
   std::int64_t num_duplicate_faces = 0;
   std::int64_t num_inconsistent_edges = 0;
   bool consistently_oriented = true;
+  //! Some flipping of faces makes the winding consistent (false for a Möbius
+  //! strip or Klein bottle); true whenever consistently_oriented.
+  bool orientable = true;
   bool closed = false;
   bool manifold = false;                      //!< no non-manifold edge or vertex
   std::int64_t euler_characteristic = 0;      //!< V - E + F over referenced vertices
-  std::optional<std::int64_t> genus;          //!< closed, manifold, oriented, one component
+  std::optional<std::int64_t> genus;          //!< closed, manifold, orientable, one component
   double total_area = 0.0;                    //!< in the mesh's units, squared
   Eigen::Vector3d bbox_min = Eigen::Vector3d::Zero();
   Eigen::Vector3d bbox_max = Eigen::Vector3d::Zero();

@@ -15,6 +15,7 @@ struct PolygonSoup {
   std::vector<std::vector<std::int64_t>> polygons;
   std::string reader;              // library and version that parsed it
   std::vector<std::string> notes;  // facts worth telling the user
+  std::vector<std::string> library_messages;  // what the parser said about a rejection
 };
 
 // CGAL 5.5 polygon-soup readers. `stl_binary` selects the STL flavour, which the

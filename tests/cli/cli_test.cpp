@@ -1,0 +1,118 @@
+// The command-line tool as a user meets it: exit codes, messages, outputs.
+#include "coverpath/core/exceptions.h"
+#include "support/fixtures.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <string>
+
+namespace coverpath {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+CliRun run(const std::string& args, const test::TempDir& dir) {
+  const fs::path out = dir / ".stdout", err = dir / ".stderr";
+  const std::string command =
+      test::cli_path().string() + " " + args + " > " + out.string() + " 2> " + err.string() + " < /dev/null";
+  const int status = std::system(command.c_str());
+  CliRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = test::read_text(out);
+  r.err = test::read_text(err);
+  fs::remove(out);
+  fs::remove(err);
+  return r;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  test::TempDir dir;
+};
+
+TEST_F(Cli, VersionAndHelp) {
+  const CliRun v = run("--version", dir);
+  EXPECT_EQ(v.code, 0);
+  EXPECT_NE(v.out.find("coverpath 0."), std::string::npos) << v.out;
+  const CliRun h = run("--help", dir);
+  EXPECT_EQ(h.code, 0);
+  EXPECT_NE(h.out.find("info"), std::string::npos);
+  EXPECT_NE(h.out.find("plan"), std::string::npos);
+  const CliRun bad = run("frobnicate", dir);
+  EXPECT_EQ(bad.code, exit_code(ErrorKind::kUsage));
+}
+
+TEST_F(Cli, InfoJsonIsCorrect) {
+  test::write_ply_binary(dir / "cube.ply", test::make_cube(30.0));
+  const CliRun r = run("info --json " + (dir / "cube.ply").string(), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["mesh"]["faces"], 12);
+  EXPECT_EQ(j["mesh"]["closed"], true);
+  EXPECT_EQ(j["mesh"]["genus"], 0);
+  EXPECT_EQ(j["input"]["units"], "mm");
+  EXPECT_NEAR(j["mesh"]["bbox_diagonal_m"].get<double>(), 0.03 * std::sqrt(3.0), 1e-9);
+  const CliRun human = run("info --units m " + (dir / "cube.ply").string(), dir);
+  EXPECT_EQ(human.code, 0);
+  EXPECT_NE(human.out.find("given (--units m)"), std::string::npos) << human.out;
+}
+
+TEST_F(Cli, BadInputsGetDistinctCodesAndNoOutput) {
+  test::write_text(dir / "empty.stl", "");
+  test::write_text(dir / "notes.txt", "hello");
+  fs::create_directory(dir / "adir");
+  const std::pair<std::string, ErrorKind> cases[] = {
+      {(dir / "missing.ply").string(), ErrorKind::kFileNotFound},
+      {(dir / "adir").string(), ErrorKind::kNotAFile},
+      {(dir / "empty.stl").string(), ErrorKind::kEmptyMesh},
+      {(dir / "notes.txt").string(), ErrorKind::kUnsupportedFormat},
+  };
+  for (const auto& [path, kind] : cases) {
+    const CliRun r = run("plan " + path + " -o " + (dir / "out").string(), dir);
+    EXPECT_EQ(r.code, exit_code(kind)) << r.err;
+    EXPECT_NE(r.err.find(path), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+    // The output folder was prepared but holds nothing: no half-written artifact.
+    EXPECT_TRUE(!fs::exists(dir / "out") || fs::is_empty(dir / "out"));
+  }
+  const CliRun units = run("info --units furlong " + (dir / "empty.stl").string(), dir);
+  EXPECT_EQ(units.code, exit_code(ErrorKind::kUsage));
+}
+
+TEST_F(Cli, PlanWritesReportAndRefusesNonEmptyOut) {
+  test::write_stl_binary(dir / "part.stl", test::make_icosphere(2, 20.0));
+  const std::string out = (dir / "out").string();
+  const CliRun first = run("plan " + (dir / "part.stl").string() + " -o " + out, dir);
+  ASSERT_EQ(first.code, 0) << first.err;
+  const auto report = nlohmann::json::parse(test::read_text(dir / "out" / "report.json"));
+  EXPECT_EQ(report["tool"], "coverpath");
+  EXPECT_EQ(report["input"]["units"], "mm");
+  EXPECT_EQ(report["input"]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_EQ(report["mesh"]["faces"], 320);
+  EXPECT_TRUE(report["timings_s"].contains("read_mesh"));
+  EXPECT_TRUE(report["parameters"].contains("units"));
+
+  const CliRun again = run("plan " + (dir / "part.stl").string() + " -o " + out, dir);
+  EXPECT_EQ(again.code, exit_code(ErrorKind::kOutputExists));
+  EXPECT_NE(again.err.find("--force"), std::string::npos) << again.err;
+  const CliRun forced = run("plan --force " + (dir / "part.stl").string() + " -o " + out, dir);
+  EXPECT_EQ(forced.code, 0) << forced.err;
+  // No temporary files left behind.
+  for (const auto& e : fs::directory_iterator(dir / "out")) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+  }
+  test::write_text(dir / "file", "x");
+  const CliRun not_dir = run("plan " + (dir / "part.stl").string() + " -o " + (dir / "file").string(), dir);
+  EXPECT_EQ(not_dir.code, exit_code(ErrorKind::kOutputFailed));
+}
+
+}  // namespace
+}  // namespace coverpath

@@ -1,0 +1,52 @@
+#include "coverpath/io/artifacts.h"
+
+#include "coverpath/core/exceptions.h"
+#include "support/fixtures.h"
+
+#include <gtest/gtest.h>
+
+namespace coverpath {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(Artifacts, AtomicWriteReplacesWholeFile) {
+  test::TempDir dir;
+  write_file_atomic(dir / "a.json", "first version, longer than the second\n");
+  write_file_atomic(dir / "a.json", "second\n");
+  EXPECT_EQ(test::read_text(dir / "a.json"), "second\n");
+  int files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir.path())) ++files;
+  EXPECT_EQ(files, 1);  // no temporary left
+}
+
+TEST(Artifacts, AtomicWriteIntoMissingFolderFailsCleanly) {
+  test::TempDir dir;
+  try {
+    write_file_atomic(dir / "no" / "such" / "a.json", "x");
+    FAIL();
+  } catch (const OutputError& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kOutputFailed);
+    EXPECT_NE(std::string(e.what()).find("a.json"), std::string::npos);
+  }
+}
+
+TEST(Artifacts, OutputDirRules) {
+  test::TempDir dir;
+  prepare_output_dir(dir / "new" / "nested", false);
+  EXPECT_TRUE(fs::is_directory(dir / "new" / "nested"));
+  prepare_output_dir(dir / "new" / "nested", false);  // empty: fine
+  test::write_text(dir / "new" / "nested" / "x", "x");
+  try {
+    prepare_output_dir(dir / "new" / "nested", false);
+    FAIL();
+  } catch (const OutputError& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kOutputExists);
+  }
+  EXPECT_NO_THROW(prepare_output_dir(dir / "new" / "nested", true));
+  test::write_text(dir / "plain", "x");
+  EXPECT_THROW(prepare_output_dir(dir / "plain", true), OutputError);
+}
+
+}  // namespace
+}  // namespace coverpath

@@ -1,0 +1,175 @@
+#include "coverpath/io/read_mesh.h"
+
+#include "coverpath/core/exceptions.h"
+#include "support/fixtures.h"
+
+#include <assimp/Exporter.hpp>
+#include <assimp/scene.h>
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <functional>
+
+namespace coverpath {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct FormatCase {
+  const char* name;
+  const char* file;
+  std::function<void(const fs::path&, const TriMesh&)> write;
+  bool keeps_unreferenced;  // PLY/OFF/OBJ keep the file's indexing; STL welds corners
+  friend void PrintTo(const FormatCase& c, std::ostream* os) { *os << c.name; }
+};
+
+class ReadEveryFormat : public ::testing::TestWithParam<FormatCase> {};
+
+TEST_P(ReadEveryFormat, SameTopologyAsWritten) {
+  const FormatCase& c = GetParam();
+  test::TempDir dir;
+  const TriMesh sphere = test::make_icosphere(2, 0.05);
+  c.write(dir / c.file, sphere);
+  const LoadedMesh loaded = read_mesh(dir / c.file);
+  EXPECT_EQ(loaded.mesh.num_faces(), sphere.num_faces());
+  EXPECT_EQ(loaded.mesh.num_vertices(), sphere.num_vertices());
+  EXPECT_TRUE(loaded.report.closed);
+  EXPECT_TRUE(loaded.report.consistently_oriented);
+  EXPECT_EQ(loaded.report.genus, 0);
+  EXPECT_EQ(loaded.units, Units::kMetres);
+  EXPECT_NEAR(loaded.mesh.total_area(), sphere.total_area(), 1e-6 * sphere.total_area());
+  EXPECT_EQ(loaded.sha256.size(), 64u);
+  EXPECT_FALSE(loaded.reader.empty());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Formats, ReadEveryFormat,
+    ::testing::Values(FormatCase{"stl_binary", "s.stl", [](auto& p, auto& m) { test::write_stl_binary(p, m); }, false},
+                      FormatCase{"stl_binary_solid_header", "s.stl",
+                                 [](auto& p, auto& m) { test::write_stl_binary(p, m, "solid but binary"); }, false},
+                      FormatCase{"stl_ascii", "s.stl", [](auto& p, auto& m) { test::write_stl_ascii(p, m); }, false},
+                      FormatCase{"ply_ascii", "s.ply", [](auto& p, auto& m) { test::write_ply_ascii(p, m); }, true},
+                      FormatCase{"ply_binary", "s.ply", [](auto& p, auto& m) { test::write_ply_binary(p, m); }, true},
+                      FormatCase{"obj", "s.obj", [](auto& p, auto& m) { test::write_obj(p, m); }, true},
+                      FormatCase{"off", "s.off", [](auto& p, auto& m) { test::write_off(p, m); }, true}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(ReadMesh, PlyKeepsUnreferencedVertices) {
+  test::TempDir dir;
+  Vertices v(4, 3);
+  v << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0.5, 0.5, 0.5;
+  Faces f(1, 3);
+  f << 0, 1, 2;
+  test::write_ply_binary(dir / "t.ply", TriMesh(v, f));
+  const LoadedMesh loaded = read_mesh(dir / "t.ply");
+  EXPECT_EQ(loaded.report.num_vertices, 4);
+  EXPECT_EQ(loaded.report.num_unreferenced_vertices, 1);
+  const LoadedMesh repaired = read_mesh(dir / "t.ply", {.repair = true});
+  EXPECT_EQ(repaired.mesh.num_vertices(), 3);
+  ASSERT_EQ(repaired.repairs.size(), 1u);
+  EXPECT_EQ(repaired.repairs[0].count, 1);
+  // The report describes the file, not the repaired mesh.
+  EXPECT_EQ(repaired.report.num_unreferenced_vertices, 1);
+}
+
+TEST(ReadMesh, StlWeldsMinusZeroWithPlusZero) {
+  test::TempDir dir;
+  Vertices v(4, 3);
+  v << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+  Faces f(4, 3);
+  f << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  test::write_stl_binary(dir / "a.stl", TriMesh(v, f));
+  // Rewrite one corner as -0.0 by hand: first corner x of face 0 at byte 84+12.
+  std::string bytes = test::read_text(dir / "a.stl");
+  const float negative_zero = -0.0f;
+  std::memcpy(bytes.data() + 84 + 12, &negative_zero, 4);
+  test::write_text(dir / "b.stl", bytes);
+  const LoadedMesh loaded = read_mesh(dir / "b.stl");
+  EXPECT_EQ(loaded.mesh.num_vertices(), 4);
+  EXPECT_TRUE(loaded.report.closed);
+}
+
+TEST(ReadMesh, ObjPolygonsAreTriangulated) {
+  test::TempDir dir;
+  test::write_text(dir / "quad.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1 4//1\n");
+  const LoadedMesh loaded = read_mesh(dir / "quad.obj");
+  EXPECT_EQ(loaded.mesh.num_faces(), 2);
+  EXPECT_NEAR(loaded.mesh.total_area(), 1.0, 1e-12);
+  ASSERT_EQ(loaded.notes.size(), 1u);
+  EXPECT_NE(loaded.notes[0].find("triangulated 1 polygons"), std::string::npos);
+}
+
+TEST(ReadMesh, ThreeMfThroughAssimp) {
+  test::TempDir dir;
+  const TriMesh cube = test::make_cube(0.02);
+  // Build a one-mesh scene and let Assimp's own exporter write the 3MF.
+  aiScene scene;
+  // Assimp's 3MF exporter writes the root's children only.
+  scene.mRootNode = new aiNode();
+  aiNode* part = new aiNode("part");
+  part->mNumMeshes = 1;
+  part->mMeshes = new unsigned[1]{0};
+  scene.mRootNode->addChildren(1, &part);
+  scene.mNumMeshes = 1;
+  scene.mMeshes = new aiMesh*[1]{new aiMesh()};
+  scene.mNumMaterials = 1;
+  scene.mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  aiMesh* mesh = scene.mMeshes[0];
+  mesh->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+  mesh->mNumVertices = static_cast<unsigned>(cube.num_vertices());
+  mesh->mVertices = new aiVector3D[mesh->mNumVertices];
+  for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
+    mesh->mVertices[i] = aiVector3D(static_cast<float>(cube.vertices()(i, 0)), static_cast<float>(cube.vertices()(i, 1)),
+                                    static_cast<float>(cube.vertices()(i, 2)));
+  }
+  mesh->mNumFaces = static_cast<unsigned>(cube.num_faces());
+  mesh->mFaces = new aiFace[mesh->mNumFaces];
+  for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+    mesh->mFaces[f].mNumIndices = 3;
+    mesh->mFaces[f].mIndices = new unsigned[3];
+    for (int k = 0; k < 3; ++k) mesh->mFaces[f].mIndices[k] = static_cast<unsigned>(cube.faces()(f, k));
+  }
+  Assimp::Exporter exporter;
+  ASSERT_EQ(exporter.Export(&scene, "3mf", (dir / "cube.3mf").string()), AI_SUCCESS) << exporter.GetErrorString();
+  const LoadedMesh loaded = read_mesh(dir / "cube.3mf");
+  EXPECT_EQ(loaded.format, MeshFormat::kThreeMf);
+  EXPECT_EQ(loaded.mesh.num_faces(), 12);
+  EXPECT_NEAR(loaded.mesh.total_area(), 6 * 0.02 * 0.02, 1e-9);
+  EXPECT_NE(loaded.reader.find("Assimp"), std::string::npos);
+}
+
+TEST(ReadMesh, UnitsAutoGivenAndConverted) {
+  test::TempDir dir;
+  test::write_ply_binary(dir / "mm.ply", test::make_cube(40.0));  // a 40 mm cube
+  const LoadedMesh autod = read_mesh(dir / "mm.ply");
+  EXPECT_EQ(autod.units, Units::kMillimetres);
+  EXPECT_DOUBLE_EQ(autod.scale_to_metres, 1e-3);
+  EXPECT_NEAR(autod.mesh.diagonal(), 0.04 * std::sqrt(3.0), 1e-9);
+  EXPECT_NE(autod.units_reason.find("millimetres"), std::string::npos);
+  EXPECT_NEAR(autod.report.bbox_diagonal, autod.mesh.diagonal(), 1e-12);
+
+  const LoadedMesh forced = read_mesh(dir / "mm.ply", {.units = Units::kMetres});
+  EXPECT_EQ(forced.units, Units::kMetres);
+  EXPECT_NEAR(forced.mesh.diagonal(), 40.0 * std::sqrt(3.0), 1e-9);
+
+  test::write_ply_binary(dir / "m.ply", test::make_cube(0.1));
+  EXPECT_EQ(read_mesh(dir / "m.ply").units, Units::kMetres);
+  EXPECT_NEAR(read_mesh(dir / "m.ply", {.units = Units::kMillimetres}).mesh.diagonal(),
+              read_mesh(dir / "m.ply").mesh.diagonal() * 1e-3, 1e-15);
+}
+
+TEST(ReadMesh, ParseUnits) {
+  EXPECT_EQ(parse_units("mm"), Units::kMillimetres);
+  EXPECT_EQ(parse_units("m"), Units::kMetres);
+  EXPECT_EQ(parse_units("auto"), Units::kAuto);
+  EXPECT_THROW(parse_units("inch"), OptionError);
+}
+
+TEST(ReadMesh, Sha256OfKnownBytes) {
+  test::TempDir dir;
+  test::write_text(dir / "abc", "abc");
+  EXPECT_EQ(sha256_file(dir / "abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+}
+
+}  // namespace
+}  // namespace coverpath
