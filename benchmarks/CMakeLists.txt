@@ -1,1 +1,4 @@
-
+# Benchmarks are programs that print figures; no test asserts a time.
+add_executable(bench_io bench_io.cpp)
+coverpath_target_defaults(bench_io)
+target_link_libraries(bench_io PRIVATE coverpath::coverpath benchmark::benchmark)

@@ -41,7 +41,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
 
 void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                           const std::filesystem::path& out_dir) {
-  nlohmann::json report;
+  Json report;
   report["tool"] = "coverpath";
   report["version"] = kVersion;
   report["input"] = input_to_json(result.input);
@@ -52,7 +52,7 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
       {"repair", options.read.repair},
       {"auto_mm_diagonal_threshold", options.read.auto_mm_diagonal_threshold},
   };
-  nlohmann::json timings = nlohmann::json::object();
+  Json timings = Json::object();
   double total = 0.0;
   for (const auto& t : result.timings) {
     timings[t.stage] = t.seconds;

@@ -77,7 +77,7 @@ Runner add_info_command(CLI::App& app, const GlobalFlags& /*flags*/) {
     std::unique_ptr<MeshReport> after;
     if (input->repair) after = std::make_unique<MeshReport>(analyze_mesh(loaded.mesh));
     if (*as_json) {
-      nlohmann::json j;
+      Json j;
       j["input"] = input_to_json(loaded);
       j["mesh"] = to_json(loaded.report);
       if (after) j["mesh_after_repair"] = to_json(*after);

@@ -3,12 +3,12 @@
 namespace coverpath {
 namespace {
 
-nlohmann::json vec3(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+Json vec3(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
 }  // namespace
 
-nlohmann::json to_json(const MeshReport& r) {
-  nlohmann::json j;
+Json to_json(const MeshReport& r) {
+  Json j;
   j["faces"] = r.num_faces;
   j["vertices"] = r.num_vertices;
   j["unreferenced_vertices"] = r.num_unreferenced_vertices;
@@ -28,7 +28,7 @@ nlohmann::json to_json(const MeshReport& r) {
   j["closed"] = r.closed;
   j["manifold"] = r.manifold;
   j["euler_characteristic"] = r.euler_characteristic;
-  j["genus"] = r.genus ? nlohmann::json(*r.genus) : nlohmann::json(nullptr);
+  j["genus"] = r.genus ? Json(*r.genus) : Json(nullptr);
   j["area_m2"] = r.total_area;
   j["bbox_min_m"] = vec3(r.bbox_min);
   j["bbox_max_m"] = vec3(r.bbox_max);
@@ -38,8 +38,8 @@ nlohmann::json to_json(const MeshReport& r) {
   return j;
 }
 
-nlohmann::json input_to_json(const LoadedMesh& m) {
-  nlohmann::json j;
+Json input_to_json(const LoadedMesh& m) {
+  Json j;
   j["path"] = m.path.string();
   j["sha256"] = m.sha256;
   j["bytes"] = m.file_bytes;
@@ -49,12 +49,12 @@ nlohmann::json input_to_json(const LoadedMesh& m) {
   j["units_reason"] = m.units_reason;
   j["scale_to_metres"] = m.scale_to_metres;
   j["notes"] = m.notes;
-  nlohmann::json repairs = nlohmann::json::array();
+  Json repairs = Json::array();
   for (const auto& a : m.repairs) repairs.push_back({{"what", a.what}, {"count", a.count}});
   j["repairs"] = repairs;
   return j;
 }
 
-std::string dump_json(const nlohmann::json& json) { return json.dump(2) + "\n"; }
+std::string dump_json(const Json& json) { return json.dump(2) + "\n"; }
 
 }  // namespace coverpath

@@ -9,11 +9,14 @@
 
 namespace coverpath {
 
+//! JSON with keys in insertion order, so artifacts read top-down like the docs.
+using Json = nlohmann::ordered_json;
+
 //! The defect report; lengths in metres, areas in m².
-nlohmann::json to_json(const MeshReport& report);
+Json to_json(const MeshReport& report);
 //! The `input` section: path, checksum, format, reader, units and what was repaired.
-nlohmann::json input_to_json(const LoadedMesh& loaded);
+Json input_to_json(const LoadedMesh& loaded);
 //! Serialises with 2-space indentation and a final newline (stable bytes).
-std::string dump_json(const nlohmann::json& json);
+std::string dump_json(const Json& json);
 
 }  // namespace coverpath

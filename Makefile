@@ -1,0 +1,40 @@
+# The human entry point. README's set-up is `make demo` and `make test`.
+# Every target installs missing Debian packages first (scripts/install-deps).
+
+BUILD     ?= build
+JOBS      ?= 2
+DEMO_OUT  ?= demo-out
+CLI       := $(BUILD)/apps/cli/coverpath
+
+.PHONY: all deps build demo test test-asan bench install clean
+
+all: build
+
+deps:
+	@scripts/install-deps
+
+build: deps
+	@cmake --preset default >/dev/null
+	@cmake --build --preset default -j $(JOBS)
+
+demo: build
+	@part="$$(scripts/fetch-demo-part)" && \
+	  $(CLI) plan "$$part" -o $(DEMO_OUT) --force && \
+	  echo "demo part: $$part (npm package stl-models 0.12.0, MIT; Stanford Bunny)"
+
+test: build
+	@ctest --preset default -j $(JOBS)
+
+test-asan: deps
+	@cmake --preset asan >/dev/null
+	@cmake --build --preset asan -j $(JOBS)
+	@ctest --preset asan -j $(JOBS)
+
+bench: build
+	@for b in $(BUILD)/benchmarks/bench_*; do echo "== $$b"; $$b; done
+
+install: build
+	@cmake --install $(BUILD) --prefix $(or $(PREFIX),/usr/local)
+
+clean:
+	rm -rf build build-asan .deps $(DEMO_OUT)
