@@ -12,6 +12,8 @@ add_library(coverpath SHARED
   io/detail/assimp_reader.cpp
   io/detail/cgal_soup_reader.cpp
   io/detail/preflight.cpp
+  segment/ccvt.cpp
+  segment/segmentation_io.cpp
   pipeline.cpp
 )
 add_library(coverpath::coverpath ALIAS coverpath)

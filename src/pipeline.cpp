@@ -2,6 +2,7 @@
 
 #include "coverpath/io/artifacts.h"
 #include "coverpath/io/json.h"
+#include "coverpath/segment/segmentation_io.h"
 #include "coverpath/version.h"
 
 #include <chrono>
@@ -36,6 +37,13 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     report_progress(progress, "read mesh", 1.0);
   }
   result.repaired_report = options.read.repair ? analyze_mesh(result.input.mesh) : result.input.report;
+  if (options.last_stage >= Stage::kSegment) {
+    report_progress(progress, "segment", 0.0);
+    Stopwatch watch;
+    result.segmentation = segment_ccvt(result.input.mesh, options.segment);
+    result.timings.push_back({"segment", watch.seconds()});
+    report_progress(progress, "segment", 1.0);
+  }
   return result;
 }
 
@@ -52,6 +60,24 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
       {"repair", options.read.repair},
       {"auto_mm_diagonal_threshold", options.read.auto_mm_diagonal_threshold},
   };
+  if (result.segmentation) {
+    const Segmentation& seg = *result.segmentation;
+    const bool repaired = options.read.repair;
+    const Json j = segmentation_to_json(
+        seg, options.segment, repaired ? std::span<const std::int32_t>(result.input.original_face) : std::span<const std::int32_t>(),
+        result.input.report.num_faces);
+    write_file_atomic(out_dir / "segmentation.json", dump_json(j));
+    write_file_atomic(out_dir / "clusters.ply", clusters_ply(result.input.mesh, seg));
+    report["parameters"]["segment"] = j["parameters"];
+    report["parameters"]["segment"]["metric"] = to_string(options.segment.metric);
+    report["parameters"]["segment"]["num_clusters"] = options.segment.num_clusters;
+    report["segment"] = {{"num_clusters", seg.clusters.size()},
+                         {"iterations", seg.iterations},
+                         {"converged", seg.converged},
+                         {"merged_pieces", seg.merged_pieces},
+                         {"metrics", j["metrics"]},
+                         {"seconds", {{"init", seg.seconds_init}, {"lloyd", seg.seconds_lloyd}, {"connect", seg.seconds_connect}}}};
+  }
   Json timings = Json::object();
   double total = 0.0;
   for (const auto& t : result.timings) {

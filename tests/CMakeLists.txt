@@ -15,9 +15,10 @@ add_executable(coverpath_tests
   io/mesh_report_test.cpp
   io/read_mesh_test.cpp
   cli/cli_test.cpp
+  segment/ccvt_test.cpp
 )
 coverpath_target_defaults(coverpath_tests)
-target_link_libraries(coverpath_tests PRIVATE coverpath_test_support GTest::gtest_main assimp::assimp)
+target_link_libraries(coverpath_tests PRIVATE coverpath_test_support GTest::gtest_main assimp::assimp TBB::tbb)
 add_dependencies(coverpath_tests coverpath_cli)
 gtest_discover_tests(coverpath_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 

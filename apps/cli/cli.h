@@ -38,5 +38,6 @@ class Progress {
 using Runner = std::function<int()>;
 Runner add_info_command(CLI::App& app, const GlobalFlags& flags);
 Runner add_plan_command(CLI::App& app, const GlobalFlags& flags);
+Runner add_segment_command(CLI::App& app, const GlobalFlags& flags);
 
 }  // namespace coverpath::cli

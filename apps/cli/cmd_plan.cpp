@@ -1,6 +1,7 @@
 // coverpath plan: the whole pipeline, from a mesh file to a folder of artifacts.
 #include "cli.h"
 #include "mesh_options.h"
+#include "segment_options.h"
 
 #include "coverpath/io/artifacts.h"
 #include "coverpath/pipeline.h"
@@ -13,10 +14,14 @@
 
 namespace coverpath::cli {
 
-Runner add_plan_command(CLI::App& app, const GlobalFlags& flags) {
-  auto* command = app.add_subcommand("plan", "Run every stage on a part and write the artifacts to OUT");
+namespace {
+
+Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char* name, const char* help,
+                            Stage last_stage) {
+  auto* command = app.add_subcommand(name, help);
   struct Args {
     MeshInput input;
+    SegmentInput segment;
     std::string out;
     bool force = false;
   };
@@ -24,9 +29,12 @@ Runner add_plan_command(CLI::App& app, const GlobalFlags& flags) {
   args->input.add_to(*command);
   command->add_option("-o,--out", args->out, "Output folder (created if missing)")->required();
   command->add_flag("--force", args->force, "Write into a non-empty output folder");
-  return [args, &flags]() {
+  args->segment.add_to(*command);
+  return [args, &flags, last_stage, name]() {
     PlanOptions options;
     options.read = args->input.read_options();
+    options.segment = args->segment.resolved();
+    options.last_stage = last_stage;
     // Refuse a bad output folder before any work is done.
     prepare_output_dir(args->out, args->force);
     Progress progress(flags);
@@ -36,12 +44,30 @@ Runner add_plan_command(CLI::App& app, const GlobalFlags& flags) {
                  to_string(result.input.units), result.input.units_reason);
     write_plan_artifacts(result, options, args->out);
     if (!flags.quiet) {
-      std::printf("coverpath plan: %s (%d faces, %s)\n", result.input.path.c_str(), result.input.mesh.num_faces(),
+      std::printf("coverpath %s: %s (%d faces, %s)\n", name, result.input.path.c_str(), result.input.mesh.num_faces(),
                   result.input.units_reason.c_str());
+      if (result.segmentation) {
+        const Segmentation& s = *result.segmentation;
+        std::printf("  segment: %zu clusters, %d iterations%s, RSD %.2f %%, F_unreach %.2f %%\n", s.clusters.size(),
+                    s.iterations, s.converged ? "" : " (not converged)", s.metrics.rsd_pct, s.metrics.f_unreach_pct);
+      }
       std::printf("outputs in %s/\n  report.json\n", std::filesystem::path(args->out).c_str());
+      if (result.segmentation) std::printf("  segmentation.json\n  clusters.ply\n");
     }
     return 0;
   };
+}
+
+}  // namespace
+
+Runner add_plan_command(CLI::App& app, const GlobalFlags& flags) {
+  return add_pipeline_command(app, flags, "plan", "Run every stage on a part and write the artifacts to OUT",
+                              Stage::kSegment);
+}
+
+Runner add_segment_command(CLI::App& app, const GlobalFlags& flags) {
+  return add_pipeline_command(app, flags, "segment", "Read a part and segment it into clusters (CCVT); write to OUT",
+                              Stage::kSegment);
 }
 
 }  // namespace coverpath::cli

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
     commands.emplace_back(app.get_subcommands({})[before], std::move(run));
   };
   add(cli::add_info_command);
+  add(cli::add_segment_command);
   add(cli::add_plan_command);
 
   try {

@@ -11,9 +11,11 @@
 //!             ──metrics──▶ coverage, overlap, RSD, report     (metrics/)
 
 #include "coverpath/io/read_mesh.h"
+#include "coverpath/segment/ccvt.h"
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -23,8 +25,13 @@ namespace coverpath {
 //! Called with a stage name and the fraction of it done, in [0, 1].
 using ProgressFn = std::function<void(std::string_view stage, double fraction)>;
 
+//! The stages, in pipeline order; a run stops after `PlanOptions::last_stage`.
+enum class Stage { kMesh, kSegment };
+
 struct PlanOptions {
   ReadOptions read;
+  CcvtOptions segment;
+  Stage last_stage = Stage::kSegment;  //!< the last stage that exists
 };
 
 //! Wall time of one stage.
@@ -36,6 +43,7 @@ struct StageTiming {
 struct PlanResult {
   LoadedMesh input;
   MeshReport repaired_report;  //!< of the mesh the stages used (equals input.report without --repair)
+  std::optional<Segmentation> segmentation;
   std::vector<StageTiming> timings;
 };
 
@@ -44,7 +52,8 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
                     const ProgressFn& progress = {});
 
 //! Writes the run's artifacts into `out_dir` (prepared with prepare_output_dir):
-//! report.json now, one file per stage as stages land (docs/artifacts.md).
+//! report.json, and per stage that ran its files: segmentation.json and
+//! clusters.ply (docs/artifacts.md).
 void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                           const std::filesystem::path& out_dir);
 

@@ -1,0 +1,148 @@
+#pragma once
+//! \file ccvt.h
+//! Stage 2: constrained centroidal Voronoi tessellation of the surface into m
+//! connected, nearly equal-area, low-curvature clusters (paper §II-A, eq. 1–8).
+
+#include "coverpath/core/tri_mesh.h"
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace coverpath {
+
+//! The energy a face pays to belong to a generator.
+enum class CcvtMetric {
+  kL1n,  //!< eq. 6 with the l1 distance plus the normal cost (the paper's method, default)
+  kL2n,  //!< eq. 6 with the l2 distance plus the normal cost
+  kL1,   //!< eq. 3 with the l1 norm, distance only (plain CVT)
+  kL2,   //!< eq. 3, the classic CVT energy a·‖c − z‖²
+};
+const char* to_string(CcvtMetric metric);
+//! Parses "l1n", "l2n", "l1", "l2"; throws OptionError otherwise.
+CcvtMetric parse_metric(const std::string& text);
+
+//! How the m initial generators are chosen (Lloyd step i).
+enum class CcvtInit {
+  kKMeansPlusPlus,  //!< area-weighted k-means++ on face centroids (default: lower final energy)
+  kRandom,          //!< m face centroids drawn uniformly, as in the paper
+};
+const char* to_string(CcvtInit init);
+
+//! Options of segment_ccvt. Lengths in metres, angles in radians.
+struct CcvtOptions {
+  //! m; 0 means m = round(A / σe) with σe = π·nozzle_radius_m² (paper §III).
+  std::int32_t num_clusters = 0;
+  double nozzle_radius_m = 0.005 * 1.4142135623730951;  //!< r_c = 5·√2 mm
+  CcvtMetric metric = CcvtMetric::kL1n;
+  double alpha1_m = 0.0;         //!< α1 (eq. 6); 0 means d_dgn / 6, the bounding-box diagonal over 6
+  double alpha2 = 0.93;          //!< α2 ∈ [0, 1]: weight of the distance against the normal cost
+  double alpha3 = 1.0 / 1.9;     //!< α3 ∈ (−1, 1): n(τ)·n_i above it costs β = 1 ...
+  double alpha4 = 7.0;           //!< ... and at or below it β = α4 > 1 (eq. 7)
+  CcvtInit init = CcvtInit::kKMeansPlusPlus;
+  std::int32_t max_iterations = 100;
+  double tolerance = 1e-4;       //!< stop when |ΔE| / E falls below this
+  std::uint64_t seed = 1;
+  double unreach_angle_rad = 1.0471975511965976;  //!< θ0 = π/3 for F_unreach
+};
+
+//! One cluster V_i and its generator z_i.
+struct Cluster {
+  std::int32_t id = 0;
+  Eigen::Vector3d generator = Eigen::Vector3d::Zero();   //!< z_i, on the surface (m)
+  std::int32_t generator_face = -1;                      //!< the face z_i lies on
+  Eigen::Vector3d generator_barycentric = Eigen::Vector3d::Zero();  //!< z_i in that face's corners
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();     //!< proxy normal: unit area-weighted face normal
+  Eigen::Vector3d mass_centroid = Eigen::Vector3d::Zero();  //!< eq. 2, generally off the surface
+  double area_m2 = 0.0;
+  std::int32_t num_faces = 0;
+  std::int32_t part = 0;                                 //!< edge-connected mesh component it lies on
+  std::vector<std::int32_t> neighbors;                   //!< clusters sharing an edge, ascending
+};
+
+//! Quality figures of a segmentation (also reported by the metrics stage).
+struct SegmentationMetrics {
+  double sigma_e_m2 = 0.0;         //!< σe, the expected area per cluster: π r_c², or A / m when m was given
+  double area_sd_m2 = 0.0;         //!< standard deviation of cluster areas
+  double rsd_pct = 0.0;            //!< 100 · SD / σe
+  double f_unreach_pct = 0.0;      //!< share of faces (by count) more than θ0 off their cluster normal
+  double f_unreach_area_pct = 0.0; //!< the same share by area
+  std::int64_t f_unreach_faces = 0;
+};
+
+//! The result of segment_ccvt.
+struct Segmentation {
+  std::vector<std::int32_t> face_cluster;  //!< #F labels in [0, m)
+  std::vector<Cluster> clusters;           //!< m clusters, id = index
+  std::vector<double> energy_history;      //!< E (eq. 5) after each assignment
+  std::int32_t iterations = 0;
+  bool converged = false;
+  std::int32_t num_clusters_requested = 0; //!< m asked for (or derived from the nozzle)
+  std::int32_t num_parts = 0;              //!< edge-connected components of the mesh
+  std::int64_t merged_pieces = 0;          //!< disconnected pieces merged into a neighbour
+  std::int64_t reseeded_clusters = 0;      //!< empty clusters re-seeded during Lloyd
+  std::int64_t cost_evaluations = 0;       //!< ξ evaluations over all assignments
+  double alpha1_m = 0.0;                   //!< α1 actually used
+  SegmentationMetrics metrics;
+  double seconds_init = 0.0, seconds_lloyd = 0.0, seconds_connect = 0.0;
+};
+
+//! Segments the mesh (paper §II-A). Each edge-connected part of the mesh gets
+//! its own clusters, in proportion to its area and at least one, so a mesh with
+//! more parts than m gets one cluster per part (num_clusters_requested tells).
+//! Every face lands in exactly one cluster and every cluster is edge-connected.
+//! Deterministic for a seed, whatever the thread count.
+//! Throws OptionError for m = 0 with no nozzle, m > #F, α2 ∉ [0,1], α3 ∉ (−1,1),
+//! α4 ≤ 1, a non-positive α1 or nozzle radius, or max_iterations < 1.
+Segmentation segment_ccvt(const TriMesh& mesh, const CcvtOptions& options = {});
+
+//! m = round(A / (π r_c²)), at least 1.
+std::int32_t clusters_for_nozzle(double area_m2, double nozzle_radius_m);
+
+//! The per-face cost ξ(z_i, τ) / a(τ) of eq. 6 (or the distance of eq. 3).
+//! The face area factors out of the argmin of eq. 8, so assignment compares these.
+struct CcvtEnergy {
+  CcvtMetric metric = CcvtMetric::kL1n;
+  double alpha1_m = 1.0, alpha2 = 0.93, alpha3 = 1.0 / 1.9, alpha4 = 7.0;
+
+  //! Cost of a face with centroid c and unit normal n for generator (z, nz).
+  double cost(const Eigen::Vector3d& c, const Eigen::Vector3d& n, const Eigen::Vector3d& z,
+              const Eigen::Vector3d& nz) const;
+  //! The face's share of E: a·cost for l1n/l2n, a·distance² for l1/l2.
+  double energy(double area, double cost) const;
+  //! Weight k with cost ≥ k·‖c − z‖₂, used to prune (α2/α1, or 1 for plain CVT).
+  double distance_weight() const;
+};
+
+//! Generators as the assignment step sees them.
+struct GeneratorSet {
+  Vectors3 points;                 //!< m by 3
+  Vectors3 normals;                //!< m by 3 unit normals
+  std::vector<std::int32_t> part;  //!< per generator, the mesh part it serves
+};
+
+//! Result of one assignment step (eq. 8).
+struct Assignment {
+  std::vector<std::int32_t> label;  //!< per face, argmin generator (ties: the smaller index)
+  double energy = 0.0;              //!< E of eq. 5
+  std::int64_t evaluations = 0;     //!< cost evaluations spent
+};
+
+//! Assigns every face to its cheapest generator of the same part. With
+//! `prune`, each face starts from `hint` (its previous generator, or any
+//! generator of its part) and visits only generators that the triangle
+//! inequality cannot rule out; the result is identical to the naive scan.
+Assignment assign_faces(const TriMesh& mesh, std::span<const std::int32_t> face_part, const GeneratorSet& generators,
+                        const CcvtEnergy& energy, std::span<const std::int32_t> hint, bool prune = true);
+
+//! Edge-connected components of the mesh (faces sharing any edge), per face,
+//! numbered by their smallest face.
+std::vector<std::int32_t> edge_connected_parts(const TriMesh& mesh, std::int32_t* num_parts = nullptr);
+
+//! Area SD, RSD (= SD / σe) and F_unreach of a labelling with its cluster normals.
+SegmentationMetrics segmentation_metrics(const TriMesh& mesh, std::span<const std::int32_t> face_cluster,
+                                         std::span<const Cluster> clusters, double sigma_e_m2,
+                                         double unreach_angle_rad);
+
+}  // namespace coverpath

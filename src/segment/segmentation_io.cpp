@@ -1,0 +1,136 @@
+#include "coverpath/segment/segmentation_io.h"
+
+#include <algorithm>
+#include <cstring>
+#include <numeric>
+
+namespace coverpath {
+namespace {
+
+Json vec3(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
+
+template <typename T>
+void put(std::string& out, T value) {
+  char bytes[sizeof(T)];
+  std::memcpy(bytes, &value, sizeof(T));
+  out.append(bytes, sizeof(T));
+}
+
+}  // namespace
+
+Json segmentation_to_json(const Segmentation& seg, const CcvtOptions& options, std::span<const std::int32_t> original_face,
+                          std::int64_t num_file_faces) {
+  Json j;
+  j["num_clusters"] = seg.clusters.size();
+  j["num_clusters_requested"] = seg.num_clusters_requested;
+  j["num_parts"] = seg.num_parts;
+  j["metric"] = to_string(options.metric);
+  j["parameters"] = {{"alpha1_m", seg.alpha1_m},
+                     {"alpha2", options.alpha2},
+                     {"alpha3", options.alpha3},
+                     {"alpha4", options.alpha4},
+                     {"nozzle_radius_m", options.nozzle_radius_m},
+                     {"init", to_string(options.init)},
+                     {"seed", options.seed},
+                     {"max_iterations", options.max_iterations},
+                     {"tolerance", options.tolerance},
+                     {"unreach_angle_rad", options.unreach_angle_rad}};
+  j["iterations"] = seg.iterations;
+  j["converged"] = seg.converged;
+  j["merged_pieces"] = seg.merged_pieces;
+  j["reseeded_clusters"] = seg.reseeded_clusters;
+  j["metrics"] = {{"sigma_e_m2", seg.metrics.sigma_e_m2},
+                  {"area_sd_m2", seg.metrics.area_sd_m2},
+                  {"rsd_pct", seg.metrics.rsd_pct},
+                  {"f_unreach_pct", seg.metrics.f_unreach_pct},
+                  {"f_unreach_area_pct", seg.metrics.f_unreach_area_pct},
+                  {"f_unreach_faces", seg.metrics.f_unreach_faces}};
+  j["energy_history"] = seg.energy_history;
+  Json clusters = Json::array();
+  for (const Cluster& c : seg.clusters) {
+    clusters.push_back({{"id", c.id},
+                        {"generator", vec3(c.generator)},
+                        {"generator_face", original_face.empty() ? c.generator_face : original_face[c.generator_face]},
+                        {"generator_barycentric", vec3(c.generator_barycentric)},
+                        {"normal", vec3(c.normal)},
+                        {"mass_centroid", vec3(c.mass_centroid)},
+                        {"area_m2", c.area_m2},
+                        {"num_faces", c.num_faces},
+                        {"part", c.part},
+                        {"neighbors", c.neighbors}});
+  }
+  j["clusters"] = std::move(clusters);
+  if (original_face.empty()) {
+    j["face_cluster"] = seg.face_cluster;
+  } else {
+    std::vector<std::int32_t> by_file(static_cast<std::size_t>(num_file_faces), -1);
+    for (std::size_t f = 0; f < seg.face_cluster.size(); ++f) by_file[original_face[f]] = seg.face_cluster[f];
+    j["face_cluster"] = std::move(by_file);
+  }
+  return j;
+}
+
+std::vector<std::array<std::uint8_t, 3>> cluster_colours(const Segmentation& seg) {
+  // A palette of well-separated hues; greedy colouring of the cluster graph.
+  static constexpr std::uint8_t palette[][3] = {
+      {230, 25, 75},  {60, 180, 75},   {255, 225, 25}, {0, 130, 200},  {245, 130, 48},  {145, 30, 180},
+      {70, 240, 240}, {240, 50, 230},  {210, 245, 60}, {250, 190, 212}, {0, 128, 128},  {220, 190, 255},
+      {170, 110, 40}, {255, 250, 200}, {128, 0, 0},    {170, 255, 195}, {128, 128, 0},  {255, 215, 180},
+      {0, 0, 128},    {128, 128, 128}};
+  constexpr int kPalette = sizeof(palette) / sizeof(palette[0]);
+  const auto m = seg.clusters.size();
+  std::vector<std::size_t> order(m);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return seg.clusters[a].neighbors.size() > seg.clusters[b].neighbors.size();
+  });
+  std::vector<int> colour(m, -1);
+  for (const std::size_t c : order) {
+    std::vector<char> used(kPalette + 64, 0);
+    for (const auto nb : seg.clusters[c].neighbors) {
+      if (colour[nb] >= 0 && colour[nb] < static_cast<int>(used.size())) used[colour[nb]] = 1;
+    }
+    int k = 0;
+    while (used[k]) ++k;
+    colour[c] = k;
+  }
+  std::vector<std::array<std::uint8_t, 3>> out(m);
+  for (std::size_t c = 0; c < m; ++c) {
+    const int k = colour[c];
+    if (k < kPalette) {
+      out[c] = {palette[k][0], palette[k][1], palette[k][2]};
+    } else {  // beyond the palette: a deterministic darker variant
+      const auto& p = palette[k % kPalette];
+      out[c] = {static_cast<std::uint8_t>(p[0] / 2), static_cast<std::uint8_t>(p[1] / 2),
+                static_cast<std::uint8_t>(p[2] / 2)};
+    }
+  }
+  return out;
+}
+
+std::string clusters_ply(const TriMesh& mesh, const Segmentation& seg) {
+  const auto colours = cluster_colours(seg);
+  std::string out =
+      "ply\nformat binary_little_endian 1.0\ncomment coverpath clusters.ply: per-face cluster id and colour\n"
+      "element vertex " +
+      std::to_string(mesh.num_vertices()) +
+      "\nproperty float x\nproperty float y\nproperty float z\nelement face " + std::to_string(mesh.num_faces()) +
+      "\nproperty list uchar int vertex_indices\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+      "property int cluster\nend_header\n";
+  out.reserve(out.size() + 12 * static_cast<std::size_t>(mesh.num_vertices()) + 20 * static_cast<std::size_t>(mesh.num_faces()));
+  for (std::int32_t v = 0; v < mesh.num_vertices(); ++v) {
+    for (int k = 0; k < 3; ++k) put(out, static_cast<float>(mesh.vertices()(v, k)));
+  }
+  for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+    put<std::uint8_t>(out, 3);
+    for (int k = 0; k < 3; ++k) put<std::int32_t>(out, mesh.faces()(f, k));
+    const auto& c = colours[seg.face_cluster[f]];
+    put(out, c[0]);
+    put(out, c[1]);
+    put(out, c[2]);
+    put<std::int32_t>(out, seg.face_cluster[f]);
+  }
+  return out;
+}
+
+}  // namespace coverpath
