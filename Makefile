@@ -31,7 +31,7 @@ test-asan: deps
 	@ctest --preset asan -j $(JOBS)
 
 bench: build
-	@for b in $(BUILD)/benchmarks/bench_*; do echo "== $$b"; $$b; done
+	@for b in $(BUILD)/benchmarks/bench_*; do echo "== $$b"; COVERPATH_TEST_MESHES=$${COVERPATH_TEST_MESHES:-../shared/meshes} $$b; done
 
 install: build
 	@cmake --install $(BUILD) --prefix $(or $(PREFIX),/usr/local)

@@ -2,3 +2,8 @@
 add_executable(bench_io bench_io.cpp)
 coverpath_target_defaults(bench_io)
 target_link_libraries(bench_io PRIVATE coverpath::coverpath benchmark::benchmark)
+
+# Segmentation, with CGAL's VSA as a reference (CGAL stays in this one file).
+add_executable(bench_segment bench_segment.cpp)
+coverpath_target_defaults(bench_segment)
+target_link_libraries(bench_segment PRIVATE coverpath::coverpath CGAL::CGAL)
