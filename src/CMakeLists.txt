@@ -12,6 +12,7 @@ add_library(coverpath SHARED
   io/detail/assimp_reader.cpp
   io/detail/cgal_soup_reader.cpp
   io/detail/preflight.cpp
+  geodesic/exact_geodesic.cpp
   segment/ccvt.cpp
   segment/segmentation_io.cpp
   pipeline.cpp

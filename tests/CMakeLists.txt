@@ -16,6 +16,7 @@ add_executable(coverpath_tests
   io/read_mesh_test.cpp
   cli/cli_test.cpp
   segment/ccvt_test.cpp
+  geodesic/exact_geodesic_test.cpp
 )
 coverpath_target_defaults(coverpath_tests)
 target_link_libraries(coverpath_tests PRIVATE coverpath_test_support GTest::gtest_main assimp::assimp TBB::tbb)

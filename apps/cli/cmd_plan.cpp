@@ -40,6 +40,9 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     Progress progress(flags);
     const PlanResult result =
         run_plan(args->input.path, options, [&](std::string_view stage, double f) { progress.update(stage, f); });
+    if (result.segmentation) {
+      for (const auto& w : result.segmentation->warnings) spdlog::warn("segment: {}", w);
+    }
     spdlog::info("{}: {} faces, units {} ({})", result.input.path.string(), result.input.mesh.num_faces(),
                  to_string(result.input.units), result.input.units_reason);
     write_plan_artifacts(result, options, args->out);

@@ -608,7 +608,16 @@ Segmentation segment_ccvt(const TriMesh& mesh, const CcvtOptions& options) {
   const std::vector<std::int32_t> face_part = edge_connected_parts(mesh, &seg.num_parts);
   seg.num_clusters_requested =
       options.num_clusters > 0 ? options.num_clusters : clusters_for_nozzle(mesh.total_area(), options.nozzle_radius_m);
-  seg.num_clusters_requested = std::min(seg.num_clusters_requested, nf);
+  if (seg.num_clusters_requested > nf) {
+    seg.warnings.push_back("the nozzle asks for " + std::to_string(seg.num_clusters_requested) +
+                           " clusters but the mesh has only " + std::to_string(nf) +
+                           " faces: one cluster per face; faces are larger than the nozzle footprint, remesh the "
+                           "part finer or check its units");
+    seg.num_clusters_requested = nf;
+  } else if (seg.num_clusters_requested * 3 > nf) {
+    seg.warnings.push_back("fewer than 3 faces per cluster on average: the mesh is coarse for this nozzle, and "
+                           "cluster areas follow the faces more than the energy; remesh the part finer");
+  }
   seg.alpha1_m = options.alpha1_m > 0.0 ? options.alpha1_m : mesh.diagonal() / 6.0;
   if (!(seg.alpha1_m > 0.0)) throw OptionError("segment_ccvt: the mesh has zero extent, so alpha1 = diagonal/6 is 0");
   const CcvtEnergy energy{options.metric, seg.alpha1_m, options.alpha2, options.alpha3, options.alpha4};
@@ -635,6 +644,10 @@ Segmentation segment_ccvt(const TriMesh& mesh, const CcvtOptions& options) {
     }
   }
   const auto m = static_cast<std::int32_t>(clusters.size());
+  if (m > seg.num_clusters_requested) {
+    seg.warnings.push_back("the mesh has " + std::to_string(seg.num_parts) + " separate parts, more than the " +
+                           std::to_string(seg.num_clusters_requested) + " clusters asked for: one cluster per part");
+  }
   std::vector<std::int32_t> label = nearest_hints(mesh, face_part, generator_set(clusters), seg.num_parts);
   seg.seconds_init = seconds_since(t_init);
 
@@ -658,6 +671,10 @@ Segmentation segment_ccvt(const TriMesh& mesh, const CcvtOptions& options) {
     }
   }
   seg.seconds_lloyd = seconds_since(t_lloyd);
+  if (!seg.converged) {
+    seg.warnings.push_back("Lloyd iterations stopped at --max-iterations " + std::to_string(options.max_iterations) +
+                           " before the energy settled (last relative change above --tolerance)");
+  }
 
   // Connected clusters, exactly m of them, and their final generators.
   const auto t_connect = Clock::now();

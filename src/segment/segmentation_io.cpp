@@ -39,6 +39,7 @@ Json segmentation_to_json(const Segmentation& seg, const CcvtOptions& options, s
   j["converged"] = seg.converged;
   j["merged_pieces"] = seg.merged_pieces;
   j["reseeded_clusters"] = seg.reseeded_clusters;
+  j["warnings"] = seg.warnings;
   j["metrics"] = {{"sigma_e_m2", seg.metrics.sigma_e_m2},
                   {"area_sd_m2", seg.metrics.area_sd_m2},
                   {"rsd_pct", seg.metrics.rsd_pct},

@@ -84,6 +84,7 @@ struct Segmentation {
   std::int64_t reseeded_clusters = 0;      //!< empty clusters re-seeded during Lloyd
   std::int64_t cost_evaluations = 0;       //!< ξ evaluations over all assignments
   double alpha1_m = 0.0;                   //!< α1 actually used
+  std::vector<std::string> warnings;       //!< things the user should know (m capped, coarse mesh)
   SegmentationMetrics metrics;
   double seconds_init = 0.0, seconds_lloyd = 0.0, seconds_connect = 0.0;
 };

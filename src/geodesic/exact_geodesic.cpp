@@ -1,0 +1,149 @@
+// The only translation unit that includes CGAL's shortest-path headers.
+#include "coverpath/geodesic/exact_geodesic.h"
+
+#include "coverpath/core/exceptions.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/Surface_mesh_shortest_path.h>
+
+#include <unordered_map>
+
+namespace coverpath {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Mesh = CGAL::Surface_mesh<Kernel::Point_3>;
+using Traits = CGAL::Surface_mesh_shortest_path_traits<Kernel, Mesh>;
+using ShortestPath = CGAL::Surface_mesh_shortest_path<Traits>;
+using Bary = Traits::Barycentric_coordinates;
+
+}  // namespace
+
+struct ExactGeodesic::Impl {
+  const TriMesh* mesh = nullptr;
+  Mesh patch;
+  std::vector<Mesh::Face_index> to_patch;      // mesh face -> patch face (or null)
+  std::vector<std::int32_t> to_mesh;           // patch face -> mesh face
+  // CGAL orders a face's barycentrics from source(halfedge(f)); rotation[pf]
+  // is the index of our corner at that position.
+  std::vector<std::uint8_t> rotation;
+  std::int64_t rejected = 0;
+  std::unique_ptr<ShortestPath> paths;
+  bool has_source = false;
+
+  Bary to_cgal(const SurfacePoint& p) const {
+    const std::uint8_t r = rotation[to_patch[p.face]];
+    return {p.barycentric[r % 3], p.barycentric[(r + 1) % 3], p.barycentric[(r + 2) % 3]};
+  }
+  bool in_patch(std::int32_t face) const {
+    return face >= 0 && face < mesh->num_faces() && to_patch[face] != Mesh::null_face();
+  }
+  std::int32_t mesh_face(Mesh::Face_index f) const { return f == Mesh::null_face() ? -1 : to_mesh[f.idx()]; }
+};
+
+ExactGeodesic::ExactGeodesic(const TriMesh& mesh, std::span<const std::int32_t> faces) : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.mesh = &mesh;
+  s.to_patch.assign(static_cast<std::size_t>(mesh.num_faces()), Mesh::null_face());
+  std::vector<std::int32_t> all;
+  if (faces.empty()) {
+    all.resize(static_cast<std::size_t>(mesh.num_faces()));
+    for (std::int32_t f = 0; f < mesh.num_faces(); ++f) all[f] = f;
+    faces = all;
+  }
+  std::unordered_map<std::int32_t, Mesh::Vertex_index> vertex;
+  vertex.reserve(faces.size());
+  auto patch_vertex = [&](std::int32_t v) {
+    auto [it, added] = vertex.try_emplace(v);
+    if (added) it->second = s.patch.add_vertex(Kernel::Point_3(mesh.vertices()(v, 0), mesh.vertices()(v, 1), mesh.vertices()(v, 2)));
+    return it->second;
+  };
+  for (const std::int32_t f : faces) {
+    const auto a = patch_vertex(mesh.faces()(f, 0)), b = patch_vertex(mesh.faces()(f, 1)), c = patch_vertex(mesh.faces()(f, 2));
+    const Mesh::Face_index pf = (a == b || b == c || a == c) ? Mesh::null_face() : s.patch.add_face(a, b, c);
+    if (pf == Mesh::null_face()) {
+      ++s.rejected;
+      continue;
+    }
+    s.to_patch[f] = pf;
+    if (s.to_mesh.size() <= pf.idx()) s.to_mesh.resize(pf.idx() + 1, -1);
+    s.to_mesh[pf.idx()] = f;
+    const Mesh::Vertex_index first = s.patch.source(s.patch.halfedge(pf));
+    if (s.rotation.size() <= pf.idx()) s.rotation.resize(pf.idx() + 1, 0);
+    s.rotation[pf.idx()] = first == a ? 0 : first == b ? 1 : 2;
+  }
+  s.paths = std::make_unique<ShortestPath>(s.patch);
+}
+
+ExactGeodesic::~ExactGeodesic() = default;
+ExactGeodesic::ExactGeodesic(ExactGeodesic&&) noexcept = default;
+ExactGeodesic& ExactGeodesic::operator=(ExactGeodesic&&) noexcept = default;
+
+void ExactGeodesic::set_source(const SurfacePoint& source) {
+  Impl& s = *impl_;
+  if (!s.in_patch(source.face)) {
+    throw Error(ErrorKind::kInternal, "ExactGeodesic: source face " + std::to_string(source.face) + " is not in the patch");
+  }
+  s.paths->remove_all_source_points();
+  s.paths->add_source_point(s.to_patch[source.face], s.to_cgal(source));
+  s.paths->build_sequence_tree();
+  s.has_source = true;
+}
+
+std::optional<double> ExactGeodesic::distance(const SurfacePoint& target) const {
+  const Impl& s = *impl_;
+  if (!s.has_source || !s.in_patch(target.face)) return std::nullopt;
+  const auto result = s.paths->shortest_distance_to_source_points(s.to_patch[target.face], s.to_cgal(target));
+  if (result.first < 0) return std::nullopt;
+  return result.first;
+}
+
+std::optional<GeodesicPath> ExactGeodesic::path(const SurfacePoint& target) const {
+  const Impl& s = *impl_;
+  if (!s.has_source || !s.in_patch(target.face)) return std::nullopt;
+  // CGAL visits from the target back to the source; the visitor records each
+  // point with a face it lies on.
+  struct Visitor {
+    const Impl& s;
+    GeodesicPath& out;
+    void add(const Kernel::Point_3& p, std::int32_t face) {
+      out.points.emplace_back(p.x(), p.y(), p.z());
+      out.faces.push_back(face);
+    }
+    void operator()(Mesh::Halfedge_index h, Kernel::FT t) {
+      Mesh::Face_index f = s.patch.face(h);
+      if (f == Mesh::null_face()) f = s.patch.face(s.patch.opposite(h));
+      add(s.paths->point(h, t), s.mesh_face(f));
+    }
+    void operator()(Mesh::Vertex_index v) {
+      Mesh::Face_index f = Mesh::null_face();
+      for (const auto h : CGAL::halfedges_around_target(s.patch.halfedge(v), s.patch)) {
+        if ((f = s.patch.face(h)) != Mesh::null_face()) break;
+      }
+      add(s.paths->point(v), s.mesh_face(f));
+    }
+    void operator()(Mesh::Face_index f, Bary b) { add(s.paths->point(f, b), s.mesh_face(f)); }
+  };
+  GeodesicPath out;
+  Visitor visitor{s, out};
+  const auto result = s.paths->shortest_path_sequence_to_source_points(s.to_patch[target.face], s.to_cgal(target), visitor);
+  if (result.first < 0) return std::nullopt;
+  std::reverse(out.points.begin(), out.points.end());
+  std::reverse(out.faces.begin(), out.faces.end());
+  for (std::size_t i = 1; i < out.points.size(); ++i) out.length += (out.points[i] - out.points[i - 1]).norm();
+  return out;
+}
+
+std::vector<double> ExactGeodesic::distances_to_centroids(std::span<const std::int32_t> faces) const {
+  std::vector<double> out(faces.size(), -1.0);
+  for (std::size_t i = 0; i < faces.size(); ++i) {
+    if (const auto d = distance({faces[i], Eigen::Vector3d::Constant(1.0 / 3.0)})) out[i] = *d;
+  }
+  return out;
+}
+
+std::int64_t ExactGeodesic::num_rejected_faces() const { return impl_->rejected; }
+bool ExactGeodesic::contains(std::int32_t face) const { return impl_->in_patch(face); }
+
+}  // namespace coverpath

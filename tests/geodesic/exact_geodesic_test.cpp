@@ -1,0 +1,143 @@
+#include "coverpath/geodesic/exact_geodesic.h"
+
+#include "support/fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace coverpath {
+namespace {
+
+// A point lies on a face when its barycentrics there are all >= 0 (to rounding).
+bool on_face(const TriMesh& mesh, std::int32_t f, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d a = mesh.vertex(mesh.faces()(f, 0)), b = mesh.vertex(mesh.faces()(f, 1)),
+                        c = mesh.vertex(mesh.faces()(f, 2));
+  const Eigen::Vector3d n = (b - a).cross(c - a);
+  const double scale = mesh.diagonal();
+  if (std::abs(n.normalized().dot(p - a)) > 1e-9 * scale) return false;
+  const double area = n.norm();
+  const double u = (c - b).cross(p - b).dot(n) / (area * area), v = (a - c).cross(p - c).dot(n) / (area * area);
+  return u >= -1e-9 && v >= -1e-9 && 1 - u - v >= -1e-9;
+}
+
+SurfacePoint random_point(const TriMesh& mesh, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  SurfacePoint p;
+  p.face = static_cast<std::int32_t>(rng() % static_cast<std::uint64_t>(mesh.num_faces()));
+  double a = u(rng), b = u(rng);
+  if (a + b > 1) {
+    a = 1 - a;
+    b = 1 - b;
+  }
+  p.barycentric = Eigen::Vector3d(1 - a - b, a, b);
+  return p;
+}
+
+TEST(ExactGeodesic, FlatGridDistanceIsEuclidean) {
+  const TriMesh grid = test::make_grid(10, 1.0);
+  ExactGeodesic geo(grid);
+  std::mt19937_64 rng(1);
+  for (int trial = 0; trial < 20; ++trial) {
+    const SurfacePoint s = random_point(grid, rng), t = random_point(grid, rng);
+    geo.set_source(s);
+    const auto d = geo.distance(t);
+    ASSERT_TRUE(d.has_value());
+    EXPECT_NEAR(*d, (position(grid, s) - position(grid, t)).norm(), 1e-9);
+    const auto path = geo.path(t);
+    ASSERT_TRUE(path.has_value());
+    EXPECT_NEAR(path->length, *d, 1e-9);
+    EXPECT_NEAR((path->points.front() - position(grid, s)).norm(), 0.0, 1e-9);
+    EXPECT_NEAR((path->points.back() - position(grid, t)).norm(), 0.0, 1e-9);
+    ASSERT_EQ(path->points.size(), path->faces.size());
+    for (std::size_t i = 0; i < path->points.size(); ++i) EXPECT_TRUE(on_face(grid, path->faces[i], path->points[i]));
+  }
+}
+
+TEST(ExactGeodesic, CubeGeodesicUnfolds) {
+  const TriMesh cube = test::make_cube(2.0);
+  // Centre of the top face (z = 2) to the centre of the face x = 2: 1 + 1 = 2.
+  auto centre_point = [&](const Eigen::Vector3d& p) {
+    for (std::int32_t f = 0; f < cube.num_faces(); ++f) {
+      if (on_face(cube, f, p)) {
+        const Eigen::Vector3d a = cube.vertex(cube.faces()(f, 0)), b = cube.vertex(cube.faces()(f, 1)),
+                              c = cube.vertex(cube.faces()(f, 2));
+        Eigen::Matrix3d m;
+        m << a, b, c;
+        Eigen::Matrix<double, 4, 3> sys;
+        sys << m, Eigen::RowVector3d::Ones();
+        Eigen::Vector4d rhs;
+        rhs << p, 1.0;
+        return SurfacePoint{f, sys.colPivHouseholderQr().solve(rhs)};
+      }
+    }
+    return SurfacePoint{};
+  };
+  const SurfacePoint top = centre_point({1.0, 1.0, 2.0}), side = centre_point({2.0, 1.0, 1.0});
+  ExactGeodesic geo(cube);
+  geo.set_source(top);
+  EXPECT_NEAR(*geo.distance(side), 2.0, 1e-9);
+  // Symmetric.
+  geo.set_source(side);
+  EXPECT_NEAR(*geo.distance(top), 2.0, 1e-9);
+}
+
+TEST(ExactGeodesic, PatchDistancesNeverBeatTheWholeMesh) {
+  const TriMesh sphere = test::make_icosphere(3, 1.0);
+  // Patch: faces whose centroid has z > -0.2 (a cap with a hole at the bottom).
+  std::vector<std::int32_t> cap;
+  for (std::int32_t f = 0; f < sphere.num_faces(); ++f) {
+    if (sphere.centroid(f).z() > -0.2) cap.push_back(f);
+  }
+  ExactGeodesic whole(sphere), patch(sphere, cap);
+  EXPECT_EQ(patch.num_rejected_faces(), 0);
+  std::mt19937_64 rng(2);
+  int compared = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    SurfacePoint s = random_point(sphere, rng), t = random_point(sphere, rng);
+    if (!patch.contains(s.face) || !patch.contains(t.face)) continue;
+    whole.set_source(s);
+    patch.set_source(s);
+    const double dw = *whole.distance(t), dp = *patch.distance(t);
+    EXPECT_GE(dp, dw - 1e-12);
+    ++compared;
+  }
+  EXPECT_GT(compared, 5);
+  // Outside the patch: no answer.
+  std::int32_t outside = 0;
+  while (patch.contains(outside)) ++outside;
+  EXPECT_FALSE(patch.distance({outside, Eigen::Vector3d::Constant(1.0 / 3.0)}).has_value());
+}
+
+TEST(ExactGeodesic, SymmetricAndTriangleInequalityOnASphere) {
+  const TriMesh sphere = test::make_icosphere(2, 1.0);
+  ExactGeodesic geo(sphere);
+  std::mt19937_64 rng(3);
+  std::vector<SurfacePoint> pts;
+  for (int i = 0; i < 6; ++i) pts.push_back(random_point(sphere, rng));
+  Eigen::MatrixXd d(6, 6);
+  for (int i = 0; i < 6; ++i) {
+    geo.set_source(pts[i]);
+    for (int j = 0; j < 6; ++j) d(i, j) = *geo.distance(pts[j]);
+  }
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(d(i, i), 0.0, 1e-12);
+    for (int j = 0; j < 6; ++j) {
+      EXPECT_NEAR(d(i, j), d(j, i), 1e-9);
+      EXPECT_LE(d(i, j), (position(sphere, pts[i]) - position(sphere, pts[j])).norm() * M_PI / 2 + 1e-9);
+      EXPECT_GE(d(i, j), (position(sphere, pts[i]) - position(sphere, pts[j])).norm() - 1e-12);
+      for (int k = 0; k < 6; ++k) EXPECT_LE(d(i, j), d(i, k) + d(k, j) + 1e-9);
+    }
+  }
+}
+
+TEST(ExactGeodesic, DisconnectedPartsAreUnreachable) {
+  const TriMesh two = test::concatenate(test::make_cube(1.0), test::make_icosphere(1, 0.3));
+  ExactGeodesic geo(two);
+  geo.set_source({0, Eigen::Vector3d::Constant(1.0 / 3.0)});
+  EXPECT_FALSE(geo.distance({13, Eigen::Vector3d::Constant(1.0 / 3.0)}).has_value());
+  EXPECT_TRUE(geo.distance({5, Eigen::Vector3d::Constant(1.0 / 3.0)}).has_value());
+}
+
+}  // namespace
+}  // namespace coverpath
