@@ -12,8 +12,10 @@ add_library(coverpath SHARED
   io/detail/assimp_reader.cpp
   io/detail/cgal_soup_reader.cpp
   io/detail/preflight.cpp
+  geodesic/cluster_geodesics.cpp
   geodesic/exact_geodesic.cpp
   segment/ccvt.cpp
+  tour/tsp.cpp
   segment/segmentation_io.cpp
   pipeline.cpp
 )

@@ -17,6 +17,7 @@ add_executable(coverpath_tests
   cli/cli_test.cpp
   segment/ccvt_test.cpp
   geodesic/exact_geodesic_test.cpp
+  tour/tsp_test.cpp
 )
 coverpath_target_defaults(coverpath_tests)
 target_link_libraries(coverpath_tests PRIVATE coverpath_test_support GTest::gtest_main assimp::assimp TBB::tbb)

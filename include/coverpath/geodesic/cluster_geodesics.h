@@ -1,0 +1,51 @@
+#pragma once
+//! \file cluster_geodesics.h
+//! Algorithm 1, lines 1–7: exact geodesics between the generators of adjacent
+//! clusters, each computed on the small patch of a cluster and its neighbours
+//! instead of on the whole mesh.
+
+#include "coverpath/geodesic/exact_geodesic.h"
+#include "coverpath/segment/ccvt.h"
+
+#include <vector>
+
+namespace coverpath {
+
+//! The geodesic between the generators of two adjacent clusters, a < b.
+struct AdjacentPair {
+  std::int32_t a = 0, b = 0;
+  double length_m = 0.0;
+  GeodesicPath path;  //!< from z_a to z_b
+};
+
+struct ClusterGeodesicsOptions {
+  //! Keep, per generator, the geodesic distance to every face centroid of its
+  //! patch (the coverage metrics use it).
+  bool keep_patch_distances = true;
+};
+
+struct ClusterGeodesics {
+  std::vector<AdjacentPair> pairs;  //!< one per adjacent pair, sorted by (a, b)
+  //! Per generator i: the faces of its patch (its cluster and the adjacent
+  //! ones) and the geodesic distance from z_i to each face's centroid (m;
+  //! -1 where unreachable inside the patch).
+  std::vector<std::vector<std::int32_t>> patch_faces;
+  std::vector<std::vector<float>> patch_distances;
+  std::int64_t unreachable_pairs = 0;  //!< adjacent pairs with no path in either patch
+  std::int64_t rejected_faces = 0;     //!< patch faces CGAL could not hold (non-manifold)
+  std::int64_t patch_faces_total = 0;  //!< sum of patch sizes
+  double seconds = 0.0;
+};
+
+//! One single-source exact run per cluster, from z_i on the patch of V_i and
+//! its neighbours, to every adjacent generator (and every patch centroid).
+//! A pair seen from both patches keeps the shorter length. Parallel over
+//! clusters, deterministic.
+ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
+                                   const ClusterGeodesicsOptions& options = {});
+
+//! The faces of cluster i and of its neighbours, ascending.
+std::vector<std::int32_t> cluster_patch(const Segmentation& seg, std::int32_t i,
+                                        const std::vector<std::vector<std::int32_t>>& faces_of_cluster);
+
+}  // namespace coverpath
