@@ -15,6 +15,8 @@ add_library(coverpath SHARED
   geodesic/cluster_geodesics.cpp
   geodesic/exact_geodesic.cpp
   segment/ccvt.cpp
+  tour/coverage_tour.cpp
+  tour/tour_io.cpp
   tour/tsp.cpp
   segment/segmentation_io.cpp
   pipeline.cpp

@@ -3,6 +3,7 @@
 #include "coverpath/io/artifacts.h"
 #include "coverpath/io/json.h"
 #include "coverpath/segment/segmentation_io.h"
+#include "coverpath/tour/tour_io.h"
 #include "coverpath/version.h"
 
 #include <chrono>
@@ -44,6 +45,18 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     result.timings.push_back({"segment", watch.seconds()});
     report_progress(progress, "segment", 1.0);
   }
+  if (options.last_stage >= Stage::kTour) {
+    report_progress(progress, "geodesics", 0.0);
+    Stopwatch watch;
+    result.geodesics = cluster_geodesics(result.input.mesh, *result.segmentation);
+    result.timings.push_back({"geodesics", watch.seconds()});
+    report_progress(progress, "geodesics", 1.0);
+    report_progress(progress, "tour", 0.0);
+    Stopwatch tour_watch;
+    result.tour = coverage_tour(result.input.mesh, *result.segmentation, *result.geodesics, options.tour);
+    result.timings.push_back({"tour", tour_watch.seconds()});
+    report_progress(progress, "tour", 1.0);
+  }
   return result;
 }
 
@@ -77,6 +90,23 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                          {"merged_pieces", seg.merged_pieces},
                          {"metrics", j["metrics"]},
                          {"seconds", {{"init", seg.seconds_init}, {"lloyd", seg.seconds_lloyd}, {"connect", seg.seconds_connect}}}};
+  }
+  if (result.tour) {
+    const bool repaired = options.read.repair;
+    const auto faces = repaired ? std::span<const std::int32_t>(result.input.original_face) : std::span<const std::int32_t>();
+    const Json j = tour_to_json(*result.tour, *result.geodesics, options.tour, faces);
+    write_file_atomic(out_dir / "path.json", dump_json(j));
+    write_file_atomic(out_dir / "path.ply", tour_ply(*result.tour));
+    report["parameters"]["tour"] = j["parameters"];
+    const ClusterGeodesics& g = *result.geodesics;
+    report["tour"] = {{"length_m", result.tour->length_m},
+                      {"lower_bound_m", result.tour->lower_bound_m},
+                      {"gap_pct", result.tour->gap_pct},
+                      {"adjacent_pairs", g.pairs.size()},
+                      {"unreachable_pairs", g.unreachable_pairs + result.tour->unreachable_pairs},
+                      {"rejected_patch_faces", g.rejected_faces},
+                      {"mean_patch_faces", g.patch_faces.empty() ? 0.0 : double(g.patch_faces_total) / g.patch_faces.size()},
+                      {"seconds", {{"geodesics", g.seconds}, {"dijkstra", result.tour->seconds_dijkstra}, {"tsp", result.tour->seconds_tsp}}}};
   }
   Json timings = Json::object();
   double total = 0.0;

@@ -18,6 +18,7 @@ add_executable(coverpath_tests
   segment/ccvt_test.cpp
   geodesic/exact_geodesic_test.cpp
   tour/tsp_test.cpp
+  tour/coverage_tour_test.cpp
 )
 coverpath_target_defaults(coverpath_tests)
 target_link_libraries(coverpath_tests PRIVATE coverpath_test_support GTest::gtest_main assimp::assimp TBB::tbb)

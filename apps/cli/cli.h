@@ -39,5 +39,6 @@ using Runner = std::function<int()>;
 Runner add_info_command(CLI::App& app, const GlobalFlags& flags);
 Runner add_plan_command(CLI::App& app, const GlobalFlags& flags);
 Runner add_segment_command(CLI::App& app, const GlobalFlags& flags);
+Runner add_tour_command(CLI::App& app, const GlobalFlags& flags);
 
 }  // namespace coverpath::cli

@@ -3,6 +3,7 @@
 #include "mesh_options.h"
 #include "segment_options.h"
 
+#include "coverpath/core/exceptions.h"
 #include "coverpath/io/artifacts.h"
 #include "coverpath/pipeline.h"
 
@@ -22,6 +23,8 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
   struct Args {
     MeshInput input;
     SegmentInput segment;
+    TourOptions tour;
+    bool open = false;
     std::string out;
     bool force = false;
   };
@@ -30,11 +33,23 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
   command->add_option("-o,--out", args->out, "Output folder (created if missing)")->required();
   command->add_flag("--force", args->force, "Write into a non-empty output folder");
   args->segment.add_to(*command);
+  if (last_stage >= Stage::kTour) {
+    command->add_flag("--open", args->open, "Plan an open path instead of a closed tour");
+    command->add_option("--start", args->tour.start_cluster, "Open path: the cluster id it starts at")
+        ->check(CLI::NonNegativeNumber);
+    command->add_option("--tour-time-s", args->tour.time_budget_s, "Tour search budget per part in seconds (default 0.5)")
+        ->check(CLI::PositiveNumber);
+  }
   return [args, &flags, last_stage, name]() {
     PlanOptions options;
     options.read = args->input.read_options();
     options.segment = args->segment.resolved();
     options.last_stage = last_stage;
+    options.tour = args->tour;
+    options.tour.closed = !args->open;
+    if (args->tour.start_cluster >= 0 && !args->open) {
+      throw OptionError("--start needs --open: a closed tour has no start");
+    }
     // Refuse a bad output folder before any work is done.
     prepare_output_dir(args->out, args->force);
     Progress progress(flags);
@@ -42,6 +57,9 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
         run_plan(args->input.path, options, [&](std::string_view stage, double f) { progress.update(stage, f); });
     if (result.segmentation) {
       for (const auto& w : result.segmentation->warnings) spdlog::warn("segment: {}", w);
+    }
+    if (result.tour) {
+      for (const auto& w : result.tour->warnings) spdlog::warn("tour: {}", w);
     }
     spdlog::info("{}: {} faces, units {} ({})", result.input.path.string(), result.input.mesh.num_faces(),
                  to_string(result.input.units), result.input.units_reason);
@@ -54,8 +72,14 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
         std::printf("  segment: %zu clusters, %d iterations%s, RSD %.2f %%, F_unreach %.2f %%\n", s.clusters.size(),
                     s.iterations, s.converged ? "" : " (not converged)", s.metrics.rsd_pct, s.metrics.f_unreach_pct);
       }
+      if (result.tour) {
+        const CoverageTour& t = *result.tour;
+        std::printf("  tour: %s over %zu generators, %.4f m, %.2f %% above the Held-Karp bound; geodesics %.2f s\n",
+                    t.closed ? "closed" : "open", t.order.size(), t.length_m, t.gap_pct, result.geodesics->seconds);
+      }
       std::printf("outputs in %s/\n  report.json\n", std::filesystem::path(args->out).c_str());
       if (result.segmentation) std::printf("  segmentation.json\n  clusters.ply\n");
+      if (result.tour) std::printf("  path.json\n  path.ply\n");
     }
     return 0;
   };
@@ -65,7 +89,13 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
 
 Runner add_plan_command(CLI::App& app, const GlobalFlags& flags) {
   return add_pipeline_command(app, flags, "plan", "Run every stage on a part and write the artifacts to OUT",
-                              Stage::kSegment);
+                              Stage::kTour);
+}
+
+Runner add_tour_command(CLI::App& app, const GlobalFlags& flags) {
+  return add_pipeline_command(app, flags, "tour",
+                              "Segment a part and plan its geodesic coverage tour (Algorithm 1); write to OUT",
+                              Stage::kTour);
 }
 
 Runner add_segment_command(CLI::App& app, const GlobalFlags& flags) {

@@ -12,6 +12,7 @@
 
 #include "coverpath/io/read_mesh.h"
 #include "coverpath/segment/ccvt.h"
+#include "coverpath/tour/coverage_tour.h"
 
 #include <filesystem>
 #include <functional>
@@ -26,12 +27,13 @@ namespace coverpath {
 using ProgressFn = std::function<void(std::string_view stage, double fraction)>;
 
 //! The stages, in pipeline order; a run stops after `PlanOptions::last_stage`.
-enum class Stage { kMesh, kSegment };
+enum class Stage { kMesh, kSegment, kTour };
 
 struct PlanOptions {
   ReadOptions read;
   CcvtOptions segment;
-  Stage last_stage = Stage::kSegment;  //!< the last stage that exists
+  TourOptions tour;
+  Stage last_stage = Stage::kTour;  //!< the last stage that exists
 };
 
 //! Wall time of one stage.
@@ -44,6 +46,8 @@ struct PlanResult {
   LoadedMesh input;
   MeshReport repaired_report;  //!< of the mesh the stages used (equals input.report without --repair)
   std::optional<Segmentation> segmentation;
+  std::optional<ClusterGeodesics> geodesics;
+  std::optional<CoverageTour> tour;
   std::vector<StageTiming> timings;
 };
 
@@ -53,7 +57,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
 
 //! Writes the run's artifacts into `out_dir` (prepared with prepare_output_dir):
 //! report.json, and per stage that ran its files: segmentation.json and
-//! clusters.ply (docs/artifacts.md).
+//! clusters.ply; path.json and path.ply (docs/artifacts.md).
 void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                           const std::filesystem::path& out_dir);
 

@@ -375,7 +375,7 @@ double held_karp_bound(const CostMatrix& cost, double upper, int iterations) {
     ++degree[v1];
     ++degree[v2];
     const double value = tree + e1 + e2 - 2.0 * std::accumulate(pi.begin(), pi.end(), 0.0);
-    if (value > best + 1e-12 * std::abs(best)) {
+    if (it == 0 || value > best + 1e-12 * std::abs(best)) {
       best = value;
       since_improvement = 0;
     } else if (++since_improvement >= 10) {
@@ -408,10 +408,11 @@ TspResult solve_tsp(const CostMatrix& input, const TspOptions& options) {
   // reach (only from `start` when one is given).
   CostMatrix d = input;
   std::int32_t dummy = -1;
+  double big = 0.0;
   if (!options.closed) {
     dummy = n0;
     d.conservativeResize(n0 + 1, n0 + 1);
-    const double big = 10.0 * (input.maxCoeff() + 1.0) * n0;
+    big = 10.0 * (input.maxCoeff() + 1.0) * n0;
     for (std::int32_t v = 0; v < n0; ++v) {
       const double w = options.start < 0 || v == options.start ? 0.0 : big;
       d(dummy, v) = d(v, dummy) = w;
@@ -430,7 +431,7 @@ TspResult solve_tsp(const CostMatrix& input, const TspOptions& options) {
 
   // Iterated local search: kick, repair, keep if not worse.
   std::mt19937_64 rng(options.seed);
-  const std::int64_t max_kicks = options.max_kicks >= 0 ? options.max_kicks : 200LL * n;
+  const std::int64_t max_kicks = options.max_kicks >= 0 ? options.max_kicks : 50LL * n;
   for (std::int64_t k = 0; k < max_kicks && n > 12; ++k) {
     if ((k & 15) == 0 && std::chrono::duration<double>(Clock::now() - start_time).count() > options.time_budget_s) {
       result.budget_hit = true;
@@ -468,8 +469,10 @@ TspResult solve_tsp(const CostMatrix& input, const TspOptions& options) {
   result.order = std::move(best);
   result.length = tour_length(input, result.order, options.closed);
   result.lower_bound = held_karp_bound(d, best_length);
-  // Open paths: the bound is on the augmented instance, whose optimum is the
-  // path's optimum (the dummy's two edges cost nothing in it).
+  // Open paths: the bound is on the augmented instance. Without a start its
+  // optimum is the path's optimum; with one, every tour pays `big` exactly
+  // once (the dummy's edge to the path's other end), so subtract it.
+  if (!options.closed && options.start >= 0) result.lower_bound -= big;
   result.gap_pct = result.lower_bound > 0.0 ? 100.0 * (result.length / result.lower_bound - 1.0) : 0.0;
   result.seconds = std::chrono::duration<double>(Clock::now() - start_time).count();
   return result;

@@ -99,6 +99,13 @@ TEST_F(Cli, PlanWritesReportAndRefusesNonEmptyOut) {
   EXPECT_EQ(report["mesh"]["faces"], 320);
   EXPECT_TRUE(report["timings_s"].contains("read_mesh"));
   EXPECT_TRUE(report["parameters"].contains("units"));
+  for (const char* file : {"segmentation.json", "clusters.ply", "path.json", "path.ply"}) {
+    EXPECT_TRUE(fs::exists(dir / "out" / file)) << file;
+  }
+  const auto path = nlohmann::json::parse(test::read_text(dir / "out" / "path.json"));
+  EXPECT_EQ(path["closed"], true);
+  EXPECT_GE(path["gap_pct"].get<double>(), 0.0);
+  EXPECT_EQ(path["order"].size(), report["segment"]["num_clusters"].get<std::size_t>());
 
   const CliRun again = run("plan " + (dir / "part.stl").string() + " -o " + out, dir);
   EXPECT_EQ(again.code, exit_code(ErrorKind::kOutputExists));
@@ -110,6 +117,11 @@ TEST_F(Cli, PlanWritesReportAndRefusesNonEmptyOut) {
     EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
   }
   test::write_text(dir / "file", "x");
+  const CliRun start_closed = run("plan --force --start 1 " + (dir / "part.stl").string() + " -o " + out, dir);
+  EXPECT_EQ(start_closed.code, exit_code(ErrorKind::kInvalidOption)) << start_closed.err;
+  const CliRun open = run("tour --force --open --start 1 " + (dir / "part.stl").string() + " -o " + out, dir);
+  EXPECT_EQ(open.code, 0) << open.err;
+  EXPECT_EQ(nlohmann::json::parse(test::read_text(dir / "out" / "path.json"))["order"][0], 1);
   const CliRun not_dir = run("plan " + (dir / "part.stl").string() + " -o " + (dir / "file").string(), dir);
   EXPECT_EQ(not_dir.code, exit_code(ErrorKind::kOutputFailed));
 }

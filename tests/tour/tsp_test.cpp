@@ -72,6 +72,8 @@ TEST(Tsp, SmallInstancesAreOptimal) {
     const TspResult from2 = solve_tsp(d, {.closed = false, .start = 2, .seed = seed});
     EXPECT_EQ(from2.order.front(), 2);
     EXPECT_NEAR(from2.length, optimum(d, false, 2), 1e-9) << "open from 2, n=" << n;
+    EXPECT_LE(from2.lower_bound, optimum(d, false, 2) + 1e-9);
+    EXPECT_GE(from2.gap_pct, -1e-9);
   }
 }
 
@@ -90,6 +92,8 @@ TEST(Tsp, LargerInstancesAreCloseToTheBound) {
   const TspResult r = solve_tsp(d, {.time_budget_s = 5.0, .max_kicks = 20000});
   expect_permutation(r.order, 300);
   EXPECT_NEAR(r.length, tour_length(d, r.order, true), 1e-9);
+  EXPECT_GT(r.lower_bound, 0.0);
+  EXPECT_LE(r.lower_bound, r.length);
   EXPECT_GE(r.gap_pct, 0.0);
   EXPECT_LT(r.gap_pct, 3.0);  // HK bound is within ~1 % of optimal on random Euclidean instances
 }

@@ -1,0 +1,61 @@
+#pragma once
+//! \file coverage_tour.h
+//! Algorithm 1, lines 8–15: complete the generator graph with Dijkstra, solve
+//! the tour, and lay its geodesic polyline on the surface.
+
+#include "coverpath/geodesic/cluster_geodesics.h"
+#include "coverpath/tour/tsp.h"
+
+#include <string>
+#include <vector>
+
+namespace coverpath {
+
+struct TourOptions {
+  bool closed = true;                //!< closed tour; false: an open path
+  std::int32_t start_cluster = -1;   //!< open path: the cluster it starts at (-1: the best start)
+  double time_budget_s = 0.5;        //!< TSP search budget per part (s)
+  std::uint64_t seed = 1;
+};
+
+//! The tour over the generators of one edge-connected part of the mesh.
+struct PartTour {
+  std::int32_t part = 0;
+  std::vector<std::int32_t> order;  //!< cluster ids in visiting order
+  double length_m = 0.0;
+  double lower_bound_m = 0.0;
+  double gap_pct = 0.0;
+  std::int64_t kicks = 0;
+  bool budget_hit = false;
+};
+
+struct CoverageTour {
+  bool closed = true;
+  std::vector<PartTour> parts;      //!< in ascending part id (the order they are joined in)
+  std::vector<std::int32_t> order;  //!< all clusters: the parts' orders one after another
+  double length_m = 0.0;            //!< sum over parts
+  double lower_bound_m = 0.0;       //!< sum over parts
+  double gap_pct = 0.0;             //!< 100·(length / bound − 1)
+  //! The tour on the surface: points (m) with a face each lies on. Parts follow
+  //! each other; `polyline_part_starts` gives the index where each part begins
+  //! (no surface path joins two parts).
+  std::vector<Eigen::Vector3d> polyline;
+  std::vector<std::int32_t> polyline_faces;
+  std::vector<std::int32_t> polyline_part_starts;
+  double polyline_length_m = 0.0;   //!< sum of segment lengths within parts
+  std::int64_t unreachable_pairs = 0;  //!< generator pairs of a part with no path in the graph
+  std::vector<std::string> warnings;
+  double seconds_dijkstra = 0.0, seconds_tsp = 0.0;
+};
+
+//! Geodesic cost matrix of one part's generators (Dijkstra over the adjacent
+//! pairs), in the order of `clusters`. Unreachable pairs are +infinity.
+CostMatrix generator_cost_matrix(const ClusterGeodesics& geodesics, const std::vector<std::int32_t>& clusters,
+                                 std::int32_t num_clusters);
+
+//! Plans one tour per part and its polyline. Throws OptionError for a
+//! start_cluster out of range.
+CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const ClusterGeodesics& geodesics,
+                           const TourOptions& options = {});
+
+}  // namespace coverpath

@@ -1,0 +1,203 @@
+#include "coverpath/tour/coverage_tour.h"
+
+#include "coverpath/core/exceptions.h"
+
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <limits>
+#include <queue>
+
+namespace coverpath {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Graph {
+  // adjacency: cluster -> (neighbour cluster, pair index)
+  std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> adj;
+};
+
+Graph build_graph(const ClusterGeodesics& g, std::int32_t m) {
+  Graph graph;
+  graph.adj.resize(m);
+  for (std::size_t p = 0; p < g.pairs.size(); ++p) {
+    graph.adj[g.pairs[p].a].emplace_back(g.pairs[p].b, static_cast<std::int32_t>(p));
+    graph.adj[g.pairs[p].b].emplace_back(g.pairs[p].a, static_cast<std::int32_t>(p));
+  }
+  return graph;
+}
+
+// Single-source Dijkstra over the generator graph; `pred` holds the pair used
+// to reach each node. Stops early once `stop` is settled (when >= 0).
+void dijkstra(const Graph& graph, const ClusterGeodesics& g, std::int32_t source, std::vector<double>& dist,
+              std::vector<std::int32_t>& pred, std::int32_t stop = -1) {
+  std::fill(dist.begin(), dist.end(), kInf);
+  std::fill(pred.begin(), pred.end(), -1);
+  using Item = std::pair<double, std::int32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+  dist[source] = 0.0;
+  heap.emplace(0.0, source);
+  while (!heap.empty()) {
+    const auto [d, u] = heap.top();
+    heap.pop();
+    if (d > dist[u]) continue;
+    if (u == stop) return;
+    for (const auto& [v, p] : graph.adj[u]) {
+      const double nd = d + g.pairs[p].length_m;
+      if (nd < dist[v] || (nd == dist[v] && pred[v] >= 0 && p < pred[v])) {
+        dist[v] = nd;
+        pred[v] = p;
+        heap.emplace(nd, v);
+      }
+    }
+  }
+}
+
+// Appends the geodesic from cluster u to cluster v (adjacent pairs chained
+// along the Dijkstra path) to the polyline; the first point is skipped when
+// the polyline already ends there.
+void append_path(const Graph& graph, const ClusterGeodesics& g, std::int32_t u, std::int32_t v,
+                 std::vector<double>& dist, std::vector<std::int32_t>& pred, CoverageTour& tour) {
+  dijkstra(graph, g, u, dist, pred, v);
+  if (dist[v] == kInf) return;
+  std::vector<std::int32_t> chain;  // pair indices from v back to u
+  for (std::int32_t x = v; x != u;) {
+    const AdjacentPair& pair = g.pairs[pred[x]];
+    chain.push_back(pred[x]);
+    x = pair.a == x ? pair.b : pair.a;
+  }
+  std::int32_t at = u;
+  for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+    const AdjacentPair& pair = g.pairs[*it];
+    const bool forward = pair.a == at;
+    const auto& pts = pair.path.points;
+    const auto& faces = pair.path.faces;
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      const std::size_t i = forward ? k : pts.size() - 1 - k;
+      if (k == 0 && !tour.polyline.empty() && static_cast<std::int32_t>(tour.polyline.size()) >
+                                                   tour.polyline_part_starts.back()) {
+        continue;  // the junction point is already there
+      }
+      tour.polyline.push_back(pts[i]);
+      tour.polyline_faces.push_back(faces[i]);
+    }
+    at = forward ? pair.b : pair.a;
+  }
+}
+
+}  // namespace
+
+CostMatrix generator_cost_matrix(const ClusterGeodesics& g, const std::vector<std::int32_t>& clusters,
+                                 std::int32_t num_clusters) {
+  const Graph graph = build_graph(g, num_clusters);
+  const auto k = static_cast<Eigen::Index>(clusters.size());
+  CostMatrix cost(k, k);
+  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, k, 4), [&](const auto& range) {
+    std::vector<double> dist(static_cast<std::size_t>(num_clusters));
+    std::vector<std::int32_t> pred(static_cast<std::size_t>(num_clusters));
+    for (Eigen::Index i = range.begin(); i != range.end(); ++i) {
+      dijkstra(graph, g, clusters[i], dist, pred);
+      for (Eigen::Index j = 0; j < k; ++j) cost(i, j) = dist[clusters[j]];
+    }
+  });
+  // Exact symmetry: Dijkstra from both ends can differ in the last bit.
+  for (Eigen::Index i = 0; i < k; ++i)
+    for (Eigen::Index j = i + 1; j < k; ++j) cost(i, j) = cost(j, i) = std::min(cost(i, j), cost(j, i));
+  return cost;
+}
+
+CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const ClusterGeodesics& g,
+                           const TourOptions& options) {
+  (void)mesh;
+  const auto m = static_cast<std::int32_t>(seg.clusters.size());
+  if (options.start_cluster >= m || options.start_cluster < -1) {
+    throw OptionError("--start " + std::to_string(options.start_cluster) + " is not a cluster id (0 .. " +
+                      std::to_string(m - 1) + ")");
+  }
+  CoverageTour tour;
+  tour.closed = options.closed;
+  std::vector<std::vector<std::int32_t>> members(seg.num_parts);
+  for (const Cluster& c : seg.clusters) members[c.part].push_back(c.id);
+  const Graph graph = build_graph(g, m);
+  std::vector<double> dist(static_cast<std::size_t>(m));
+  std::vector<std::int32_t> pred(static_cast<std::size_t>(m));
+
+  for (std::int32_t p = 0; p < seg.num_parts; ++p) {
+    const auto& ids = members[p];
+    if (ids.empty()) continue;
+    auto t = Clock::now();
+    CostMatrix cost = generator_cost_matrix(g, ids, m);
+    tour.seconds_dijkstra += seconds_since(t);
+    // Pairs the graph cannot join (a patch CGAL could not hold): keep them
+    // solvable with a prohibitive cost and say so.
+    std::int64_t unreachable = 0;
+    double finite_max = 0.0;
+    for (Eigen::Index i = 0; i < cost.size(); ++i)
+      if (std::isfinite(cost.data()[i])) finite_max = std::max(finite_max, cost.data()[i]);
+    for (Eigen::Index i = 0; i < cost.rows(); ++i)
+      for (Eigen::Index j = 0; j < cost.cols(); ++j)
+        if (!std::isfinite(cost(i, j))) {
+          cost(i, j) = 10.0 * (finite_max + 1.0) * static_cast<double>(ids.size());
+          unreachable += i < j;
+        }
+    tour.unreachable_pairs += unreachable;
+    if (unreachable > 0) {
+      tour.warnings.push_back("part " + std::to_string(p) + ": " + std::to_string(unreachable) +
+                              " generator pairs have no geodesic through the cluster graph (non-manifold patches); "
+                              "the tour jumps there");
+    }
+    t = Clock::now();
+    std::int32_t start = -1;
+    if (!options.closed && options.start_cluster >= 0 && seg.clusters[options.start_cluster].part == p) {
+      start = static_cast<std::int32_t>(std::find(ids.begin(), ids.end(), options.start_cluster) - ids.begin());
+    }
+    const TspResult r = solve_tsp(cost, {.closed = options.closed,
+                                         .start = start,
+                                         .time_budget_s = options.time_budget_s,
+                                         .seed = options.seed});
+    tour.seconds_tsp += seconds_since(t);
+    PartTour part;
+    part.part = p;
+    for (const std::int32_t local : r.order) part.order.push_back(ids[local]);
+    part.length_m = r.length;
+    part.lower_bound_m = r.lower_bound;
+    part.gap_pct = r.gap_pct;
+    part.kicks = r.kicks;
+    part.budget_hit = r.budget_hit;
+    tour.length_m += r.length;
+    tour.lower_bound_m += r.lower_bound;
+    tour.order.insert(tour.order.end(), part.order.begin(), part.order.end());
+
+    // The part's polyline.
+    tour.polyline_part_starts.push_back(static_cast<std::int32_t>(tour.polyline.size()));
+    const auto& order = part.order;
+    if (order.size() == 1) {
+      const Cluster& c = seg.clusters[order[0]];
+      tour.polyline.push_back(c.generator);
+      tour.polyline_faces.push_back(c.generator_face);
+    }
+    const std::size_t legs = options.closed && order.size() > 1 ? order.size() : order.size() - 1;
+    for (std::size_t k = 0; k < legs; ++k) {
+      append_path(graph, g, order[k], order[(k + 1) % order.size()], dist, pred, tour);
+    }
+    tour.parts.push_back(std::move(part));
+  }
+  for (std::size_t p = 0; p < tour.polyline_part_starts.size(); ++p) {
+    const std::size_t begin = static_cast<std::size_t>(tour.polyline_part_starts[p]);
+    const std::size_t end = p + 1 < tour.polyline_part_starts.size()
+                                ? static_cast<std::size_t>(tour.polyline_part_starts[p + 1])
+                                : tour.polyline.size();
+    for (std::size_t i = begin + 1; i < end; ++i) tour.polyline_length_m += (tour.polyline[i] - tour.polyline[i - 1]).norm();
+  }
+  tour.gap_pct = tour.lower_bound_m > 0.0 ? 100.0 * (tour.length_m / tour.lower_bound_m - 1.0) : 0.0;
+  if (seg.num_parts > 1) {
+    tour.warnings.push_back("the mesh has " + std::to_string(seg.num_parts) +
+                            " separate parts: no geodesic joins them, so each gets its own tour, joined in part order");
+  }
+  return tour;
+}
+
+}  // namespace coverpath

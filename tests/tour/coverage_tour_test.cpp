@@ -1,0 +1,150 @@
+#include "coverpath/tour/coverage_tour.h"
+
+#include "coverpath/core/exceptions.h"
+#include "coverpath/io/read_mesh.h"
+#include "coverpath/tour/tour_io.h"
+#include "support/fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+namespace coverpath {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool on_face(const TriMesh& mesh, std::int32_t f, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d a = mesh.vertex(mesh.faces()(f, 0)), b = mesh.vertex(mesh.faces()(f, 1)),
+                        c = mesh.vertex(mesh.faces()(f, 2));
+  const Eigen::Vector3d n = (b - a).cross(c - a);
+  const double tol = 1e-9 * mesh.diagonal();
+  if (std::abs(n.normalized().dot(p - a)) > tol) return false;
+  const double area2 = n.squaredNorm();
+  const double u = (c - b).cross(p - b).dot(n) / area2, v = (a - c).cross(p - c).dot(n) / area2;
+  return u >= -1e-7 && v >= -1e-7 && 1 - u - v >= -1e-7;
+}
+
+void expect_valid_tour(const TriMesh& mesh, const Segmentation& seg, const ClusterGeodesics& g, const CoverageTour& t) {
+  const auto m = static_cast<std::int32_t>(seg.clusters.size());
+  // Every generator exactly once.
+  ASSERT_EQ(static_cast<std::int32_t>(t.order.size()), m);
+  EXPECT_EQ(std::set<std::int32_t>(t.order.begin(), t.order.end()).size(), static_cast<std::size_t>(m));
+  // Lengths: per part, the sum of matrix entries along its order.
+  double total = 0.0;
+  for (const PartTour& p : t.parts) {
+    std::vector<std::int32_t> ids;
+    for (const auto& c : seg.clusters)
+      if (c.part == p.part) ids.push_back(c.id);
+    const CostMatrix cost = generator_cost_matrix(g, ids, m);
+    // The completed matrix is a metric.
+    for (Eigen::Index i = 0; i < cost.rows(); ++i) {
+      EXPECT_EQ(cost(i, i), 0.0);
+      for (Eigen::Index j = 0; j < cost.rows(); ++j) {
+        EXPECT_EQ(cost(i, j), cost(j, i));
+        for (Eigen::Index k = 0; k < cost.rows(); ++k) EXPECT_LE(cost(i, j), cost(i, k) + cost(k, j) + 1e-12);
+      }
+    }
+    std::vector<std::int32_t> local;
+    for (const auto c : p.order) local.push_back(static_cast<std::int32_t>(std::find(ids.begin(), ids.end(), c) - ids.begin()));
+    EXPECT_NEAR(p.length_m, tour_length(cost, local, t.closed), 1e-12 * (1 + p.length_m));
+    EXPECT_GE(p.gap_pct, -1e-9);
+    EXPECT_LE(p.lower_bound_m, p.length_m * (1 + 1e-12));
+    total += p.length_m;
+  }
+  EXPECT_NEAR(total, t.length_m, 1e-12 * (1 + total));
+  // The polyline lies on the surface, runs through the generators in order and
+  // is exactly as long as the tour.
+  ASSERT_EQ(t.polyline.size(), t.polyline_faces.size());
+  for (std::size_t i = 0; i < t.polyline.size(); ++i) {
+    ASSERT_GE(t.polyline_faces[i], 0);
+    EXPECT_TRUE(on_face(mesh, t.polyline_faces[i], t.polyline[i])) << "point " << i;
+  }
+  EXPECT_NEAR(t.polyline_length_m, t.length_m, 1e-9 * (1 + t.length_m));
+  for (std::size_t p = 0; p < t.parts.size(); ++p) {
+    const auto begin = static_cast<std::size_t>(t.polyline_part_starts[p]);
+    const auto& first = seg.clusters[t.parts[p].order.front()].generator;
+    EXPECT_LT((t.polyline[begin] - first).norm(), 1e-9);
+    const std::size_t end = p + 1 < t.parts.size() ? static_cast<std::size_t>(t.polyline_part_starts[p + 1]) : t.polyline.size();
+    const auto& last = seg.clusters[t.closed ? t.parts[p].order.front() : t.parts[p].order.back()].generator;
+    EXPECT_LT((t.polyline[end - 1] - last).norm(), 1e-9);
+  }
+}
+
+TEST(CoverageTour, SphereClosedAndOpen) {
+  const TriMesh sphere = test::make_icosphere(4, 0.05);
+  const Segmentation seg = segment_ccvt(sphere, {.num_clusters = 40});
+  const ClusterGeodesics g = cluster_geodesics(sphere, seg);
+  EXPECT_EQ(g.unreachable_pairs, 0);
+  EXPECT_EQ(g.rejected_faces, 0);
+  // Every adjacent pair once, and each polyline joins its generators.
+  std::size_t adjacent = 0;
+  for (const auto& c : seg.clusters) adjacent += c.neighbors.size();
+  EXPECT_EQ(g.pairs.size(), adjacent / 2);
+  for (const AdjacentPair& p : g.pairs) {
+    EXPECT_LT(p.a, p.b);
+    EXPECT_LT((p.path.points.front() - seg.clusters[p.a].generator).norm(), 1e-9);
+    EXPECT_LT((p.path.points.back() - seg.clusters[p.b].generator).norm(), 1e-9);
+    EXPECT_GE(p.length_m, (seg.clusters[p.a].generator - seg.clusters[p.b].generator).norm() - 1e-12);
+  }
+  const CoverageTour closed = coverage_tour(sphere, seg, g);
+  expect_valid_tour(sphere, seg, g, closed);
+  const CoverageTour open = coverage_tour(sphere, seg, g, {.closed = false, .start_cluster = 7});
+  expect_valid_tour(sphere, seg, g, open);
+  EXPECT_EQ(open.order.front(), 7);
+  EXPECT_LT(open.length_m, closed.length_m);
+  EXPECT_THROW(coverage_tour(sphere, seg, g, {.closed = false, .start_cluster = 40}), OptionError);
+}
+
+TEST(CoverageTour, PatchDistancesMatchTheWholeMesh) {
+  const TriMesh sphere = test::make_icosphere(3, 0.05);
+  const Segmentation seg = segment_ccvt(sphere, {.num_clusters = 24});
+  const ClusterGeodesics g = cluster_geodesics(sphere, seg);
+  ExactGeodesic whole(sphere);
+  int equal = 0;
+  for (const AdjacentPair& p : g.pairs) {
+    const Cluster &a = seg.clusters[p.a], &b = seg.clusters[p.b];
+    whole.set_source({a.generator_face, a.generator_barycentric});
+    const double dw = *whole.distance({b.generator_face, b.generator_barycentric});
+    EXPECT_GE(p.length_m, dw * (1 - 1e-12));
+    equal += std::abs(p.length_m - dw) <= 1e-9 * dw;
+  }
+  EXPECT_GE(equal, static_cast<int>(0.9 * g.pairs.size()));
+}
+
+TEST(CoverageTour, SeparatePartsGetSeparateTours) {
+  TriMesh b = test::make_icosphere(3, 0.03);
+  const TriMesh shifted(b.vertices().rowwise() + Eigen::RowVector3d(0.2, 0, 0), b.faces());
+  const TriMesh two = test::concatenate(test::make_icosphere(3, 0.04), shifted);
+  const Segmentation seg = segment_ccvt(two, {.num_clusters = 30});
+  const ClusterGeodesics g = cluster_geodesics(two, seg);
+  const CoverageTour t = coverage_tour(two, seg, g);
+  ASSERT_EQ(t.parts.size(), 2u);
+  ASSERT_EQ(t.polyline_part_starts.size(), 2u);
+  expect_valid_tour(two, seg, g, t);
+  EXPECT_FALSE(t.warnings.empty());
+  // No path joins the parts: no geodesic pair crosses.
+  for (const AdjacentPair& p : g.pairs) EXPECT_EQ(seg.clusters[p.a].part, seg.clusters[p.b].part);
+  const Json j = tour_to_json(t, g, {});
+  EXPECT_EQ(j["order"].size(), 30u);
+  EXPECT_EQ(j["parts"].size(), 2u);
+  EXPECT_FALSE(tour_ply(t).empty());
+}
+
+TEST(CoverageTourCatalogue, OpenMultiPartAndRealParts) {
+  const fs::path dir = test::catalogue_dir();
+  if (dir.empty()) GTEST_SKIP() << "COVERPATH_TEST_MESHES is not set";
+  for (const char* name : {"tiny_blobby_3cc.ply", "tiny_elephant_with_holes.ply", "tiny_prusa_y_belt_idler.stl",
+                           "prusa_fan_shroud.stl", "tiny_knight.ply", "prusa_extruder_motor_plate.stl"}) {
+    SCOPED_TRACE(name);
+    const LoadedMesh loaded = read_mesh(dir / name);
+    const Segmentation seg = segment_ccvt(loaded.mesh, {.num_clusters = 60});
+    const ClusterGeodesics g = cluster_geodesics(loaded.mesh, seg);
+    const CoverageTour t = coverage_tour(loaded.mesh, seg, g, {.time_budget_s = 0.2});
+    EXPECT_EQ(t.parts.size(), static_cast<std::size_t>(seg.num_parts));
+    if (g.unreachable_pairs == 0 && t.unreachable_pairs == 0) expect_valid_tour(loaded.mesh, seg, g, t);
+  }
+}
+
+}  // namespace
+}  // namespace coverpath
