@@ -7,3 +7,7 @@ target_link_libraries(bench_io PRIVATE coverpath::coverpath benchmark::benchmark
 add_executable(bench_segment bench_segment.cpp)
 coverpath_target_defaults(bench_segment)
 target_link_libraries(bench_segment PRIVATE coverpath::coverpath CGAL::CGAL)
+
+add_executable(bench_tour bench_tour.cpp)
+coverpath_target_defaults(bench_tour)
+target_link_libraries(bench_tour PRIVATE coverpath::coverpath)

@@ -1,12 +1,86 @@
 #include "coverpath/geodesic/cluster_geodesics.h"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
-#include <map>
+#include <limits>
+#include <queue>
 
 namespace coverpath {
+namespace {
+
+// The faces of `patch` a shortest path from z_i to an adjacent generator can
+// touch. U_j, an upper bound of the patch geodesic to z_j, comes from Dijkstra
+// over the patch's faces along true surface paths (z_i to its face centroid,
+// centroid to centroid through the midpoint of the shared edge, centroid to
+// z_j). A face no such path can reach is dropped (see below).
+std::vector<std::int32_t> crop_patch(const TriMesh& mesh, const Segmentation& seg, std::int32_t i,
+                                     const std::vector<std::int32_t>& patch, double exact_radius,
+                                     std::vector<std::int32_t>& local) {
+  const Cluster& ci = seg.clusters[i];
+  const auto n = static_cast<std::int32_t>(patch.size());
+  for (std::int32_t k = 0; k < n; ++k) local[patch[k]] = k;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> dist(static_cast<std::size_t>(n), inf);
+  using Item = std::pair<double, std::int32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+  const std::int32_t s = local[ci.generator_face];
+  dist[s] = (ci.generator - mesh.centroid(ci.generator_face)).norm();
+  heap.emplace(dist[s], s);
+  while (!heap.empty()) {
+    const auto [d, k] = heap.top();
+    heap.pop();
+    if (d > dist[k]) continue;
+    const std::int32_t f = patch[k];
+    for (int c = 0; c < 3; ++c) {
+      const std::int32_t e = mesh.face_edges()(f, c);
+      const Eigen::Vector3d mid =
+          0.5 * (mesh.vertex(mesh.edge_vertices()(e, 0)) + mesh.vertex(mesh.edge_vertices()(e, 1)));
+      const double to_mid = d + (mesh.centroid(f) - mid).norm();
+      for (const std::int32_t g : mesh.edge_faces().row(e)) {
+        const std::int32_t kg = local[g];
+        if (g == f || kg < 0) continue;
+        const double nd = to_mid + (mid - mesh.centroid(g)).norm();
+        if (nd < dist[kg]) {
+          dist[kg] = nd;
+          heap.emplace(nd, kg);
+        }
+      }
+    }
+  }
+  // A path of length <= U_j from z_i to z_j stays in the ellipsoid
+  // |p - z_i| + |p - z_j| <= U_j; a face matters if it meets one of these, or
+  // the ball of radius r around z_i where distances must be exact.
+  std::vector<std::pair<Eigen::Vector3d, double>> ellipsoids;
+  bool bounded = true;
+  for (const std::int32_t j : ci.neighbors) {
+    const Cluster& cj = seg.clusters[j];
+    const double u = dist[local[cj.generator_face]] + (mesh.centroid(cj.generator_face) - cj.generator).norm();
+    bounded = bounded && std::isfinite(u);
+    ellipsoids.emplace_back(cj.generator, u);
+  }
+  std::vector<std::int32_t> kept;
+  if (!bounded) {
+    kept = patch;
+  } else {
+    for (const std::int32_t f : patch) {
+      double size = 0.0;
+      for (int c = 0; c < 3; ++c) size = std::max(size, (mesh.vertex(mesh.faces()(f, c)) - mesh.centroid(f)).norm());
+      const double to_source = (mesh.centroid(f) - ci.generator).norm();
+      bool keep = to_source <= exact_radius + size;
+      for (std::size_t k = 0; k < ellipsoids.size() && !keep; ++k) {
+        keep = to_source + (mesh.centroid(f) - ellipsoids[k].first).norm() <= ellipsoids[k].second + 2.0 * size;
+      }
+      if (keep) kept.push_back(f);
+    }
+  }
+  for (const std::int32_t f : patch) local[f] = -1;
+  return kept;
+}
+
+}  // namespace
 
 std::vector<std::int32_t> cluster_patch(const Segmentation& seg, std::int32_t i,
                                         const std::vector<std::vector<std::int32_t>>& faces_of_cluster) {
@@ -29,12 +103,23 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
   out.patch_distances.resize(m);
   // Per cluster i, the runs to its neighbours (in neighbour order).
   std::vector<std::vector<std::optional<GeodesicPath>>> runs(m);
-  std::vector<std::int64_t> rejected(m, 0);
+  std::vector<std::int64_t> rejected(m, 0), cropped(m, 0);
+  tbb::enumerable_thread_specific<std::vector<std::int32_t>> scratch(
+      [&] { return std::vector<std::int32_t>(static_cast<std::size_t>(mesh.num_faces()), -1); });
   tbb::parallel_for(tbb::blocked_range<std::int32_t>(0, m, 1), [&](const auto& range) {
     for (std::int32_t i = range.begin(); i != range.end(); ++i) {
       const Cluster& ci = seg.clusters[i];
       std::vector<std::int32_t> patch = cluster_patch(seg, i, faces_of_cluster);
-      ExactGeodesic geo(mesh, patch);
+      std::vector<std::int32_t> used =
+          options.crop_patches ? crop_patch(mesh, seg, i, patch, options.exact_radius_m, scratch.local()) : patch;
+      ExactGeodesic geo(mesh, used);
+      if (geo.num_rejected_faces() > 0 && used.size() < patch.size()) {
+        // Cropping made a vertex non-manifold (a bow tie CGAL cannot hold),
+        // which could lengthen paths: use the whole patch instead.
+        used = patch;
+        geo = ExactGeodesic(mesh, used);
+      }
+      cropped[i] = static_cast<std::int64_t>(used.size());
       rejected[i] = geo.num_rejected_faces();
       if (!geo.contains(ci.generator_face)) {
         runs[i].assign(ci.neighbors.size(), std::nullopt);
@@ -55,6 +140,7 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
 
   for (std::int32_t i = 0; i < m; ++i) {
     out.rejected_faces += rejected[i];
+    out.cropped_faces_total += cropped[i];
     out.patch_faces_total += static_cast<std::int64_t>(out.patch_faces[i].size());
     const auto& nbrs = seg.clusters[i].neighbors;
     for (std::size_t k = 0; k < nbrs.size(); ++k) {

@@ -431,7 +431,7 @@ TspResult solve_tsp(const CostMatrix& input, const TspOptions& options) {
 
   // Iterated local search: kick, repair, keep if not worse.
   std::mt19937_64 rng(options.seed);
-  const std::int64_t max_kicks = options.max_kicks >= 0 ? options.max_kicks : 50LL * n;
+  const std::int64_t max_kicks = options.max_kicks >= 0 ? options.max_kicks : 20LL * n;
   for (std::int64_t k = 0; k < max_kicks && n > 12; ++k) {
     if ((k & 15) == 0 && std::chrono::duration<double>(Clock::now() - start_time).count() > options.time_budget_s) {
       result.budget_hit = true;

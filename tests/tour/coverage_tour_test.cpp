@@ -112,6 +112,28 @@ TEST(CoverageTour, PatchDistancesMatchTheWholeMesh) {
   EXPECT_GE(equal, static_cast<int>(0.9 * g.pairs.size()));
 }
 
+TEST(CoverageTour, CroppedPatchesGiveTheSameGeodesics) {
+  const TriMesh sphere = test::make_icosphere(5, 0.05);
+  const Segmentation seg = segment_ccvt(sphere, {.num_clusters = 80});
+  const ClusterGeodesics full = cluster_geodesics(sphere, seg, {.crop_patches = false});
+  const ClusterGeodesics cropped = cluster_geodesics(sphere, seg, {.exact_radius_m = 0.01, .crop_patches = true});
+  EXPECT_LT(cropped.cropped_faces_total, full.cropped_faces_total);
+  ASSERT_EQ(full.pairs.size(), cropped.pairs.size());
+  for (std::size_t k = 0; k < full.pairs.size(); ++k) {
+    EXPECT_EQ(full.pairs[k].a, cropped.pairs[k].a);
+    EXPECT_EQ(full.pairs[k].b, cropped.pairs[k].b);
+    EXPECT_NEAR(full.pairs[k].length_m, cropped.pairs[k].length_m, 1e-12);
+  }
+  // Distances to patch centroids agree wherever they are within the exact radius.
+  for (std::size_t i = 0; i < seg.clusters.size(); ++i) {
+    ASSERT_EQ(full.patch_faces[i], cropped.patch_faces[i]);
+    for (std::size_t k = 0; k < full.patch_faces[i].size(); ++k) {
+      const float d = full.patch_distances[i][k];
+      if (d >= 0 && d <= 0.01) EXPECT_NEAR(cropped.patch_distances[i][k], d, 1e-7);
+    }
+  }
+}
+
 TEST(CoverageTour, SeparatePartsGetSeparateTours) {
   TriMesh b = test::make_icosphere(3, 0.03);
   const TriMesh shifted(b.vertices().rowwise() + Eigen::RowVector3d(0.2, 0, 0), b.faces());

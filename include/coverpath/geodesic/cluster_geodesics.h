@@ -22,18 +22,27 @@ struct ClusterGeodesicsOptions {
   //! Keep, per generator, the geodesic distance to every face centroid of its
   //! patch (the coverage metrics use it).
   bool keep_patch_distances = true;
+  //! Patch distances are exact up to at least this radius (the coverage
+  //! metrics need r_c); beyond it they may be -1 (see crop_patches).
+  double exact_radius_m = 0.005 * 1.4142135623730951;
+  //! Crop each patch to the faces that can carry a shortest path to an
+  //! adjacent generator (or lie within exact_radius_m): a Euclidean ball around
+  //! z_i whose radius is an upper bound of those geodesics. Exact, and faster.
+  bool crop_patches = true;
 };
 
 struct ClusterGeodesics {
   std::vector<AdjacentPair> pairs;  //!< one per adjacent pair, sorted by (a, b)
   //! Per generator i: the faces of its patch (its cluster and the adjacent
   //! ones) and the geodesic distance from z_i to each face's centroid (m;
-  //! -1 where unreachable inside the patch).
+  //! -1 where unreachable inside the patch, or cropped away: then farther
+  //! than ClusterGeodesicsOptions::exact_radius_m).
   std::vector<std::vector<std::int32_t>> patch_faces;
   std::vector<std::vector<float>> patch_distances;
   std::int64_t unreachable_pairs = 0;  //!< adjacent pairs with no path in either patch
   std::int64_t rejected_faces = 0;     //!< patch faces CGAL could not hold (non-manifold)
-  std::int64_t patch_faces_total = 0;  //!< sum of patch sizes
+  std::int64_t patch_faces_total = 0;  //!< sum of patch sizes (before cropping)
+  std::int64_t cropped_faces_total = 0;  //!< sum of the faces the exact runs actually used
   double seconds = 0.0;
 };
 

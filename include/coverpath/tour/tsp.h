@@ -17,7 +17,7 @@ struct TspOptions {
   bool closed = true;            //!< a closed tour; false: an open path
   std::int32_t start = -1;       //!< open path: the node it must start at (-1: any)
   double time_budget_s = 0.5;    //!< iterated local search budget (wall time, an upper bound)
-  std::int64_t max_kicks = -1;   //!< ILS kicks at most (-1: 50·n); the run is deterministic unless the budget cuts it
+  std::int64_t max_kicks = -1;   //!< ILS kicks at most (-1: 20·n); the run is deterministic unless the budget cuts it
   std::uint64_t seed = 1;
   std::int32_t neighbours = 12;  //!< candidate list size for 2-opt / Or-opt
 };
