@@ -41,7 +41,19 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
   if (options.last_stage >= Stage::kSegment) {
     report_progress(progress, "segment", 0.0);
     Stopwatch watch;
-    result.segmentation = segment_ccvt(result.input.mesh, options.segment);
+    if (options.segmentation_file.empty()) {
+      result.segmentation = segment_ccvt(result.input.mesh, options.segment);
+    } else {
+      const bool repaired = options.read.repair;
+      result.segmentation = segmentation_from_json(
+          options.segmentation_file, result.input.mesh,
+          repaired ? std::span<const std::int32_t>(result.input.original_face) : std::span<const std::int32_t>(),
+          result.input.report.num_faces);
+      Segmentation& seg = *result.segmentation;
+      const double sigma_e = M_PI * options.segment.nozzle_radius_m * options.segment.nozzle_radius_m;
+      seg.metrics = segmentation_metrics(result.input.mesh, seg.face_cluster, seg.clusters, sigma_e,
+                                         options.segment.unreach_angle_rad);
+    }
     result.timings.push_back({"segment", watch.seconds()});
     report_progress(progress, "segment", 1.0);
   }

@@ -24,6 +24,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     MeshInput input;
     SegmentInput segment;
     TourOptions tour;
+    std::string segmentation_file;
     bool open = false;
     std::string out;
     bool force = false;
@@ -34,6 +35,9 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
   command->add_flag("--force", args->force, "Write into a non-empty output folder");
   args->segment.add_to(*command);
   if (last_stage >= Stage::kTour) {
+    command->add_option("--segmentation", args->segmentation_file,
+                        "Use this segmentation.json (of the same mesh) instead of segmenting")
+        ->check(CLI::ExistingFile);
     command->add_flag("--open", args->open, "Plan an open path instead of a closed tour");
     command->add_option("--start", args->tour.start_cluster, "Open path: the cluster id it starts at")
         ->check(CLI::NonNegativeNumber);
@@ -46,6 +50,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     options.segment = args->segment.resolved();
     options.last_stage = last_stage;
     options.tour = args->tour;
+    options.segmentation_file = args->segmentation_file;
     options.tour.closed = !args->open;
     if (args->tour.start_cluster >= 0 && !args->open) {
       throw OptionError("--start needs --open: a closed tour has no start");

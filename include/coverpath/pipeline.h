@@ -32,6 +32,8 @@ enum class Stage { kMesh, kSegment, kTour };
 struct PlanOptions {
   ReadOptions read;
   CcvtOptions segment;
+  //! Read the clusters from this segmentation.json instead of segmenting.
+  std::filesystem::path segmentation_file;
   TourOptions tour;
   Stage last_stage = Stage::kTour;  //!< the last stage that exists
 };

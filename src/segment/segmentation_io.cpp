@@ -1,8 +1,12 @@
 #include "coverpath/segment/segmentation_io.h"
 
+#include "coverpath/core/exceptions.h"
+
 #include <algorithm>
 #include <cstring>
+#include <fstream>
 #include <numeric>
+#include <set>
 
 namespace coverpath {
 namespace {
@@ -69,6 +73,90 @@ Json segmentation_to_json(const Segmentation& seg, const CcvtOptions& options, s
     j["face_cluster"] = std::move(by_file);
   }
   return j;
+}
+
+Segmentation segmentation_from_json(const std::filesystem::path& path, const TriMesh& mesh,
+                                    std::span<const std::int32_t> original_face, std::int64_t num_file_faces) {
+  auto fail = [&](const std::string& problem) -> void {
+    throw InputError(ErrorKind::kMalformedFile, path.string() + ": " + problem);
+  };
+  std::ifstream in(path);
+  if (!in) throw InputError(ErrorKind::kFileNotFound, path.string() + ": cannot open the segmentation file");
+  Json j;
+  try {
+    j = Json::parse(in);
+  } catch (const std::exception& e) {
+    fail(std::string("is not valid JSON: ") + e.what());
+  }
+  Segmentation seg;
+  try {
+    const auto labels = j.at("face_cluster").get<std::vector<std::int32_t>>();
+    const std::int64_t file_faces = num_file_faces >= 0 ? num_file_faces : mesh.num_faces();
+    if (static_cast<std::int64_t>(labels.size()) != file_faces) {
+      fail("has " + std::to_string(labels.size()) + " face labels but the mesh has " + std::to_string(file_faces) +
+           " faces; it was written for another mesh (or other --repair)");
+    }
+    const auto& clusters = j.at("clusters");
+    const auto m = static_cast<std::int32_t>(clusters.size());
+    if (m == 0) fail("has no clusters");
+    // file face -> mesh face
+    std::vector<std::int32_t> to_mesh(static_cast<std::size_t>(file_faces), -1);
+    for (std::int32_t f = 0; f < mesh.num_faces(); ++f) to_mesh[original_face.empty() ? f : original_face[f]] = f;
+    seg.face_cluster.resize(static_cast<std::size_t>(mesh.num_faces()));
+    for (std::int64_t ff = 0; ff < file_faces; ++ff) {
+      const std::int32_t f = to_mesh[ff];
+      if (f < 0) continue;
+      const std::int32_t c = labels[ff];
+      if (c < 0 || c >= m) fail("face " + std::to_string(ff) + " has cluster " + std::to_string(c) + ", not in 0.." + std::to_string(m - 1));
+      seg.face_cluster[f] = c;
+    }
+    seg.clusters.resize(m);
+    for (std::int32_t c = 0; c < m; ++c) {
+      const auto& jc = clusters[c];
+      Cluster& cl = seg.clusters[c];
+      cl.id = c;
+      const auto g = jc.at("generator").get<std::array<double, 3>>();
+      const auto n = jc.at("normal").get<std::array<double, 3>>();
+      const auto b = jc.at("generator_barycentric").get<std::array<double, 3>>();
+      cl.generator = Eigen::Vector3d(g[0], g[1], g[2]);
+      cl.normal = Eigen::Vector3d(n[0], n[1], n[2]).normalized();
+      cl.generator_barycentric = Eigen::Vector3d(b[0], b[1], b[2]);
+      const auto file_face = jc.at("generator_face").get<std::int64_t>();
+      if (file_face < 0 || file_face >= file_faces || to_mesh[file_face] < 0) fail("cluster " + std::to_string(c) + " has an invalid generator_face");
+      cl.generator_face = to_mesh[file_face];
+      if (seg.face_cluster[cl.generator_face] != c) fail("the generator of cluster " + std::to_string(c) + " lies on a face of another cluster");
+    }
+    seg.iterations = j.value("iterations", 0);
+    seg.converged = j.value("converged", false);
+    seg.energy_history = j.value("energy_history", std::vector<double>{});
+    seg.num_clusters_requested = j.value("num_clusters_requested", m);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    fail(std::string("lacks a key or has a wrong type: ") + e.what());
+  }
+  // Derived data from the labels and the mesh.
+  const auto m = static_cast<std::int32_t>(seg.clusters.size());
+  const std::vector<std::int32_t> part = edge_connected_parts(mesh, &seg.num_parts);
+  std::vector<std::set<std::int32_t>> neighbours(m);
+  for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+    Cluster& cl = seg.clusters[seg.face_cluster[f]];
+    cl.area_m2 += mesh.face_areas()[f];
+    ++cl.num_faces;
+  }
+  for (std::int32_t e = 0; e < mesh.num_edges(); ++e) {
+    const auto faces = mesh.edge_faces().row(e);
+    for (std::size_t a = 0; a < faces.size(); ++a)
+      for (std::size_t b = 0; b < faces.size(); ++b) {
+        const auto ca = seg.face_cluster[faces[a]], cb = seg.face_cluster[faces[b]];
+        if (ca != cb) neighbours[ca].insert(cb);
+      }
+  }
+  for (std::int32_t c = 0; c < m; ++c) {
+    seg.clusters[c].part = part[seg.clusters[c].generator_face];
+    seg.clusters[c].neighbors.assign(neighbours[c].begin(), neighbours[c].end());
+  }
+  return seg;
 }
 
 std::vector<std::array<std::uint8_t, 3>> cluster_colours(const Segmentation& seg) {

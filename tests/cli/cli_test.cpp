@@ -122,6 +122,19 @@ TEST_F(Cli, PlanWritesReportAndRefusesNonEmptyOut) {
   const CliRun open = run("tour --force --open --start 1 " + (dir / "part.stl").string() + " -o " + out, dir);
   EXPECT_EQ(open.code, 0) << open.err;
   EXPECT_EQ(nlohmann::json::parse(test::read_text(dir / "out" / "path.json"))["order"][0], 1);
+  // tour can start from an existing segmentation and keeps its clusters.
+  fs::copy_file(dir / "out" / "segmentation.json", dir / "seg.json");
+  const CliRun reuse = run("tour --force --segmentation " + (dir / "seg.json").string() + " " +
+                               (dir / "part.stl").string() + " -o " + out, dir);
+  EXPECT_EQ(reuse.code, 0) << reuse.err;
+  const auto a = nlohmann::json::parse(test::read_text(dir / "seg.json"));
+  const auto b = nlohmann::json::parse(test::read_text(dir / "out" / "segmentation.json"));
+  EXPECT_EQ(a["face_cluster"], b["face_cluster"]);
+  test::write_text(dir / "bad.json", "{\"face_cluster\": [0, 1]}");
+  const CliRun bad = run("tour --force --segmentation " + (dir / "bad.json").string() + " " +
+                             (dir / "part.stl").string() + " -o " + out, dir);
+  EXPECT_EQ(bad.code, exit_code(ErrorKind::kMalformedFile)) << bad.err;
+  EXPECT_NE(bad.err.find("bad.json"), std::string::npos) << bad.err;
   const CliRun not_dir = run("plan " + (dir / "part.stl").string() + " -o " + (dir / "file").string(), dir);
   EXPECT_EQ(not_dir.code, exit_code(ErrorKind::kOutputFailed));
 }

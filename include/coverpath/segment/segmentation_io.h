@@ -5,6 +5,7 @@
 #include "coverpath/io/json.h"
 #include "coverpath/segment/ccvt.h"
 
+#include <filesystem>
 #include <span>
 #include <string>
 
@@ -15,6 +16,15 @@ namespace coverpath {
 //! the file's triangle count. Pass an empty span when the mesh is the file.
 Json segmentation_to_json(const Segmentation& seg, const CcvtOptions& options,
                           std::span<const std::int32_t> original_face = {}, std::int64_t num_file_faces = -1);
+
+//! Reads a segmentation.json written for `mesh` (the same file, units and
+//! repair), keeping its labels, generators and normals and recomputing areas,
+//! face counts, parts and neighbours from the labels. Throws InputError naming
+//! `path` when the file does not parse, does not match the mesh, or a
+//! generator does not lie in its own cluster.
+Segmentation segmentation_from_json(const std::filesystem::path& path, const TriMesh& mesh,
+                                    std::span<const std::int32_t> original_face = {},
+                                    std::int64_t num_file_faces = -1);
 
 //! clusters.ply: binary little-endian PLY of the mesh with per-face `red`,
 //! `green`, `blue` (adjacent clusters never share a colour) and `cluster`.
