@@ -15,25 +15,38 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// The generator graph in compressed rows, weights inline (Dijkstra's hot loop).
 struct Graph {
-  // adjacency: cluster -> (neighbour cluster, pair index)
-  std::vector<std::vector<std::pair<std::int32_t, std::int32_t>>> adj;
+  struct Arc {
+    std::int32_t to, pair;
+    double length;
+  };
+  std::vector<std::int32_t> offsets;
+  std::vector<Arc> arcs;
 };
 
 Graph build_graph(const ClusterGeodesics& g, std::int32_t m) {
   Graph graph;
-  graph.adj.resize(m);
+  graph.offsets.assign(static_cast<std::size_t>(m) + 1, 0);
+  for (const AdjacentPair& p : g.pairs) {
+    ++graph.offsets[p.a + 1];
+    ++graph.offsets[p.b + 1];
+  }
+  for (std::int32_t v = 0; v < m; ++v) graph.offsets[v + 1] += graph.offsets[v];
+  graph.arcs.resize(2 * g.pairs.size());
+  std::vector<std::int32_t> fill(graph.offsets.begin(), graph.offsets.end() - 1);
   for (std::size_t p = 0; p < g.pairs.size(); ++p) {
-    graph.adj[g.pairs[p].a].emplace_back(g.pairs[p].b, static_cast<std::int32_t>(p));
-    graph.adj[g.pairs[p].b].emplace_back(g.pairs[p].a, static_cast<std::int32_t>(p));
+    const AdjacentPair& pair = g.pairs[p];
+    graph.arcs[fill[pair.a]++] = {pair.b, static_cast<std::int32_t>(p), pair.length_m};
+    graph.arcs[fill[pair.b]++] = {pair.a, static_cast<std::int32_t>(p), pair.length_m};
   }
   return graph;
 }
 
 // Single-source Dijkstra over the generator graph; `pred` holds the pair used
 // to reach each node. Stops early once `stop` is settled (when >= 0).
-void dijkstra(const Graph& graph, const ClusterGeodesics& g, std::int32_t source, std::vector<double>& dist,
-              std::vector<std::int32_t>& pred, std::int32_t stop = -1) {
+void dijkstra(const Graph& graph, std::int32_t source, std::vector<double>& dist, std::vector<std::int32_t>& pred,
+              std::int32_t stop = -1) {
   std::fill(dist.begin(), dist.end(), kInf);
   std::fill(pred.begin(), pred.end(), -1);
   using Item = std::pair<double, std::int32_t>;
@@ -45,12 +58,13 @@ void dijkstra(const Graph& graph, const ClusterGeodesics& g, std::int32_t source
     heap.pop();
     if (d > dist[u]) continue;
     if (u == stop) return;
-    for (const auto& [v, p] : graph.adj[u]) {
-      const double nd = d + g.pairs[p].length_m;
-      if (nd < dist[v] || (nd == dist[v] && pred[v] >= 0 && p < pred[v])) {
-        dist[v] = nd;
-        pred[v] = p;
-        heap.emplace(nd, v);
+    for (std::int32_t a = graph.offsets[u]; a < graph.offsets[u + 1]; ++a) {
+      const Graph::Arc& arc = graph.arcs[a];
+      const double nd = d + arc.length;
+      if (nd < dist[arc.to]) {
+        dist[arc.to] = nd;
+        pred[arc.to] = arc.pair;
+        heap.emplace(nd, arc.to);
       }
     }
   }
@@ -61,7 +75,7 @@ void dijkstra(const Graph& graph, const ClusterGeodesics& g, std::int32_t source
 // the polyline already ends there.
 void append_path(const Graph& graph, const ClusterGeodesics& g, std::int32_t u, std::int32_t v,
                  std::vector<double>& dist, std::vector<std::int32_t>& pred, CoverageTour& tour) {
-  dijkstra(graph, g, u, dist, pred, v);
+  dijkstra(graph, u, dist, pred, v);
   if (dist[v] == kInf) return;
   std::vector<std::int32_t> chain;  // pair indices from v back to u
   for (std::int32_t x = v; x != u;) {
@@ -99,13 +113,22 @@ CostMatrix generator_cost_matrix(const ClusterGeodesics& g, const std::vector<st
     std::vector<double> dist(static_cast<std::size_t>(num_clusters));
     std::vector<std::int32_t> pred(static_cast<std::size_t>(num_clusters));
     for (Eigen::Index i = range.begin(); i != range.end(); ++i) {
-      dijkstra(graph, g, clusters[i], dist, pred);
-      for (Eigen::Index j = 0; j < k; ++j) cost(i, j) = dist[clusters[j]];
+      dijkstra(graph, clusters[i], dist, pred);
+      // Column i (contiguous in Eigen's column-major storage, and owned by
+      // this thread alone): no strided writes, no false sharing.
+      for (Eigen::Index j = 0; j < k; ++j) cost(j, i) = dist[clusters[j]];
     }
   });
   // Exact symmetry: Dijkstra from both ends can differ in the last bit.
-  for (Eigen::Index i = 0; i < k; ++i)
-    for (Eigen::Index j = i + 1; j < k; ++j) cost(i, j) = cost(j, i) = std::min(cost(i, j), cost(j, i));
+  // Done in tiles to keep both the row and the column walk in cache.
+  constexpr Eigen::Index kTile = 64;
+  for (Eigen::Index bi = 0; bi < k; bi += kTile)
+    for (Eigen::Index bj = bi; bj < k; bj += kTile)
+      for (Eigen::Index j = bj; j < std::min(k, bj + kTile); ++j)
+        for (Eigen::Index i = bi; i < std::min(k, bi + kTile) && i < j; ++i) {
+          const double v = std::min(cost(i, j), cost(j, i));
+          cost(i, j) = cost(j, i) = v;
+        }
   return cost;
 }
 

@@ -7,6 +7,8 @@
 #include <numeric>
 #include <random>
 
+#include <tbb/parallel_for.h>
+
 namespace coverpath {
 namespace {
 
@@ -233,17 +235,20 @@ std::vector<std::int32_t> greedy_tour(const CostMatrix& d, const std::vector<std
 std::vector<std::vector<std::int32_t>> neighbour_lists(const CostMatrix& d, std::int32_t k) {
   const auto n = static_cast<std::int32_t>(d.rows());
   std::vector<std::vector<std::int32_t>> near(n);
+  tbb::parallel_for(tbb::blocked_range<std::int32_t>(0, n, 16), [&](const auto& range) {
   std::vector<std::int32_t> idx(n);
-  for (std::int32_t a = 0; a < n; ++a) {
+  for (std::int32_t a = range.begin(); a != range.end(); ++a) {
     std::iota(idx.begin(), idx.end(), 0);
     const std::int32_t kk = std::min(k, n - 1);
+    // d(x, a): column a is contiguous (the matrix is symmetric).
     std::partial_sort(idx.begin(), idx.begin() + std::min(n, kk + 1), idx.end(), [&](std::int32_t x, std::int32_t y) {
-      return d(a, x) < d(a, y) || (d(a, x) == d(a, y) && x < y);
+      return d(x, a) < d(y, a) || (d(x, a) == d(y, a) && x < y);
     });
     for (std::int32_t i = 0; i < std::min(n, kk + 1); ++i) {
       if (idx[i] != a && static_cast<std::int32_t>(near[a].size()) < kk) near[a].push_back(idx[i]);
     }
   }
+  });
   return near;
 }
 
@@ -319,7 +324,8 @@ double tour_length(const CostMatrix& cost, const std::vector<std::int32_t>& orde
   return length;
 }
 
-double held_karp_bound(const CostMatrix& cost, double upper, int iterations) {
+double held_karp_bound(const CostMatrix& cost, double upper, int iterations, double time_budget_s) {
+  const auto start = Clock::now();
   const auto n = static_cast<std::int32_t>(cost.rows());
   if (n <= 1) return 0.0;
   if (n == 2) return 2.0 * cost(0, 1);
@@ -330,6 +336,7 @@ double held_karp_bound(const CostMatrix& cost, double upper, int iterations) {
   double lambda = 2.0;
   int since_improvement = 0;
   for (int it = 0; it < iterations; ++it) {
+    if (it > 0 && std::chrono::duration<double>(Clock::now() - start).count() > time_budget_s) break;
     // Minimum spanning tree on nodes 1..n-1 (Prim, dense), costs c + π_i + π_j.
     std::fill(in_tree.begin(), in_tree.end(), 0);
     std::fill(degree.begin(), degree.end(), 0);
@@ -349,7 +356,7 @@ double held_karp_bound(const CostMatrix& cost, double upper, int iterations) {
       }
       for (std::int32_t v = 1; v < n; ++v) {
         if (in_tree[v]) continue;
-        const double w = cost(u, v) + pi[u] + pi[v];
+        const double w = cost(v, u) + pi[u] + pi[v];  // column u: contiguous
         if (w < key[v]) {
           key[v] = w;
           parent[v] = u;
@@ -360,7 +367,7 @@ double held_karp_bound(const CostMatrix& cost, double upper, int iterations) {
     double e1 = std::numeric_limits<double>::infinity(), e2 = e1;
     std::int32_t v1 = -1, v2 = -1;
     for (std::int32_t v = 1; v < n; ++v) {
-      const double w = cost(0, v) + pi[0] + pi[v];
+      const double w = cost(v, 0) + pi[0] + pi[v];
       if (w < e1) {
         e2 = e1;
         v2 = v1;
@@ -468,7 +475,7 @@ TspResult solve_tsp(const CostMatrix& input, const TspOptions& options) {
   }
   result.order = std::move(best);
   result.length = tour_length(input, result.order, options.closed);
-  result.lower_bound = held_karp_bound(d, best_length);
+  result.lower_bound = held_karp_bound(d, best_length, 300, std::max(1.0, 2.0 * options.time_budget_s));
   // Open paths: the bound is on the augmented instance. Without a start its
   // optimum is the path's optimum; with one, every tour pays `big` exactly
   // once (the dummy's edge to the path's other end), so subtract it.

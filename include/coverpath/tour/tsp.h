@@ -40,8 +40,10 @@ struct TspResult {
 TspResult solve_tsp(const CostMatrix& cost, const TspOptions& options = {});
 
 //! Held–Karp 1-tree bound by subgradient ascent (closed tour). `upper` is a
-//! known tour length, used for the step size. Never above the optimum.
-double held_karp_bound(const CostMatrix& cost, double upper, int iterations = 300);
+//! known tour length, used for the step size. Never above the optimum. Stops
+//! after `iterations` steps or `time_budget_s` (each step is O(n²)), so for
+//! very large n the bound is weaker and the reported gap larger.
+double held_karp_bound(const CostMatrix& cost, double upper, int iterations = 300, double time_budget_s = 1.0);
 
 //! Tour length of `order` on `cost`.
 double tour_length(const CostMatrix& cost, const std::vector<std::int32_t>& order, bool closed);
