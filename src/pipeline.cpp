@@ -42,7 +42,9 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     report_progress(progress, "segment", 0.0);
     Stopwatch watch;
     if (options.segmentation_file.empty()) {
-      result.segmentation = segment_ccvt(result.input.mesh, options.segment);
+      CcvtOptions segment = options.segment;
+      if (progress) segment.on_progress = [&](double f) { progress("segment", f); };
+      result.segmentation = segment_ccvt(result.input.mesh, segment);
     } else {
       const bool repaired = options.read.repair;
       result.segmentation = segmentation_from_json(
@@ -60,7 +62,10 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
   if (options.last_stage >= Stage::kTour) {
     report_progress(progress, "geodesics", 0.0);
     Stopwatch watch;
-    result.geodesics = cluster_geodesics(result.input.mesh, *result.segmentation);
+    ClusterGeodesicsOptions geodesic_options;
+    geodesic_options.exact_radius_m = options.segment.nozzle_radius_m;
+    if (progress) geodesic_options.on_progress = [&](double f) { progress("geodesics", f); };
+    result.geodesics = cluster_geodesics(result.input.mesh, *result.segmentation, geodesic_options);
     result.timings.push_back({"geodesics", watch.seconds()});
     report_progress(progress, "geodesics", 1.0);
     report_progress(progress, "tour", 0.0);

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <functional>
+#include <mutex>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -30,7 +31,8 @@ class Progress {
   bool enabled_ = false;
   bool drawn_ = false;
   std::string stage_;
-  std::chrono::steady_clock::time_point stage_start_;
+  std::chrono::steady_clock::time_point stage_start_, last_draw_;
+  std::mutex mutex_;  // stages report from worker threads
 };
 
 // Each subcommand file defines one of these; main.cpp calls them in order.

@@ -11,11 +11,46 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <array>
 #include <memory>
 
 namespace coverpath::cli {
 
 namespace {
+
+// "--start 12" (a cluster id) or "--start 0.01,0.02,0.1" (a point in metres).
+TourStart parse_start(const std::string& text) {
+  TourStart start;
+  if (text.find(',') == std::string::npos) {
+    std::size_t used = 0;
+    try {
+      start.cluster = std::stoi(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != text.size() || start.cluster < 0) {
+      throw OptionError("--start must be a cluster id or a point x,y,z, not '" + text + "'");
+    }
+    return start;
+  }
+  std::array<double, 3> xyz{};
+  std::size_t at = 0;
+  for (int k = 0; k < 3; ++k) {
+    const std::size_t comma = text.find(',', at);
+    const std::string part = text.substr(at, comma == std::string::npos ? std::string::npos : comma - at);
+    try {
+      std::size_t used = 0;
+      xyz[k] = std::stod(part, &used);
+      if (used != part.size()) throw std::invalid_argument(part);
+    } catch (const std::exception&) {
+      throw OptionError("--start point must be x,y,z in metres, not '" + text + "'");
+    }
+    if ((k < 2) != (comma != std::string::npos)) throw OptionError("--start point must have three coordinates");
+    at = comma + 1;
+  }
+  start.point = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
+  return start;
+}
 
 Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char* name, const char* help,
                             Stage last_stage) {
@@ -25,6 +60,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     SegmentInput segment;
     TourOptions tour;
     std::string segmentation_file;
+    std::string start;
     bool open = false;
     std::string out;
     bool force = false;
@@ -39,8 +75,8 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                         "Use this segmentation.json (of the same mesh) instead of segmenting")
         ->check(CLI::ExistingFile);
     command->add_flag("--open", args->open, "Plan an open path instead of a closed tour");
-    command->add_option("--start", args->tour.start_cluster, "Open path: the cluster id it starts at")
-        ->check(CLI::NonNegativeNumber);
+    command->add_option("--start", args->start,
+                        "Open path: where it starts, a cluster id or a point x,y,z in metres (nearest generator)");
     command->add_option("--tour-time-s", args->tour.time_budget_s, "Tour search budget per part in seconds (default 0.5)")
         ->check(CLI::PositiveNumber);
   }
@@ -52,8 +88,9 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     options.tour = args->tour;
     options.segmentation_file = args->segmentation_file;
     options.tour.closed = !args->open;
-    if (args->tour.start_cluster >= 0 && !args->open) {
-      throw OptionError("--start needs --open: a closed tour has no start");
+    if (!args->start.empty()) {
+      if (!args->open) throw OptionError("--start needs --open: a closed tour has no start");
+      options.tour.start = parse_start(args->start);
     }
     // Refuse a bad output folder before any work is done.
     prepare_output_dir(args->out, args->force);

@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <limits>
 #include <queue>
@@ -106,8 +107,10 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
   std::vector<std::int64_t> rejected(m, 0), cropped(m, 0);
   tbb::enumerable_thread_specific<std::vector<std::int32_t>> scratch(
       [&] { return std::vector<std::int32_t>(static_cast<std::size_t>(mesh.num_faces()), -1); });
+  std::atomic<std::int32_t> done{0};
   tbb::parallel_for(tbb::blocked_range<std::int32_t>(0, m, 1), [&](const auto& range) {
     for (std::int32_t i = range.begin(); i != range.end(); ++i) {
+      if (options.on_progress) options.on_progress(static_cast<double>(done++) / m);
       const Cluster& ci = seg.clusters[i];
       std::vector<std::int32_t> patch = cluster_patch(seg, i, faces_of_cluster);
       std::vector<std::int32_t> used =

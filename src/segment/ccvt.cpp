@@ -669,6 +669,7 @@ Segmentation segment_ccvt(const TriMesh& mesh, const CcvtOptions& options) {
       seg.converged = true;
       break;
     }
+    if (options.on_progress) options.on_progress(static_cast<double>(it + 1) / options.max_iterations);
   }
   seg.seconds_lloyd = seconds_since(t_lloyd);
   if (!seg.converged) {

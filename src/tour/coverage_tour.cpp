@@ -136,12 +136,24 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
                            const TourOptions& options) {
   (void)mesh;
   const auto m = static_cast<std::int32_t>(seg.clusters.size());
-  if (options.start_cluster >= m || options.start_cluster < -1) {
-    throw OptionError("--start " + std::to_string(options.start_cluster) + " is not a cluster id (0 .. " +
+  std::int32_t start_cluster = options.start.cluster;
+  if (start_cluster >= m || start_cluster < -1) {
+    throw OptionError("--start " + std::to_string(start_cluster) + " is not a cluster id (0 .. " +
                       std::to_string(m - 1) + ")");
+  }
+  if (start_cluster < 0 && options.start.point) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const Cluster& c : seg.clusters) {
+      const double d = (c.generator - *options.start.point).norm();
+      if (d < best) {
+        best = d;
+        start_cluster = c.id;
+      }
+    }
   }
   CoverageTour tour;
   tour.closed = options.closed;
+  tour.start_cluster = options.closed ? -1 : start_cluster;
   std::vector<std::vector<std::int32_t>> members(seg.num_parts);
   for (const Cluster& c : seg.clusters) members[c.part].push_back(c.id);
   const Graph graph = build_graph(g, m);
@@ -174,8 +186,8 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
     }
     t = Clock::now();
     std::int32_t start = -1;
-    if (!options.closed && options.start_cluster >= 0 && seg.clusters[options.start_cluster].part == p) {
-      start = static_cast<std::int32_t>(std::find(ids.begin(), ids.end(), options.start_cluster) - ids.begin());
+    if (!options.closed && start_cluster >= 0 && seg.clusters[start_cluster].part == p) {
+      start = static_cast<std::int32_t>(std::find(ids.begin(), ids.end(), start_cluster) - ids.begin());
     }
     const TspResult r = solve_tsp(cost, {.closed = options.closed,
                                          .start = start,

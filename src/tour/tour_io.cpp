@@ -13,7 +13,7 @@ Json tour_to_json(const CoverageTour& tour, const ClusterGeodesics& g, const Tou
   j["lower_bound_m"] = tour.lower_bound_m;
   j["gap_pct"] = tour.gap_pct;
   j["parameters"] = {{"closed", options.closed},
-                     {"start_cluster", options.start_cluster},
+                     {"start_cluster", tour.start_cluster},
                      {"time_budget_s", options.time_budget_s},
                      {"seed", options.seed}};
   Json parts = Json::array();

@@ -89,11 +89,15 @@ TEST(CoverageTour, SphereClosedAndOpen) {
   }
   const CoverageTour closed = coverage_tour(sphere, seg, g);
   expect_valid_tour(sphere, seg, g, closed);
-  const CoverageTour open = coverage_tour(sphere, seg, g, {.closed = false, .start_cluster = 7});
+  const CoverageTour open = coverage_tour(sphere, seg, g, {.closed = false, .start = {.cluster = 7}});
   expect_valid_tour(sphere, seg, g, open);
   EXPECT_EQ(open.order.front(), 7);
   EXPECT_LT(open.length_m, closed.length_m);
-  EXPECT_THROW(coverage_tour(sphere, seg, g, {.closed = false, .start_cluster = 40}), OptionError);
+  // A start point picks the nearest generator.
+  const Eigen::Vector3d near = seg.clusters[11].generator * 1.01;
+  const CoverageTour from_point = coverage_tour(sphere, seg, g, {.closed = false, .start = {.point = near}});
+  EXPECT_EQ(from_point.order.front(), 11);
+  EXPECT_THROW(coverage_tour(sphere, seg, g, {.closed = false, .start = {.cluster = 40}}), OptionError);
 }
 
 TEST(CoverageTour, PatchDistancesMatchTheWholeMesh) {
@@ -129,7 +133,9 @@ TEST(CoverageTour, CroppedPatchesGiveTheSameGeodesics) {
     ASSERT_EQ(full.patch_faces[i], cropped.patch_faces[i]);
     for (std::size_t k = 0; k < full.patch_faces[i].size(); ++k) {
       const float d = full.patch_distances[i][k];
-      if (d >= 0 && d <= 0.01) EXPECT_NEAR(cropped.patch_distances[i][k], d, 1e-7);
+      if (d >= 0 && d <= 0.01) {
+        EXPECT_NEAR(cropped.patch_distances[i][k], d, 1e-7);
+      }
     }
   }
 }

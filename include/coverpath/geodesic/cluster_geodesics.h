@@ -7,6 +7,7 @@
 #include "coverpath/geodesic/exact_geodesic.h"
 #include "coverpath/segment/ccvt.h"
 
+#include <functional>
 #include <vector>
 
 namespace coverpath {
@@ -29,6 +30,8 @@ struct ClusterGeodesicsOptions {
   //! adjacent generator (or lie within exact_radius_m): a Euclidean ball around
   //! z_i whose radius is an upper bound of those geodesics. Exact, and faster.
   bool crop_patches = true;
+  //! Called, from any thread, with the fraction of clusters done.
+  std::function<void(double)> on_progress = {};
 };
 
 struct ClusterGeodesics {

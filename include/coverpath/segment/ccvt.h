@@ -6,6 +6,7 @@
 #include "coverpath/core/tri_mesh.h"
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -45,6 +46,8 @@ struct CcvtOptions {
   double tolerance = 1e-4;       //!< stop when |ΔE| / E falls below this
   std::uint64_t seed = 1;
   double unreach_angle_rad = 1.0471975511965976;  //!< θ0 = π/3 for F_unreach
+  //! Called after each Lloyd iteration with the fraction of max_iterations done.
+  std::function<void(double)> on_progress = {};
 };
 
 //! One cluster V_i and its generator z_i.

@@ -6,14 +6,21 @@
 #include "coverpath/geodesic/cluster_geodesics.h"
 #include "coverpath/tour/tsp.h"
 
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace coverpath {
 
+//! Where an open path starts: a cluster, or the generator nearest to a point.
+struct TourStart {
+  std::int32_t cluster = -1;             //!< -1: use `point`, or no start at all
+  std::optional<Eigen::Vector3d> point = std::nullopt;  //!< metres, in the part's frame
+};
+
 struct TourOptions {
   bool closed = true;                //!< closed tour; false: an open path
-  std::int32_t start_cluster = -1;   //!< open path: the cluster it starts at (-1: the best start)
+  TourStart start = {};              //!< open path: where it starts (none: the best start)
   double time_budget_s = 0.5;        //!< TSP search budget per part (s)
   std::uint64_t seed = 1;
 };
@@ -31,6 +38,7 @@ struct PartTour {
 
 struct CoverageTour {
   bool closed = true;
+  std::int32_t start_cluster = -1;  //!< the open path's first cluster, when one was asked for
   std::vector<PartTour> parts;      //!< in ascending part id (the order they are joined in)
   std::vector<std::int32_t> order;  //!< all clusters: the parts' orders one after another
   double length_m = 0.0;            //!< sum over parts
