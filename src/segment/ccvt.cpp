@@ -653,12 +653,20 @@ Segmentation segment_ccvt(const TriMesh& mesh, const CcvtOptions& options) {
 
   // Steps (ii)-(v): Lloyd iterations.
   const auto t_lloyd = Clock::now();
+  std::vector<std::int32_t> best_label;
   for (std::int32_t it = 0; it < options.max_iterations; ++it) {
     Assignment a = assign_faces(mesh, face_part, generator_set(clusters), energy, label, true);
     seg.cost_evaluations += a.evaluations;
     const bool unchanged = it > 0 && a.label == label;
     label = std::move(a.label);
     seg.energy_history.push_back(a.energy);
+    // The centroid update does not minimise the l1 + normal energy, so E can
+    // rise again; keep the best assignment seen.
+    if (it == 0 || a.energy < seg.energy) {
+      seg.energy = a.energy;
+      seg.best_iteration = it;
+      best_label = label;
+    }
     seg.iterations = it + 1;
     update_generators(mesh, label, clusters);
     seg.reseeded_clusters += reseed_empty(mesh, label, energy, clusters);
@@ -677,8 +685,10 @@ Segmentation segment_ccvt(const TriMesh& mesh, const CcvtOptions& options) {
                            " before the energy settled (last relative change above --tolerance)");
   }
 
-  // Connected clusters, exactly m of them, and their final generators.
+  // Connected clusters, exactly m of them, and their final generators, from
+  // the best assignment.
   const auto t_connect = Clock::now();
+  label = std::move(best_label);
   seg.merged_pieces = connect_clusters(mesh, label, m);
   update_generators(mesh, label, clusters);
   bool any_empty = std::any_of(clusters.begin(), clusters.end(), [](const Cluster& c) { return c.num_faces == 0; });

@@ -40,6 +40,8 @@ Json segmentation_to_json(const Segmentation& seg, const CcvtOptions& options, s
                      {"tolerance", options.tolerance},
                      {"unreach_angle_rad", options.unreach_angle_rad}};
   j["iterations"] = seg.iterations;
+  j["energy"] = seg.energy;
+  j["best_iteration"] = seg.best_iteration;
   j["converged"] = seg.converged;
   j["merged_pieces"] = seg.merged_pieces;
   j["reseeded_clusters"] = seg.reseeded_clusters;

@@ -285,6 +285,13 @@ TEST(CcvtCatalogue, EveryMeshSegments) {
     const std::int32_t clusters = std::min(m, 400);
     const Segmentation seg = segment_ccvt(loaded.mesh, {.num_clusters = clusters});
     expect_valid(loaded.mesh, seg, std::max(clusters, seg.num_parts));
+    // The assignment returned is the best one seen, never worse than the first;
+    // strictly better wherever Lloyd has room to move (several faces per cluster).
+    EXPECT_LE(seg.energy, seg.energy_history.front());
+    EXPECT_EQ(seg.energy, seg.energy_history[seg.best_iteration]);
+    if (seg.iterations > 1 && clusters >= 2 && clusters * 3 <= loaded.mesh.num_faces()) {
+      EXPECT_LT(seg.energy, seg.energy_history.front());
+    }
     ++segmented;
   }
   EXPECT_GE(segmented, 40);

@@ -159,6 +159,34 @@ TEST(CoverageTour, SeparatePartsGetSeparateTours) {
   EXPECT_FALSE(tour_ply(t).empty());
 }
 
+// Small and medium real meshes: patch geodesics against whole-mesh ones.
+TEST(CoverageTourCatalogue, PatchDistancesMatchTheWholeMeshOnRealParts) {
+  const fs::path dir = test::catalogue_dir();
+  if (dir.empty()) GTEST_SKIP() << "COVERPATH_TEST_MESHES is not set";
+  for (const char* name : {"tiny_knight.ply", "screwdriver.ply", "tiny_prusa_endstop_block.stl"}) {
+    SCOPED_TRACE(name);
+    const LoadedMesh loaded = read_mesh(dir / name);
+    const Segmentation seg = segment_ccvt(loaded.mesh, {.num_clusters = 30});
+    const ClusterGeodesics g = cluster_geodesics(loaded.mesh, seg);
+    ExactGeodesic whole(loaded.mesh);
+    int compared = 0, equal = 0;
+    for (std::int32_t source = 0; source < 30; source += 6) {
+      const Cluster& a = seg.clusters[source];
+      whole.set_source({a.generator_face, a.generator_barycentric});
+      for (const AdjacentPair& p : g.pairs) {
+        if (p.a != source && p.b != source) continue;
+        const Cluster& b = seg.clusters[p.a == source ? p.b : p.a];
+        const double dw = *whole.distance({b.generator_face, b.generator_barycentric});
+        EXPECT_GE(p.length_m, dw * (1 - 1e-12));
+        equal += std::abs(p.length_m - dw) <= 1e-9 * dw;
+        ++compared;
+      }
+    }
+    EXPECT_GT(compared, 10);
+    EXPECT_GE(equal, static_cast<int>(0.8 * compared)) << equal << " of " << compared;
+  }
+}
+
 TEST(CoverageTourCatalogue, OpenMultiPartAndRealParts) {
   const fs::path dir = test::catalogue_dir();
   if (dir.empty()) GTEST_SKIP() << "COVERPATH_TEST_MESHES is not set";

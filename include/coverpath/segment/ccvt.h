@@ -79,6 +79,8 @@ struct Segmentation {
   std::vector<std::int32_t> face_cluster;  //!< #F labels in [0, m)
   std::vector<Cluster> clusters;           //!< m clusters, id = index
   std::vector<double> energy_history;      //!< E (eq. 5) after each assignment
+  double energy = 0.0;                     //!< the lowest E seen; its assignment is the one returned
+  std::int32_t best_iteration = 0;         //!< index in energy_history of that assignment
   std::int32_t iterations = 0;
   bool converged = false;
   std::int32_t num_clusters_requested = 0; //!< m asked for (or derived from the nozzle)
