@@ -1,11 +1,7 @@
 #include "coverpath/io/json.h"
 
 namespace coverpath {
-namespace {
-
-Json vec3(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
-
-}  // namespace
+Json json_vec3(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
 Json to_json(const MeshReport& r) {
   Json j;
@@ -30,9 +26,9 @@ Json to_json(const MeshReport& r) {
   j["euler_characteristic"] = r.euler_characteristic;
   j["genus"] = r.genus ? Json(*r.genus) : Json(nullptr);
   j["area_m2"] = r.total_area;
-  j["bbox_min_m"] = vec3(r.bbox_min);
-  j["bbox_max_m"] = vec3(r.bbox_max);
-  j["bbox_size_m"] = vec3(r.bbox_max - r.bbox_min);
+  j["bbox_min_m"] = json_vec3(r.bbox_min);
+  j["bbox_max_m"] = json_vec3(r.bbox_max);
+  j["bbox_size_m"] = json_vec3(r.bbox_max - r.bbox_min);
   j["bbox_diagonal_m"] = r.bbox_diagonal;
   j["clean"] = r.clean();
   return j;

@@ -1,6 +1,7 @@
 #include "coverpath/segment/segmentation_io.h"
 
 #include "coverpath/core/exceptions.h"
+#include "../io/detail/binary_out.h"
 
 #include <algorithm>
 #include <cstring>
@@ -11,14 +12,7 @@
 namespace coverpath {
 namespace {
 
-Json vec3(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
-
-template <typename T>
-void put(std::string& out, T value) {
-  char bytes[sizeof(T)];
-  std::memcpy(bytes, &value, sizeof(T));
-  out.append(bytes, sizeof(T));
-}
+using detail::append_binary;
 
 }  // namespace
 
@@ -56,11 +50,11 @@ Json segmentation_to_json(const Segmentation& seg, const CcvtOptions& options, s
   Json clusters = Json::array();
   for (const Cluster& c : seg.clusters) {
     clusters.push_back({{"id", c.id},
-                        {"generator", vec3(c.generator)},
+                        {"generator", json_vec3(c.generator)},
                         {"generator_face", original_face.empty() ? c.generator_face : original_face[c.generator_face]},
-                        {"generator_barycentric", vec3(c.generator_barycentric)},
-                        {"normal", vec3(c.normal)},
-                        {"mass_centroid", vec3(c.mass_centroid)},
+                        {"generator_barycentric", json_vec3(c.generator_barycentric)},
+                        {"normal", json_vec3(c.normal)},
+                        {"mass_centroid", json_vec3(c.mass_centroid)},
                         {"area_m2", c.area_m2},
                         {"num_faces", c.num_faces},
                         {"part", c.part},
@@ -210,16 +204,16 @@ std::string clusters_ply(const TriMesh& mesh, const Segmentation& seg) {
       "property int cluster\nend_header\n";
   out.reserve(out.size() + 12 * static_cast<std::size_t>(mesh.num_vertices()) + 20 * static_cast<std::size_t>(mesh.num_faces()));
   for (std::int32_t v = 0; v < mesh.num_vertices(); ++v) {
-    for (int k = 0; k < 3; ++k) put(out, static_cast<float>(mesh.vertices()(v, k)));
+    for (int k = 0; k < 3; ++k) append_binary(out, static_cast<float>(mesh.vertices()(v, k)));
   }
   for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
-    put<std::uint8_t>(out, 3);
-    for (int k = 0; k < 3; ++k) put<std::int32_t>(out, mesh.faces()(f, k));
+    append_binary<std::uint8_t>(out, 3);
+    for (int k = 0; k < 3; ++k) append_binary<std::int32_t>(out, mesh.faces()(f, k));
     const auto& c = colours[seg.face_cluster[f]];
-    put(out, c[0]);
-    put(out, c[1]);
-    put(out, c[2]);
-    put<std::int32_t>(out, seg.face_cluster[f]);
+    append_binary(out, c[0]);
+    append_binary(out, c[1]);
+    append_binary(out, c[2]);
+    append_binary<std::int32_t>(out, seg.face_cluster[f]);
   }
   return out;
 }

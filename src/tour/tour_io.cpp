@@ -1,6 +1,6 @@
 #include "coverpath/tour/tour_io.h"
 
-#include <cstring>
+#include "../io/detail/binary_out.h"
 
 namespace coverpath {
 
@@ -28,7 +28,7 @@ Json tour_to_json(const CoverageTour& tour, const ClusterGeodesics& g, const Tou
   }
   j["parts"] = std::move(parts);
   Json polyline = Json::array();
-  for (const auto& p : tour.polyline) polyline.push_back(Json::array({p.x(), p.y(), p.z()}));
+  for (const auto& p : tour.polyline) polyline.push_back(json_vec3(p));
   j["polyline"] = std::move(polyline);
   if (original_face.empty()) {
     j["polyline_faces"] = tour.polyline_faces;
@@ -59,11 +59,7 @@ std::string tour_ply(const CoverageTour& tour) {
                     "element vertex " + std::to_string(tour.polyline.size()) +
                     "\nproperty float x\nproperty float y\nproperty float z\nelement edge " +
                     std::to_string(edges.size()) + "\nproperty int vertex1\nproperty int vertex2\nend_header\n";
-  auto put = [&](auto value) {
-    char bytes[sizeof(value)];
-    std::memcpy(bytes, &value, sizeof(value));
-    out.append(bytes, sizeof(value));
-  };
+  auto put = [&](auto value) { detail::append_binary(out, value); };
   for (const auto& p : tour.polyline) {
     put(static_cast<float>(p.x()));
     put(static_cast<float>(p.y()));

@@ -12,6 +12,8 @@ namespace coverpath {
 //! JSON with keys in insertion order, so artifacts read top-down like the docs.
 using Json = nlohmann::ordered_json;
 
+//! [x, y, z].
+Json json_vec3(const Eigen::Vector3d& v);
 //! The defect report; lengths in metres, areas in m².
 Json to_json(const MeshReport& report);
 //! The `input` section: path, checksum, format, reader, units and what was repaired.
