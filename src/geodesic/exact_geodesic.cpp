@@ -7,6 +7,7 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/Surface_mesh_shortest_path.h>
 
+#include <array>
 #include <unordered_map>
 
 namespace coverpath {
@@ -25,16 +26,16 @@ struct ExactGeodesic::Impl {
   Mesh patch;
   std::vector<Mesh::Face_index> to_patch;      // mesh face -> patch face (or null)
   std::vector<std::int32_t> to_mesh;           // patch face -> mesh face
-  // CGAL orders a face's barycentrics from source(halfedge(f)); rotation[pf]
-  // is the index of our corner at that position.
-  std::vector<std::uint8_t> rotation;
+  // CGAL orders a face's barycentrics from source(halfedge(f)); corner[pf][k]
+  // is our corner index at CGAL's position k (faces may be inserted flipped).
+  std::vector<std::array<std::uint8_t, 3>> corner;
   std::int64_t rejected = 0;
   std::unique_ptr<ShortestPath> paths;
   bool has_source = false;
 
   Bary to_cgal(const SurfacePoint& p) const {
-    const std::uint8_t r = rotation[to_patch[p.face]];
-    return {p.barycentric[r % 3], p.barycentric[(r + 1) % 3], p.barycentric[(r + 2) % 3]};
+    const auto& c = corner[to_patch[p.face]];
+    return {p.barycentric[c[0]], p.barycentric[c[1]], p.barycentric[c[2]]};
   }
   bool in_patch(std::int32_t face) const {
     return face >= 0 && face < mesh->num_faces() && to_patch[face] != Mesh::null_face();
@@ -52,6 +53,38 @@ ExactGeodesic::ExactGeodesic(const TriMesh& mesh, std::span<const std::int32_t> 
     for (std::int32_t f = 0; f < mesh.num_faces(); ++f) all[f] = f;
     faces = all;
   }
+  // Geodesics do not depend on winding, but a halfedge structure needs it
+  // consistent: orient the patch by breadth-first search over shared edges,
+  // flipping faces as needed (a non-orientable patch keeps some rejects).
+  std::unordered_map<std::int32_t, std::int32_t> local;
+  local.reserve(faces.size());
+  for (std::size_t k = 0; k < faces.size(); ++k) local.emplace(faces[k], static_cast<std::int32_t>(k));
+  std::vector<signed char> flip(faces.size(), -1);
+  std::vector<std::int32_t> order;
+  order.reserve(faces.size());
+  auto forward = [&](std::int32_t f, int k) { return mesh.faces()(f, k) < mesh.faces()(f, (k + 1) % 3); };
+  for (std::size_t seed = 0; seed < faces.size(); ++seed) {
+    if (flip[seed] >= 0) continue;
+    flip[seed] = 0;
+    order.push_back(static_cast<std::int32_t>(seed));
+    for (std::size_t q = order.size() - 1; q < order.size(); ++q) {
+      const std::int32_t f = faces[order[q]];
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t e = mesh.face_edges()(f, k);
+        const auto incident = mesh.edge_faces().row(e);
+        if (incident.size() != 2) continue;
+        const std::int32_t g = incident[0] == f ? incident[1] : incident[0];
+        const auto it = local.find(g);
+        if (g == f || it == local.end() || flip[it->second] >= 0) continue;
+        int j = 0;
+        while (j < 3 && mesh.face_edges()(g, j) != e) ++j;
+        // g must run the shared edge against f's (oriented) direction.
+        const bool f_dir = forward(f, k) != (flip[order[q]] == 1);
+        flip[it->second] = static_cast<signed char>(forward(g, j) == f_dir ? 1 : 0);
+        order.push_back(it->second);
+      }
+    }
+  }
   std::unordered_map<std::int32_t, Mesh::Vertex_index> vertex;
   vertex.reserve(faces.size());
   auto patch_vertex = [&](std::int32_t v) {
@@ -59,19 +92,27 @@ ExactGeodesic::ExactGeodesic(const TriMesh& mesh, std::span<const std::int32_t> 
     if (added) it->second = s.patch.add_vertex(Kernel::Point_3(mesh.vertices()(v, 0), mesh.vertices()(v, 1), mesh.vertices()(v, 2)));
     return it->second;
   };
-  for (const std::int32_t f : faces) {
-    const auto a = patch_vertex(mesh.faces()(f, 0)), b = patch_vertex(mesh.faces()(f, 1)), c = patch_vertex(mesh.faces()(f, 2));
-    const Mesh::Face_index pf = (a == b || b == c || a == c) ? Mesh::null_face() : s.patch.add_face(a, b, c);
+  for (const std::int32_t k : order) {
+    const std::int32_t f = faces[k];
+    const std::array<std::uint8_t, 3> corners = flip[k] == 1 ? std::array<std::uint8_t, 3>{0, 2, 1}
+                                                             : std::array<std::uint8_t, 3>{0, 1, 2};
+    Mesh::Vertex_index v[3];
+    for (int c = 0; c < 3; ++c) v[c] = patch_vertex(mesh.faces()(f, corners[c]));
+    const Mesh::Face_index pf =
+        (v[0] == v[1] || v[1] == v[2] || v[0] == v[2]) ? Mesh::null_face() : s.patch.add_face(v[0], v[1], v[2]);
     if (pf == Mesh::null_face()) {
       ++s.rejected;
       continue;
     }
     s.to_patch[f] = pf;
-    if (s.to_mesh.size() <= pf.idx()) s.to_mesh.resize(pf.idx() + 1, -1);
+    if (s.to_mesh.size() <= pf.idx()) {
+      s.to_mesh.resize(pf.idx() + 1, -1);
+      s.corner.resize(pf.idx() + 1);
+    }
     s.to_mesh[pf.idx()] = f;
     const Mesh::Vertex_index first = s.patch.source(s.patch.halfedge(pf));
-    if (s.rotation.size() <= pf.idx()) s.rotation.resize(pf.idx() + 1, 0);
-    s.rotation[pf.idx()] = first == a ? 0 : first == b ? 1 : 2;
+    const int r = first == v[0] ? 0 : first == v[1] ? 1 : 2;
+    for (int c = 0; c < 3; ++c) s.corner[pf.idx()][c] = corners[(r + c) % 3];
   }
   s.paths = std::make_unique<ShortestPath>(s.patch);
 }

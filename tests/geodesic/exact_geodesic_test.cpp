@@ -131,6 +131,27 @@ TEST(ExactGeodesic, SymmetricAndTriangleInequalityOnASphere) {
   }
 }
 
+TEST(ExactGeodesic, InconsistentWindingIsRepairedInsideThePatch) {
+  const TriMesh sphere = test::make_icosphere(2, 1.0);
+  Faces flipped = sphere.faces();
+  for (Eigen::Index f = 0; f < flipped.rows(); f += 3) std::swap(flipped(f, 1), flipped(f, 2));
+  const TriMesh messy(sphere.vertices(), flipped);
+  ExactGeodesic good(sphere), bad(messy);
+  EXPECT_EQ(bad.num_rejected_faces(), 0);
+  std::mt19937_64 rng(5);
+  for (int trial = 0; trial < 10; ++trial) {
+    const SurfacePoint s = random_point(sphere, rng), t = random_point(sphere, rng);
+    good.set_source(s);
+    // The same points on the flipped faces: swap barycentrics 1 and 2 where flipped.
+    auto remap = [&](SurfacePoint p) {
+      if (p.face % 3 == 0) std::swap(p.barycentric[1], p.barycentric[2]);
+      return p;
+    };
+    bad.set_source(remap(s));
+    EXPECT_NEAR(*good.distance(t), *bad.distance(remap(t)), 1e-9);
+  }
+}
+
 TEST(ExactGeodesic, DisconnectedPartsAreUnreachable) {
   const TriMesh two = test::concatenate(test::make_cube(1.0), test::make_icosphere(1, 0.3));
   ExactGeodesic geo(two);
