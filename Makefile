@@ -1,6 +1,11 @@
 # The human entry point. README's set-up is `make demo` and `make test`.
 # Every target installs missing Debian packages first (scripts/install-deps).
 
+# ccache keys on paths relative to the project, so clones in other folders
+# (CI's) reuse what a developer's build cached.
+export CCACHE_BASEDIR := $(CURDIR)
+export CCACHE_NOHASHDIR := true
+
 BUILD     ?= build
 JOBS      ?= 2
 DEMO_OUT  ?= demo-out

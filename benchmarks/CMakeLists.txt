@@ -11,3 +11,7 @@ target_link_libraries(bench_segment PRIVATE coverpath::coverpath CGAL::CGAL)
 add_executable(bench_tour bench_tour.cpp)
 coverpath_target_defaults(bench_tour)
 target_link_libraries(bench_tour PRIVATE coverpath::coverpath)
+
+add_executable(bench_view bench_view.cpp)
+coverpath_target_defaults(bench_view)
+target_link_libraries(bench_view PRIVATE coverpath::coverpath embree TBB::tbb)

@@ -6,11 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <optional>
-#include <regex>
 #include <sstream>
 
 namespace coverpath {
@@ -47,19 +47,19 @@ std::map<std::string, Facts> read_sources(const fs::path& file) {
   std::map<std::string, Facts> facts;
   std::ifstream in(file);
   std::string line;
-  const std::regex name(R"(^`([^`]+)`$)");
   while (std::getline(in, line)) {
     const auto c = cells(line);
-    std::smatch m;
-    if (c.size() < 5 || !std::regex_match(c[0], m, name)) continue;
-    Facts& f = facts[m[1]];
+    if (c.size() < 5 || c[0].size() < 3 || c[0].front() != '`' || c[0].back() != '`') continue;
+    Facts& f = facts[c[0].substr(1, c[0].size() - 2)];
     if (c.size() == 9 && (c[3] == "yes" || c[3] == "NO")) {  // summary table
       f.faces = to_int(c[1]);
       f.vertices = to_int(c[2]);
       f.watertight = c[3] == "yes";
       f.components = to_int(c[4]);
       f.boundary_loops = to_int(c[5]);
-      std::stringstream size(std::regex_replace(c[6], std::regex(" x "), " "));
+      std::string dims = c[6];
+      for (std::size_t x = dims.find(" x "); x != std::string::npos; x = dims.find(" x ")) dims.replace(x, 3, " ");
+      std::stringstream size(dims);
       size >> f.bbox_size.x() >> f.bbox_size.y() >> f.bbox_size.z();
       f.units = c[7];
     } else if (c.size() >= 10) {  // details table
@@ -69,10 +69,13 @@ std::map<std::string, Facts> read_sources(const fs::path& file) {
   return facts;
 }
 
-// "N <phrase>" in the topology text, if present.
+// "N <phrase>" in the topology text (N may hold thousands commas), if present.
 std::optional<std::int64_t> count_of(const std::string& text, const std::string& phrase) {
-  std::smatch m;
-  if (std::regex_search(text, m, std::regex("([0-9,]+) " + phrase))) return to_int(m[1]);
+  for (std::size_t at = text.find(" " + phrase); at != std::string::npos; at = text.find(" " + phrase, at + 1)) {
+    std::size_t begin = at;
+    while (begin > 0 && (std::isdigit(static_cast<unsigned char>(text[begin - 1])) || text[begin - 1] == ',')) --begin;
+    if (begin < at && std::isdigit(static_cast<unsigned char>(text[begin]))) return to_int(text.substr(begin, at - begin));
+  }
   return std::nullopt;
 }
 
@@ -119,13 +122,12 @@ TEST(Catalogue, EveryMeshMatchesItsListedFacts) {
     EXPECT_EQ(r.num_duplicate_faces, count_of(t, "duplicate faces").value_or(0));
     EXPECT_EQ(r.num_degenerate_faces, count_of(t, "zero-area faces").value_or(0));
     EXPECT_EQ(r.num_inconsistent_edges, count_of(t, "inconsistently-oriented edges").value_or(0));
-    if (auto largest = count_of(t, "faces\\)")) {
+    if (auto largest = count_of(t, "faces)")) {
       EXPECT_EQ(r.largest_component_faces, *largest);
     }
-    std::smatch m;
-    if (std::regex_search(t, m, std::regex("genus ([0-9]+)"))) {
+    if (const auto g = t.find("genus "); g != std::string::npos) {
       ASSERT_TRUE(r.genus.has_value());
-      EXPECT_EQ(*r.genus, std::stoll(m[1]));
+      EXPECT_EQ(*r.genus, std::stoll(t.substr(g + 6)));
     }
   }
   EXPECT_GE(checked, 40);

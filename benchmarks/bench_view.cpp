@@ -1,0 +1,103 @@
+// Ray casting throughput: coverpath's RayCaster (segments, stream mode,
+// parallel) against raw Embree calls on the same scene and rays. Needs
+// COVERPATH_TEST_MESHES. Target (issue 5): >= 80 % of raw throughput on igea.ply.
+#include "coverpath/io/read_mesh.h"
+#include "coverpath/view/ray_caster.h"
+
+#include <embree3/rtcore.h>
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <random>
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double s_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+}  // namespace
+
+int main() {
+  const char* dir = std::getenv("COVERPATH_TEST_MESHES");
+  if (dir == nullptr) {
+    std::fprintf(stderr, "bench_view: set COVERPATH_TEST_MESHES to the shared mesh folder\n");
+    return 1;
+  }
+  const auto loaded = coverpath::read_mesh(std::filesystem::path(dir) / "igea.ply");
+  const coverpath::TriMesh& mesh = loaded.mesh;
+  // Viewpoint-like segments: from just off a random surface point to 5 cm
+  // out in a random direction of its hemisphere.
+  const std::size_t n = 2'000'000;
+  std::vector<coverpath::Segment> segments(n);
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> g(0, 1);
+  for (auto& s : segments) {
+    const auto f = static_cast<std::int32_t>(rng() % static_cast<std::uint64_t>(mesh.num_faces()));
+    Eigen::Vector3d d(g(rng), g(rng), g(rng));
+    d.normalize();
+    if (d.dot(mesh.normal(f)) < 0) d = -d;
+    s.from = mesh.centroid(f) + 1e-6 * d;
+    s.to = s.from + 0.05 * d;
+  }
+  const coverpath::RayCaster caster(mesh);
+  caster.occluded(std::span(segments.data(), 10000));  // warm up
+  auto t = Clock::now();
+  const auto blocked = caster.occluded(segments);
+  const double ours = s_since(t);
+  std::size_t count = 0;
+  for (const auto b : blocked) count += b;
+
+  // Raw Embree: the same scene, the same rays, rtcOccluded1 in a parallel loop.
+  RTCDevice device = rtcNewDevice(nullptr);
+  RTCScene scene = rtcNewScene(device);
+  rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+  RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12,
+                                                        static_cast<std::size_t>(mesh.num_vertices())));
+  auto* f = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12,
+                                                           static_cast<std::size_t>(mesh.num_faces())));
+  for (std::int32_t i = 0; i < mesh.num_vertices(); ++i)
+    for (int k = 0; k < 3; ++k) v[3 * i + k] = static_cast<float>(mesh.vertices()(i, k));
+  for (std::int32_t i = 0; i < mesh.num_faces(); ++i)
+    for (int k = 0; k < 3; ++k) f[3 * i + k] = static_cast<unsigned>(mesh.faces()(i, k));
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(scene, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(scene);
+  std::vector<std::uint8_t> raw(n);
+  t = Clock::now();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const auto& range) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const Eigen::Vector3d d = (segments[i].to - segments[i].from).normalized();
+      RTCRay ray{};
+      ray.org_x = static_cast<float>(segments[i].from.x());
+      ray.org_y = static_cast<float>(segments[i].from.y());
+      ray.org_z = static_cast<float>(segments[i].from.z());
+      ray.dir_x = static_cast<float>(d.x());
+      ray.dir_y = static_cast<float>(d.y());
+      ray.dir_z = static_cast<float>(d.z());
+      ray.tnear = 0.0f;
+      ray.tfar = 0.05f;
+      ray.mask = 0xFFFFFFFFu;
+      rtcOccluded1(scene, &context, &ray);
+      raw[i] = ray.tfar == -std::numeric_limits<float>::infinity();
+    }
+  });
+  const double raw_s = s_since(t);
+  std::size_t raw_count = 0;
+  for (const auto b : raw) raw_count += b;
+  rtcReleaseScene(scene);
+  rtcReleaseDevice(device);
+  std::printf("igea.ply: %d faces, %zu segments of 5 cm\n", mesh.num_faces(), n);
+  std::printf("  RayCaster::occluded  %.3f s  %.2f M rays/s  (%zu blocked)\n", ours, n / ours / 1e6, count);
+  std::printf("  raw rtcOccluded1     %.3f s  %.2f M rays/s  (%zu blocked)\n", raw_s, n / raw_s / 1e6, raw_count);
+  std::printf("  ratio ours / raw     %.1f %%\n", 100.0 * raw_s / ours);
+  return 0;
+}
