@@ -18,6 +18,7 @@ add_library(coverpath SHARED
   tour/coverage_tour.cpp
   tour/tour_io.cpp
   tour/tsp.cpp
+  view/candidate_rays.cpp
   view/ray_caster.cpp
   segment/segmentation_io.cpp
   pipeline.cpp
@@ -31,5 +32,5 @@ target_include_directories(coverpath PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(coverpath
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE TBB::tbb CGAL::CGAL assimp::assimp OpenSSL::Crypto Threads::Threads embree)
+  PRIVATE TBB::tbb CGAL::CGAL assimp::assimp OpenSSL::Crypto Threads::Threads embree NLopt::nlopt)
 # CGAL's IO headers are heavy: they are confined to io/detail/cgal_soup_reader.cpp.

@@ -19,6 +19,7 @@ add_executable(coverpath_tests
   geodesic/exact_geodesic_test.cpp
   tour/tsp_test.cpp
   tour/coverage_tour_test.cpp
+  view/candidate_rays_test.cpp
   view/ray_caster_test.cpp
 )
 coverpath_target_defaults(coverpath_tests)
