@@ -4,6 +4,7 @@
 // at ~85k faces; the whole Bunny (m = 364) in <= 0.5 s.
 #include "coverpath/io/read_mesh.h"
 #include "coverpath/segment/ccvt.h"
+#include "bench_support.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
@@ -18,11 +19,8 @@
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using SurfaceMesh = CGAL::Surface_mesh<Kernel::Point_3>;
-
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 SurfaceMesh to_surface_mesh(const coverpath::TriMesh& mesh) {
   SurfaceMesh sm;
@@ -46,9 +44,9 @@ double vsa_ms_per_iteration(const coverpath::TriMesh& mesh, std::int32_t m, int 
   vsa.initialize_seeds(CGAL::parameters::seeding_method(CGAL::Surface_mesh_approximation::RANDOM)
                            .max_number_of_proxies(static_cast<std::size_t>(m))
                            .number_of_relaxations(0));
-  const auto t = Clock::now();
+  const coverpath::bench::Stopwatch watch;
   vsa.run(static_cast<std::size_t>(iterations));
-  return ms_since(t) / iterations;
+  return watch.ms() / iterations;
 }
 
 struct Row {
@@ -59,24 +57,20 @@ struct Row {
 }  // namespace
 
 int main() {
-  const char* dir = std::getenv("COVERPATH_TEST_MESHES");
-  if (dir == nullptr) {
-    std::fprintf(stderr, "bench_segment: set COVERPATH_TEST_MESHES to the shared mesh folder\n");
-    return 1;
-  }
+  const fs::path dir = coverpath::bench::mesh_dir_or_exit("bench_segment");
   const Row rows[] = {{"armadillo.ply", 300}, {"bun_zipper.ply", 0}, {"igea.ply", 0}};
   std::printf("%-16s %8s %6s %5s %9s %9s %9s %8s %8s %11s %7s\n", "mesh", "faces", "m", "iter", "ms/iter", "total_ms",
               "evals/f/i", "RSD%", "Funr%", "vsa_ms/iter", "vsa/us");
   for (const Row& row : rows) {
-    const fs::path path = fs::path(dir) / row.mesh;
+    const fs::path path = dir / row.mesh;
     if (!fs::exists(path)) continue;
     const coverpath::LoadedMesh loaded = coverpath::read_mesh(path);
     const auto& mesh = loaded.mesh;
     coverpath::CcvtOptions options;
     options.num_clusters = row.clusters;
-    const auto t = Clock::now();
+    const coverpath::bench::Stopwatch watch;
     const coverpath::Segmentation seg = coverpath::segment_ccvt(mesh, options);
-    const double total = ms_since(t);
+    const double total = watch.ms();
     const double per_iteration = 1000.0 * seg.seconds_lloyd / seg.iterations;
     const auto m = static_cast<std::int32_t>(seg.clusters.size());
     const double vsa = vsa_ms_per_iteration(mesh, m, 5);
@@ -87,7 +81,7 @@ int main() {
   }
 
   // Quality of the paper's energy against plain CVT on the Bunny (m = 364).
-  const fs::path bunny = fs::path(dir) / "bun_zipper.ply";
+  const fs::path bunny = dir / "bun_zipper.ply";
   if (fs::exists(bunny)) {
     const coverpath::LoadedMesh loaded = coverpath::read_mesh(bunny);
     std::printf("\nBunny, m from the nozzle: metric, iterations, RSD %%, F_unreach %% (faces), F_unreach %% (area), final E\n");

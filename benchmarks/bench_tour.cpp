@@ -6,6 +6,7 @@
 #include "coverpath/geodesic/cluster_geodesics.h"
 #include "coverpath/io/read_mesh.h"
 #include "coverpath/tour/coverage_tour.h"
+#include "bench_support.h"
 
 #include <algorithm>
 #include <chrono>
@@ -16,8 +17,6 @@
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
-double s_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 struct Row {
   const char* mesh;
@@ -27,30 +26,26 @@ struct Row {
 }  // namespace
 
 int main() {
-  const char* dir = std::getenv("COVERPATH_TEST_MESHES");
-  if (dir == nullptr) {
-    std::fprintf(stderr, "bench_tour: set COVERPATH_TEST_MESHES to the shared mesh folder\n");
-    return 1;
-  }
+  const fs::path dir = coverpath::bench::mesh_dir_or_exit("bench_tour");
   const Row rows[] = {{"bun_zipper.ply", 0}, {"armadillo.ply", 300}, {"igea.ply", 0}, {"prusa_fan_shroud.stl", 0}};
   std::printf("%-22s %7s %5s %6s %9s %10s %11s %8s %8s %8s %8s\n", "mesh", "faces", "m", "pairs", "patch_fc", "geodesic_s",
               "dijkstra_s", "tsp_s", "stage_s", "gap_%", "length_m");
   for (const Row& row : rows) {
-    const fs::path path = fs::path(dir) / row.mesh;
+    const fs::path path = dir / row.mesh;
     if (!fs::exists(path)) continue;
     const coverpath::LoadedMesh loaded = coverpath::read_mesh(path);
     const coverpath::Segmentation seg = coverpath::segment_ccvt(loaded.mesh, {.num_clusters = row.clusters});
-    const auto t = Clock::now();
+    const coverpath::bench::Stopwatch watch;
     const coverpath::ClusterGeodesics g = coverpath::cluster_geodesics(loaded.mesh, seg);
     const coverpath::CoverageTour tour = coverpath::coverage_tour(loaded.mesh, seg, g);
-    const double stage = s_since(t);
+    const double stage = watch.seconds();
     std::printf("%-22s %7d %5zu %6zu %9.0f %10.3f %11.3f %8.3f %8.3f %8.3f %8.4f\n", row.mesh, loaded.mesh.num_faces(),
                 seg.clusters.size(), g.pairs.size(), double(g.patch_faces_total) / seg.clusters.size(), g.seconds,
                 tour.seconds_dijkstra, tour.seconds_tsp, stage, tour.gap_pct, tour.length_m);
   }
 
   // Whole-mesh exact geodesics on the Bunny, for a few sources.
-  const fs::path bunny = fs::path(dir) / "bun_zipper.ply";
+  const fs::path bunny = dir / "bun_zipper.ply";
   if (!fs::exists(bunny)) return 0;
   const coverpath::LoadedMesh loaded = coverpath::read_mesh(bunny);
   const coverpath::Segmentation seg = coverpath::segment_ccvt(loaded.mesh);
@@ -61,9 +56,9 @@ int main() {
   int compared = 0, equal = 0;
   for (int s = 0; s < sources; ++s) {
     const auto& c = seg.clusters[static_cast<std::size_t>(s) * seg.clusters.size() / sources];
-    const auto t = Clock::now();
+    const coverpath::bench::Stopwatch watch;
     whole.set_source({c.generator_face, c.generator_barycentric});
-    seconds += s_since(t);
+    seconds += watch.seconds();
     for (const auto& p : g.pairs) {
       if (p.a != c.id && p.b != c.id) continue;
       const auto& other = seg.clusters[p.a == c.id ? p.b : p.a];

@@ -3,6 +3,7 @@
 // COVERPATH_TEST_MESHES. Target (issue 5): >= 80 % of raw throughput on igea.ply.
 #include "coverpath/io/read_mesh.h"
 #include "coverpath/view/ray_caster.h"
+#include "bench_support.h"
 
 #include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
@@ -14,20 +15,8 @@
 #include <limits>
 #include <random>
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-double s_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-}  // namespace
-
 int main() {
-  const char* dir = std::getenv("COVERPATH_TEST_MESHES");
-  if (dir == nullptr) {
-    std::fprintf(stderr, "bench_view: set COVERPATH_TEST_MESHES to the shared mesh folder\n");
-    return 1;
-  }
-  const auto loaded = coverpath::read_mesh(std::filesystem::path(dir) / "igea.ply");
+  const auto loaded = coverpath::read_mesh(coverpath::bench::mesh_dir_or_exit("bench_view") / "igea.ply");
   const coverpath::TriMesh& mesh = loaded.mesh;
   // Viewpoint-like segments: from just off a random surface point to 5 cm
   // out in a random direction of its hemisphere.
@@ -45,9 +34,9 @@ int main() {
   }
   const coverpath::RayCaster caster(mesh);
   caster.occluded(std::span(segments.data(), 10000));  // warm up
-  auto t = Clock::now();
+  const coverpath::bench::Stopwatch ours_watch;
   const auto blocked = caster.occluded(segments);
-  const double ours = s_since(t);
+  const double ours = ours_watch.seconds();
   std::size_t count = 0;
   for (const auto b : blocked) count += b;
 
@@ -70,7 +59,7 @@ int main() {
   rtcReleaseGeometry(geom);
   rtcCommitScene(scene);
   std::vector<std::uint8_t> raw(n);
-  t = Clock::now();
+  const coverpath::bench::Stopwatch raw_watch;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const auto& range) {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
@@ -90,7 +79,7 @@ int main() {
       raw[i] = ray.tfar == -std::numeric_limits<float>::infinity();
     }
   });
-  const double raw_s = s_since(t);
+  const double raw_s = raw_watch.seconds();
   std::size_t raw_count = 0;
   for (const auto b : raw) raw_count += b;
   rtcReleaseScene(scene);
