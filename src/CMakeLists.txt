@@ -20,6 +20,7 @@ add_library(coverpath SHARED
   tour/tsp.cpp
   view/candidate_rays.cpp
   view/ray_caster.cpp
+  view/viewpoints.cpp
   segment/segmentation_io.cpp
   pipeline.cpp
 )

@@ -21,6 +21,7 @@ add_executable(coverpath_tests
   tour/coverage_tour_test.cpp
   view/candidate_rays_test.cpp
   view/ray_caster_test.cpp
+  view/viewpoints_test.cpp
 )
 coverpath_target_defaults(coverpath_tests)
 target_link_libraries(coverpath_tests PRIVATE coverpath_test_support GTest::gtest_main assimp::assimp TBB::tbb)
