@@ -21,6 +21,12 @@ class Stopwatch {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
+// Mesh face -> file face, for artifacts indexed like the file; empty when the
+// mesh is the file (no --repair).
+std::span<const std::int32_t> file_faces(const LoadedMesh& input, const PlanOptions& options) {
+  return options.read.repair ? std::span<const std::int32_t>(input.original_face) : std::span<const std::int32_t>();
+}
+
 void report_progress(const ProgressFn& progress, std::string_view stage, double fraction) {
   if (progress) progress(stage, fraction);
 }
@@ -46,11 +52,8 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
       if (progress) segment.on_progress = [&](double f) { progress("segment", f); };
       result.segmentation = segment_ccvt(result.input.mesh, segment);
     } else {
-      const bool repaired = options.read.repair;
-      result.segmentation = segmentation_from_json(
-          options.segmentation_file, result.input.mesh,
-          repaired ? std::span<const std::int32_t>(result.input.original_face) : std::span<const std::int32_t>(),
-          result.input.report.num_faces);
+      result.segmentation = segmentation_from_json(options.segmentation_file, result.input.mesh,
+                                                   file_faces(result.input, options), result.input.report.num_faces);
       Segmentation& seg = *result.segmentation;
       const double sigma_e = M_PI * options.segment.nozzle_radius_m * options.segment.nozzle_radius_m;
       seg.metrics = segmentation_metrics(result.input.mesh, seg.face_cluster, seg.clusters, sigma_e,
@@ -92,10 +95,8 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
   };
   if (result.segmentation) {
     const Segmentation& seg = *result.segmentation;
-    const bool repaired = options.read.repair;
-    const Json j = segmentation_to_json(
-        seg, options.segment, repaired ? std::span<const std::int32_t>(result.input.original_face) : std::span<const std::int32_t>(),
-        result.input.report.num_faces);
+    const Json j = segmentation_to_json(seg, options.segment, file_faces(result.input, options),
+                                        result.input.report.num_faces);
     write_file_atomic(out_dir / "segmentation.json", dump_json(j));
     write_file_atomic(out_dir / "clusters.ply", clusters_ply(result.input.mesh, seg));
     report["parameters"]["segment"] = j["parameters"];
@@ -109,9 +110,7 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                          {"seconds", {{"init", seg.seconds_init}, {"lloyd", seg.seconds_lloyd}, {"connect", seg.seconds_connect}}}};
   }
   if (result.tour) {
-    const bool repaired = options.read.repair;
-    const auto faces = repaired ? std::span<const std::int32_t>(result.input.original_face) : std::span<const std::int32_t>();
-    const Json j = tour_to_json(*result.tour, *result.geodesics, options.tour, faces);
+    const Json j = tour_to_json(*result.tour, *result.geodesics, options.tour, file_faces(result.input, options));
     write_file_atomic(out_dir / "path.json", dump_json(j));
     write_file_atomic(out_dir / "path.ply", tour_ply(*result.tour));
     report["parameters"]["tour"] = j["parameters"];

@@ -19,7 +19,6 @@ struct FormatCase {
   const char* name;
   const char* file;
   std::function<void(const fs::path&, const TriMesh&)> write;
-  bool keeps_unreferenced;  // PLY/OFF/OBJ keep the file's indexing; STL welds corners
   friend void PrintTo(const FormatCase& c, std::ostream* os) { *os << c.name; }
 };
 
@@ -44,14 +43,14 @@ TEST_P(ReadEveryFormat, SameTopologyAsWritten) {
 
 INSTANTIATE_TEST_SUITE_P(
     Formats, ReadEveryFormat,
-    ::testing::Values(FormatCase{"stl_binary", "s.stl", [](auto& p, auto& m) { test::write_stl_binary(p, m); }, false},
+    ::testing::Values(FormatCase{"stl_binary", "s.stl", [](auto& p, auto& m) { test::write_stl_binary(p, m); }},
                       FormatCase{"stl_binary_solid_header", "s.stl",
-                                 [](auto& p, auto& m) { test::write_stl_binary(p, m, "solid but binary"); }, false},
-                      FormatCase{"stl_ascii", "s.stl", [](auto& p, auto& m) { test::write_stl_ascii(p, m); }, false},
-                      FormatCase{"ply_ascii", "s.ply", [](auto& p, auto& m) { test::write_ply_ascii(p, m); }, true},
-                      FormatCase{"ply_binary", "s.ply", [](auto& p, auto& m) { test::write_ply_binary(p, m); }, true},
-                      FormatCase{"obj", "s.obj", [](auto& p, auto& m) { test::write_obj(p, m); }, true},
-                      FormatCase{"off", "s.off", [](auto& p, auto& m) { test::write_off(p, m); }, true}),
+                                 [](auto& p, auto& m) { test::write_stl_binary(p, m, "solid but binary"); }},
+                      FormatCase{"stl_ascii", "s.stl", [](auto& p, auto& m) { test::write_stl_ascii(p, m); }},
+                      FormatCase{"ply_ascii", "s.ply", [](auto& p, auto& m) { test::write_ply_ascii(p, m); }},
+                      FormatCase{"ply_binary", "s.ply", [](auto& p, auto& m) { test::write_ply_binary(p, m); }},
+                      FormatCase{"obj", "s.obj", [](auto& p, auto& m) { test::write_obj(p, m); }},
+                      FormatCase{"off", "s.off", [](auto& p, auto& m) { test::write_off(p, m); }}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(ReadMesh, PlyKeepsUnreferencedVertices) {
