@@ -1,8 +1,12 @@
-// Ray casting throughput: coverpath's RayCaster (segments, stream mode,
-// parallel) against raw Embree calls on the same scene and rays. Needs
-// COVERPATH_TEST_MESHES. Target (issue 5): >= 80 % of raw throughput on igea.ply.
+// The view stage. Part 1, ray casting throughput: coverpath's RayCaster
+// (segments, stream mode, parallel) against raw Embree calls on the same scene
+// and rays; target (issue 5) >= 80 % of raw throughput on igea.ply. Part 2, the
+// whole stage (candidate set, BVH, occlusion and correction, jet visibility)
+// on the Bunny (target <= 0.3 s) and two printed parts, with the default
+// nozzle. Needs COVERPATH_TEST_MESHES.
 #include "coverpath/io/read_mesh.h"
 #include "coverpath/view/ray_caster.h"
+#include "coverpath/view/viewpoints.h"
 #include "bench_support.h"
 
 #include <embree3/rtcore.h>
@@ -15,8 +19,39 @@
 #include <limits>
 #include <random>
 
+namespace {
+
+void whole_stage(const std::filesystem::path& file) {
+  const auto loaded = coverpath::read_mesh(file);
+  const coverpath::Segmentation seg = coverpath::segment_ccvt(loaded.mesh);
+  coverpath::ViewResult best;
+  double best_s = 1e30;
+  for (int run = 0; run < 3; ++run) {  // best of three
+    coverpath::ViewResult r = coverpath::plan_viewpoints(loaded.mesh, seg);
+    if (r.seconds < best_s) {
+      best_s = r.seconds;
+      best = std::move(r);
+    }
+  }
+  std::printf("  %-34s %7d faces %4zu viewpoints: %4lld clear %3lld corrected %3lld occluded | jet visibility mean "
+              "%5.1f %% worst %5.1f %% | %3zu candidates | stage %.3f s (candidates %.3f, BVH %.3f, occlusion %.4f, "
+              "visibility %.3f; %lld rays)\n",
+              file.filename().c_str(), loaded.mesh.num_faces(), best.viewpoints.size(),
+              static_cast<long long>(best.clear), static_cast<long long>(best.corrected),
+              static_cast<long long>(best.occluded), 100.0 * best.jet_visibility_mean, 100.0 * best.jet_visibility_min,
+              best.candidates.directions.size(), best.seconds, best.seconds_candidates, best.seconds_bvh,
+              best.seconds_occlusion, best.seconds_visibility, static_cast<long long>(best.rays_cast));
+}
+
+}  // namespace
+
 int main() {
-  const auto loaded = coverpath::read_mesh(coverpath::bench::mesh_dir_or_exit("bench_view") / "igea.ply");
+  const auto dir = coverpath::bench::mesh_dir_or_exit("bench_view");
+  std::printf("whole view stage, default nozzle (best of 3):\n");
+  for (const char* name : {"bun_zipper.ply", "prusa_fan_shroud.stl", "sls_reduced_diamond_lattice.stl"}) {
+    whole_stage(dir / name);
+  }
+  const auto loaded = coverpath::read_mesh(dir / "igea.ply");
   const coverpath::TriMesh& mesh = loaded.mesh;
   // Viewpoint-like segments: from just off a random surface point to 5 cm
   // out in a random direction of its hemisphere.

@@ -21,6 +21,7 @@ add_library(coverpath SHARED
   view/candidate_rays.cpp
   view/ray_caster.cpp
   view/viewpoints.cpp
+  view/view_io.cpp
   segment/segmentation_io.cpp
   pipeline.cpp
 )

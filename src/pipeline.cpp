@@ -4,6 +4,7 @@
 #include "coverpath/io/json.h"
 #include "coverpath/segment/segmentation_io.h"
 #include "coverpath/tour/tour_io.h"
+#include "coverpath/view/view_io.h"
 #include "coverpath/version.h"
 
 #include <chrono>
@@ -27,6 +28,13 @@ std::span<const std::int32_t> file_faces(const LoadedMesh& input, const PlanOpti
   return options.read.repair ? std::span<const std::int32_t>(input.original_face) : std::span<const std::int32_t>();
 }
 
+// The view stage's options with the nozzle the segmentation was sized for.
+ViewOptions view_options(const PlanOptions& options) {
+  ViewOptions view = options.view;
+  view.nozzle_radius_m = options.segment.nozzle_radius_m;
+  return view;
+}
+
 void report_progress(const ProgressFn& progress, std::string_view stage, double fraction) {
   if (progress) progress(stage, fraction);
 }
@@ -36,6 +44,7 @@ void report_progress(const ProgressFn& progress, std::string_view stage, double 
 PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& options,
                     const ProgressFn& progress) {
   PlanResult result;
+  if (options.runs(Stage::kView)) check_view_options(view_options(options));
   {
     report_progress(progress, "read mesh", 0.0);
     Stopwatch watch;
@@ -44,7 +53,8 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     report_progress(progress, "read mesh", 1.0);
   }
   result.repaired_report = options.read.repair ? analyze_mesh(result.input.mesh) : result.input.report;
-  if (options.last_stage >= Stage::kSegment) {
+  const bool tour = options.runs(Stage::kTour), view = options.runs(Stage::kView);
+  if (options.runs(Stage::kSegment) || tour || view) {
     report_progress(progress, "segment", 0.0);
     Stopwatch watch;
     if (options.segmentation_file.empty()) {
@@ -62,7 +72,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     result.timings.push_back({"segment", watch.seconds()});
     report_progress(progress, "segment", 1.0);
   }
-  if (options.last_stage >= Stage::kTour) {
+  if (tour) {
     report_progress(progress, "geodesics", 0.0);
     Stopwatch watch;
     ClusterGeodesicsOptions geodesic_options;
@@ -76,6 +86,13 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     result.tour = coverage_tour(result.input.mesh, *result.segmentation, *result.geodesics, options.tour);
     result.timings.push_back({"tour", tour_watch.seconds()});
     report_progress(progress, "tour", 1.0);
+  }
+  if (view) {
+    report_progress(progress, "viewpoints", 0.0);
+    Stopwatch watch;
+    result.view = plan_viewpoints(result.input.mesh, *result.segmentation, view_options(options));
+    result.timings.push_back({"viewpoints", watch.seconds()});
+    report_progress(progress, "viewpoints", 1.0);
   }
   return result;
 }
@@ -123,6 +140,27 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                       {"rejected_patch_faces", g.rejected_faces},
                       {"mean_patch_faces", g.patch_faces.empty() ? 0.0 : double(g.patch_faces_total) / g.patch_faces.size()},
                       {"seconds", {{"geodesics", g.seconds}, {"dijkstra", result.tour->seconds_dijkstra}, {"tsp", result.tour->seconds_tsp}}}};
+  }
+  if (result.view) {
+    const ViewResult& v = *result.view;
+    const ViewOptions view = view_options(options);
+    write_file_atomic(out_dir / "viewpoints.json", dump_json(viewpoints_to_json(v, view)));
+    write_file_atomic(out_dir / "viewpoints.ply", viewpoints_ply(v));
+    report["parameters"]["view"] = {{"standoff_m", view.standoff_m},
+                                    {"nozzle_radius_m", view.nozzle_radius_m},
+                                    {"cap_angle_rad", view.cap_angle_rad},
+                                    {"candidate_rays", v.candidates.directions.size()}};
+    report["view"] = {{"viewpoints", v.viewpoints.size()},
+                      {"clear", v.clear},
+                      {"corrected", v.corrected},
+                      {"occluded", v.occluded},
+                      {"jet_visibility_mean", v.jet_visibility_mean},
+                      {"jet_visibility_min", v.jet_visibility_min},
+                      {"rays_cast", v.rays_cast},
+                      {"seconds", {{"candidates", v.seconds_candidates},
+                                   {"bvh", v.seconds_bvh},
+                                   {"occlusion", v.seconds_occlusion},
+                                   {"jet_visibility", v.seconds_visibility}}}};
   }
   Json timings = Json::object();
   double total = 0.0;

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <array>
 #include <memory>
+#include <set>
 
 namespace coverpath::cli {
 
@@ -53,12 +54,14 @@ TourStart parse_start(const std::string& text) {
 }
 
 Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char* name, const char* help,
-                            Stage last_stage) {
+                            std::set<Stage> stages) {
+  const bool tour = stages.contains(Stage::kTour), view = stages.contains(Stage::kView);
   auto* command = app.add_subcommand(name, help);
   struct Args {
     MeshInput input;
     SegmentInput segment;
     TourOptions tour;
+    ViewOptions view;
     std::string segmentation_file;
     std::string start;
     bool open = false;
@@ -70,22 +73,32 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
   command->add_option("-o,--out", args->out, "Output folder (created if missing)")->required();
   command->add_flag("--force", args->force, "Write into a non-empty output folder");
   args->segment.add_to(*command);
-  if (last_stage >= Stage::kTour) {
+  if (tour || view) {
     command->add_option("--segmentation", args->segmentation_file,
                         "Use this segmentation.json (of the same mesh) instead of segmenting")
         ->check(CLI::ExistingFile);
+  }
+  if (view) {
+    command->add_option("--standoff", args->view.standoff_m, "Nozzle standoff r_s in metres (default 0.05)")
+        ->check(CLI::PositiveNumber);
+    command->add_option("--cap-angle", args->view.cap_angle_rad,
+                        "Candidate rays: cap angle phi in rad, in (0, pi/2) (default pi/3)");
+    command->add_flag("!--no-jet-visibility", args->view.jet_visibility, "Skip the per-viewpoint jet visibility");
+  }
+  if (tour) {
     command->add_flag("--open", args->open, "Plan an open path instead of a closed tour");
     command->add_option("--start", args->start,
                         "Open path: where it starts, a cluster id or a point x,y,z in metres (nearest generator)");
     command->add_option("--tour-time-s", args->tour.time_budget_s, "Tour search budget per part in seconds (default 0.5)")
         ->check(CLI::PositiveNumber);
   }
-  return [args, &flags, last_stage, name]() {
+  return [args, &flags, stages, name]() {
     PlanOptions options;
     options.read = args->input.read_options();
     options.segment = args->segment.resolved();
-    options.last_stage = last_stage;
+    options.stages = stages;
     options.tour = args->tour;
+    options.view = args->view;
     options.segmentation_file = args->segmentation_file;
     options.tour.closed = !args->open;
     if (!args->start.empty()) {
@@ -119,9 +132,16 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
         std::printf("  tour: %s over %zu generators, %.4f m, %.2f %% above the Held-Karp bound; geodesics %.2f s\n",
                     t.closed ? "closed" : "open", t.order.size(), t.length_m, t.gap_pct, result.geodesics->seconds);
       }
+      if (result.view) {
+        const ViewResult& v = *result.view;
+        std::printf("  viewpoints: %zu (%lld clear, %lld corrected, %lld occluded), jet visibility %.1f %% (worst %.1f %%)\n",
+                    v.viewpoints.size(), static_cast<long long>(v.clear), static_cast<long long>(v.corrected),
+                    static_cast<long long>(v.occluded), 100.0 * v.jet_visibility_mean, 100.0 * v.jet_visibility_min);
+      }
       std::printf("outputs in %s/\n  report.json\n", std::filesystem::path(args->out).c_str());
       if (result.segmentation) std::printf("  segmentation.json\n  clusters.ply\n");
       if (result.tour) std::printf("  path.json\n  path.ply\n");
+      if (result.view) std::printf("  viewpoints.json\n  viewpoints.ply\n");
     }
     return 0;
   };
@@ -131,18 +151,24 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
 
 Runner add_plan_command(CLI::App& app, const GlobalFlags& flags) {
   return add_pipeline_command(app, flags, "plan", "Run every stage on a part and write the artifacts to OUT",
-                              Stage::kTour);
+                              {Stage::kMesh, Stage::kSegment, Stage::kTour, Stage::kView});
+}
+
+Runner add_view_command(CLI::App& app, const GlobalFlags& flags) {
+  return add_pipeline_command(app, flags, "view",
+                              "Segment a part and give every cluster a nozzle viewpoint with a clear ray; write to OUT",
+                              {Stage::kMesh, Stage::kSegment, Stage::kView});
 }
 
 Runner add_tour_command(CLI::App& app, const GlobalFlags& flags) {
   return add_pipeline_command(app, flags, "tour",
                               "Segment a part and plan its geodesic coverage tour (Algorithm 1); write to OUT",
-                              Stage::kTour);
+                              {Stage::kMesh, Stage::kSegment, Stage::kTour});
 }
 
 Runner add_segment_command(CLI::App& app, const GlobalFlags& flags) {
   return add_pipeline_command(app, flags, "segment", "Read a part and segment it into clusters (CCVT); write to OUT",
-                              Stage::kSegment);
+                              {Stage::kMesh, Stage::kSegment});
 }
 
 }  // namespace coverpath::cli

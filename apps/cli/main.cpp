@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   add(cli::add_info_command);
   add(cli::add_segment_command);
   add(cli::add_tour_command);
+  add(cli::add_view_command);
   add(cli::add_plan_command);
 
   try {

@@ -13,10 +13,12 @@
 #include "coverpath/io/read_mesh.h"
 #include "coverpath/segment/ccvt.h"
 #include "coverpath/tour/coverage_tour.h"
+#include "coverpath/view/viewpoints.h"
 
 #include <filesystem>
 #include <functional>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,8 +28,9 @@ namespace coverpath {
 //! Called with a stage name and the fraction of it done, in [0, 1].
 using ProgressFn = std::function<void(std::string_view stage, double fraction)>;
 
-//! The stages, in pipeline order; a run stops after `PlanOptions::last_stage`.
-enum class Stage { kMesh, kSegment, kTour };
+//! The stages, in pipeline order. The mesh is always read; the tour and the
+//! viewpoints each need the segmentation, not each other.
+enum class Stage { kMesh, kSegment, kTour, kView };
 
 struct PlanOptions {
   ReadOptions read;
@@ -35,7 +38,9 @@ struct PlanOptions {
   //! Read the clusters from this segmentation.json instead of segmenting.
   std::filesystem::path segmentation_file;
   TourOptions tour;
-  Stage last_stage = Stage::kTour;  //!< the last stage that exists
+  ViewOptions view;  //!< standoff_m, cap angle; the nozzle radius comes from `segment`
+  std::set<Stage> stages = {Stage::kMesh, Stage::kSegment, Stage::kTour, Stage::kView};
+  bool runs(Stage stage) const { return stages.contains(stage); }
 };
 
 //! Wall time of one stage.
@@ -50,16 +55,19 @@ struct PlanResult {
   std::optional<Segmentation> segmentation;
   std::optional<ClusterGeodesics> geodesics;
   std::optional<CoverageTour> tour;
+  std::optional<ViewResult> view;
   std::vector<StageTiming> timings;
 };
 
-//! Runs every stage that exists on the mesh file. Throws coverpath::Error.
+//! Runs the chosen stages on the mesh file (a stage's prerequisites run too).
+//! Throws coverpath::Error.
 PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& options = {},
                     const ProgressFn& progress = {});
 
 //! Writes the run's artifacts into `out_dir` (prepared with prepare_output_dir):
 //! report.json, and per stage that ran its files: segmentation.json and
-//! clusters.ply; path.json and path.ply (docs/artifacts.md).
+//! clusters.ply; path.json and path.ply; viewpoints.json and viewpoints.ply
+//! (docs/artifacts.md).
 void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                           const std::filesystem::path& out_dir);
 

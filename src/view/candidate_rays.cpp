@@ -118,7 +118,7 @@ std::vector<Eigen::Vector3d> solve(const Problem& P, const std::vector<Eigen::Ve
         const_cast<Problem*>(&P), std::vector<double>(m, 1e-12));
     opt.set_xtol_rel(1e-10);
     opt.set_ftol_rel(1e-14);
-    opt.set_maxeval(400);
+    opt.set_maxeval(200);
     try {
       code = static_cast<int>(opt.optimize(x, objective));
     } catch (const std::exception&) {
@@ -174,7 +174,7 @@ CandidateRays candidate_rays(const CandidateRayOptions& o) {
     P.pairs.clear();
     for (std::int32_t i = 0; i < n; ++i)
       for (std::int32_t j = i + 1; j < n; ++j)
-        if ((start[i] - start[j]).norm() < 2.5 * P.l) P.pairs.emplace_back(i, j);
+        if ((start[i] - start[j]).norm() < 2.0 * P.l) P.pairs.emplace_back(i, j);
     for (int round = 0; round < 4; ++round) {
       double objective = 0.0;
       out.centres = solve(P, start, out.nlopt_result, objective);
@@ -209,12 +209,29 @@ CandidateRays candidate_rays(const CandidateRayOptions& o) {
                         " rad; use fewer or a wider cap");
     }
   } else {
-    const auto lattice = static_cast<std::int32_t>(hex_lattice(P.l * (1.0 + 1e-6), P.rho).size());
-    if (!attempt(lattice, best)) {
-      throw Error(ErrorKind::kInternal, "candidate rays: the lattice start itself is infeasible");
+    // The hexagonal lattice's count is always feasible but not always the
+    // largest. Try the packing bound first (if it is feasible, nothing larger
+    // can be), else bisect between the lattice count and the bound.
+    auto n = static_cast<std::int32_t>(hex_lattice(P.l * (1.0 + 1e-6), P.rho).size());
+    std::int32_t hi = std::max(n, static_cast<std::int32_t>(most));
+    if (hi == n || !attempt(hi, best)) {
+      if (!attempt(n, best)) {
+        throw Error(ErrorKind::kInternal, "candidate rays: the lattice start itself is infeasible");
+      }
+      CandidateRays denser;
+      while (hi - n > 1) {
+        const std::int32_t mid = n + (hi - n) / 2;
+        if (attempt(mid, denser)) {
+          best = std::move(denser);
+          n = mid;
+        } else {
+          hi = mid;
+        }
+      }
     }
   }
   best.spacing_m = P.l;
+  best.lattice_count = static_cast<std::int32_t>(hex_lattice(P.l * (1.0 + 1e-6), P.rho).size());
   // The paper's order: by distance to c_1 (c_1 itself first).
   std::stable_sort(best.centres.begin() + 1, best.centres.end(), [&](const auto& a, const auto& b) {
     return (a - best.centres[0]).norm() < (b - best.centres[0]).norm();

@@ -99,7 +99,8 @@ TEST_F(Cli, PlanWritesReportAndRefusesNonEmptyOut) {
   EXPECT_EQ(report["mesh"]["faces"], 320);
   EXPECT_TRUE(report["timings_s"].contains("read_mesh"));
   EXPECT_TRUE(report["parameters"].contains("units"));
-  for (const char* file : {"segmentation.json", "clusters.ply", "path.json", "path.ply"}) {
+  for (const char* file : {"segmentation.json", "clusters.ply", "path.json", "path.ply", "viewpoints.json",
+                           "viewpoints.ply"}) {
     EXPECT_TRUE(fs::exists(dir / "out" / file)) << file;
   }
   const auto path = nlohmann::json::parse(test::read_text(dir / "out" / "path.json"));
@@ -137,6 +138,45 @@ TEST_F(Cli, PlanWritesReportAndRefusesNonEmptyOut) {
   EXPECT_NE(bad.err.find("bad.json"), std::string::npos) << bad.err;
   const CliRun not_dir = run("plan " + (dir / "part.stl").string() + " -o " + (dir / "file").string(), dir);
   EXPECT_EQ(not_dir.code, exit_code(ErrorKind::kOutputFailed));
+}
+
+TEST_F(Cli, ViewWritesOneViewpointPerClusterWithEveryKey) {
+  test::write_stl_binary(dir / "part.stl", test::make_icosphere(3, 25.0));  // a 5 cm ball in mm
+  const std::string out = (dir / "out").string();
+  const CliRun r = run("view --clusters 30 --standoff 0.04 " + (dir / "part.stl").string() + " -o " + out, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "path.json"));  // view does not plan a tour
+  const auto v = nlohmann::json::parse(test::read_text(dir / "out" / "viewpoints.json"));
+  EXPECT_DOUBLE_EQ(v["standoff_m"].get<double>(), 0.04);
+  EXPECT_GT(v["nozzle_radius_m"].get<double>(), 0.0);
+  ASSERT_GE(v["candidate_rays"]["directions"].size(), 1u);
+  EXPECT_EQ(v["candidate_rays"]["directions"][0], nlohmann::json::array({0.0, 0.0, 1.0}));
+  ASSERT_EQ(v["viewpoints"].size(), 30u);
+  for (const auto& e : v["viewpoints"]) {
+    for (const char* key : {"cluster", "surface_point", "normal", "position", "direction", "quaternion_xyzw",
+                            "status", "ray_angle_rad", "jet_visibility"}) {
+      EXPECT_TRUE(e.contains(key)) << key;
+    }
+    EXPECT_EQ(e["status"], "clear");  // a ball hides nothing from itself
+    Eigen::Vector3d p, z;
+    for (int k = 0; k < 3; ++k) {
+      p[k] = e["position"][k].get<double>() - e["surface_point"][k].get<double>();
+      z[k] = e["normal"][k].get<double>();
+    }
+    EXPECT_NEAR(p.norm(), 0.04, 1e-9);
+    EXPECT_NEAR((p.normalized() - z).norm(), 0.0, 1e-9);
+    EXPECT_GT(e["jet_visibility"].get<double>(), 0.99);
+  }
+  const auto report = nlohmann::json::parse(test::read_text(dir / "out" / "report.json"));
+  EXPECT_EQ(report["view"]["clear"], 30);
+  EXPECT_TRUE(report["timings_s"].contains("viewpoints"));
+  const std::string ply = test::read_text(dir / "out" / "viewpoints.ply");
+  EXPECT_NE(ply.find("element vertex 60\n"), std::string::npos);
+  EXPECT_NE(ply.find("element edge 30\n"), std::string::npos);
+  // A cap angle outside (0, pi/2) is refused before any work.
+  const CliRun bad = run("view --force --cap-angle 2 " + (dir / "part.stl").string() + " -o " + out, dir);
+  EXPECT_EQ(bad.code, exit_code(ErrorKind::kInvalidOption)) << bad.err;
+  EXPECT_NE(bad.err.find("--cap-angle"), std::string::npos) << bad.err;
 }
 
 }  // namespace

@@ -28,8 +28,11 @@ void expect_feasible(const CandidateRays& rays, const CandidateRayOptions& o, bo
       EXPECT_GE((c - rays.centres[0]).norm(), (rays.centres[i - 1] - rays.centres[0]).norm() - 1e-15);
     }
   }
+  // Never more than the packing bound allows.
+  const double rho = R * std::sin(o.cap_angle_rad);
+  EXPECT_LE(static_cast<double>(rays.centres.size()), 0.9069 * std::pow(rho + 0.5 * l, 2) / std::pow(0.5 * l, 2));
   // From the feasible lattice start, SLSQP only pulls the set towards the pole.
-  if (from_lattice) {
+  if (from_lattice && static_cast<std::int32_t>(rays.centres.size()) <= rays.lattice_count) {
     EXPECT_LE(rays.objective_m2, rays.start_objective_m2 * (1 + 1e-9) + 1e-18);
   }
 }
@@ -39,6 +42,8 @@ TEST(CandidateRays, DefaultSetSatisfiesEveryConstraint) {
   const CandidateRays rays = candidate_rays(o);
   expect_feasible(rays, o);
   EXPECT_GT(rays.centres.size(), 20u);
+  // "As many as fit" is at least the hexagonal lattice's count.
+  EXPECT_GE(static_cast<std::int32_t>(rays.centres.size()), rays.lattice_count);
 }
 
 TEST(CandidateRays, GrowsWithTheCap) {

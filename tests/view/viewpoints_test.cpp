@@ -42,7 +42,34 @@ TEST(Viewpoints, EverySphereViewpointIsClearAndWellFormed) {
     const Eigen::Vector3d tool_z = v.orientation.toRotationMatrix().col(2);
     EXPECT_NEAR((tool_z + v.normal).norm(), 0.0, 1e-9);  // tool z = -n
     EXPECT_NEAR((v.direction + v.normal).norm(), 0.0, 1e-12);
+    // Clusters span ~17° of a 5 cm ball; a tip 5 cm out sees 60° around.
+    EXPECT_GT(v.jet_visibility, 0.999);
+    EXPECT_LE(v.jet_visibility, 1.0);
   }
+  EXPECT_GT(r.jet_visibility_min, 0.999);
+  EXPECT_EQ(r.face_seen.size(), static_cast<std::size_t>(sphere.num_faces()));
+  EXPECT_EQ(r.rays_cast, 50 + sphere.num_faces());
+}
+
+TEST(Viewpoints, JetVisibilityFollowsTheRoofsShadow) {
+  // One cluster, the tip above the roof and to its right: a floor face is seen
+  // when the line from its centroid to the tip passes the roof's edge x = 1 cm
+  // at z = 2 cm, i.e. when 0.6·x + 0.016 > 0.01 (x > -1 cm); the roof faces
+  // down and is never seen.
+  const TriMesh mesh = overhang();
+  const RayCaster caster(mesh);
+  Viewpoint v;
+  v.position = {0.04, 0.0, 0.05};
+  const std::vector<std::int32_t> one(static_cast<std::size_t>(mesh.num_faces()), 0);
+  const std::vector<std::uint8_t> seen = faces_seen(mesh, caster, one, std::span(&v, 1), 1e-7);
+  const std::int32_t floor_faces = mesh.num_faces() - 2;
+  std::int32_t count = 0;
+  for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+    const bool expected = f < floor_faces && mesh.centroid(f).x() > -0.01;
+    EXPECT_EQ(seen[f] != 0, expected) << "face " << f << " at x " << mesh.centroid(f).x();
+    count += seen[f];
+  }
+  EXPECT_EQ(count, 2 * 10 * 6);  // columns x in [-1, 5] cm
 }
 
 TEST(Viewpoints, UnderAnOverhangTheRayIsCorrected) {
@@ -64,6 +91,38 @@ TEST(Viewpoints, InsideAClosedCavityTheRayIsOccluded) {
   const RayCaster caster(box);
   const ViewRay r = check_view(caster, candidate_rays(), {0.01, 0.01, 0.0}, {0, 0, 1}, {0, 0, 1}, 0.05, 1e-7);
   EXPECT_EQ(r.status, ViewStatus::kOccluded);
+}
+
+// A blind square hole, 1 cm wide and 8 cm deep (walls and bottom, normals
+// into the hole), its mouth at z = 8 cm.
+TriMesh deep_hole() {
+  Vertices v(8, 3);
+  v << 0, 0, 0, 0.01, 0, 0, 0.01, 0.01, 0, 0, 0.01, 0,  //
+      0, 0, 0.08, 0.01, 0, 0.08, 0.01, 0.01, 0.08, 0, 0.01, 0.08;
+  Faces f(10, 3);
+  f << 0, 1, 2, 0, 2, 3,  // bottom, facing up
+      0, 5, 1, 0, 4, 5,   // y = 0 wall, facing +y
+      1, 6, 2, 1, 5, 6,   // x = 1 cm wall, facing -x
+      2, 7, 3, 2, 6, 7,   // y = 1 cm wall, facing -y
+      3, 4, 0, 3, 7, 4;   // x = 0 wall, facing +x
+  return TriMesh(v, f);
+}
+
+TEST(Viewpoints, AtTheBottomOfADeepNarrowHoleTheRayIsOccluded) {
+  const TriMesh hole = deep_hole();
+  for (std::int32_t f = 2; f < 10; ++f) {  // the fixture's walls face inwards
+    EXPECT_GT(hole.normal(f).dot(Eigen::Vector3d(0.005, 0.005, 0.04) - hole.centroid(f)), 0.0) << f;
+  }
+  const RayCaster caster(hole);
+  const CandidateRays candidates = candidate_rays();
+  // On the x = 0 wall, 5 mm above the bottom, aiming across the hole: leaving
+  // it would take a ray 85° from the wall normal, past the cap's 60°.
+  const ViewRay r = check_view(caster, candidates, {0.0, 0.005, 0.005}, {1, 0, 0}, {1, 0, 0}, 0.05, 1e-7);
+  EXPECT_EQ(r.status, ViewStatus::kOccluded);
+  // Whereas at the mouth the same wall sees out with a tilted candidate.
+  const ViewRay mouth = check_view(caster, candidates, {0.0, 0.005, 0.0795}, {1, 0, 0}, {1, 0, 0}, 0.05, 1e-7);
+  EXPECT_EQ(mouth.status, ViewStatus::kCorrected);
+  EXPECT_GT(mouth.ray.z(), 0.0);
 }
 
 }  // namespace

@@ -29,13 +29,17 @@ struct CandidateRays {
   double start_objective_m2 = 0.0;          //!< the same for the hexagonal start
   double max_violation_m = 0.0;             //!< worst spacing or cap shortfall (≤ 1e-9 r_s when feasible)
   int nlopt_result = 0;                     //!< NLopt's return code of the final solve
+  std::int32_t lattice_count = 0;           //!< points of the hexagonal lattice of spacing l in the cap
 };
 
 //! Solves eq. 10–13 with NLopt's SLSQP from a hexagonal-lattice start. With
-//! count = 0, N_c is the number of points a hexagonal lattice of spacing l
-//! holds in the cap (a feasible set; a denser one may exist). Depends only on
-//! (r_s, r_c, φ, count): compute it once per run. Throws OptionError for a
-//! non-positive radius, φ outside (0, π/2), or a count that cannot fit.
+//! count = 0, N_c is the largest count SLSQP makes feasible, searched between
+//! the hexagonal lattice's count (always feasible) and the packing bound
+//! 0.9069 (ρ + l/2)² / (l/2)² (nothing larger fits): the bound itself first,
+//! then by bisection. It is the true maximum whenever the bound is reached.
+//! Depends only on (r_s, r_c, φ, count): compute it once per run. Throws
+//! OptionError for a non-positive radius, φ outside (0, π/2), or a count that
+//! cannot fit.
 CandidateRays candidate_rays(const CandidateRayOptions& options = {});
 
 }  // namespace coverpath

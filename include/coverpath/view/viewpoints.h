@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 
+#include <span>
 #include <vector>
 
 namespace coverpath {
@@ -21,6 +22,8 @@ struct ViewOptions {
   //! The ray starts this far off the surface, relative to the bounding-box
   //! diagonal, so it does not hit its own face.
   double surface_offset_rel = 1e-6;
+  //! Compute each viewpoint's jet visibility (one ray per face).
+  bool jet_visibility = true;
 };
 
 enum class ViewStatus { kClear, kCorrected, kOccluded };
@@ -54,14 +57,34 @@ struct Viewpoint {
   ViewStatus status = ViewStatus::kClear;
   std::int32_t candidate = 0;
   double ray_angle_rad = 0.0;  //!< between the used ray and the proxy normal
+  //! Share of the cluster's area the nozzle tip sees: faces turned towards
+  //! the tip whose centroid has a clear line to it (area-weighted, in [0, 1]).
+  double jet_visibility = 0.0;
 };
 
 struct ViewResult {
   std::vector<Viewpoint> viewpoints;  //!< one per cluster, by cluster id
   CandidateRays candidates;
   std::int64_t clear = 0, corrected = 0, occluded = 0;
-  double seconds = 0.0;
+  //! Per face, 1 when its own cluster's nozzle tip sees it (jet visibility);
+  //! empty when jet visibility was not computed.
+  std::vector<std::uint8_t> face_seen;
+  double jet_visibility_mean = 0.0;  //!< area-weighted over the whole surface
+  double jet_visibility_min = 0.0;   //!< the worst viewpoint
+  std::int64_t rays_cast = 0;        //!< occlusion and visibility rays together
+  double seconds_candidates = 0.0, seconds_bvh = 0.0, seconds_occlusion = 0.0, seconds_visibility = 0.0;
+  double seconds = 0.0;              //!< the whole stage
 };
+
+//! Jet visibility of every face from the tip of its own cluster's viewpoint:
+//! per face 1 when the face is turned towards the tip and the segment from its
+//! centroid (offset by `offset_m` along its normal) to the tip is clear.
+std::vector<std::uint8_t> faces_seen(const TriMesh& mesh, const RayCaster& caster,
+                                     std::span<const std::int32_t> face_cluster,
+                                     std::span<const Viewpoint> viewpoints, double offset_m);
+
+//! Throws OptionError naming the first bad option (cheap; call before any work).
+void check_view_options(const ViewOptions& options);
 
 //! One viewpoint per cluster. Parallel; deterministic.
 ViewResult plan_viewpoints(const TriMesh& mesh, const Segmentation& seg, const ViewOptions& options = {});
