@@ -22,6 +22,13 @@ add_library(coverpath SHARED
   view/ray_caster.cpp
   view/viewpoints.cpp
   view/view_io.cpp
+  robot/cell.cpp
+  robot/collision.cpp
+  robot/kinematics.cpp
+  robot/robot_io.cpp
+  robot/robot_plan.cpp
+  robot/trajectory.cpp
+  robot/detail/joint_planner.cpp
   segment/segmentation_io.cpp
   pipeline.cpp
 )
@@ -32,7 +39,16 @@ target_include_directories(coverpath PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# OMPL's list also names Boost's development symlinks, which libompl-dev does
+# not install; libompl.so itself carries its Boost dependencies.
+list(GET OMPL_LIBRARIES 0 COVERPATH_OMPL_LIBRARY)
 target_link_libraries(coverpath
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE TBB::tbb CGAL::CGAL assimp::assimp OpenSSL::Crypto Threads::Threads embree NLopt::nlopt)
+  PRIVATE TBB::tbb CGAL::CGAL assimp::assimp OpenSSL::Crypto Threads::Threads embree NLopt::nlopt
+          yaml-cpp fcl ${COVERPATH_OMPL_LIBRARY})
+# OMPL 1.5 exports variables, not a target; its headers are only seen by
+# robot/detail/joint_planner.cpp.
+# Its list also names /usr/include, which must not become a -I (it breaks
+# <cmath>'s include_next), so only OMPL's own folder is added.
+set_source_files_properties(robot/detail/joint_planner.cpp PROPERTIES INCLUDE_DIRECTORIES "${OMPL_INCLUDE_DIR}")
 # CGAL's IO headers are heavy: they are confined to io/detail/cgal_soup_reader.cpp.

@@ -4,6 +4,7 @@
 #include "coverpath/io/json.h"
 #include "coverpath/segment/segmentation_io.h"
 #include "coverpath/tour/tour_io.h"
+#include "coverpath/robot/robot_io.h"
 #include "coverpath/view/view_io.h"
 #include "coverpath/version.h"
 
@@ -53,7 +54,8 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     report_progress(progress, "read mesh", 1.0);
   }
   result.repaired_report = options.read.repair ? analyze_mesh(result.input.mesh) : result.input.report;
-  const bool tour = options.runs(Stage::kTour), view = options.runs(Stage::kView);
+  const bool robot = options.runs(Stage::kRobot);
+  const bool tour = robot || options.runs(Stage::kTour), view = robot || options.runs(Stage::kView);
   if (options.runs(Stage::kSegment) || tour || view) {
     report_progress(progress, "segment", 0.0);
     Stopwatch watch;
@@ -93,6 +95,14 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     result.view = plan_viewpoints(result.input.mesh, *result.segmentation, view_options(options));
     result.timings.push_back({"viewpoints", watch.seconds()});
     report_progress(progress, "viewpoints", 1.0);
+  }
+  if (robot) {
+    report_progress(progress, "robot", 0.0);
+    Stopwatch watch;
+    result.robot = plan_robot(result.input.mesh, result.repaired_report.closed, *result.view, *result.tour, options.cell,
+                              [&](double f) { report_progress(progress, "robot", f); });
+    result.timings.push_back({"robot", watch.seconds()});
+    report_progress(progress, "robot", 1.0);
   }
   return result;
 }
@@ -144,7 +154,9 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
   if (result.view) {
     const ViewResult& v = *result.view;
     const ViewOptions view = view_options(options);
-    write_file_atomic(out_dir / "viewpoints.json", dump_json(viewpoints_to_json(v, view)));
+    Json viewpoints = viewpoints_to_json(v, view);
+    if (result.robot) add_robot_to_viewpoints(viewpoints, *result.robot);
+    write_file_atomic(out_dir / "viewpoints.json", dump_json(viewpoints));
     write_file_atomic(out_dir / "viewpoints.ply", viewpoints_ply(v));
     report["parameters"]["view"] = {{"standoff_m", view.standoff_m},
                                     {"nozzle_radius_m", view.nozzle_radius_m},
@@ -161,6 +173,21 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                                    {"bvh", v.seconds_bvh},
                                    {"occlusion", v.seconds_occlusion},
                                    {"jet_visibility", v.seconds_visibility}}}};
+  }
+  if (result.robot) {
+    const RobotPlan& r = *result.robot;
+    write_file_atomic(out_dir / "trajectory.json", dump_json(trajectory_to_json(r, options.cell)));
+    write_file_atomic(out_dir / "trajectory.csv", trajectory_csv(r));
+    write_file_atomic(out_dir / "toolpath.yaml", toolpath_yaml(r));
+    report["parameters"]["robot"] = {{"cell", options.cell.source.empty() ? std::string("default") : options.cell.source.string()},
+                                     {"robot", options.cell.robot.name},
+                                     {"theta_r_rad", options.cell.theta_r_rad},
+                                     {"rotation_steps", options.cell.rotation_steps},
+                                     {"dwell_s", options.cell.dwell_s},
+                                     {"speed_scale", options.cell.speed_scale},
+                                     {"collision_margin_m", options.cell.collision_margin_m},
+                                     {"check_step_rad", options.cell.check_step_rad}};
+    report["robot"] = robot_report(r, options.cell);
   }
   Json timings = Json::object();
   double total = 0.0;

@@ -22,6 +22,7 @@ add_executable(coverpath_tests
   view/candidate_rays_test.cpp
   view/ray_caster_test.cpp
   view/viewpoints_test.cpp
+  robot/kinematics_test.cpp
 )
 coverpath_target_defaults(coverpath_tests)
 target_link_libraries(coverpath_tests PRIVATE coverpath_test_support GTest::gtest_main assimp::assimp TBB::tbb)

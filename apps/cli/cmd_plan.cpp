@@ -55,6 +55,7 @@ TourStart parse_start(const std::string& text) {
 
 Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char* name, const char* help,
                             std::set<Stage> stages) {
+  const bool robot = stages.contains(Stage::kRobot);
   const bool tour = stages.contains(Stage::kTour), view = stages.contains(Stage::kView);
   auto* command = app.add_subcommand(name, help);
   struct Args {
@@ -63,6 +64,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     TourOptions tour;
     ViewOptions view;
     std::string segmentation_file;
+    std::string cell_file;
     std::string start;
     bool open = false;
     std::string out;
@@ -85,6 +87,9 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                         "Candidate rays: cap angle phi in rad, in (0, pi/2) (default pi/3)");
     command->add_flag("!--no-jet-visibility", args->view.jet_visibility, "Skip the per-viewpoint jet visibility");
   }
+  if (robot) {
+    command->add_option("--cell", args->cell_file, "Robot cell YAML (docs/robot.md; default: the paper's UR3e cell)");
+  }
   if (tour) {
     command->add_flag("--open", args->open, "Plan an open path instead of a closed tour");
     command->add_option("--start", args->start,
@@ -92,13 +97,14 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     command->add_option("--tour-time-s", args->tour.time_budget_s, "Tour search budget per part in seconds (default 0.5)")
         ->check(CLI::PositiveNumber);
   }
-  return [args, &flags, stages, name]() {
+  return [args, &flags, stages, name, robot]() {
     PlanOptions options;
     options.read = args->input.read_options();
     options.segment = args->segment.resolved();
     options.stages = stages;
     options.tour = args->tour;
     options.view = args->view;
+    if (robot && !args->cell_file.empty()) options.cell = read_cell(args->cell_file);
     options.segmentation_file = args->segmentation_file;
     options.tour.closed = !args->open;
     if (!args->start.empty()) {
@@ -116,6 +122,9 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     if (result.tour) {
       for (const auto& w : result.tour->warnings) spdlog::warn("tour: {}", w);
     }
+    if (result.robot) {
+      for (const auto& w : result.robot->warnings) spdlog::warn("robot: {}", w);
+    }
     spdlog::info("{}: {} faces, units {} ({})", result.input.path.string(), result.input.mesh.num_faces(),
                  to_string(result.input.units), result.input.units_reason);
     write_plan_artifacts(result, options, args->out);
@@ -132,6 +141,14 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
         std::printf("  tour: %s over %zu generators, %.4f m, %.2f %% above the Held-Karp bound; geodesics %.2f s\n",
                     t.closed ? "closed" : "open", t.order.size(), t.length_m, t.gap_pct, result.geodesics->seconds);
       }
+      if (result.robot) {
+        const RobotPlan& r = *result.robot;
+        std::printf("  robot: %s, %lld reachable, %lld corrected, %lld unrecoverable; execution %.1f s, planning %.2f s "
+                    "(%lld collision checks)\n",
+                    options.cell.robot.name.c_str(), static_cast<long long>(r.reachable),
+                    static_cast<long long>(r.corrected), static_cast<long long>(r.unrecoverable), r.execution_s,
+                    r.seconds, static_cast<long long>(r.collision_checks));
+      }
       if (result.view) {
         const ViewResult& v = *result.view;
         std::printf("  viewpoints: %zu (%lld clear, %lld corrected, %lld occluded), jet visibility %.1f %% (worst %.1f %%)\n",
@@ -142,6 +159,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
       if (result.segmentation) std::printf("  segmentation.json\n  clusters.ply\n");
       if (result.tour) std::printf("  path.json\n  path.ply\n");
       if (result.view) std::printf("  viewpoints.json\n  viewpoints.ply\n");
+      if (result.robot) std::printf("  trajectory.json\n  trajectory.csv\n  toolpath.yaml\n");
     }
     return 0;
   };
@@ -151,7 +169,14 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
 
 Runner add_plan_command(CLI::App& app, const GlobalFlags& flags) {
   return add_pipeline_command(app, flags, "plan", "Run every stage on a part and write the artifacts to OUT",
-                              {Stage::kMesh, Stage::kSegment, Stage::kTour, Stage::kView});
+                              {Stage::kMesh, Stage::kSegment, Stage::kTour, Stage::kView, Stage::kRobot});
+}
+
+Runner add_robot_command(CLI::App& app, const GlobalFlags& flags) {
+  return add_pipeline_command(app, flags, "robot",
+                              "Plan the robot program for a part: segment, tour, viewpoints, IK, collision-free "
+                              "trajectory; write to OUT",
+                              {Stage::kMesh, Stage::kSegment, Stage::kTour, Stage::kView, Stage::kRobot});
 }
 
 Runner add_view_command(CLI::App& app, const GlobalFlags& flags) {

@@ -11,6 +11,7 @@
 //!             ──metrics──▶ coverage, overlap, RSD, report     (metrics/)
 
 #include "coverpath/io/read_mesh.h"
+#include "coverpath/robot/robot_plan.h"
 #include "coverpath/segment/ccvt.h"
 #include "coverpath/tour/coverage_tour.h"
 #include "coverpath/view/viewpoints.h"
@@ -29,8 +30,8 @@ namespace coverpath {
 using ProgressFn = std::function<void(std::string_view stage, double fraction)>;
 
 //! The stages, in pipeline order. The mesh is always read; the tour and the
-//! viewpoints each need the segmentation, not each other.
-enum class Stage { kMesh, kSegment, kTour, kView };
+//! viewpoints each need the segmentation, not each other; the robot needs both.
+enum class Stage { kMesh, kSegment, kTour, kView, kRobot };
 
 struct PlanOptions {
   ReadOptions read;
@@ -39,7 +40,8 @@ struct PlanOptions {
   std::filesystem::path segmentation_file;
   TourOptions tour;
   ViewOptions view;  //!< standoff_m, cap angle; the nozzle radius comes from `segment`
-  std::set<Stage> stages = {Stage::kMesh, Stage::kSegment, Stage::kTour, Stage::kView};
+  Cell cell = default_cell();  //!< the robot cell (read_cell for --cell)
+  std::set<Stage> stages = {Stage::kMesh, Stage::kSegment, Stage::kTour, Stage::kView, Stage::kRobot};
   bool runs(Stage stage) const { return stages.contains(stage); }
 };
 
@@ -56,6 +58,7 @@ struct PlanResult {
   std::optional<ClusterGeodesics> geodesics;
   std::optional<CoverageTour> tour;
   std::optional<ViewResult> view;
+  std::optional<RobotPlan> robot;
   std::vector<StageTiming> timings;
 };
 
@@ -66,8 +69,8 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
 
 //! Writes the run's artifacts into `out_dir` (prepared with prepare_output_dir):
 //! report.json, and per stage that ran its files: segmentation.json and
-//! clusters.ply; path.json and path.ply; viewpoints.json and viewpoints.ply
-//! (docs/artifacts.md).
+//! clusters.ply; path.json and path.ply; viewpoints.json and viewpoints.ply;
+//! trajectory.json, trajectory.csv and toolpath.yaml (docs/artifacts.md).
 void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                           const std::filesystem::path& out_dir);
 

@@ -17,6 +17,7 @@ const char* to_string(ErrorKind kind) {
     case ErrorKind::kOutputExists: return "output_exists";
     case ErrorKind::kOutputFailed: return "output_failed";
     case ErrorKind::kInvalidOption: return "invalid_option";
+    case ErrorKind::kBadCell: return "bad_cell";
   }
   return "unknown";
 }

@@ -106,6 +106,19 @@ bool RayCaster::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& d
   return ray.tfar == -std::numeric_limits<float>::infinity();
 }
 
+std::int32_t RayCaster::crossings(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) const {
+  std::int32_t count = 0;
+  double t = 0.0;
+  for (int guard = 0; guard < 100000; ++guard) {
+    const RayHit hit = first_hit(origin, direction, t);
+    if (!hit.hit) break;
+    ++count;
+    // Step past this hit; single precision needs a relative margin.
+    t = std::max(hit.distance * (1.0 + 1e-6), hit.distance + 1e-9);
+  }
+  return count;
+}
+
 std::vector<std::uint8_t> RayCaster::occluded(std::span<const Segment> segments, double end_gap_m) const {
   std::vector<std::uint8_t> out(segments.size(), 0);
   constexpr std::size_t kBlock = 256;

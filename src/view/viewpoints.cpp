@@ -121,6 +121,7 @@ ViewResult plan_viewpoints(const TriMesh& mesh, const Segmentation& seg, const V
       const Cluster& c = seg.clusters[i];
       Viewpoint& v = result.viewpoints[i];
       v.cluster = c.id;
+      v.face = c.generator_face;
       v.surface_point = c.generator;
       v.normal = c.normal;
       Eigen::Vector3d face_normal = mesh.normal(c.generator_face);

@@ -28,6 +28,7 @@ enum class ErrorKind : int {
   kOutputExists = 20,     //!< the output folder is not empty and --force was not given
   kOutputFailed = 21,     //!< an output could not be written
   kInvalidOption = 22,    //!< an algorithm option is out of its range
+  kBadCell = 23,          //!< the robot cell file is unreadable, malformed or has a bad key
 };
 
 //! Exit code of the command-line tool for an error kind.
@@ -57,6 +58,12 @@ class InputError : public Error {
 class OutputError : public Error {
  public:
   using Error::Error;
+};
+
+//! Thrown for a robot cell file that cannot be used; names the key.
+class CellError : public Error {
+ public:
+  explicit CellError(const std::string& message) : Error(ErrorKind::kBadCell, message) {}
 };
 
 //! Thrown for an option value outside its documented range.

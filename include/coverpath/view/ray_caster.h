@@ -41,6 +41,9 @@ class RayCaster {
                    double t_max = 1e30) const;
   //! True when something lies on origin + t·direction, t in [t_min, t_max].
   bool occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double t_min, double t_max) const;
+  //! How many times the ray origin + t·direction, t > 0, crosses the mesh
+  //! (for inside tests on closed meshes: odd means inside).
+  std::int32_t crossings(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) const;
   //! Per segment, 1 when the mesh blocks it (its end points excluded by
   //! `end_gap_m` at both ends). Parallel, in Embree's stream mode.
   std::vector<std::uint8_t> occluded(std::span<const Segment> segments, double end_gap_m = 0.0) const;

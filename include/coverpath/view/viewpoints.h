@@ -49,6 +49,7 @@ Eigen::Matrix3d frame_with_z(const Eigen::Vector3d& z);
 
 struct Viewpoint {
   std::int32_t cluster = 0;
+  std::int32_t face = -1;  //!< the face z_i lies on
   Eigen::Vector3d surface_point = Eigen::Vector3d::Zero();  //!< z_i (m)
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();        //!< proxy normal n_i
   Eigen::Vector3d position = Eigen::Vector3d::Zero();       //!< nozzle tip, z_i + r_s·ray (m)

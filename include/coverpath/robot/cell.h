@@ -1,0 +1,86 @@
+#pragma once
+//! \file cell.h
+//! The robot cell: which arm, where it and the part stand, the tool, the
+//! obstacles and the planning parameters. Read from a YAML file (`--cell`);
+//! `default_cell()` reproduces the paper's set-up (§III-B): a UR3e on a table,
+//! the part's bounding-box bottom centre at (0.24, 0.20, 0.08) m from the base.
+//! Every length in metres, every angle in radians, frames REP-103.
+
+#include "coverpath/core/tri_mesh.h"
+#include "coverpath/robot/kinematics.h"
+
+#include <Eigen/Geometry>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace coverpath {
+
+//! A capsule fixed to one of the arm's DH frames (0 = base .. 6 = flange):
+//! the segment from `a` to `b` in that frame, swept by `radius`.
+struct LinkCapsule {
+  std::string name;
+  int frame = 0;
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+};
+
+//! The arm's collision geometry: capsules that envelope the links of the
+//! published dimension drawings (approximate; see docs/robot.md).
+std::vector<LinkCapsule> ur_link_capsules(const UrModel& model);
+
+struct Obstacle {
+  enum class Shape { kBox, kCylinder, kMesh };
+  std::string name;
+  Shape shape = Shape::kBox;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  //!< in the robot base frame; the shape's centre
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();          //!< box edge lengths
+  double radius = 0.0, length = 0.0;                        //!< cylinder, axis along local z
+  std::filesystem::path mesh_file;                          //!< mesh obstacle (read in metres)
+  TriMesh mesh;
+};
+
+struct Tool {
+  double length_m = 0.15;  //!< nozzle, a cylinder on the flange axis; the TCP is its tip
+  double radius_m = 0.01;
+};
+
+struct Cell {
+  std::filesystem::path source;  //!< the file it was read from (empty: the default)
+  UrModel robot = ur_model("ur3e");
+  std::vector<LinkCapsule> links = ur_link_capsules(robot);
+  double collision_margin_m = 0.005;  //!< added to every capsule and the tool
+  //! The part's placement: its bounding-box bottom centre goes here, in the
+  //! robot base frame, after rotating the part by `part_rpy_rad` (roll, pitch,
+  //! yaw about fixed x, y, z).
+  Eigen::Vector3d part_position_m{0.24, 0.20, 0.08};
+  Eigen::Vector3d part_rpy_rad = Eigen::Vector3d::Zero();
+  //! A box holder from the table up to the part's bottom, under its centre.
+  bool holder = true;
+  Eigen::Vector2d holder_size_m{0.04, 0.04};
+  Tool tool;
+  std::vector<Obstacle> obstacles;  //!< default: a table top whose surface is z = 0
+  double theta_r_rad = 1.0471975511965976;  //!< largest angle between a used ray and the proxy normal
+  int rotation_steps = 12;                  //!< I in eq. 9
+  double dwell_s = 0.5;
+  double speed_scale = 1.0;  //!< (0, 1]: scales the velocity and acceleration limits
+  Joints home = (Joints() << 0.0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966,
+                 -1.5707963267948966, 0.0).finished();
+  double check_step_rad = 0.0174532925199433;  //!< collision checks along motions: at most 1° per joint
+  double planner_time_s = 2.0;                 //!< OMPL RRTConnect budget per blocked transition
+  std::uint64_t seed = 1;
+
+  //! The part's frame → robot base frame for a mesh with this bounding box.
+  Eigen::Isometry3d part_pose(const Eigen::Vector3d& bbox_min, const Eigen::Vector3d& bbox_max) const;
+};
+
+//! The cell of §III-B with a table (a 1.2 × 1.2 × 0.05 m slab under z = 0).
+Cell default_cell();
+
+//! Reads a YAML cell file over the defaults (every key optional). Throws
+//! CellError naming the file and key for a missing file, bad YAML, an unknown
+//! key or a bad value. Mesh obstacles are read with read_mesh.
+Cell read_cell(const std::filesystem::path& path);
+
+}  // namespace coverpath

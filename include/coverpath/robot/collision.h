@@ -1,0 +1,47 @@
+#pragma once
+//! \file collision.h
+//! Collision checking for the arm in its cell (FCL, Debian's libfcl-dev):
+//! link capsules and the nozzle against the obstacles and the part (a BVH
+//! built once), self-collision between links that are not neighbours, and —
+//! since FCL only tests surfaces — a link or nozzle wholly inside a closed
+//! part counts as a collision too.
+
+#include "coverpath/core/tri_mesh.h"
+#include "coverpath/robot/cell.h"
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace coverpath {
+
+class CollisionChecker {
+ public:
+  //! `part` is in the robot base frame. `part_closed`: the part is
+  //! watertight, so the inside test applies. Throws Error on FCL failure.
+  CollisionChecker(const Cell& cell, const TriMesh& part, bool part_closed);
+  ~CollisionChecker();
+  CollisionChecker(const CollisionChecker&) = delete;
+  CollisionChecker& operator=(const CollisionChecker&) = delete;
+
+  //! True when the arm at q touches anything (thread-safe).
+  bool in_collision(const Joints& q) const;
+  //! The first colliding pair at q as "link / thing", or "" when free.
+  std::string explain(const Joints& q) const;
+  //! True when the straight joint-space motion a → b is free, checked at
+  //! steps of at most `cell.check_step_rad` on every joint, both ends included.
+  bool motion_free(const Joints& a, const Joints& b) const;
+
+  std::int64_t checks() const { return checks_.load(); }
+  double seconds() const { return 1e-9 * static_cast<double>(nanoseconds_.load()); }
+  std::int32_t bodies() const;  //!< link capsules + nozzle
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  mutable std::atomic<std::int64_t> checks_{0};
+  mutable std::atomic<std::int64_t> nanoseconds_{0};
+};
+
+}  // namespace coverpath

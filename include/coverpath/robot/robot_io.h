@@ -1,0 +1,30 @@
+#pragma once
+//! \file robot_io.h
+//! The robot artifacts (docs/artifacts.md): trajectory.json (a ROS
+//! trajectory_msgs/JointTrajectory), trajectory.csv, toolpath.yaml, and the
+//! robot keys merged into viewpoints.json.
+
+#include "coverpath/io/json.h"
+#include "coverpath/robot/robot_plan.h"
+
+#include <string>
+
+namespace coverpath {
+
+//! Joint names as the UR ROS driver uses them.
+const std::array<const char*, 6>& ur_joint_names();
+
+//! Time between published trajectory points at most (s).
+inline constexpr double kTrajectoryPointGapS = 0.1;
+
+Json trajectory_to_json(const RobotPlan& plan, const Cell& cell);
+std::string trajectory_csv(const RobotPlan& plan);
+//! Per kept viewpoint in execution order: `x y z qw qx qy qz` of the TCP in
+//! the robot base frame (noether-style tool path).
+std::string toolpath_yaml(const RobotPlan& plan);
+//! Adds the robot keys to each viewpoint of a viewpoints.json object.
+void add_robot_to_viewpoints(Json& viewpoints, const RobotPlan& plan);
+//! The `robot` section of report.json.
+Json robot_report(const RobotPlan& plan, const Cell& cell);
+
+}  // namespace coverpath

@@ -1,0 +1,80 @@
+#pragma once
+//! \file robot_plan.h
+//! The robot stage (paper §II-C, Algorithm 2): for every viewpoint a valid,
+//! collision-free configuration as close as possible to the planned ray, the
+//! best sequence of those configurations over a layered graph, collision-free
+//! transitions between them, and a time-parameterised joint trajectory.
+
+#include "coverpath/robot/cell.h"
+#include "coverpath/robot/collision.h"
+#include "coverpath/robot/trajectory.h"
+#include "coverpath/tour/coverage_tour.h"
+#include "coverpath/view/viewpoints.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace coverpath {
+
+enum class RobotStatus { kReachable, kCorrected, kUnrecoverable };
+const char* to_string(RobotStatus status);
+
+struct RobotViewpoint {
+  std::int32_t cluster = 0;
+  RobotStatus status = RobotStatus::kUnrecoverable;
+  std::int32_t candidate = -1;     //!< index in the candidate set of the ray used (0: the proxy normal)
+  double ray_angle_rad = 0.0;      //!< between the used ray and the proxy normal
+  Eigen::Vector3d chosen_direction = Eigen::Vector3d::Zero();  //!< jet direction, part frame
+  Eigen::Vector3d chosen_position = Eigen::Vector3d::Zero();   //!< nozzle tip, part frame (m)
+  Eigen::Isometry3d tcp_in_base = Eigen::Isometry3d::Identity();  //!< the planned TCP pose at the dwell
+  Joints configuration = Joints::Zero();  //!< at the dwell (valid unless unrecoverable)
+  double rotation_rad = 0.0;              //!< θ about the ray
+  std::int32_t valid_configurations = 0;  //!< (θ, IK branch) pairs that passed, for the chosen ray
+  std::string reason;                     //!< why it is unrecoverable
+};
+
+struct RobotPlan {
+  Eigen::Isometry3d part_pose = Eigen::Isometry3d::Identity();  //!< part frame → robot base frame
+  std::vector<RobotViewpoint> viewpoints;  //!< by cluster id
+  std::vector<std::int32_t> order;         //!< kept clusters in execution order
+  std::vector<TimedMove> moves;            //!< home → viewpoints (with dwells) → home
+  std::int64_t reachable = 0, corrected = 0, unrecoverable = 0;
+  std::int32_t transitions_straight = 0, transitions_planned = 0, transitions_failed = 0;
+  std::int32_t transitions_searched = 0;  //!< OMPL runs (successful or not)
+  double seconds_search = 0.0;            //!< in OMPL
+  double execution_s = 0.0;     //!< the trajectory's duration, dwells included
+  double dp_cost_s = 0.0;       //!< the layered graph's optimum (synchronised transition times)
+  std::int64_t collision_checks = 0;
+  double collision_seconds = 0.0;  //!< summed over threads
+  double seconds_configurations = 0.0, seconds_sequence = 0.0, seconds_transitions = 0.0, seconds = 0.0;
+  std::vector<std::string> warnings;
+};
+
+using RobotProgress = std::function<void(double fraction)>;
+
+//! Runs the stage. `part` in the part's frame (metres) with its report's
+//! `closed`; `view` and `tour` from the earlier stages. Parallel over
+//! viewpoints; deterministic except where an OMPL search hits its time limit.
+RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& view, const CoverageTour& tour,
+                     const Cell& cell, const RobotProgress& progress = {});
+
+//! A collision-free joint-space motion between two configurations.
+struct Transition {
+  bool found = false;
+  bool planned = false;           //!< not the straight move (it is blocked)
+  bool searched = false;          //!< OMPL was run (retract and home detours blocked too)
+  double search_seconds = 0.0;
+  std::vector<Joints> waypoints;  //!< a → b, both included; every segment passes motion_free
+};
+
+//! The straight joint-space move when motion_free; else back off 8 cm along
+//! the tool axis at both ends and cross over; else by way of home; else OMPL
+//! RRTConnect with the same checker, simplified and re-checked
+//! (cell.planner_time_s, cell.seed).
+Transition plan_transition(const CollisionChecker& checker, const Cell& cell, const Joints& a, const Joints& b);
+
+//! The TCP pose (z along the jet) → flange pose, for the cell's tool.
+Eigen::Isometry3d flange_for_tcp(const Cell& cell, const Eigen::Isometry3d& tcp);
+
+}  // namespace coverpath

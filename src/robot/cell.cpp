@@ -1,0 +1,287 @@
+#include "coverpath/robot/cell.h"
+
+#include "coverpath/core/exceptions.h"
+#include "coverpath/io/read_mesh.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace coverpath {
+namespace {
+
+Eigen::Matrix3d rpy_matrix(const Eigen::Vector3d& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+// Reads one YAML map, refusing keys it does not know and naming every problem
+// by its dotted path ("tool.length").
+class Reader {
+ public:
+  Reader(const std::filesystem::path& file, const YAML::Node& node, std::string prefix)
+      : file_(file), node_(node), prefix_(std::move(prefix)) {
+    if (!node_.IsMap()) fail("", "must be a mapping of keys to values");
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const {
+    const std::string where = prefix_ + key;
+    throw CellError(file_.string() + ": " + (where.empty() ? "the file" : "'" + where + "'") + " " + problem +
+                    "; see docs/robot.md for the cell format");
+  }
+
+  bool has(const std::string& key) {
+    known_.insert(key);
+    return static_cast<bool>(node_[key]);
+  }
+  YAML::Node node(const std::string& key) {
+    known_.insert(key);
+    return node_[key];
+  }
+  std::string path(const std::string& key) const { return prefix_ + key + "."; }
+
+  double number(const std::string& key, double value, double lo, double hi, bool open_lo = false) {
+    if (!has(key)) return value;
+    double v = 0;
+    try {
+      v = node_[key].as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "must be a number");
+    }
+    if (!std::isfinite(v) || v > hi || v < lo || (open_lo && v == lo)) {
+      std::ostringstream range;
+      range << (open_lo ? "(" : "[") << lo << ", " << hi << "]";
+      fail(key, "must lie in " + range.str() + ", not " + std::to_string(v));
+    }
+    return v;
+  }
+  int integer(const std::string& key, int value, int lo, int hi) {
+    if (!has(key)) return value;
+    int v = 0;
+    try {
+      v = node_[key].as<int>();
+    } catch (const YAML::Exception&) {
+      fail(key, "must be an integer");
+    }
+    if (v < lo || v > hi) fail(key, "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return v;
+  }
+  bool boolean(const std::string& key, bool value) {
+    if (!has(key)) return value;
+    try {
+      return node_[key].as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(key, "must be true or false");
+    }
+  }
+  std::string text(const std::string& key, const std::string& value) {
+    if (!has(key)) return value;
+    try {
+      return node_[key].as<std::string>();
+    } catch (const YAML::Exception&) {
+      fail(key, "must be a string");
+    }
+  }
+  template <int N>
+  Eigen::Matrix<double, N, 1> vector(const std::string& key, const Eigen::Matrix<double, N, 1>& value) {
+    if (!has(key)) return value;
+    const YAML::Node n = node_[key];
+    if (!n.IsSequence() || n.size() != N) fail(key, "must be a list of " + std::to_string(N) + " numbers");
+    Eigen::Matrix<double, N, 1> v;
+    for (int i = 0; i < N; ++i) {
+      try {
+        v[i] = n[i].as<double>();
+      } catch (const YAML::Exception&) {
+        fail(key, "must be a list of " + std::to_string(N) + " numbers");
+      }
+      if (!std::isfinite(v[i])) fail(key, "must hold finite numbers");
+    }
+    return v;
+  }
+  // A pose from `xyz` and `rpy` keys of this map.
+  Eigen::Isometry3d pose() {
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    t.linear() = rpy_matrix(vector<3>("rpy", Eigen::Vector3d::Zero()));
+    t.translation() = vector<3>("xyz", Eigen::Vector3d::Zero());
+    return t;
+  }
+  // Call last: every key must have been asked for.
+  void done() const {
+    for (const auto& entry : node_) {
+      const std::string key = entry.first.as<std::string>();
+      if (!known_.contains(key)) {
+        std::string list;
+        for (const auto& k : known_) list += (list.empty() ? "" : ", ") + k;
+        fail(key, "is not a known key (known here: " + list + ")");
+      }
+    }
+  }
+
+ private:
+  const std::filesystem::path& file_;
+  YAML::Node node_;
+  std::string prefix_;
+  std::set<std::string> known_;
+};
+
+Obstacle read_obstacle(const std::filesystem::path& file, const YAML::Node& node, const std::string& prefix) {
+  Reader r(file, node, prefix);
+  Obstacle o;
+  o.name = r.text("name", prefix.substr(0, prefix.size() - 1));
+  o.pose = r.pose();
+  const int shapes = int(r.has("box")) + int(r.has("cylinder")) + int(r.has("mesh"));
+  if (shapes != 1) r.fail("", "needs exactly one of 'box', 'cylinder' or 'mesh'");
+  if (r.has("box")) {
+    o.shape = Obstacle::Shape::kBox;
+    o.size = r.vector<3>("box", Eigen::Vector3d::Zero());
+    if ((o.size.array() <= 0).any()) r.fail("box", "needs three positive edge lengths in metres");
+  } else if (r.has("cylinder")) {
+    o.shape = Obstacle::Shape::kCylinder;
+    Reader c(file, r.node("cylinder"), r.path("cylinder"));
+    o.radius = c.number("radius", 0.0, 0.0, 100.0, true);
+    o.length = c.number("length", 0.0, 0.0, 100.0, true);
+    if (o.radius <= 0 || o.length <= 0) c.fail("", "needs a positive 'radius' and 'length' in metres");
+    c.done();
+  } else {
+    o.shape = Obstacle::Shape::kMesh;
+    std::filesystem::path mesh = r.text("mesh", "");
+    if (mesh.is_relative()) mesh = file.parent_path() / mesh;
+    const std::string units = r.text("units", "m");
+    if (units != "m" && units != "mm") r.fail("units", "must be m or mm");
+    o.mesh_file = mesh;
+    try {
+      o.mesh = read_mesh(mesh, {.units = units == "mm" ? Units::kMillimetres : Units::kMetres}).mesh;
+    } catch (const Error& e) {
+      r.fail("mesh", std::string("could not be read: ") + e.what());
+    }
+  }
+  r.done();
+  return o;
+}
+
+}  // namespace
+
+std::vector<LinkCapsule> ur_link_capsules(const UrModel& m) {
+  // Sizes from the published dimension drawings, scaled by the arm's reach;
+  // the UR3e's: base Ø128 mm, shoulder offset 120 mm, elbow offset 93 mm,
+  // tubes Ø90 / Ø75 mm, wrists Ø64 mm. Capsules envelope each link.
+  const double s = std::abs(m.a2) / 0.24355;
+  const double shoulder = 0.120 * s, forearm_z = shoulder - 0.093 * s;
+  const double r_base = 0.064 * s, r_upper = 0.047 * s, r_fore = 0.040 * s, r_wrist = 0.032 * s;
+  using V = Eigen::Vector3d;
+  return {
+      {"base", 0, V(0, 0, 0.02), V(0, 0, m.d1 - r_upper), r_base},
+      {"shoulder", 1, V(0, 0, -0.05 * s), V(0, 0, shoulder), r_upper},
+      {"upper_arm", 2, V(-m.a2, 0, shoulder), V(0, 0, shoulder), r_upper},
+      {"elbow", 2, V(0, 0, forearm_z), V(0, 0, shoulder), r_fore},
+      {"forearm", 3, V(-m.a3, 0, forearm_z), V(0, 0, forearm_z), r_fore},
+      {"wrist1", 3, V(0, 0, forearm_z), V(0, 0, m.d4), r_wrist},
+      {"wrist2", 4, V(0, 0, -0.5 * r_wrist), V(0, 0, m.d5), r_wrist},
+      {"wrist3", 5, V(0, 0, 0), V(0, 0, m.d6 - r_wrist), r_wrist},
+  };
+}
+
+Eigen::Isometry3d Cell::part_pose(const Eigen::Vector3d& bbox_min, const Eigen::Vector3d& bbox_max) const {
+  const Eigen::Matrix3d r = rpy_matrix(part_rpy_rad);
+  // The rotated box's bottom centre: rotate the 8 corners, take min z and the x-y centre.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3d corner((c & 1) ? bbox_max.x() : bbox_min.x(), (c & 2) ? bbox_max.y() : bbox_min.y(),
+                                 (c & 4) ? bbox_max.z() : bbox_min.z());
+    lo = lo.cwiseMin(r * corner);
+    hi = hi.cwiseMax(r * corner);
+  }
+  const Eigen::Vector3d bottom_centre(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), lo.z());
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = r;
+  t.translation() = part_position_m - bottom_centre;
+  return t;
+}
+
+Cell default_cell() {
+  Cell cell;
+  Obstacle table;
+  table.name = "table";
+  table.shape = Obstacle::Shape::kBox;
+  table.size = {1.2, 1.2, 0.05};
+  table.pose.translation() = Eigen::Vector3d(0, 0, -0.025);
+  cell.obstacles.push_back(table);
+  return cell;
+}
+
+Cell read_cell(const std::filesystem::path& path) {
+  YAML::Node root;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw CellError(path.string() + ": the cell file does not exist or is not a file; check the --cell path");
+  }
+  try {
+    root = YAML::LoadFile(path.string());
+  } catch (const YAML::Exception& e) {
+    throw CellError(path.string() + ": not valid YAML (" + e.what() + "); see docs/robot.md for the cell format");
+  }
+  Cell cell = default_cell();
+  cell.source = path;
+  if (root.IsNull()) return cell;  // an empty file: the defaults
+  Reader r(path, root, "");
+  try {
+    cell.robot = ur_model(r.text("robot", cell.robot.name));
+  } catch (const OptionError& e) {
+    r.fail("robot", e.what());
+  }
+  cell.links = ur_link_capsules(cell.robot);
+  cell.collision_margin_m = r.number("collision_margin_m", cell.collision_margin_m, 0.0, 0.1);
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();  // the robot base in the world
+  if (r.has("base")) {
+    Reader b(path, r.node("base"), "base.");
+    base = b.pose();
+    b.done();
+  }
+  if (r.has("part")) {
+    Reader p(path, r.node("part"), "part.");
+    cell.part_position_m = p.vector<3>("position", cell.part_position_m);
+    cell.part_rpy_rad = p.vector<3>("rpy", cell.part_rpy_rad);
+    cell.holder = p.boolean("holder", cell.holder);
+    cell.holder_size_m = p.vector<2>("holder_size", cell.holder_size_m);
+    if ((cell.holder_size_m.array() <= 0).any()) p.fail("holder_size", "needs two positive lengths in metres");
+    p.done();
+  }
+  if (r.has("tool")) {
+    Reader t(path, r.node("tool"), "tool.");
+    cell.tool.length_m = t.number("length", cell.tool.length_m, 0.0, 2.0, true);
+    cell.tool.radius_m = t.number("radius", cell.tool.radius_m, 0.0, 0.5, true);
+    t.done();
+  }
+  if (r.has("obstacles")) {
+    const YAML::Node list = r.node("obstacles");
+    if (!list.IsSequence() && !list.IsNull()) r.fail("obstacles", "must be a list (give [] for none)");
+    cell.obstacles.clear();
+    for (std::size_t i = 0; list.IsSequence() && i < list.size(); ++i) {
+      Obstacle o = read_obstacle(path, list[i], "obstacles[" + std::to_string(i) + "].");
+      o.pose = base.inverse() * o.pose;  // given in the world; kept in the base frame
+      cell.obstacles.push_back(std::move(o));
+    }
+  } else {
+    for (Obstacle& o : cell.obstacles) o.pose = base.inverse() * o.pose;
+  }
+  cell.theta_r_rad = r.number("theta_r", cell.theta_r_rad, 0.0, M_PI / 2, true);
+  cell.rotation_steps = r.integer("rotation_steps", cell.rotation_steps, 1, 360);
+  cell.dwell_s = r.number("dwell_s", cell.dwell_s, 0.0, 3600.0);
+  cell.speed_scale = r.number("speed_scale", cell.speed_scale, 0.0, 1.0, true);
+  cell.home = r.vector<6>("home", cell.home);
+  cell.check_step_rad = r.number("check_step_rad", cell.check_step_rad, 1e-4, 0.2);
+  cell.planner_time_s = r.number("planner_time_s", cell.planner_time_s, 0.01, 600.0);
+  cell.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<int>(cell.seed), 0, 1 << 30));
+  r.done();
+  for (int j = 0; j < 6; ++j) {
+    if (cell.home[j] < cell.robot.lower[j] || cell.home[j] > cell.robot.upper[j]) {
+      r.fail("home", "joint " + std::to_string(j + 1) + " is outside the arm's limits");
+    }
+  }
+  return cell;
+}
+
+}  // namespace coverpath

@@ -1,0 +1,207 @@
+// FCL lives in this file only; its headers are heavy and template-laden.
+#include "coverpath/robot/collision.h"
+
+#include "coverpath/core/exceptions.h"
+#include "coverpath/view/ray_caster.h"
+#include "detail/segment_distance.h"
+
+#include <fcl/fcl.h>
+
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <vector>
+
+namespace coverpath {
+namespace {
+
+using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
+
+// A pose that puts a z-aligned shape's centre at the segment's middle and its
+// axis along the segment.
+fcl::Transform3d along(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  fcl::Transform3d t = fcl::Transform3d::Identity();
+  const Eigen::Vector3d d = b - a;
+  if (d.norm() > 1e-12) t.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d).toRotationMatrix();
+  t.translation() = 0.5 * (a + b);
+  return t;
+}
+
+// One moving body of the arm: a capsule in a DH frame, or the nozzle on the flange.
+struct Body {
+  std::string name;
+  int frame = 0;
+  Eigen::Vector3d a, b;  // the axis segment in that frame
+  Geometry geometry;
+  int chain = 0;  // position along the arm; bodies less than 3 apart are neighbours
+  bool fixed = false;  // the base: mounted on the table, never tested against it
+};
+
+}  // namespace
+
+struct CollisionChecker::Impl {
+  UrModel robot;
+  double step = 0.0;
+  std::vector<Body> bodies;
+  std::vector<std::pair<std::string, fcl::CollisionObjectd>> world;  // obstacles and the part
+  std::shared_ptr<fcl::BVHModel<fcl::RSSd>> part;
+  std::optional<RayCaster> rays;  // the part, for quick certain hits and the inside test
+  bool part_closed = false;
+  Eigen::AlignedBox3d part_box;
+  fcl::CollisionRequestd request;
+
+  // Bodies' world poses at q.
+  std::vector<fcl::Transform3d> poses(const Joints& q) const {
+    const auto frames = joint_frames(robot, q);
+    std::vector<fcl::Transform3d> out;
+    out.reserve(bodies.size());
+    for (const Body& b : bodies) out.push_back(frames[b.frame] * along(b.a, b.b));
+    return out;
+  }
+
+  bool point_inside_part(const Eigen::Vector3d& p) const {
+    // Parity of crossings along a direction no axis-aligned face is parallel to.
+    const Eigen::Vector3d d = Eigen::Vector3d(0.5773, 0.5774, 0.5776).normalized();
+    return rays->crossings(p, d) % 2 == 1;
+  }
+
+  // The part against body i, whose axis runs a → b in the base frame.
+  bool hits_part(const fcl::CollisionObjectd& object, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                 double radius) const {
+    // Far from the part's box: free. Cheap, and true for most links.
+    const Eigen::AlignedBox3d swept(a.cwiseMin(b).array() - radius, a.cwiseMax(b).array() + radius);
+    if (!swept.intersects(part_box)) return false;
+    // The axis itself crosses the surface: certainly a collision (one ray).
+    const Eigen::Vector3d d = b - a;
+    const double length = d.norm();
+    if (length > 0.0 && rays->occluded(a, d / length, 0.0, length)) return true;
+    // Otherwise FCL decides, exactly.
+    fcl::CollisionResultd result;
+    fcl::collide(&object, &world.back().second, request, result);
+    return result.isCollision();
+  }
+
+  // The first collision at q, or {} when free. Cheap tests first: self, the
+  // obstacles, then the part.
+  std::optional<std::string> first_collision(const Joints& q) const {
+    const auto pose = poses(q);
+    std::vector<fcl::CollisionObjectd> objects;
+    objects.reserve(bodies.size());
+    for (std::size_t i = 0; i < bodies.size(); ++i) objects.emplace_back(bodies[i].geometry, pose[i]);
+    // Self-collision: capsule against capsule is a segment distance (the
+    // nozzle counts as a capsule here, a little larger at its ends).
+    const auto frames = joint_frames(robot, q);
+    std::vector<Eigen::Vector3d> ends(2 * bodies.size());
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      ends[2 * i] = frames[bodies[i].frame] * bodies[i].a;
+      ends[2 * i + 1] = frames[bodies[i].frame] * bodies[i].b;
+    }
+    for (std::size_t i = 0; i < bodies.size(); ++i)
+      for (std::size_t j = i + 1; j < bodies.size(); ++j) {
+        if (bodies[j].chain - bodies[i].chain < 3) continue;
+        const double reach = radii[i] + radii[j];
+        if (detail::segment_distance_squared(ends[2 * i], ends[2 * i + 1], ends[2 * j], ends[2 * j + 1]) < reach * reach) {
+          return bodies[i].name + " / " + bodies[j].name;
+        }
+      }
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      if (bodies[i].fixed) continue;
+      for (std::size_t o = 0; o + 1 < world.size(); ++o) {
+        fcl::CollisionResultd result;
+        fcl::collide(&objects[i], &world[o].second, request, result);
+        if (result.isCollision()) return bodies[i].name + " / " + world[o].first;
+      }
+    }
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      if (bodies[i].fixed) continue;
+      if (hits_part(objects[i], ends[2 * i], ends[2 * i + 1], radii[i])) return bodies[i].name + " / part";
+    }
+    if (part_closed) {
+      for (std::size_t i = 0; i < bodies.size(); ++i) {
+        if (!bodies[i].fixed && point_inside_part(pose[i].translation())) return bodies[i].name + " / inside part";
+      }
+    }
+    return std::nullopt;
+  }
+  std::vector<double> radii;  // per body, margin included (the swept box test)
+};
+
+CollisionChecker::CollisionChecker(const Cell& cell, const TriMesh& part, bool part_closed)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.robot = cell.robot;
+  s.step = cell.check_step_rad;
+  s.request.gjk_solver_type = fcl::GST_INDEP;  // libccd's GJK has known hangs
+  const double margin = cell.collision_margin_m;
+  int chain = 0;
+  for (const LinkCapsule& c : cell.links) {
+    s.radii.push_back(c.radius + margin);
+    s.bodies.push_back({c.name, c.frame, c.a, c.b,
+                        std::make_shared<fcl::Capsuled>(c.radius + margin, std::max(1e-9, (c.b - c.a).norm())),
+                        chain++, c.name == "base"});
+  }
+  s.radii.push_back(cell.tool.radius_m + margin);
+  s.bodies.push_back({"nozzle", 6, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, cell.tool.length_m),
+                      std::make_shared<fcl::Cylinderd>(cell.tool.radius_m + margin, cell.tool.length_m), chain++,
+                      false});
+  for (const Obstacle& o : cell.obstacles) {
+    Geometry g;
+    if (o.shape == Obstacle::Shape::kBox) {
+      g = std::make_shared<fcl::Boxd>(o.size);
+    } else if (o.shape == Obstacle::Shape::kCylinder) {
+      g = std::make_shared<fcl::Cylinderd>(o.radius, o.length);
+    } else {
+      auto model = std::make_shared<fcl::BVHModel<fcl::RSSd>>();
+      model->beginModel(o.mesh.num_faces(), o.mesh.num_vertices());
+      for (std::int32_t f = 0; f < o.mesh.num_faces(); ++f) {
+        model->addTriangle(o.mesh.vertex(o.mesh.faces()(f, 0)), o.mesh.vertex(o.mesh.faces()(f, 1)),
+                           o.mesh.vertex(o.mesh.faces()(f, 2)));
+      }
+      model->endModel();
+      g = model;
+    }
+    s.world.emplace_back(o.name, fcl::CollisionObjectd(g, fcl::Transform3d(o.pose.matrix())));
+  }
+  s.part = std::make_shared<fcl::BVHModel<fcl::RSSd>>();
+  s.part->beginModel(part.num_faces(), part.num_vertices());
+  for (std::int32_t f = 0; f < part.num_faces(); ++f) {
+    s.part->addTriangle(part.vertex(part.faces()(f, 0)), part.vertex(part.faces()(f, 1)),
+                        part.vertex(part.faces()(f, 2)));
+  }
+  if (s.part->endModel() != fcl::BVH_OK) throw Error(ErrorKind::kInternal, "FCL could not build the part's BVH");
+  s.world.emplace_back("part", fcl::CollisionObjectd(s.part, fcl::Transform3d::Identity()));
+  s.rays.emplace(part);
+  s.part_closed = part_closed;
+  s.part_box = part.bounding_box();
+}
+
+CollisionChecker::~CollisionChecker() = default;
+
+std::int32_t CollisionChecker::bodies() const { return static_cast<std::int32_t>(impl_->bodies.size()); }
+
+bool CollisionChecker::in_collision(const Joints& q) const {
+  const auto start = std::chrono::steady_clock::now();
+  const bool hit = impl_->first_collision(q).has_value();
+  checks_.fetch_add(1, std::memory_order_relaxed);
+  nanoseconds_.fetch_add(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - start).count(),
+      std::memory_order_relaxed);
+  return hit;
+}
+
+std::string CollisionChecker::explain(const Joints& q) const { return impl_->first_collision(q).value_or(""); }
+
+bool CollisionChecker::motion_free(const Joints& a, const Joints& b) const {
+  const double span = (b - a).cwiseAbs().maxCoeff();
+  const int steps = std::max(1, static_cast<int>(std::ceil(span / impl_->step)));
+  // Ends first, then by bisection order so a blocked motion fails early.
+  if (in_collision(a) || in_collision(b)) return false;
+  for (int stride = 1 << static_cast<int>(std::ceil(std::log2(steps))); stride >= 1; stride /= 2) {
+    for (int k = stride; k < steps; k += 2 * stride) {
+      if (in_collision(a + (b - a) * (static_cast<double>(k) / steps))) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace coverpath

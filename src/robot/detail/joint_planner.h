@@ -1,0 +1,25 @@
+#pragma once
+// Joint-space motion planning around obstacles (OMPL RRTConnect), behind our
+// own header so OMPL's headers stay in one translation unit.
+
+#include "coverpath/robot/collision.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace coverpath::detail {
+
+struct JointPlan {
+  bool solved = false;
+  std::vector<Joints> waypoints;  //!< from start to goal, both included, every segment motion_free
+  double seconds = 0.0;
+};
+
+//! RRTConnect from `start` to `goal` inside the joint limits with the
+//! checker's validity test, then OMPL's path simplification; every segment of
+//! the result is re-checked with CollisionChecker::motion_free. Single-threaded,
+//! seeded; stops after `time_s` (the only non-deterministic case).
+JointPlan plan_joint_motion(const CollisionChecker& checker, const UrModel& robot, const Joints& start,
+                            const Joints& goal, double check_step_rad, double time_s, std::uint64_t seed);
+
+}  // namespace coverpath::detail

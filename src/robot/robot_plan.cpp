@@ -1,0 +1,437 @@
+#include "coverpath/robot/robot_plan.h"
+
+#include "coverpath/core/exceptions.h"
+#include "detail/joint_planner.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <optional>
+
+namespace coverpath {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// One valid configuration of a viewpoint: a rotation about the ray and an IK branch.
+struct Node {
+  Joints q;
+  double theta = 0.0;
+};
+
+// The time metric of the layered graph: the longest single-joint
+// trapezoid (rest to rest under the speed and acceleration limits), a tight
+// lower bound on the synchronised move's duration. Joints whose range spans
+// more than a turn are compared by the shorter way round; unwrapping the
+// chosen sequence afterwards picks the matching 2π-equivalents.
+struct Metric {
+  Joints speed, accel;
+  std::array<bool, 6> wraps{};
+  double joint_time(int j, double d) const {
+    const double v = speed[j], a = accel[j];
+    return d >= v * v / a ? d / v + v / a : 2.0 * std::sqrt(d / a);
+  }
+  double operator()(const Joints& a, const Joints& b) const {
+    double worst = 0.0;
+    for (int j = 0; j < 6; ++j) {
+      double d = std::abs(b[j] - a[j]);
+      if (wraps[j]) d = std::min(d, 2.0 * M_PI - std::fmod(d, 2.0 * M_PI));
+      worst = std::max(worst, joint_time(j, d));
+    }
+    return worst;
+  }
+  double exact(const Joints& a, const Joints& b) const {
+    double worst = 0.0;
+    for (int j = 0; j < 6; ++j) worst = std::max(worst, joint_time(j, std::abs(b[j] - a[j])));
+    return worst;
+  }
+};
+
+// Optimal node per layer for a fixed layer order, from home and back (DP).
+struct Sequence {
+  double cost = std::numeric_limits<double>::infinity();
+  std::vector<std::int32_t> layers;  // indices into the kept-viewpoint list, in order
+  std::vector<std::int32_t> nodes;   // chosen node per layer
+};
+
+Sequence best_sequence(const std::vector<std::vector<Node>>& nodes, const std::vector<std::int32_t>& layers,
+                       const Joints& home, const Metric& metric) {
+  Sequence out;
+  out.layers = layers;
+  const std::size_t n = layers.size();
+  if (n == 0) {
+    out.cost = 0.0;
+    return out;
+  }
+  std::vector<std::vector<std::int32_t>> back(n);
+  std::vector<double> dist(nodes[layers[0]].size());
+  for (std::size_t a = 0; a < dist.size(); ++a) dist[a] = metric(home, nodes[layers[0]][a].q);
+  for (std::size_t k = 1; k < n; ++k) {
+    const auto& prev = nodes[layers[k - 1]];
+    const auto& cur = nodes[layers[k]];
+    std::vector<double> next(cur.size(), std::numeric_limits<double>::infinity());
+    back[k].assign(cur.size(), -1);
+    for (std::size_t b = 0; b < cur.size(); ++b)
+      for (std::size_t a = 0; a < prev.size(); ++a) {
+        const double c = dist[a] + metric(prev[a].q, cur[b].q);
+        if (c < next[b]) {
+          next[b] = c;
+          back[k][b] = static_cast<std::int32_t>(a);
+        }
+      }
+    dist = std::move(next);
+  }
+  std::int32_t best = -1;
+  for (std::size_t b = 0; b < dist.size(); ++b) {
+    const double c = dist[b] + metric(nodes[layers[n - 1]][b].q, home);
+    if (c < out.cost) {
+      out.cost = c;
+      best = static_cast<std::int32_t>(b);
+    }
+  }
+  out.nodes.assign(n, -1);
+  for (std::size_t k = n; k-- > 0;) {
+    out.nodes[k] = best;
+    if (k > 0) best = back[k][best];
+  }
+  return out;
+}
+
+// The 2π-equivalent of q inside the limits that is quickest to reach from `from`.
+Joints nearest_equivalent(const UrModel& robot, const Metric& metric, const Joints& from, const Joints& q) {
+  Joints best = q;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (const Joints& e : limit_equivalents(robot, q)) {
+    const double c = metric.exact(from, e);
+    if (c < best_cost) {
+      best_cost = c;
+      best = e;
+    }
+  }
+  return best;
+}
+
+// The configuration of the same IK branch with the TCP backed off along the
+// tool axis by 8 cm (none when that pose is out of reach).
+std::optional<Joints> retract(const Cell& cell, const Joints& q) {
+  constexpr double kRetractM = 0.08;
+  const Eigen::Isometry3d flange = forward_kinematics(cell.robot, q) * Eigen::Translation3d(0.0, 0.0, -kRetractM);
+  std::optional<Joints> best;
+  double best_d = 0.5;  // radians on the worst joint: more is another branch
+  for (const Joints& s : inverse_kinematics(cell.robot, flange, q[5])) {
+    for (const Joints& e : limit_equivalents(cell.robot, s)) {
+      const double d = (e - q).cwiseAbs().maxCoeff();
+      if (d < best_d) {
+        best_d = d;
+        best = e;
+      }
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+const char* to_string(RobotStatus status) {
+  switch (status) {
+    case RobotStatus::kReachable: return "reachable";
+    case RobotStatus::kCorrected: return "corrected";
+    case RobotStatus::kUnrecoverable: return "unrecoverable";
+  }
+  return "?";
+}
+
+namespace {
+
+// The transitions that need no search: straight, retract-cross-approach, or
+// by way of home. Deterministic and thread-safe; found = false when all are blocked.
+Transition quick_transition(const CollisionChecker& checker, const Cell& cell, const Joints& a, const Joints& b) {
+  Transition out;
+  auto chain_free = [&](const std::vector<Joints>& w) {
+    for (std::size_t k = 1; k < w.size(); ++k)
+      if (!checker.motion_free(w[k - 1], w[k])) return false;
+    return true;
+  };
+  if (checker.motion_free(a, b)) {
+    out.found = true;
+    out.waypoints = {a, b};
+    return out;
+  }
+  // The standoff is relaxed between viewpoints: back off along the tool
+  // axis, cross over, and approach again; or pass by home. Cheap to test,
+  // and what an operator would program; OMPL only when both are blocked.
+  const std::optional<Joints> ra = retract(cell, a), rb = retract(cell, b);
+  std::vector<std::vector<Joints>> tries;
+  if (ra && rb) tries.push_back({a, *ra, *rb, b});
+  tries.push_back({a, ra.value_or(a), cell.home, rb.value_or(b), b});
+  for (auto& w : tries) {
+    w.erase(std::unique(w.begin(), w.end(), [](const Joints& x, const Joints& y) { return (x - y).cwiseAbs().maxCoeff() < 1e-12; }),
+            w.end());
+    if (chain_free(w)) {
+      out.found = true;
+      out.planned = true;
+      out.waypoints = std::move(w);
+      return out;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Transition plan_transition(const CollisionChecker& checker, const Cell& cell, const Joints& a, const Joints& b) {
+  Transition out = quick_transition(checker, cell, a, b);
+  if (out.found) return out;
+  out.planned = true;
+  out.searched = true;
+  detail::JointPlan p =
+      detail::plan_joint_motion(checker, cell.robot, a, b, cell.check_step_rad, cell.planner_time_s, cell.seed);
+  out.found = p.solved;
+  out.search_seconds = p.seconds;
+  out.waypoints = std::move(p.waypoints);
+  return out;
+}
+
+Eigen::Isometry3d flange_for_tcp(const Cell& cell, const Eigen::Isometry3d& tcp) {
+  return tcp * Eigen::Translation3d(0.0, 0.0, -cell.tool.length_m);
+}
+
+RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& view, const CoverageTour& tour,
+                     const Cell& given_cell, const RobotProgress& progress) {
+  const auto start = Clock::now();
+  RobotPlan plan;
+  Cell cell = given_cell;
+  plan.part_pose = cell.part_pose(part.bounding_box().min(), part.bounding_box().max());
+  if (cell.holder && cell.part_position_m.z() > 1e-3) {
+    Obstacle holder;
+    holder.name = "holder";
+    holder.size = Eigen::Vector3d(cell.holder_size_m.x(), cell.holder_size_m.y(), cell.part_position_m.z() - 1e-3);
+    holder.pose.translation() = Eigen::Vector3d(cell.part_position_m.x(), cell.part_position_m.y(), 0.5 * holder.size.z());
+    cell.obstacles.push_back(holder);
+  }
+  // The part in the robot base frame, for collisions.
+  Vertices moved = (part.vertices() * plan.part_pose.linear().transpose()).rowwise() +
+                   plan.part_pose.translation().transpose();
+  const TriMesh part_in_base(moved, part.faces());
+  const CollisionChecker checker(cell, part_in_base, part_closed);
+  if (const std::string hit = checker.explain(cell.home); !hit.empty()) {
+    throw CellError((cell.source.empty() ? std::string("the default cell") : cell.source.string()) +
+                    ": the home configuration collides (" + hit + "); set 'home' to a free configuration");
+  }
+  const RayCaster caster(part);  // self-occlusion of candidate rays, in the part frame
+  const double offset = 1e-6 * part.diagonal();
+  const double standoff = view.viewpoints.empty() ? 0.0 : (view.viewpoints[0].position - view.viewpoints[0].surface_point).norm();
+
+  // Algorithm 2, lines 1–7: per viewpoint the first valid ray in the
+  // candidates' order, with all its valid (θ, IK) configurations.
+  const std::size_t m = view.viewpoints.size();
+  plan.viewpoints.resize(m);
+  std::vector<std::vector<Node>> nodes(m);
+  std::atomic<std::size_t> done{0};
+  const auto t_cfg = Clock::now();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 1), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const Viewpoint& v = view.viewpoints[i];
+      RobotViewpoint& r = plan.viewpoints[i];
+      r.cluster = v.cluster;
+      const Eigen::Vector3d face_normal = v.face >= 0 ? part.normal(v.face) : v.normal;
+      const Eigen::Vector3d from = v.surface_point + offset * face_normal;
+      const Eigen::Matrix3d align = frame_with_z(v.normal);  // AlignCR about the proxy normal
+      bool any_clear = false, any_ik = false;
+      for (std::size_t k = 0; k < view.candidates.directions.size() && nodes[i].empty(); ++k) {
+        const Eigen::Vector3d ray = k == 0 ? v.normal.normalized() : Eigen::Vector3d(align * view.candidates.directions[k]);
+        const double angle = std::acos(std::clamp(ray.dot(v.normal.normalized()), -1.0, 1.0));
+        if (angle > cell.theta_r_rad + 1e-12) continue;
+        if (caster.occluded(from, ray, 0.0, standoff)) continue;
+        any_clear = true;
+        const Eigen::Vector3d tip = v.surface_point + standoff * ray;
+        const Eigen::Matrix3d base_frame = frame_with_z(-ray);
+        for (int step = 0; step < cell.rotation_steps; ++step) {
+          const double theta = 2.0 * M_PI * step / cell.rotation_steps;
+          Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
+          tcp.linear() = base_frame * Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+          tcp.translation() = tip;
+          const Eigen::Isometry3d tcp_base = plan.part_pose * tcp;
+          for (const Joints& q : inverse_kinematics(cell.robot, flange_for_tcp(cell, tcp_base))) {
+            any_ik = true;
+            if (!checker.in_collision(q)) nodes[i].push_back({q, theta});
+          }
+        }
+        if (!nodes[i].empty()) {
+          r.status = k == 0 ? RobotStatus::kReachable : RobotStatus::kCorrected;
+          r.candidate = static_cast<std::int32_t>(k);
+          r.ray_angle_rad = angle;
+          r.chosen_direction = -ray;
+          r.chosen_position = tip;
+          r.valid_configurations = static_cast<std::int32_t>(nodes[i].size());
+        }
+      }
+      if (nodes[i].empty()) {
+        r.reason = !any_clear ? "every candidate ray within theta_r is occluded by the part"
+                   : !any_ik  ? "no clear ray has an inverse-kinematics solution (out of reach)"
+                              : "every inverse-kinematics solution of every clear ray collides";
+      }
+      if (progress) progress(0.7 * static_cast<double>(++done) / static_cast<double>(m));
+    }
+  });
+  plan.seconds_configurations = since(t_cfg);
+
+  // ComputeOptCfg: the layered graph in tour order, both directions and the
+  // most promising starts of a closed tour (RoboTSP's rotations).
+  const auto t_seq = Clock::now();
+  Metric metric;
+  for (int j = 0; j < 6; ++j) {
+    metric.speed[j] = cell.robot.max_velocity[j] * cell.speed_scale;
+    metric.accel[j] = cell.robot.max_acceleration[j] * cell.speed_scale;
+    metric.wraps[j] = cell.robot.upper[j] - cell.robot.lower[j] > 2.0 * M_PI + 1e-9;
+  }
+  std::vector<std::int32_t> kept;  // cluster ids with nodes, in tour order
+  for (const std::int32_t c : tour.order) {
+    if (!nodes[static_cast<std::size_t>(c)].empty()) kept.push_back(c);
+  }
+  Sequence best;
+  if (!kept.empty()) {
+    std::vector<std::int32_t> starts{0};
+    if (tour.closed) {
+      // The kept viewpoints quickest to reach from home, up to eight.
+      std::vector<std::pair<double, std::int32_t>> reach;
+      for (std::size_t k = 0; k < kept.size(); ++k) {
+        double c = std::numeric_limits<double>::infinity();
+        for (const Node& nd : nodes[kept[k]]) c = std::min(c, metric(cell.home, nd.q));
+        reach.emplace_back(c, static_cast<std::int32_t>(k));
+      }
+      std::sort(reach.begin(), reach.end());
+      starts.clear();
+      for (std::size_t k = 0; k < std::min<std::size_t>(8, reach.size()); ++k) starts.push_back(reach[k].second);
+    }
+    const bool both_directions = tour.closed || tour.start_cluster < 0;
+    for (const std::int32_t s : starts)
+      for (int dir = 0; dir < (both_directions ? 2 : 1); ++dir) {
+        std::vector<std::int32_t> layers(kept.size());
+        const std::size_t n = kept.size();
+        for (std::size_t k = 0; k < n; ++k) {
+          // A closed tour turns at s either way; an open path runs forwards or backwards.
+          const std::size_t at = tour.closed ? (dir == 0 ? (s + k) % n : (s + n - k) % n) : (dir == 0 ? k : n - 1 - k);
+          layers[k] = kept[at];
+        }
+        Sequence seq = best_sequence(nodes, layers, cell.home, metric);
+        if (seq.cost < best.cost - 1e-12) best = std::move(seq);
+      }
+  }
+  plan.dp_cost_s = kept.empty() ? 0.0 : best.cost;
+  plan.seconds_sequence = since(t_seq);
+
+  // Configurations in execution order, unwrapped to the nearest equivalents.
+  std::vector<std::int32_t> order;
+  std::vector<Joints> configs;
+  Joints previous = cell.home;
+  for (std::size_t k = 0; k < best.layers.size(); ++k) {
+    const std::int32_t c = best.layers[k];
+    const Node& nd = nodes[c][best.nodes[k]];
+    const Joints q = nearest_equivalent(cell.robot, metric, previous, nd.q);
+    RobotViewpoint& r = plan.viewpoints[c];
+    r.configuration = q;
+    r.rotation_rad = nd.theta;
+    r.tcp_in_base = forward_kinematics(cell.robot, q) * Eigen::Translation3d(0.0, 0.0, cell.tool.length_m);
+    order.push_back(c);
+    configs.push_back(q);
+    previous = q;
+  }
+
+  // Transitions: the straight joint-space move when it is free, else OMPL.
+  const auto t_tr = Clock::now();
+  std::vector<std::vector<Joints>> legs;  // waypoints of each leg, home → ... → home
+  std::vector<std::int32_t> final_order;
+  Joints at = cell.home;
+  // The legs of the planned order, without search, in parallel; OMPL runs
+  // afterwards, in order, for the blocked ones (seeded, so reproducible).
+  std::vector<Transition> quick(order.size() + 1);
+  tbb::parallel_for(std::size_t{0}, quick.size(), [&](std::size_t k) {
+    const Joints& a = k == 0 ? cell.home : configs[k - 1];
+    const Joints& b = k == order.size() ? cell.home : configs[k];
+    quick[k] = quick_transition(checker, cell, a, b);
+  });
+  bool on_plan = true;  // `at` is the planned predecessor (no viewpoint dropped since)
+  auto connect = [&](std::size_t k, const Joints& a, const Joints& b, std::vector<Joints>& waypoints) {
+    Transition tr = on_plan && quick[k].found ? quick[k] : plan_transition(checker, cell, a, b);
+    if (tr.searched) {
+      ++plan.transitions_searched;
+      plan.seconds_search += tr.search_seconds;
+    }
+    if (!tr.found) return false;
+    ++(tr.planned ? plan.transitions_planned : plan.transitions_straight);
+    waypoints = std::move(tr.waypoints);
+    return true;
+  };
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    std::vector<Joints> waypoints;
+    if (connect(k, at, configs[k], waypoints)) {
+      legs.push_back(std::move(waypoints));
+      final_order.push_back(order[k]);
+      at = configs[k];
+      on_plan = true;
+    } else {
+      on_plan = false;
+      ++plan.transitions_failed;
+      RobotViewpoint& r = plan.viewpoints[order[k]];
+      r.status = RobotStatus::kUnrecoverable;
+      r.reason = "no collision-free transition to it was found";
+      r.configuration.setZero();
+    }
+    if (progress) progress(0.7 + 0.3 * static_cast<double>(k + 1) / static_cast<double>(order.size() + 1));
+  }
+  {
+    std::vector<Joints> waypoints;
+    if (connect(order.size(), at, cell.home, waypoints)) {
+      legs.push_back(std::move(waypoints));
+    } else {
+      ++plan.transitions_failed;
+      plan.warnings.push_back("no collision-free way back to the home configuration was found; the trajectory ends "
+                              "at the last viewpoint");
+    }
+  }
+  plan.order = final_order;
+  plan.seconds_transitions = since(t_tr);
+
+  // Timing: a synchronised trapezoid per segment, a dwell at each viewpoint.
+  const Joints v_max = cell.robot.max_velocity * cell.speed_scale, a_max = cell.robot.max_acceleration * cell.speed_scale;
+  double t = 0.0;
+  for (std::size_t leg = 0; leg < legs.size(); ++leg) {
+    for (std::size_t w = 1; w < legs[leg].size(); ++w) {
+      TimedMove move = time_move(legs[leg][w - 1], legs[leg][w], v_max, a_max, t);
+      t += move.duration_s;
+      plan.moves.push_back(move);
+    }
+    if (leg < final_order.size()) {
+      TimedMove dwell;
+      dwell.from = dwell.to = legs[leg].back();
+      dwell.start_s = t;
+      dwell.duration_s = cell.dwell_s;
+      dwell.viewpoint = final_order[leg];
+      t += cell.dwell_s;
+      plan.moves.push_back(dwell);
+    }
+  }
+  plan.execution_s = t;
+  for (const RobotViewpoint& r : plan.viewpoints) {
+    plan.reachable += r.status == RobotStatus::kReachable;
+    plan.corrected += r.status == RobotStatus::kCorrected;
+    plan.unrecoverable += r.status == RobotStatus::kUnrecoverable;
+  }
+  if (plan.unrecoverable > 0) {
+    plan.warnings.push_back(std::to_string(plan.unrecoverable) + " of " + std::to_string(m) +
+                            " viewpoints are unrecoverable and left out (see viewpoints.json 'reason')");
+  }
+  plan.collision_checks = checker.checks();
+  plan.collision_seconds = checker.seconds();
+  plan.seconds = since(start);
+  if (progress) progress(1.0);
+  return plan;
+}
+
+}  // namespace coverpath

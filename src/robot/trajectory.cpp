@@ -1,0 +1,105 @@
+#include "coverpath/robot/trajectory.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace coverpath {
+namespace {
+
+// Position, velocity and acceleration of the unit trapezoid s at time t.
+void profile(const TimedMove& m, double t, double& s, double& ds, double& dds) {
+  const double T = m.duration_s, V = m.s_velocity, A = m.s_acceleration;
+  if (T <= 0.0 || A <= 0.0) {
+    s = t >= T ? 1.0 : 0.0;
+    ds = dds = 0.0;
+    return;
+  }
+  const double ta = V / A;  // accelerating phase
+  t = std::clamp(t, 0.0, T);
+  if (t < ta) {
+    s = 0.5 * A * t * t;
+    ds = A * t;
+    dds = A;
+  } else if (t <= T - ta) {
+    s = 0.5 * A * ta * ta + V * (t - ta);
+    ds = V;
+    dds = 0.0;
+  } else {
+    const double r = T - t;
+    s = 1.0 - 0.5 * A * r * r;
+    ds = A * r;
+    dds = -A;
+  }
+  if (t >= T) {
+    s = 1.0;
+    ds = 0.0;
+  }
+}
+
+}  // namespace
+
+TimedMove time_move(const Joints& from, const Joints& to, const Joints& max_velocity, const Joints& max_acceleration,
+                    double start_s) {
+  TimedMove m;
+  m.from = from;
+  m.to = to;
+  m.start_s = start_s;
+  // s may go no faster than the most constrained joint allows.
+  double V = std::numeric_limits<double>::infinity(), A = V;
+  for (int j = 0; j < 6; ++j) {
+    const double d = std::abs(to[j] - from[j]);
+    if (d < 1e-15) continue;
+    V = std::min(V, max_velocity[j] / d);
+    A = std::min(A, max_acceleration[j] / d);
+  }
+  if (!std::isfinite(V)) return m;  // no motion
+  if (V * V / A >= 1.0) {  // triangle: the peak speed is never reached
+    V = std::sqrt(A);
+    m.duration_s = 2.0 / V;
+  } else {
+    m.duration_s = 1.0 / V + V / A;
+  }
+  m.s_velocity = V;
+  m.s_acceleration = A;
+  return m;
+}
+
+JointState sample(const std::vector<TimedMove>& moves, double t) {
+  JointState out;
+  if (moves.empty()) return out;
+  // The move that holds t (the last one starting at or before it).
+  auto it = std::upper_bound(moves.begin(), moves.end(), t,
+                             [](double value, const TimedMove& m) { return value < m.start_s; });
+  const TimedMove& m = it == moves.begin() ? moves.front() : *std::prev(it);
+  double s = 0, ds = 0, dds = 0;
+  profile(m, t - m.start_s, s, ds, dds);
+  const Joints delta = m.to - m.from;
+  out.position = m.from + delta * s;
+  out.velocity = delta * ds;
+  out.acceleration = delta * dds;
+  return out;
+}
+
+std::vector<double> sample_times(const std::vector<TimedMove>& moves, double max_gap_s) {
+  std::vector<double> times;
+  for (const TimedMove& m : moves) {
+    std::vector<double> corners{0.0, m.duration_s};
+    if (m.s_acceleration > 0.0) {
+      const double ta = std::min(m.s_velocity / m.s_acceleration, 0.5 * m.duration_s);
+      corners.insert(corners.begin() + 1, {ta, m.duration_s - ta});
+    }
+    for (std::size_t c = 0; c + 1 < corners.size(); ++c) {
+      const double span = corners[c + 1] - corners[c];
+      const int pieces = std::max(1, static_cast<int>(std::ceil(span / max_gap_s - 1e-9)));
+      for (int k = 0; k < pieces; ++k) times.push_back(m.start_s + corners[c] + span * k / pieces);
+    }
+  }
+  if (!moves.empty()) times.push_back(moves.back().start_s + moves.back().duration_s);
+  // Equal times (zero-length phases) appear once.
+  times.erase(std::unique(times.begin(), times.end(), [](double a, double b) { return std::abs(a - b) < 1e-12; }),
+              times.end());
+  return times;
+}
+
+}  // namespace coverpath
