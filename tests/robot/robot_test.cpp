@@ -1,0 +1,322 @@
+// The robot stage: the cell file, collision checking, timing and the plan,
+// each checked by a property that could fail.
+#include "coverpath/core/exceptions.h"
+#include "coverpath/geodesic/cluster_geodesics.h"
+#include "coverpath/robot/robot_plan.h"
+#include "robot/detail/segment_distance.h"
+#include "support/fixtures.h"
+
+#include <fcl/fcl.h>
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace coverpath {
+namespace {
+
+// ---- cell file ---------------------------------------------------------
+
+TEST(Cell, DefaultIsThePapersSetUp) {
+  const Cell cell = default_cell();
+  EXPECT_EQ(cell.robot.name, "ur3e");
+  EXPECT_EQ(cell.part_position_m, Eigen::Vector3d(0.24, 0.20, 0.08));
+  ASSERT_EQ(cell.obstacles.size(), 1u);
+  EXPECT_EQ(cell.obstacles[0].name, "table");
+  EXPECT_NEAR(cell.obstacles[0].pose.translation().z() + 0.5 * cell.obstacles[0].size.z(), 0.0, 1e-15);
+  EXPECT_EQ(cell.rotation_steps, 12);
+  // The part's bounding-box bottom centre lands where the cell says.
+  const Eigen::Isometry3d t = cell.part_pose(Eigen::Vector3d(-1, -2, -3), Eigen::Vector3d(1, 4, 5));
+  EXPECT_NEAR((t * Eigen::Vector3d(0, 1, -3) - cell.part_position_m).norm(), 0.0, 1e-15);
+}
+
+TEST(Cell, ReadsEveryKeyAndNamesBadOnes) {
+  test::TempDir dir;
+  test::write_text(dir / "cell.yaml",
+                   "robot: ur5e\ncollision_margin_m: 0.01\nbase: {xyz: [0, 0, 0.1]}\n"
+                   "part: {position: [0.4, 0.1, 0.05], rpy: [1.5707963, 0, 0], holder: false}\n"
+                   "tool: {length: 0.2, radius: 0.015}\n"
+                   "obstacles:\n  - {name: wall, box: [0.02, 1, 1], xyz: [-0.4, 0, 0.5]}\n"
+                   "  - {name: post, cylinder: {radius: 0.05, length: 0.3}, xyz: [0.3, -0.3, 0.15]}\n"
+                   "theta_r: 0.9\nrotation_steps: 8\ndwell_s: 1.5\nspeed_scale: 0.5\nseed: 7\n");
+  const Cell cell = read_cell(dir / "cell.yaml");
+  EXPECT_EQ(cell.robot.name, "ur5e");
+  EXPECT_DOUBLE_EQ(cell.collision_margin_m, 0.01);
+  EXPECT_FALSE(cell.holder);
+  EXPECT_DOUBLE_EQ(cell.tool.length_m, 0.2);
+  ASSERT_EQ(cell.obstacles.size(), 2u);
+  // Obstacles are given in the world and kept in the base frame (base 0.1 m up).
+  EXPECT_NEAR(cell.obstacles[0].pose.translation().z(), 0.4, 1e-15);
+  EXPECT_EQ(cell.obstacles[1].shape, Obstacle::Shape::kCylinder);
+  EXPECT_EQ(cell.rotation_steps, 8);
+  EXPECT_DOUBLE_EQ(cell.speed_scale, 0.5);
+
+  auto expect_error = [&](const std::string& text, const std::string& key) {
+    test::write_text(dir / "bad.yaml", text);
+    try {
+      read_cell(dir / "bad.yaml");
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const CellError& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::kBadCell);
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
+    }
+  };
+  expect_error("tool: {lenght: 0.2}\n", "tool.lenght");
+  expect_error("rotation_steps: 0\n", "rotation_steps");
+  expect_error("robot: ur4\n", "robot");
+  expect_error("part: {position: [1, 2]}\n", "part.position");
+  expect_error("obstacles:\n  - {name: x, box: [1, 1, 1], cylinder: {radius: 1, length: 1}}\n", "obstacles[0]");
+  expect_error("theta_r: [1\n", "YAML");
+  expect_error("home: [0, 0, 4, 0, 0, 0]\n", "home");
+  EXPECT_THROW(read_cell(dir / "missing.yaml"), CellError);
+}
+
+// ---- collision -----------------------------------------------------------
+
+TEST(Collision, SegmentDistanceAgreesWithFclCapsules) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.2, 0.2), r(0.005, 0.05);
+  fcl::CollisionRequestd request;
+  request.gjk_solver_type = fcl::GST_INDEP;
+  int decided = 0, hits = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const Eigen::Vector3d p0(u(rng), u(rng), u(rng)), p1(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d q0(u(rng), u(rng), u(rng)), q1(u(rng), u(rng), u(rng));
+    const double ra = r(rng), rb = r(rng);
+    const double d = std::sqrt(detail::segment_distance_squared(p0, p1, q0, q1));
+    // The distance is a true minimum: no sampled pair of points is closer.
+    for (int k = 0; k <= 20; ++k)
+      for (int l = 0; l <= 20; ++l) {
+        const Eigen::Vector3d x = p0 + (p1 - p0) * (k / 20.0), y = q0 + (q1 - q0) * (l / 20.0);
+        ASSERT_LE(d, (x - y).norm() + 1e-12);
+      }
+    if (std::abs(d - (ra + rb)) < 1e-4) continue;  // touching: either answer is fine
+    auto capsule = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) {
+      fcl::Transform3d t = fcl::Transform3d::Identity();
+      t.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), b - a).toRotationMatrix();
+      t.translation() = 0.5 * (a + b);
+      return fcl::CollisionObjectd(std::make_shared<fcl::Capsuled>(radius, (b - a).norm()), t);
+    };
+    const auto ca = capsule(p0, p1, ra), cb = capsule(q0, q1, rb);
+    fcl::CollisionResultd result;
+    fcl::collide(&ca, &cb, request, result);
+    EXPECT_EQ(result.isCollision(), d < ra + rb) << "trial " << trial << " distance " << d;
+    ++decided;
+    hits += d < ra + rb;
+  }
+  EXPECT_GT(decided, 3900);
+  EXPECT_GT(hits, 100);
+  EXPECT_LT(hits, decided - 100);
+}
+
+Cell bare_cell() {
+  Cell cell = default_cell();
+  cell.obstacles.clear();
+  cell.holder = false;
+  return cell;
+}
+
+TEST(Collision, TableBoxPartAndInsideTests) {
+  const TriMesh far = test::make_icosphere(1, 0.01);
+  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  const Cell table = default_cell();
+  const CollisionChecker with_table(table, away, true);
+  EXPECT_FALSE(with_table.in_collision(table.home)) << with_table.explain(table.home);
+  // Shoulder lifted down through the table top.
+  Joints down = table.home;
+  down[1] = 0.6;
+  EXPECT_TRUE(with_table.in_collision(down));
+  EXPECT_NE(with_table.explain(down).find("table"), std::string::npos) << with_table.explain(down);
+  // Elbow folded back onto the arm: self-collision.
+  Joints folded = table.home;
+  folded[2] = 3.1;
+  EXPECT_TRUE(with_table.in_collision(folded)) << "folded elbow";
+
+  // A closed 4 m box around the whole arm: no surface touches it, yet every
+  // link is inside the part.
+  const TriMesh big = test::make_cube(4.0);
+  const TriMesh around(big.vertices().rowwise() - Eigen::RowVector3d(2, 2, 2), big.faces());
+  const Cell bare = bare_cell();
+  const CollisionChecker inside(bare, around, true);
+  EXPECT_TRUE(inside.in_collision(bare.home));
+  EXPECT_NE(inside.explain(bare.home).find("inside part"), std::string::npos) << inside.explain(bare.home);
+  const CollisionChecker open(bare, around, false);  // an open part has no inside
+  EXPECT_FALSE(open.in_collision(bare.home));
+  EXPECT_GT(inside.checks(), 0);
+}
+
+// ---- timing ----------------------------------------------------------------
+
+TEST(Trajectory, TrapezoidsKeepEveryLimitAndMeetTheEnds) {
+  const UrModel ur3e = ur_model("ur3e");
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-3, 3);
+  std::vector<TimedMove> moves;
+  double t = 0.0;
+  Joints at = Joints::Zero();
+  for (int k = 0; k < 30; ++k) {
+    Joints next;
+    for (int j = 0; j < 6; ++j) next[j] = k % 3 == 0 ? at[j] + 1e-3 * u(rng) : u(rng);  // short and long moves
+    moves.push_back(time_move(at, next, ur3e.max_velocity, ur3e.max_acceleration, t));
+    t += moves.back().duration_s;
+    at = next;
+  }
+  for (const TimedMove& m : moves) {
+    const JointState a = sample(moves, m.start_s), b = sample(moves, m.start_s + m.duration_s - 1e-12);
+    EXPECT_NEAR((a.position - m.from).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((b.position - m.to).norm(), 0.0, 1e-9);
+    EXPECT_NEAR(a.velocity.norm(), 0.0, 1e-12);
+    // One joint is at its limit of speed or acceleration: the move is as fast as allowed.
+    double worst = 0.0;
+    const int n = 400;
+    for (int i = 0; i <= n; ++i) {
+      const double ti = m.start_s + m.duration_s * i / n;
+      const JointState s = sample(moves, ti);
+      for (int j = 0; j < 6; ++j) {
+        EXPECT_LE(std::abs(s.velocity[j]), ur3e.max_velocity[j] * (1 + 1e-9));
+        EXPECT_LE(std::abs(s.acceleration[j]), ur3e.max_acceleration[j] * (1 + 1e-9));
+        worst = std::max({worst, std::abs(s.velocity[j]) / ur3e.max_velocity[j],
+                          std::abs(s.acceleration[j]) / ur3e.max_acceleration[j]});
+      }
+      if (i > 0) {  // velocities are the positions' derivative
+        const double h = m.duration_s / n;
+        const Joints numeric = (s.position - sample(moves, ti - h).position) / h;
+        const Joints mid = sample(moves, ti - 0.5 * h).velocity;
+        // Exact on a quadratic piece; across a corner off by at most a·h/4.
+        EXPECT_LE((numeric - mid).cwiseAbs().maxCoeff(), 1e-9 + 0.25 * h * 2.0 * ur3e.max_acceleration.maxCoeff());
+      }
+    }
+    EXPECT_GT(worst, 1.0 - 1e-9);
+  }
+  const auto times = sample_times(moves, 0.1);
+  EXPECT_TRUE(std::is_sorted(times.begin(), times.end()));
+  for (std::size_t k = 1; k < times.size(); ++k) EXPECT_LE(times[k] - times[k - 1], 0.1 + 1e-12);
+}
+
+// ---- the plan ---------------------------------------------------------------
+
+struct SmallRun {
+  TriMesh part;
+  Segmentation seg;
+  ViewResult view;
+  CoverageTour tour;
+};
+
+SmallRun small_run(double radius, int clusters) {
+  SmallRun r;
+  r.part = test::make_icosphere(3, radius);
+  r.seg = segment_ccvt(r.part, {.num_clusters = clusters});
+  r.view = plan_viewpoints(r.part, r.seg);
+  const ClusterGeodesics g = cluster_geodesics(r.part, r.seg);
+  r.tour = coverage_tour(r.part, r.seg, g);
+  return r;
+}
+
+// Every move of the trajectory, re-checked 10× finer than the planner's step.
+void expect_dense_free(const RobotPlan& plan, const Cell& cell, const CollisionChecker& checker) {
+  for (const TimedMove& m : plan.moves) {
+    const double span = (m.to - m.from).cwiseAbs().maxCoeff();
+    const int steps = std::max(1, static_cast<int>(std::ceil(span / (0.1 * cell.check_step_rad))));
+    for (int k = 0; k <= steps; ++k) {
+      const Joints q = m.from + (m.to - m.from) * (static_cast<double>(k) / steps);
+      ASSERT_FALSE(checker.in_collision(q)) << checker.explain(q) << " at t " << m.start_s;
+      for (int j = 0; j < 6; ++j) {
+        ASSERT_GE(q[j], cell.robot.lower[j] - 1e-12);
+        ASSERT_LE(q[j], cell.robot.upper[j] + 1e-12);
+      }
+    }
+  }
+}
+
+TEST(RobotPlan, SmallBallEndToEndPassesTheDenseRecheck) {
+  const SmallRun run = small_run(0.03, 24);
+  const Cell cell = default_cell();
+  const RobotPlan plan = plan_robot(run.part, true, run.view, run.tour, cell);
+  ASSERT_EQ(plan.viewpoints.size(), 24u);
+  EXPECT_EQ(plan.reachable + plan.corrected + plan.unrecoverable, 24);
+  EXPECT_GT(plan.reachable + plan.corrected, 12);  // a small ball in front of the arm
+  EXPECT_EQ(static_cast<std::int64_t>(plan.order.size()), plan.reachable + plan.corrected);
+  // Rebuild the same collision world to re-check independently of the planner.
+  Cell world = cell;
+  Obstacle holder;
+  holder.name = "holder";
+  holder.size = Eigen::Vector3d(cell.holder_size_m.x(), cell.holder_size_m.y(), cell.part_position_m.z() - 1e-3);
+  holder.pose.translation() = Eigen::Vector3d(cell.part_position_m.x(), cell.part_position_m.y(), 0.5 * holder.size.z());
+  world.obstacles.push_back(holder);
+  Vertices moved = (run.part.vertices() * plan.part_pose.linear().transpose()).rowwise() +
+                   plan.part_pose.translation().transpose();
+  const CollisionChecker checker(world, TriMesh(moved, run.part.faces()), true);
+  expect_dense_free(plan, cell, checker);
+  // Starts and ends at home; the dwell configuration reaches the planned pose.
+  EXPECT_NEAR((plan.moves.front().from - cell.home).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((plan.moves.back().to - cell.home).norm(), 0.0, 1e-12);
+  int dwells = 0;
+  for (const TimedMove& m : plan.moves) {
+    if (m.viewpoint < 0) continue;
+    ++dwells;
+    const RobotViewpoint& r = plan.viewpoints[m.viewpoint];
+    ASSERT_NE(r.status, RobotStatus::kUnrecoverable);
+    const JointState s = sample(plan.moves, m.start_s + 0.5 * m.duration_s);
+    EXPECT_NEAR((s.position - r.configuration).norm(), 0.0, 1e-12);
+    EXPECT_NEAR(s.velocity.norm(), 0.0, 1e-12);
+    const Eigen::Isometry3d tcp = forward_kinematics(cell.robot, s.position) * Eigen::Translation3d(0, 0, cell.tool.length_m);
+    EXPECT_NEAR((tcp.translation() - plan.part_pose * r.chosen_position).norm(), 0.0, 1e-6);
+    EXPECT_NEAR((tcp.linear().col(2) - plan.part_pose.linear() * r.chosen_direction).norm(), 0.0, 1e-6);
+    EXPECT_LE(r.ray_angle_rad, cell.theta_r_rad + 1e-12);
+    const Viewpoint& v = run.view.viewpoints[m.viewpoint];
+    EXPECT_NEAR((r.chosen_position - v.surface_point).norm(), 0.05, 1e-9);  // r_s from the generator
+  }
+  EXPECT_EQ(dwells, static_cast<int>(plan.order.size()));
+  EXPECT_GT(plan.execution_s, dwells * cell.dwell_s);
+  EXPECT_GT(plan.collision_checks, 0);
+}
+
+TEST(RobotPlan, OutOfReachViewpointsAreUnrecoverableNotACrash) {
+  const SmallRun run = small_run(0.03, 12);
+  Cell cell = default_cell();
+  cell.part_position_m = Eigen::Vector3d(-1.5, 0.0, 0.1);  // behind the arm, far beyond its reach
+  const RobotPlan plan = plan_robot(run.part, true, run.view, run.tour, cell);
+  EXPECT_EQ(plan.unrecoverable, 12);
+  EXPECT_TRUE(plan.order.empty());
+  for (const RobotViewpoint& r : plan.viewpoints) EXPECT_NE(r.reason.find("reach"), std::string::npos) << r.reason;
+  EXPECT_FALSE(plan.warnings.empty());
+}
+
+TEST(RobotPlan, AnObstacleInTheWayForcesADetourThatPassesTheRecheck) {
+  Cell cell = bare_cell();
+  const TriMesh far = test::make_icosphere(1, 0.01);
+  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  const Joints a = cell.home;
+  Joints b = a;
+  b[0] += 2.0;  // swing the base
+  Joints mid = a;
+  mid[0] += 1.0;
+  // A box where the wrist passes half way: the straight move is blocked.
+  Obstacle box;
+  box.name = "box";
+  box.size = Eigen::Vector3d(0.08, 0.08, 0.08);
+  box.pose.translation() = joint_frames(cell.robot, mid)[4].translation();
+  cell.obstacles.push_back(box);
+  const CollisionChecker checker(cell, away, false);
+  ASSERT_FALSE(checker.in_collision(a)) << checker.explain(a);
+  ASSERT_FALSE(checker.in_collision(b)) << checker.explain(b);
+  ASSERT_TRUE(checker.in_collision(mid));
+  EXPECT_FALSE(checker.motion_free(a, b));
+  const Transition t = plan_transition(checker, cell, a, b);
+  ASSERT_TRUE(t.found);
+  EXPECT_TRUE(t.planned);
+  ASSERT_GE(t.waypoints.size(), 3u);
+  EXPECT_NEAR((t.waypoints.front() - a).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((t.waypoints.back() - b).norm(), 0.0, 1e-12);
+  RobotPlan plan;
+  double at = 0.0;
+  for (std::size_t k = 1; k < t.waypoints.size(); ++k) {
+    plan.moves.push_back(time_move(t.waypoints[k - 1], t.waypoints[k], cell.robot.max_velocity,
+                                   cell.robot.max_acceleration, at));
+    at += plan.moves.back().duration_s;
+  }
+  expect_dense_free(plan, cell, checker);
+}
+
+}  // namespace
+}  // namespace coverpath
