@@ -15,3 +15,7 @@ target_link_libraries(bench_tour PRIVATE coverpath::coverpath)
 add_executable(bench_view bench_view.cpp)
 coverpath_target_defaults(bench_view)
 target_link_libraries(bench_view PRIVATE coverpath::coverpath embree TBB::tbb)
+
+add_executable(bench_robot bench_robot.cpp)
+coverpath_target_defaults(bench_robot)
+target_link_libraries(bench_robot PRIVATE coverpath::coverpath)

@@ -141,6 +141,12 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
         std::printf("  tour: %s over %zu generators, %.4f m, %.2f %% above the Held-Karp bound; geodesics %.2f s\n",
                     t.closed ? "closed" : "open", t.order.size(), t.length_m, t.gap_pct, result.geodesics->seconds);
       }
+      if (result.view) {
+        const ViewResult& v = *result.view;
+        std::printf("  viewpoints: %zu (%lld clear, %lld corrected, %lld occluded), jet visibility %.1f %% (worst %.1f %%)\n",
+                    v.viewpoints.size(), static_cast<long long>(v.clear), static_cast<long long>(v.corrected),
+                    static_cast<long long>(v.occluded), 100.0 * v.jet_visibility_mean, 100.0 * v.jet_visibility_min);
+      }
       if (result.robot) {
         const RobotPlan& r = *result.robot;
         std::printf("  robot: %s, %lld reachable, %lld corrected, %lld unrecoverable; execution %.1f s, planning %.2f s "
@@ -148,12 +154,6 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                     options.cell.robot.name.c_str(), static_cast<long long>(r.reachable),
                     static_cast<long long>(r.corrected), static_cast<long long>(r.unrecoverable), r.execution_s,
                     r.seconds, static_cast<long long>(r.collision_checks));
-      }
-      if (result.view) {
-        const ViewResult& v = *result.view;
-        std::printf("  viewpoints: %zu (%lld clear, %lld corrected, %lld occluded), jet visibility %.1f %% (worst %.1f %%)\n",
-                    v.viewpoints.size(), static_cast<long long>(v.clear), static_cast<long long>(v.corrected),
-                    static_cast<long long>(v.occluded), 100.0 * v.jet_visibility_mean, 100.0 * v.jet_visibility_min);
       }
       std::printf("outputs in %s/\n  report.json\n", std::filesystem::path(args->out).c_str());
       if (result.segmentation) std::printf("  segmentation.json\n  clusters.ply\n");

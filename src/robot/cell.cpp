@@ -167,7 +167,7 @@ Obstacle read_obstacle(const std::filesystem::path& file, const YAML::Node& node
 std::vector<LinkCapsule> ur_link_capsules(const UrModel& m) {
   // Sizes from the published dimension drawings, scaled by the arm's reach;
   // the UR3e's: base Ø128 mm, shoulder offset 120 mm, elbow offset 93 mm,
-  // tubes Ø90 / Ø75 mm, wrists Ø64 mm. Capsules envelope each link.
+  // tubes enveloped by Ø94 / Ø80 mm, wrists Ø64 mm. Capsules envelope each link.
   const double s = std::abs(m.a2) / 0.24355;
   const double shoulder = 0.120 * s, forearm_z = shoulder - 0.093 * s;
   const double r_base = 0.064 * s, r_upper = 0.047 * s, r_fore = 0.040 * s, r_wrist = 0.032 * s;
