@@ -29,6 +29,7 @@ coverpath_target_defaults(coverpath_tests)
 target_link_libraries(coverpath_tests PRIVATE coverpath_test_support GTest::gtest_main assimp::assimp TBB::tbb fcl)
 # White-box tests of a few internals (robot/detail) against their library oracles.
 target_include_directories(coverpath_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(coverpath_tests PRIVATE COVERPATH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(coverpath_tests coverpath_cli)
 gtest_discover_tests(coverpath_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 

@@ -35,6 +35,7 @@ struct Body {
   Geometry geometry;
   int chain = 0;  // position along the arm; bodies less than 3 apart are neighbours
   bool fixed = false;  // the base: mounted on the table, never tested against it
+  bool axial = false;  // on the flange axis (frames 5 and 6, x = y = 0): its pose follows the flange alone
 };
 
 }  // namespace
@@ -79,6 +80,25 @@ struct CollisionChecker::Impl {
     fcl::CollisionResultd result;
     fcl::collide(&object, &world.back().second, request, result);
     return result.isCollision();
+  }
+
+  // Axial bodies against the obstacles and the part, from the flange pose.
+  bool tool_collides(const Eigen::Isometry3d& flange) const {
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      const Body& body = bodies[i];
+      if (!body.axial) continue;
+      const Eigen::Vector3d shift(0.0, 0.0, body.frame == 5 ? -robot.d6 : 0.0);
+      const Eigen::Vector3d a = flange * (body.a + shift), b = flange * (body.b + shift);
+      const fcl::Transform3d pose = flange * along(body.a + shift, body.b + shift);
+      const fcl::CollisionObjectd object(body.geometry, pose);
+      for (std::size_t o = 0; o + 1 < world.size(); ++o) {
+        fcl::CollisionResultd result;
+        fcl::collide(&object, &world[o].second, request, result);
+        if (result.isCollision()) return true;
+      }
+      if (hits_part(object, a, b, radii[i])) return true;
+    }
+    return false;
   }
 
   // The first collision at q, or {} when free. Cheap tests first: self, the
@@ -138,12 +158,12 @@ CollisionChecker::CollisionChecker(const Cell& cell, const TriMesh& part, bool p
     s.radii.push_back(c.radius + margin);
     s.bodies.push_back({c.name, c.frame, c.a, c.b,
                         std::make_shared<fcl::Capsuled>(c.radius + margin, std::max(1e-9, (c.b - c.a).norm())),
-                        chain++, c.name == "base"});
+                        chain++, c.name == "base", c.frame >= 5 && c.a.head<2>().isZero() && c.b.head<2>().isZero()});
   }
   s.radii.push_back(cell.tool.radius_m + margin);
   s.bodies.push_back({"nozzle", 6, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, cell.tool.length_m),
                       std::make_shared<fcl::Cylinderd>(cell.tool.radius_m + margin, cell.tool.length_m), chain++,
-                      false});
+                      false, true});
   for (const Obstacle& o : cell.obstacles) {
     Geometry g;
     if (o.shape == Obstacle::Shape::kBox) {
@@ -187,6 +207,10 @@ bool CollisionChecker::in_collision(const Joints& q) const {
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - start).count(),
       std::memory_order_relaxed);
   return hit;
+}
+
+bool CollisionChecker::tool_in_collision(const Eigen::Isometry3d& flange) const {
+  return impl_->tool_collides(flange);
 }
 
 std::string CollisionChecker::explain(const Joints& q) const { return impl_->first_collision(q).value_or(""); }

@@ -184,17 +184,21 @@ Transition quick_transition(const CollisionChecker& checker, const Cell& cell, c
 
 }  // namespace
 
-Transition plan_transition(const CollisionChecker& checker, const Cell& cell, const Joints& a, const Joints& b) {
-  Transition out = quick_transition(checker, cell, a, b);
-  if (out.found) return out;
+Transition searched_transition(const CollisionChecker& checker, const Cell& cell, const Joints& a, const Joints& b,
+                               std::uint64_t seed) {
+  Transition out;
   out.planned = true;
   out.searched = true;
-  detail::JointPlan p =
-      detail::plan_joint_motion(checker, cell.robot, a, b, cell.check_step_rad, cell.planner_time_s, cell.seed);
+  detail::JointPlan p = detail::plan_joint_motion(checker, cell.robot, a, b, cell.check_step_rad, cell.planner_time_s, seed);
   out.found = p.solved;
   out.search_seconds = p.seconds;
   out.waypoints = std::move(p.waypoints);
   return out;
+}
+
+Transition plan_transition(const CollisionChecker& checker, const Cell& cell, const Joints& a, const Joints& b) {
+  Transition out = quick_transition(checker, cell, a, b);
+  return out.found ? out : searched_transition(checker, cell, a, b, cell.seed);
 }
 
 Eigen::Isometry3d flange_for_tcp(const Cell& cell, const Eigen::Isometry3d& tcp) {
@@ -242,7 +246,7 @@ RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& vi
       const Eigen::Vector3d face_normal = v.face >= 0 ? part.normal(v.face) : v.normal;
       const Eigen::Vector3d from = v.surface_point + offset * face_normal;
       const Eigen::Matrix3d align = frame_with_z(v.normal);  // AlignCR about the proxy normal
-      bool any_clear = false, any_ik = false;
+      bool any_clear = false, any_ik = false, any_tool_hit = false;
       for (std::size_t k = 0; k < view.candidates.directions.size() && nodes[i].empty(); ++k) {
         const Eigen::Vector3d ray = k == 0 ? v.normal.normalized() : Eigen::Vector3d(align * view.candidates.directions[k]);
         const double angle = std::acos(std::clamp(ray.dot(v.normal.normalized()), -1.0, 1.0));
@@ -251,6 +255,15 @@ RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& vi
         any_clear = true;
         const Eigen::Vector3d tip = v.surface_point + standoff * ray;
         const Eigen::Matrix3d base_frame = frame_with_z(-ray);
+        {  // The nozzle's own position decides for every θ and branch at once.
+          Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
+          tcp.linear() = base_frame;
+          tcp.translation() = tip;
+          if (checker.tool_in_collision(flange_for_tcp(cell, plan.part_pose * tcp))) {
+            any_tool_hit = true;
+            continue;
+          }
+        }
         for (int step = 0; step < cell.rotation_steps; ++step) {
           const double theta = 2.0 * M_PI * step / cell.rotation_steps;
           Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
@@ -272,9 +285,10 @@ RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& vi
         }
       }
       if (nodes[i].empty()) {
-        r.reason = !any_clear ? "every candidate ray within theta_r is occluded by the part"
-                   : !any_ik  ? "no clear ray has an inverse-kinematics solution (out of reach)"
-                              : "every inverse-kinematics solution of every clear ray collides";
+        r.reason = !any_clear               ? "every candidate ray within theta_r is occluded by the part"
+                   : !any_ik && any_tool_hit ? "the nozzle collides on every clear ray that it does not leave out of reach"
+                   : !any_ik                 ? "no clear ray has an inverse-kinematics solution (out of reach)"
+                                             : "every inverse-kinematics solution of every clear ray collides";
       }
       if (progress) progress(0.7 * static_cast<double>(++done) / static_cast<double>(m));
     }
@@ -348,17 +362,32 @@ RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& vi
   std::vector<std::vector<Joints>> legs;  // waypoints of each leg, home → ... → home
   std::vector<std::int32_t> final_order;
   Joints at = cell.home;
-  // The legs of the planned order, without search, in parallel; OMPL runs
-  // afterwards, in order, for the blocked ones (seeded, so reproducible).
-  std::vector<Transition> quick(order.size() + 1);
-  tbb::parallel_for(std::size_t{0}, quick.size(), [&](std::size_t k) {
-    const Joints& a = k == 0 ? cell.home : configs[k - 1];
-    const Joints& b = k == order.size() ? cell.home : configs[k];
-    quick[k] = quick_transition(checker, cell, a, b);
+  // The legs of the planned order, in parallel: the quick transitions, then
+  // OMPL for the blocked ones (each search seeded by its leg, so the result
+  // does not depend on the threads). A viewpoint dropped later changes the
+  // legs around it; those are planned on the spot.
+  std::vector<Transition> legs_planned(order.size() + 1);
+  auto leg_end = [&](std::size_t k, bool from) -> const Joints& {
+    if (from) return k == 0 ? cell.home : configs[k - 1];
+    return k == order.size() ? cell.home : configs[k];
+  };
+  tbb::parallel_for(std::size_t{0}, legs_planned.size(), [&](std::size_t k) {
+    legs_planned[k] = quick_transition(checker, cell, leg_end(k, true), leg_end(k, false));
+  });
+  tbb::parallel_for(std::size_t{0}, legs_planned.size(), [&](std::size_t k) {
+    if (!legs_planned[k].found) {
+      legs_planned[k] = searched_transition(checker, cell, leg_end(k, true), leg_end(k, false), cell.seed + k);
+    }
   });
   bool on_plan = true;  // `at` is the planned predecessor (no viewpoint dropped since)
   auto connect = [&](std::size_t k, const Joints& a, const Joints& b, std::vector<Joints>& waypoints) {
-    Transition tr = on_plan && quick[k].found ? quick[k] : plan_transition(checker, cell, a, b);
+    Transition tr;
+    if (on_plan) {
+      tr = legs_planned[k];
+    } else {
+      tr = quick_transition(checker, cell, a, b);
+      if (!tr.found) tr = searched_transition(checker, cell, a, b, cell.seed + 1000003 * (k + 1));
+    }
     if (tr.searched) {
       ++plan.transitions_searched;
       plan.seconds_search += tr.search_seconds;

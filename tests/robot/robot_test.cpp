@@ -71,6 +71,20 @@ TEST(Cell, ReadsEveryKeyAndNamesBadOnes) {
   EXPECT_THROW(read_cell(dir / "missing.yaml"), CellError);
 }
 
+TEST(Cell, TheExampleFileIsTheDefault) {
+  const Cell example = read_cell(std::filesystem::path(COVERPATH_SOURCE_DIR) / "examples" / "cell.yaml");
+  const Cell d = default_cell();
+  EXPECT_EQ(example.robot.name, d.robot.name);
+  EXPECT_EQ(example.part_position_m, d.part_position_m);
+  EXPECT_EQ(example.home, d.home);
+  EXPECT_DOUBLE_EQ(example.theta_r_rad, d.theta_r_rad);
+  EXPECT_DOUBLE_EQ(example.check_step_rad, d.check_step_rad);
+  EXPECT_EQ(example.rotation_steps, d.rotation_steps);
+  ASSERT_EQ(example.obstacles.size(), d.obstacles.size());
+  EXPECT_TRUE(example.obstacles[0].pose.isApprox(d.obstacles[0].pose));
+  EXPECT_EQ(example.obstacles[0].size, d.obstacles[0].size);
+}
+
 // ---- collision -----------------------------------------------------------
 
 TEST(Collision, SegmentDistanceAgreesWithFclCapsules) {
@@ -143,6 +157,32 @@ TEST(Collision, TableBoxPartAndInsideTests) {
   const CollisionChecker open(bare, around, false);  // an open part has no inside
   EXPECT_FALSE(open.in_collision(bare.home));
   EXPECT_GT(inside.checks(), 0);
+}
+
+TEST(Collision, TheToolPretestNeverRejectsAFreeConfiguration) {
+  // A ball part in front of the arm; random flange poses around it.
+  const TriMesh ball = test::make_icosphere(3, 0.05);
+  const TriMesh part(ball.vertices().rowwise() + Eigen::RowVector3d(0.25, 0.15, 0.10), ball.faces());
+  const Cell cell = default_cell();
+  const CollisionChecker checker(cell, part, true);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int pretest_hits = 0, solutions = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    Eigen::Isometry3d flange = Eigen::Isometry3d::Identity();
+    flange.linear() = Eigen::Quaterniond(Eigen::Vector4d(u(rng), u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+    flange.translation() = Eigen::Vector3d(0.25, 0.15, 0.10) + 0.25 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const bool hit = checker.tool_in_collision(flange);
+    pretest_hits += hit;
+    for (const Joints& q : inverse_kinematics(cell.robot, flange)) {
+      ++solutions;
+      if (hit) {
+        EXPECT_TRUE(checker.in_collision(q)) << "trial " << trial;
+      }
+    }
+  }
+  EXPECT_GT(pretest_hits, 30);
+  EXPECT_GT(solutions, 300);
 }
 
 // ---- timing ----------------------------------------------------------------
@@ -267,6 +307,16 @@ TEST(RobotPlan, SmallBallEndToEndPassesTheDenseRecheck) {
     EXPECT_NEAR((r.chosen_position - v.surface_point).norm(), 0.05, 1e-9);  // r_s from the generator
   }
   EXPECT_EQ(dwells, static_cast<int>(plan.order.size()));
+  // Speed and acceleration limits hold along the whole timed trajectory.
+  const double end = plan.moves.back().start_s + plan.moves.back().duration_s;
+  for (double t = 0.0; t <= end; t += 0.002) {
+    const JointState s = sample(plan.moves, t);
+    for (int j = 0; j < 6; ++j) {
+      ASSERT_LE(std::abs(s.velocity[j]), cell.robot.max_velocity[j] * cell.speed_scale * (1 + 1e-9)) << t;
+      ASSERT_LE(std::abs(s.acceleration[j]), cell.robot.max_acceleration[j] * cell.speed_scale * (1 + 1e-9)) << t;
+    }
+  }
+  EXPECT_NEAR(end, plan.execution_s, 1e-9);
   EXPECT_GT(plan.execution_s, dwells * cell.dwell_s);
   EXPECT_GT(plan.collision_checks, 0);
 }
@@ -308,14 +358,29 @@ TEST(RobotPlan, AnObstacleInTheWayForcesADetourThatPassesTheRecheck) {
   ASSERT_GE(t.waypoints.size(), 3u);
   EXPECT_NEAR((t.waypoints.front() - a).norm(), 0.0, 1e-12);
   EXPECT_NEAR((t.waypoints.back() - b).norm(), 0.0, 1e-12);
-  RobotPlan plan;
-  double at = 0.0;
-  for (std::size_t k = 1; k < t.waypoints.size(); ++k) {
-    plan.moves.push_back(time_move(t.waypoints[k - 1], t.waypoints[k], cell.robot.max_velocity,
-                                   cell.robot.max_acceleration, at));
-    at += plan.moves.back().duration_s;
-  }
-  expect_dense_free(plan, cell, checker);
+  auto recheck = [&](const Transition& tr) {
+    RobotPlan plan;
+    double at = 0.0;
+    for (std::size_t k = 1; k < tr.waypoints.size(); ++k) {
+      plan.moves.push_back(time_move(tr.waypoints[k - 1], tr.waypoints[k], cell.robot.max_velocity,
+                                     cell.robot.max_acceleration, at));
+      at += plan.moves.back().duration_s;
+    }
+    expect_dense_free(plan, cell, checker);
+  };
+  recheck(t);
+  // OMPL itself, on the same blocked move: found, reproducible for a seed,
+  // and clear when re-checked 10× finer.
+  const Transition searched = searched_transition(checker, cell, a, b, 11);
+  ASSERT_TRUE(searched.found);
+  EXPECT_TRUE(searched.searched);
+  ASSERT_GE(searched.waypoints.size(), 3u);
+  EXPECT_NEAR((searched.waypoints.front() - a).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((searched.waypoints.back() - b).norm(), 0.0, 1e-12);
+  recheck(searched);
+  const Transition again = searched_transition(checker, cell, a, b, 11);
+  ASSERT_EQ(again.waypoints.size(), searched.waypoints.size());
+  for (std::size_t k = 0; k < again.waypoints.size(); ++k) EXPECT_EQ(again.waypoints[k], searched.waypoints[k]);
 }
 
 }  // namespace

@@ -27,6 +27,12 @@ class CollisionChecker {
 
   //! True when the arm at q touches anything (thread-safe).
   bool in_collision(const Joints& q) const;
+  //! True when the bodies fixed along the flange axis (the nozzle and the
+  //! last wrist, solids of revolution about it) touch the obstacles or the
+  //! part with the flange at `flange`: then every configuration with that
+  //! flange position and axis collides, whatever the IK branch or the
+  //! rotation about the axis. A cheap exact pre-test for Algorithm 2.
+  bool tool_in_collision(const Eigen::Isometry3d& flange) const;
   //! The first colliding pair at q as "link / thing", or "" when free.
   std::string explain(const Joints& q) const;
   //! True when the straight joint-space motion a → b is free, checked at

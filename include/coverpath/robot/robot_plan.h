@@ -74,6 +74,10 @@ struct Transition {
 //! (cell.planner_time_s, cell.seed).
 Transition plan_transition(const CollisionChecker& checker, const Cell& cell, const Joints& a, const Joints& b);
 
+//! The OMPL search alone (RRTConnect, greedy shortcutting, re-check), seeded.
+Transition searched_transition(const CollisionChecker& checker, const Cell& cell, const Joints& a, const Joints& b,
+                               std::uint64_t seed);
+
 //! The TCP pose (z along the jet) → flange pose, for the cell's tool.
 Eigen::Isometry3d flange_for_tcp(const Cell& cell, const Eigen::Isometry3d& tcp);
 

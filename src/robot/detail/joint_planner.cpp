@@ -1,11 +1,12 @@
 #include "joint_planner.h"
 
+#include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
-#include <ompl/util/RandomNumbers.h>
 
+#include <atomic>
 #include <chrono>
 #include <mutex>
 
@@ -22,10 +23,34 @@ Joints to_joints(const ob::State* s) {
   return q;
 }
 
-// One RRTConnect run at OMPL resolution `step_rad`, simplified; every
-// segment re-checked with the checker's own step.
+// OMPL's samplers draw their seeds from one global generator, in whatever
+// order threads create them; a sampler seeded per search keeps every search
+// reproducible on its own, so searches can run in parallel.
+class SeededSampler : public ob::RealVectorStateSampler {
+ public:
+  SeededSampler(const ob::StateSpace* space, std::uint_fast32_t seed) : ob::RealVectorStateSampler(space) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
+// Greedy shortcutting: from each kept waypoint jump to the farthest one the
+// straight move reaches. Deterministic (OMPL's simplifier draws random numbers).
+std::vector<Joints> shortcut(const CollisionChecker& checker, const std::vector<Joints>& path) {
+  std::vector<Joints> out{path.front()};
+  std::size_t i = 0;
+  while (i + 1 < path.size()) {
+    std::size_t j = path.size() - 1;
+    while (j > i + 1 && !checker.motion_free(path[i], path[j])) --j;
+    out.push_back(path[j]);
+    i = j;
+  }
+  return out;
+}
+
+// One RRTConnect run at OMPL resolution `step_rad`; every segment of the
+// shortcut result re-checked with the checker's own step.
 JointPlan search(const CollisionChecker& checker, const UrModel& robot, const Joints& start, const Joints& goal,
-                 double step_rad, double time_s) {
+                 double step_rad, double time_s, std::int64_t check_budget, std::uint_fast32_t seed) {
   JointPlan plan;
   auto space = std::make_shared<ob::RealVectorStateSpace>(6);
   ob::RealVectorBounds bounds(6);
@@ -34,8 +59,14 @@ JointPlan search(const CollisionChecker& checker, const UrModel& robot, const Jo
     bounds.setHigh(j, robot.upper[j]);
   }
   space->setBounds(bounds);
+  space->setStateSamplerAllocator(
+      [seed](const ob::StateSpace* s) { return std::make_shared<SeededSampler>(s, seed); });
   og::SimpleSetup setup(space);
-  setup.setStateValidityChecker([&](const ob::State* s) { return !checker.in_collision(to_joints(s)); });
+  std::atomic<std::int64_t> checks{0};
+  setup.setStateValidityChecker([&](const ob::State* s) {
+    ++checks;
+    return !checker.in_collision(to_joints(s));
+  });
   // OMPL's resolution is a share of the space's extent (its diagonal): a step
   // of step_rad in L2 bounds every joint's step by the same.
   setup.getSpaceInformation()->setStateValidityCheckingResolution(step_rad / space->getMaximumExtent());
@@ -46,12 +77,19 @@ JointPlan search(const CollisionChecker& checker, const UrModel& robot, const Jo
   }
   setup.setStartAndGoalStates(a, b);
   setup.setPlanner(std::make_shared<og::RRTConnect>(setup.getSpaceInformation()));
-  if (setup.solve(time_s) != ob::PlannerStatus::EXACT_SOLUTION) return plan;
-  setup.simplifySolution(std::min(0.1, 0.25 * time_s));
-  og::PathGeometric& path = setup.getSolutionPath();
-  for (const ob::State* s : path.getStates()) plan.waypoints.push_back(to_joints(s));
-  plan.waypoints.front() = start;
-  plan.waypoints.back() = goal;
+  // A budget of checks, not of time, ends the search: the same on any machine.
+  // The wall time is only a safety net.
+  const auto t0 = std::chrono::steady_clock::now();
+  const ob::PlannerTerminationCondition stop([&] {
+    return checks.load() > check_budget ||
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > time_s;
+  });
+  if (setup.solve(stop) != ob::PlannerStatus::EXACT_SOLUTION) return plan;
+  std::vector<Joints> path;
+  for (const ob::State* s : setup.getSolutionPath().getStates()) path.push_back(to_joints(s));
+  path.front() = start;
+  path.back() = goal;
+  plan.waypoints = shortcut(checker, path);
   plan.solved = true;
   for (std::size_t k = 1; k < plan.waypoints.size() && plan.solved; ++k) {
     plan.solved = checker.motion_free(plan.waypoints[k - 1], plan.waypoints[k]);
@@ -65,18 +103,17 @@ JointPlan search(const CollisionChecker& checker, const UrModel& robot, const Jo
 JointPlan plan_joint_motion(const CollisionChecker& checker, const UrModel& robot, const Joints& start,
                             const Joints& goal, double check_step_rad, double time_s, std::uint64_t seed) {
   static std::once_flag once;
-  std::call_once(once, [seed] {
-    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
-    ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed == 0 ? 1 : seed));
-  });
+  std::call_once(once, [] { ompl::msg::setLogLevel(ompl::msg::LOG_ERROR); });
   const auto t0 = std::chrono::steady_clock::now();
   JointPlan plan;
   // A coarse search first (3× the check step; the result is re-checked at
   // the full resolution), then a fine one if that re-check fails.
+  constexpr std::int64_t kCheckBudget = 40000;
   for (const double coarse : {3.0, 1.0}) {
     const double left = time_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (left <= 0.0) break;
-    plan = search(checker, robot, start, goal, coarse * check_step_rad, left);
+    plan = search(checker, robot, start, goal, coarse * check_step_rad, left, kCheckBudget,
+                  static_cast<std::uint_fast32_t>(seed * 2654435761u + (coarse > 1.5 ? 1 : 2)));
     if (plan.solved) break;
   }
   plan.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

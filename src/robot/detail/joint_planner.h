@@ -16,9 +16,10 @@ struct JointPlan {
 };
 
 //! RRTConnect from `start` to `goal` inside the joint limits with the
-//! checker's validity test, then OMPL's path simplification; every segment of
-//! the result is re-checked with CollisionChecker::motion_free. Single-threaded,
-//! seeded; stops after `time_s` (the only non-deterministic case).
+//! checker's validity test, then greedy shortcutting; every segment of the
+//! result is re-checked with CollisionChecker::motion_free. Reproducible for a
+//! seed (its own sampler; a budget of collision checks ends a failing search),
+//! so searches may run in parallel; `time_s` is only a safety net.
 JointPlan plan_joint_motion(const CollisionChecker& checker, const UrModel& robot, const Joints& start,
                             const Joints& goal, double check_step_rad, double time_s, std::uint64_t seed);
 
