@@ -155,7 +155,9 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                     static_cast<long long>(r.corrected), static_cast<long long>(r.unrecoverable), r.execution_s,
                     r.seconds, static_cast<long long>(r.collision_checks));
       }
-      std::printf("outputs in %s/\n  report.json\n", std::filesystem::path(args->out).c_str());
+      std::filesystem::path out_dir(args->out);
+      if (out_dir.filename().empty()) out_dir = out_dir.parent_path();  // "out/" prints as "out/", not "out//"
+      std::printf("outputs in %s/\n  report.json\n", out_dir.c_str());
       if (result.segmentation) std::printf("  segmentation.json\n  clusters.ply\n");
       if (result.tour) std::printf("  path.json\n  path.ply\n");
       if (result.view) std::printf("  viewpoints.json\n  viewpoints.ply\n");

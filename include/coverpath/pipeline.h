@@ -4,10 +4,10 @@
 //! folder; this file only strings them together and times them.
 //!
 //!   mesh file ──read_mesh──▶ TriMesh + MeshReport            (io/)
-//!             ──segment_ccvt──▶ clusters, generators          (segment/, next)
+//!             ──segment_ccvt──▶ clusters, generators          (segment/)
 //!             ──coverage tour──▶ geodesic path                (geodesic/, tour/)
 //!             ──viewpoints──▶ rays, occlusion                 (view/)
-//!             ──robot──▶ IK, collision-free trajectory        (robot/, traj/)
+//!             ──robot──▶ IK, collision-free trajectory        (robot/)
 //!             ──metrics──▶ coverage, overlap, RSD, report     (metrics/)
 
 #include "coverpath/io/read_mesh.h"
