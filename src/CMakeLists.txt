@@ -29,6 +29,7 @@ add_library(coverpath SHARED
   robot/robot_plan.cpp
   robot/trajectory.cpp
   robot/detail/joint_planner.cpp
+  robot/detail/layered_graph.cpp
   segment/segmentation_io.cpp
   pipeline.cpp
 )

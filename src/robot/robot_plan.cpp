@@ -2,6 +2,7 @@
 
 #include "coverpath/core/exceptions.h"
 #include "detail/joint_planner.h"
+#include "detail/layered_graph.h"
 
 #include <tbb/parallel_for.h>
 
@@ -51,56 +52,6 @@ struct Metric {
     return worst;
   }
 };
-
-// Optimal node per layer for a fixed layer order, from home and back (DP).
-struct Sequence {
-  double cost = std::numeric_limits<double>::infinity();
-  std::vector<std::int32_t> layers;  // indices into the kept-viewpoint list, in order
-  std::vector<std::int32_t> nodes;   // chosen node per layer
-};
-
-Sequence best_sequence(const std::vector<std::vector<Node>>& nodes, const std::vector<std::int32_t>& layers,
-                       const Joints& home, const Metric& metric) {
-  Sequence out;
-  out.layers = layers;
-  const std::size_t n = layers.size();
-  if (n == 0) {
-    out.cost = 0.0;
-    return out;
-  }
-  std::vector<std::vector<std::int32_t>> back(n);
-  std::vector<double> dist(nodes[layers[0]].size());
-  for (std::size_t a = 0; a < dist.size(); ++a) dist[a] = metric(home, nodes[layers[0]][a].q);
-  for (std::size_t k = 1; k < n; ++k) {
-    const auto& prev = nodes[layers[k - 1]];
-    const auto& cur = nodes[layers[k]];
-    std::vector<double> next(cur.size(), std::numeric_limits<double>::infinity());
-    back[k].assign(cur.size(), -1);
-    for (std::size_t b = 0; b < cur.size(); ++b)
-      for (std::size_t a = 0; a < prev.size(); ++a) {
-        const double c = dist[a] + metric(prev[a].q, cur[b].q);
-        if (c < next[b]) {
-          next[b] = c;
-          back[k][b] = static_cast<std::int32_t>(a);
-        }
-      }
-    dist = std::move(next);
-  }
-  std::int32_t best = -1;
-  for (std::size_t b = 0; b < dist.size(); ++b) {
-    const double c = dist[b] + metric(nodes[layers[n - 1]][b].q, home);
-    if (c < out.cost) {
-      out.cost = c;
-      best = static_cast<std::int32_t>(b);
-    }
-  }
-  out.nodes.assign(n, -1);
-  for (std::size_t k = n; k-- > 0;) {
-    out.nodes[k] = best;
-    if (k > 0) best = back[k][best];
-  }
-  return out;
-}
 
 // The 2π-equivalent of q inside the limits that is quickest to reach from `from`.
 Joints nearest_equivalent(const UrModel& robot, const Metric& metric, const Joints& from, const Joints& q) {
@@ -295,8 +246,8 @@ RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& vi
   });
   plan.seconds_configurations = since(t_cfg);
 
-  // ComputeOptCfg: the layered graph in tour order, both directions and the
-  // most promising starts of a closed tour (RoboTSP's rotations).
+  // ComputeOptCfg: the layered graph in tour order, solved exactly: an open
+  // path as it is, a closed tour over every rotation (where home goes in).
   const auto t_seq = Clock::now();
   Metric metric;
   for (int j = 0; j < 6; ++j) {
@@ -308,45 +259,39 @@ RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& vi
   for (const std::int32_t c : tour.order) {
     if (!nodes[static_cast<std::size_t>(c)].empty()) kept.push_back(c);
   }
-  Sequence best;
-  if (!kept.empty()) {
-    std::vector<std::int32_t> starts{0};
-    if (tour.closed) {
-      // The kept viewpoints quickest to reach from home, up to eight.
-      std::vector<std::pair<double, std::int32_t>> reach;
-      for (std::size_t k = 0; k < kept.size(); ++k) {
-        double c = std::numeric_limits<double>::infinity();
-        for (const Node& nd : nodes[kept[k]]) c = std::min(c, metric(cell.home, nd.q));
-        reach.emplace_back(c, static_cast<std::int32_t>(k));
-      }
-      std::sort(reach.begin(), reach.end());
-      starts.clear();
-      for (std::size_t k = 0; k < std::min<std::size_t>(8, reach.size()); ++k) starts.push_back(reach[k].second);
-    }
-    const bool both_directions = tour.closed || tour.start_cluster < 0;
-    for (const std::int32_t s : starts)
-      for (int dir = 0; dir < (both_directions ? 2 : 1); ++dir) {
-        std::vector<std::int32_t> layers(kept.size());
-        const std::size_t n = kept.size();
-        for (std::size_t k = 0; k < n; ++k) {
-          // A closed tour turns at s either way; an open path runs forwards or backwards.
-          const std::size_t at = tour.closed ? (dir == 0 ? (s + k) % n : (s + n - k) % n) : (dir == 0 ? k : n - 1 - k);
-          layers[k] = kept[at];
-        }
-        Sequence seq = best_sequence(nodes, layers, cell.home, metric);
-        if (seq.cost < best.cost - 1e-12) best = std::move(seq);
-      }
+  const std::size_t n_kept = kept.size();
+  detail::LayeredGraph graph;
+  graph.sizes.resize(n_kept);
+  graph.home.resize(n_kept);
+  graph.step.resize(n_kept);
+  tbb::parallel_for(std::size_t{0}, n_kept, [&](std::size_t k) {
+    const auto& here = nodes[kept[k]];
+    const auto& next = nodes[kept[(k + 1) % n_kept]];
+    graph.sizes[k] = static_cast<std::int32_t>(here.size());
+    for (const Node& a : here) graph.home[k].push_back(metric(cell.home, a.q));
+    graph.step[k].reserve(here.size() * next.size());
+    for (const Node& a : here)
+      for (const Node& b : next) graph.step[k].push_back(metric(a.q, b.q));
+  });
+  const detail::Route route = n_kept == 0 ? detail::Route{} : tour.closed ? detail::best_cycle(graph) : detail::best_path(graph);
+  struct Chosen {
+    std::int32_t cluster;
+    std::int32_t node;
+  };
+  std::vector<Chosen> best;
+  for (std::size_t k = 0; k < n_kept; ++k) {
+    const std::size_t layer = (static_cast<std::size_t>(route.first_layer) + k) % n_kept;
+    best.push_back({kept[layer], route.node[layer]});
   }
-  plan.dp_cost_s = kept.empty() ? 0.0 : best.cost;
+  plan.dp_cost_s = route.cost;
   plan.seconds_sequence = since(t_seq);
 
   // Configurations in execution order, unwrapped to the nearest equivalents.
   std::vector<std::int32_t> order;
   std::vector<Joints> configs;
   Joints previous = cell.home;
-  for (std::size_t k = 0; k < best.layers.size(); ++k) {
-    const std::int32_t c = best.layers[k];
-    const Node& nd = nodes[c][best.nodes[k]];
+  for (const auto& [c, chosen] : best) {
+    const Node& nd = nodes[c][chosen];
     const Joints q = nearest_equivalent(cell.robot, metric, previous, nd.q);
     RobotViewpoint& r = plan.viewpoints[c];
     r.configuration = q;

@@ -3,6 +3,7 @@
 #include "coverpath/core/exceptions.h"
 #include "coverpath/geodesic/cluster_geodesics.h"
 #include "coverpath/robot/robot_plan.h"
+#include "robot/detail/layered_graph.h"
 #include "robot/detail/segment_distance.h"
 #include "support/fixtures.h"
 
@@ -381,6 +382,60 @@ TEST(RobotPlan, AnObstacleInTheWayForcesADetourThatPassesTheRecheck) {
   const Transition again = searched_transition(checker, cell, a, b, 11);
   ASSERT_EQ(again.waypoints.size(), searched.waypoints.size());
   for (std::size_t k = 0; k < again.waypoints.size(); ++k) EXPECT_EQ(again.waypoints[k], searched.waypoints[k]);
+}
+
+}  // namespace
+}  // namespace coverpath
+
+namespace coverpath {
+namespace {
+
+// Every assignment and every rotation, by brute force, on small random graphs.
+TEST(LayeredGraph, DynamicProgrammingMatchesExhaustiveSearch) {
+  std::mt19937_64 rng(13);
+  std::uniform_int_distribution<int> size(1, 3);
+  std::uniform_real_distribution<double> cost(0.1, 5.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 1 + trial % 5;
+    detail::LayeredGraph g;
+    for (int k = 0; k < n; ++k) g.sizes.push_back(size(rng));
+    for (int k = 0; k < n; ++k) {
+      g.home.emplace_back();
+      for (int a = 0; a < g.sizes[k]; ++a) g.home.back().push_back(cost(rng));
+      g.step.emplace_back();
+      for (int a = 0; a < g.sizes[k] * g.sizes[(k + 1) % n]; ++a) g.step.back().push_back(cost(rng));
+    }
+    auto step = [&](int k, int a, int b) { return g.step[k][a * g.sizes[(k + 1) % n] + b]; };
+    double best_path = 1e300, best_cycle = 1e300;
+    std::vector<int> choice(n, 0);
+    for (;;) {
+      // Open path home → 0 → … → n-1 → home.
+      double p = g.home[0][choice[0]] + g.home[n - 1][choice[n - 1]];
+      for (int k = 0; k + 1 < n; ++k) p += step(k, choice[k], choice[k + 1]);
+      best_path = std::min(best_path, p);
+      // Closed tour with home between layers s-1 and s.
+      for (int s = 0; s < n; ++s) {
+        double c = g.home[s][choice[s]] + g.home[(s + n - 1) % n][choice[(s + n - 1) % n]];
+        for (int i = 0; i + 1 < n; ++i) {
+          const int k = (s + i) % n;
+          c += step(k, choice[k], choice[(k + 1) % n]);
+        }
+        best_cycle = std::min(best_cycle, c);
+      }
+      int k = 0;
+      while (k < n && ++choice[k] == g.sizes[k]) choice[k++] = 0;
+      if (k == n) break;
+    }
+    const detail::Route path = detail::best_path(g), cycle = detail::best_cycle(g);
+    EXPECT_NEAR(path.cost, best_path, 1e-12) << "trial " << trial;
+    EXPECT_NEAR(cycle.cost, best_cycle, 1e-12) << "trial " << trial;
+    // The route's own nodes and start give back its cost.
+    double c = g.home[cycle.first_layer][cycle.node[cycle.first_layer]];
+    int k = cycle.first_layer;
+    for (int i = 0; i + 1 < n; ++i, k = (k + 1) % n) c += step(k, cycle.node[k], cycle.node[(k + 1) % n]);
+    c += g.home[k][cycle.node[k]];
+    EXPECT_NEAR(c, cycle.cost, 1e-12) << "trial " << trial;
+  }
 }
 
 }  // namespace
