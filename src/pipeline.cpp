@@ -54,6 +54,8 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     report_progress(progress, "read mesh", 1.0);
   }
   result.repaired_report = options.read.repair ? analyze_mesh(result.input.mesh) : result.input.report;
+  // A cell the part does not fit is refused before the expensive stages.
+  if (options.runs(Stage::kRobot)) check_cell(result.input.mesh, result.repaired_report.closed, options.cell);
   const bool robot = options.runs(Stage::kRobot);
   const bool tour = robot || options.runs(Stage::kTour), view = robot || options.runs(Stage::kView);
   if (options.runs(Stage::kSegment) || tour || view) {

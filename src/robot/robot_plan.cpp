@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <cstdio>
 #include <numeric>
 #include <optional>
 
@@ -156,12 +157,11 @@ Eigen::Isometry3d flange_for_tcp(const Cell& cell, const Eigen::Isometry3d& tcp)
   return tcp * Eigen::Translation3d(0.0, 0.0, -cell.tool.length_m);
 }
 
-RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& view, const CoverageTour& tour,
-                     const Cell& given_cell, const RobotProgress& progress) {
-  const auto start = Clock::now();
-  RobotPlan plan;
-  Cell cell = given_cell;
-  plan.part_pose = cell.part_pose(part.bounding_box().min(), part.bounding_box().max());
+PlacedPart place_part(const TriMesh& part, const Cell& given_cell) {
+  PlacedPart placed;
+  placed.cell = given_cell;
+  Cell& cell = placed.cell;
+  placed.part_pose = cell.part_pose(part.bounding_box().min(), part.bounding_box().max());
   if (cell.holder && cell.part_position_m.z() > 1e-3) {
     Obstacle holder;
     holder.name = "holder";
@@ -169,15 +169,38 @@ RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& vi
     holder.pose.translation() = Eigen::Vector3d(cell.part_position_m.x(), cell.part_position_m.y(), 0.5 * holder.size.z());
     cell.obstacles.push_back(holder);
   }
-  // The part in the robot base frame, for collisions.
-  Vertices moved = (part.vertices() * plan.part_pose.linear().transpose()).rowwise() +
-                   plan.part_pose.translation().transpose();
-  const TriMesh part_in_base(moved, part.faces());
-  const CollisionChecker checker(cell, part_in_base, part_closed);
+  Vertices moved = (part.vertices() * placed.part_pose.linear().transpose()).rowwise() +
+                   placed.part_pose.translation().transpose();
+  placed.part_in_base = TriMesh(moved, part.faces());
+  return placed;
+}
+
+void check_home(const CollisionChecker& checker, const Cell& cell, const TriMesh& part) {
   if (const std::string hit = checker.explain(cell.home); !hit.empty()) {
+    const Eigen::Vector3d size = part.bounding_box().sizes();
+    char dims[96];
+    std::snprintf(dims, sizeof dims, "%.3g x %.3g x %.3g m", size.x(), size.y(), size.z());
     throw CellError((cell.source.empty() ? std::string("the default cell") : cell.source.string()) +
-                    ": the home configuration collides (" + hit + "); set 'home' to a free configuration");
+                    ": the arm at its home configuration collides (" + hit + ") with the part placed as the cell says "
+                    "(the part is " + dims + "; check --units); set 'home' or 'part.position' in a cell file");
   }
+}
+
+void check_cell(const TriMesh& part, bool part_closed, const Cell& cell) {
+  const PlacedPart placed = place_part(part, cell);
+  const CollisionChecker checker(placed.cell, placed.part_in_base, part_closed);
+  check_home(checker, placed.cell, part);
+}
+
+RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& view, const CoverageTour& tour,
+                     const Cell& given_cell, const RobotProgress& progress) {
+  const auto start = Clock::now();
+  RobotPlan plan;
+  const PlacedPart placed = place_part(part, given_cell);
+  const Cell& cell = placed.cell;
+  plan.part_pose = placed.part_pose;
+  const CollisionChecker checker(cell, placed.part_in_base, part_closed);
+  check_home(checker, cell, part);
   const RayCaster caster(part);  // self-occlusion of candidate rays, in the part frame
   const double offset = 1e-6 * part.diagonal();
   const double standoff = view.viewpoints.empty() ? 0.0 : (view.viewpoints[0].position - view.viewpoints[0].surface_point).norm();

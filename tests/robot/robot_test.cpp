@@ -277,16 +277,11 @@ TEST(RobotPlan, SmallBallEndToEndPassesTheDenseRecheck) {
   EXPECT_EQ(plan.reachable + plan.corrected + plan.unrecoverable, 24);
   EXPECT_GT(plan.reachable + plan.corrected, 12);  // a small ball in front of the arm
   EXPECT_EQ(static_cast<std::int64_t>(plan.order.size()), plan.reachable + plan.corrected);
-  // Rebuild the same collision world to re-check independently of the planner.
-  Cell world = cell;
-  Obstacle holder;
-  holder.name = "holder";
-  holder.size = Eigen::Vector3d(cell.holder_size_m.x(), cell.holder_size_m.y(), cell.part_position_m.z() - 1e-3);
-  holder.pose.translation() = Eigen::Vector3d(cell.part_position_m.x(), cell.part_position_m.y(), 0.5 * holder.size.z());
-  world.obstacles.push_back(holder);
-  Vertices moved = (run.part.vertices() * plan.part_pose.linear().transpose()).rowwise() +
-                   plan.part_pose.translation().transpose();
-  const CollisionChecker checker(world, TriMesh(moved, run.part.faces()), true);
+  // A collision world of its own, to re-check independently of the planner.
+  const PlacedPart placed = place_part(run.part, cell);
+  EXPECT_TRUE(placed.part_pose.isApprox(plan.part_pose));
+  EXPECT_EQ(placed.cell.obstacles.size(), cell.obstacles.size() + 1);  // the holder
+  const CollisionChecker checker(placed.cell, placed.part_in_base, true);
   expect_dense_free(plan, cell, checker);
   // Starts and ends at home; the dwell configuration reaches the planned pose.
   EXPECT_NEAR((plan.moves.front().from - cell.home).norm(), 0.0, 1e-12);
@@ -320,6 +315,18 @@ TEST(RobotPlan, SmallBallEndToEndPassesTheDenseRecheck) {
   EXPECT_NEAR(end, plan.execution_s, 1e-9);
   EXPECT_GT(plan.execution_s, dwells * cell.dwell_s);
   EXPECT_GT(plan.collision_checks, 0);
+}
+
+TEST(RobotPlan, APartTheArmCannotClearIsRefusedUpFront) {
+  const TriMesh huge = test::make_icosphere(2, 0.6);  // 1.2 m across, through the arm
+  try {
+    check_cell(huge, true, default_cell());
+    ADD_FAILURE() << "accepted";
+  } catch (const CellError& e) {
+    EXPECT_NE(std::string(e.what()).find("home"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--units"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(check_cell(test::make_icosphere(2, 0.03), true, default_cell()));
 }
 
 TEST(RobotPlan, OutOfReachViewpointsAreUnrecoverableNotACrash) {

@@ -53,6 +53,19 @@ struct RobotPlan {
 
 using RobotProgress = std::function<void(double fraction)>;
 
+//! The cell with the part placed in it: the cell plus its holder (sized to
+//! the placement), the part's pose and the part in the robot base frame.
+struct PlacedPart {
+  Cell cell;
+  Eigen::Isometry3d part_pose = Eigen::Isometry3d::Identity();
+  TriMesh part_in_base;
+};
+PlacedPart place_part(const TriMesh& part, const Cell& cell);
+
+//! Throws CellError when the arm at home collides with the placed part or the
+//! cell (cheap; run it before the expensive stages).
+void check_cell(const TriMesh& part, bool part_closed, const Cell& cell);
+
 //! Runs the stage. `part` in the part's frame (metres) with its report's
 //! `closed`; `view` and `tour` from the earlier stages. Parallel over
 //! viewpoints; deterministic except where an OMPL search hits its time limit.
