@@ -36,6 +36,41 @@ ViewOptions view_options(const PlanOptions& options) {
   return view;
 }
 
+// The numbers that say how good the plan is, in one place (docs/metrics.md).
+Json summary_metrics(const PlanResult& result) {
+  Json m = Json::object();
+  if (result.coverage) {
+    const CoverageMetrics& c = *result.coverage;
+    m["coverage_pct"] = c.coverage_pct;
+    m["overlap_pct"] = c.overlap_pct;
+    m["coverage_faces_pct"] = c.coverage_faces_pct;
+    m["overlap_faces_pct"] = c.overlap_faces_pct;
+  }
+  if (result.segmentation) {
+    const SegmentationMetrics& s = result.segmentation->metrics;
+    m["rsd_pct"] = s.rsd_pct;
+    m["f_unreach_pct"] = s.f_unreach_pct;
+    m["f_unreach_area_pct"] = s.f_unreach_area_pct;
+    m["viewpoints"] = result.segmentation->clusters.size();
+  }
+  if (result.tour) {
+    m["tour_length_m"] = result.tour->length_m;
+    m["tour_gap_pct"] = result.tour->gap_pct;
+  }
+  if (result.view) {
+    m["jet_visibility_mean"] = result.view->jet_visibility_mean;
+    m["jet_visibility_min"] = result.view->jet_visibility_min;
+    m["occluded_viewpoints"] = result.view->occluded;
+  }
+  if (result.robot) {
+    m["robot_reachable"] = result.robot->reachable;
+    m["robot_corrected"] = result.robot->corrected;
+    m["robot_unrecoverable"] = result.robot->unrecoverable;
+    m["execution_s"] = result.robot->execution_s;
+  }
+  return m;
+}
+
 void report_progress(const ProgressFn& progress, std::string_view stage, double fraction) {
   if (progress) progress(stage, fraction);
 }
@@ -90,6 +125,12 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     result.tour = coverage_tour(result.input.mesh, *result.segmentation, *result.geodesics, options.tour);
     result.timings.push_back({"tour", tour_watch.seconds()});
     report_progress(progress, "tour", 1.0);
+    Stopwatch metrics_watch;
+    const ClusterGeodesics& g = *result.geodesics;
+    const auto counts = coverage_counts(result.input.mesh.num_faces(), g.patch_faces, g.patch_distances,
+                                        options.segment.nozzle_radius_m);
+    result.coverage = coverage_metrics(result.input.mesh, counts, static_cast<std::int64_t>(result.segmentation->clusters.size()));
+    result.timings.push_back({"metrics", metrics_watch.seconds()});
   }
   if (view) {
     report_progress(progress, "viewpoints", 0.0);
@@ -191,6 +232,7 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                                      {"check_step_rad", options.cell.check_step_rad}};
     report["robot"] = robot_report(r, options.cell);
   }
+  report["metrics"] = summary_metrics(result);
   Json timings = Json::object();
   double total = 0.0;
   for (const auto& t : result.timings) {

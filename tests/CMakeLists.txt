@@ -22,6 +22,7 @@ add_executable(coverpath_tests
   view/candidate_rays_test.cpp
   view/ray_caster_test.cpp
   view/viewpoints_test.cpp
+  metrics/coverage_test.cpp
   robot/kinematics_test.cpp
   robot/robot_test.cpp
 )

@@ -11,6 +11,7 @@
 //!             ──metrics──▶ coverage, overlap, RSD, report     (metrics/)
 
 #include "coverpath/io/read_mesh.h"
+#include "coverpath/metrics/coverage.h"
 #include "coverpath/robot/robot_plan.h"
 #include "coverpath/segment/ccvt.h"
 #include "coverpath/tour/coverage_tour.h"
@@ -59,6 +60,7 @@ struct PlanResult {
   std::optional<CoverageTour> tour;
   std::optional<ViewResult> view;
   std::optional<RobotPlan> robot;
+  std::optional<CoverageMetrics> coverage;  //!< with the tour (it needs the patch geodesics)
   std::vector<StageTiming> timings;
 };
 

@@ -98,6 +98,19 @@ TEST_F(Cli, PlanWritesReportAndRefusesNonEmptyOut) {
   EXPECT_EQ(report["input"]["sha256"].get<std::string>().size(), 64u);
   EXPECT_EQ(report["mesh"]["faces"], 320);
   EXPECT_TRUE(report["timings_s"].contains("read_mesh"));
+  const auto& metrics = report["metrics"];
+  EXPECT_GT(metrics["coverage_pct"].get<double>(), 50.0);
+  EXPECT_LE(metrics["coverage_pct"].get<double>(), 100.0);
+  EXPECT_LE(metrics["overlap_pct"].get<double>(), metrics["coverage_pct"].get<double>());
+  EXPECT_EQ(metrics["viewpoints"], report["segment"]["num_clusters"]);
+  for (const char* file : {"trajectory.json", "trajectory.csv", "toolpath.yaml"}) {
+    EXPECT_TRUE(fs::exists(dir / "out" / file)) << file;
+  }
+  const auto trajectory = nlohmann::json::parse(test::read_text(dir / "out" / "trajectory.json"));
+  EXPECT_EQ(trajectory["joint_names"].size(), 6u);
+  ASSERT_GE(trajectory["points"].size(), 2u);
+  EXPECT_EQ(trajectory["points"][0]["positions"].size(), 6u);
+  EXPECT_DOUBLE_EQ(trajectory["points"][0]["time_from_start"].get<double>(), 0.0);
   EXPECT_TRUE(report["parameters"].contains("units"));
   for (const char* file : {"segmentation.json", "clusters.ply", "path.json", "path.ply", "viewpoints.json",
                            "viewpoints.ply"}) {
@@ -136,6 +149,12 @@ TEST_F(Cli, PlanWritesReportAndRefusesNonEmptyOut) {
                              (dir / "part.stl").string() + " -o " + out, dir);
   EXPECT_EQ(bad.code, exit_code(ErrorKind::kMalformedFile)) << bad.err;
   EXPECT_NE(bad.err.find("bad.json"), std::string::npos) << bad.err;
+  test::write_text(dir / "cell.yaml", "tool: {lenght: 0.2}\n");
+  const CliRun bad_cell = run("robot --force --cell " + (dir / "cell.yaml").string() + " " + (dir / "part.stl").string() +
+                                  " -o " + (dir / "cell-out").string(), dir);
+  EXPECT_EQ(bad_cell.code, exit_code(ErrorKind::kBadCell)) << bad_cell.err;
+  EXPECT_NE(bad_cell.err.find("tool.lenght"), std::string::npos) << bad_cell.err;
+  EXPECT_FALSE(fs::exists(dir / "cell-out"));  // refused before the output folder is made
   const CliRun not_dir = run("plan " + (dir / "part.stl").string() + " -o " + (dir / "file").string(), dir);
   EXPECT_EQ(not_dir.code, exit_code(ErrorKind::kOutputFailed));
 }
