@@ -287,6 +287,14 @@ LoadedMesh read_mesh(const fs::path& path, const ReadOptions& options) {
     out.mesh = std::move(mesh);
   }
   out.notes = std::move(soup.notes);
+  // Inward normals would put every viewpoint inside the part: turn them out, and say so.
+  OrientResult oriented = orient_outward(out.mesh, out.report.consistently_oriented);
+  if (oriented.flipped_components > 0) {
+    out.mesh = std::move(oriented.mesh);
+    out.notes.push_back("reversed the winding of " + std::to_string(oriented.flipped_faces) + " faces: " +
+                        std::to_string(oriented.flipped_components) +
+                        " closed component(s) had normals pointing inwards (negative enclosed volume)");
+  }
   return out;
 }
 

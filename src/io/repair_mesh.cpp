@@ -1,5 +1,7 @@
 #include "coverpath/io/read_mesh.h"
 
+#include "coverpath/io/mesh_report.h"
+
 namespace coverpath {
 
 RepairResult repair_mesh(const TriMesh& mesh) {
@@ -45,6 +47,29 @@ RepairResult repair_mesh(const TriMesh& mesh) {
   if (dropped_duplicate > 0) out.actions.push_back({"dropped duplicate faces", dropped_duplicate});
   if (dropped_vertices > 0) out.actions.push_back({"dropped unreferenced vertices", dropped_vertices});
   out.mesh = TriMesh(std::move(vertices), std::move(faces));
+  return out;
+}
+
+OrientResult orient_outward(const TriMesh& mesh, bool consistently_oriented) {
+  OrientResult out;
+  if (!consistently_oriented) {
+    out.mesh = mesh;
+    return out;
+  }
+  Faces faces = mesh.faces();
+  for (const auto& component : connected_components(mesh)) {
+    bool closed = true;
+    double volume = 0.0;  // six times the enclosed volume, by the divergence theorem
+    for (const std::int32_t f : component) {
+      for (int k = 0; k < 3; ++k) closed = closed && mesh.face_neighbors()(f, k) >= 0;
+      volume += mesh.vertex(faces(f, 0)).dot(mesh.vertex(faces(f, 1)).cross(mesh.vertex(faces(f, 2))));
+    }
+    if (!closed || !(volume < 0.0)) continue;
+    for (const std::int32_t f : component) std::swap(faces(f, 1), faces(f, 2));
+    ++out.flipped_components;
+    out.flipped_faces += static_cast<std::int64_t>(component.size());
+  }
+  out.mesh = out.flipped_components > 0 ? TriMesh(mesh.vertices(), std::move(faces)) : mesh;
   return out;
 }
 

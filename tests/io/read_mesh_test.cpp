@@ -172,3 +172,39 @@ TEST(ReadMesh, Sha256OfKnownBytes) {
 
 }  // namespace
 }  // namespace coverpath
+
+namespace coverpath {
+namespace {
+
+double enclosed_volume(const TriMesh& m) {
+  double v = 0.0;
+  for (std::int32_t f = 0; f < m.num_faces(); ++f) {
+    v += m.vertex(m.faces()(f, 0)).dot(m.vertex(m.faces()(f, 1)).cross(m.vertex(m.faces()(f, 2)))) / 6.0;
+  }
+  return v;
+}
+
+TEST(ReadMesh, InwardNormalsOfAClosedPartAreTurnedOutAndSaid) {
+  test::TempDir dir;
+  const TriMesh cube = test::make_cube(0.02);
+  ASSERT_GT(enclosed_volume(cube), 0.0);
+  Faces inverted = cube.faces();
+  inverted.col(1).swap(inverted.col(2));
+  // Two parts: an inverted cube and, beside it, a correct one.
+  const TriMesh right(cube.vertices().rowwise() + Eigen::RowVector3d(0.05, 0, 0), cube.faces());
+  test::write_stl_binary(dir / "two.stl", test::concatenate(TriMesh(cube.vertices(), inverted), right));
+  const LoadedMesh loaded = read_mesh(dir / "two.stl", {.units = Units::kMetres});
+  EXPECT_NEAR(enclosed_volume(loaded.mesh), 2 * 0.02 * 0.02 * 0.02, 1e-10);  // STL stores floats
+  ASSERT_FALSE(loaded.notes.empty());
+  EXPECT_NE(loaded.notes.back().find("reversed the winding of 12 faces"), std::string::npos) << loaded.notes.back();
+  EXPECT_EQ(loaded.mesh.num_faces(), 24);
+  // An open surface keeps its winding, whichever way it faces.
+  Faces down = test::make_grid(4, 0.01).faces();
+  down.col(1).swap(down.col(2));
+  test::write_stl_binary(dir / "open.stl", TriMesh(test::make_grid(4, 0.01).vertices(), down));
+  const LoadedMesh open = read_mesh(dir / "open.stl", {.units = Units::kMetres});
+  EXPECT_LT(open.mesh.normal(0).z(), 0.0);
+}
+
+}  // namespace
+}  // namespace coverpath

@@ -53,6 +53,17 @@ struct RepairResult {
 //! Everything else the report lists is left as it is.
 RepairResult repair_mesh(const TriMesh& mesh);
 
+//! Closed components whose normals point inwards (negative enclosed volume)
+//! get their winding reversed, so normals point out of the material; viewpoints
+//! stand on the normal side. Only when the whole mesh is consistently
+//! oriented; open components are left alone. Face order is kept.
+struct OrientResult {
+  TriMesh mesh;
+  std::int32_t flipped_components = 0;
+  std::int64_t flipped_faces = 0;
+};
+OrientResult orient_outward(const TriMesh& mesh, bool consistently_oriented);
+
 //! A mesh as read from a file, with everything said about it.
 struct LoadedMesh {
   TriMesh mesh;                  //!< in metres; repaired when ReadOptions::repair
