@@ -19,3 +19,7 @@ target_link_libraries(bench_view PRIVATE coverpath::coverpath embree TBB::tbb)
 add_executable(bench_robot bench_robot.cpp)
 coverpath_target_defaults(bench_robot)
 target_link_libraries(bench_robot PRIVATE coverpath::coverpath)
+
+add_executable(bench_metrics bench_metrics.cpp)
+coverpath_target_defaults(bench_metrics)
+target_link_libraries(bench_metrics PRIVATE coverpath::coverpath)

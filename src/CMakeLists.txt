@@ -22,6 +22,7 @@ add_library(coverpath SHARED
   view/ray_caster.cpp
   view/viewpoints.cpp
   view/view_io.cpp
+  metrics/baseline.cpp
   metrics/coverage.cpp
   robot/cell.cpp
   robot/collision.cpp

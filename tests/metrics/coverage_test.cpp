@@ -1,5 +1,8 @@
 #include "coverpath/metrics/coverage.h"
 
+#include "coverpath/core/exceptions.h"
+#include "coverpath/metrics/baseline.h"
+
 #include "coverpath/geodesic/cluster_geodesics.h"
 #include "support/fixtures.h"
 
@@ -86,6 +89,47 @@ TEST(Coverage, PatchGeodesicsGiveTheEuclideanAnswerOnAPlane) {
     ++checked;
   }
   EXPECT_GT(checked, grid.num_faces() - 20);
+}
+
+}  // namespace
+}  // namespace coverpath
+
+
+namespace coverpath {
+namespace {
+
+TEST(Baseline, DeterministicExactCountAndWorseThanOursOnABall) {
+  const TriMesh ball = test::make_icosphere(4, 0.05);
+  const double r = 0.01;
+  const BaselineOptions options{.viewpoints = 40, .radius_m = r, .seed = 3};
+  const Baseline a = random_viewpoint_baseline(ball, options), b = random_viewpoint_baseline(ball, options);
+  ASSERT_EQ(a.viewpoints.size(), 40u);
+  EXPECT_EQ(a.candidates, 200);
+  for (std::size_t k = 0; k < a.viewpoints.size(); ++k) {
+    EXPECT_EQ(a.viewpoints[k].face, b.viewpoints[k].face);
+    EXPECT_EQ(a.viewpoints[k].barycentric, b.viewpoints[k].barycentric);
+  }
+  EXPECT_EQ(a.counts, b.counts);
+  EXPECT_LE(a.coverage.coverage_pct, 100.0);
+  EXPECT_LE(a.coverage.overlap_pct, a.coverage.coverage_pct);
+  EXPECT_GT(a.coverage.coverage_pct, 30.0);
+  // Three times the viewpoints from the same candidates never cover less.
+  const Baseline three = random_viewpoint_baseline(ball, {.viewpoints = 120, .radius_m = r, .seed = 3});
+  EXPECT_GE(three.coverage.coverage_pct, a.coverage.coverage_pct);
+  EXPECT_THROW(random_viewpoint_baseline(ball, {.viewpoints = 0}), OptionError);
+}
+
+TEST(Baseline, FacesWithinMatchesTheEuclideanDiscOnAPlane) {
+  const TriMesh grid = test::make_grid(40, 0.1);
+  // A point inside a face near the middle.
+  SurfacePoint p{static_cast<std::int32_t>(2 * (20 * 40 + 20)), Eigen::Vector3d(0.2, 0.3, 0.5)};
+  const Eigen::Vector3d at = position(grid, p);
+  const double r = 0.012;
+  const auto faces = faces_within(grid, p, r);
+  std::vector<std::int32_t> expected;
+  for (std::int32_t f = 0; f < grid.num_faces(); ++f)
+    if ((grid.centroid(f) - at).norm() <= r) expected.push_back(f);
+  EXPECT_EQ(faces, expected);
 }
 
 }  // namespace

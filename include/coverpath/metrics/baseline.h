@@ -1,0 +1,40 @@
+#pragma once
+//! \file baseline.h
+//! The random-viewpoint baseline the paper compares against (Jing et al.,
+//! CASE 2017, the paper's [17]): candidate viewpoints sampled uniformly by area
+//! on the surface (each with its face's normal and the same standoff), the
+//! faces each one covers by the same geodesic r_c rule as ours, and a greedy
+//! set cover picking a given number of them.
+
+#include "coverpath/core/surface_point.h"
+#include "coverpath/metrics/coverage.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace coverpath {
+
+struct BaselineOptions {
+  std::int32_t viewpoints = 0;      //!< how many to pick (the paper: ours, or 3× ours)
+  double radius_m = 0.005 * 1.4142135623730951;  //!< r_c
+  std::int32_t candidates_per_viewpoint = 5;     //!< candidates sampled = this × viewpoints
+  std::uint64_t seed = 1;
+};
+
+struct Baseline {
+  std::vector<SurfacePoint> viewpoints;   //!< the picked candidates, in picking order
+  std::vector<std::int32_t> counts;       //!< per face, picked viewpoints covering it
+  CoverageMetrics coverage;
+  std::int64_t candidates = 0;
+  double seconds = 0.0;
+};
+
+//! Deterministic for a seed (parallel over candidates). Throws OptionError for
+//! a non-positive count or radius.
+Baseline random_viewpoint_baseline(const TriMesh& mesh, const BaselineOptions& options);
+
+//! The faces whose centroid lies within geodesic distance `radius_m` of a
+//! surface point (exact, on the patch of faces a geodesic that short can cross).
+std::vector<std::int32_t> faces_within(const TriMesh& mesh, const SurfacePoint& point, double radius_m);
+
+}  // namespace coverpath

@@ -1,0 +1,105 @@
+#include "coverpath/metrics/baseline.h"
+
+#include "coverpath/core/exceptions.h"
+#include "coverpath/geodesic/exact_geodesic.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <queue>
+#include <random>
+
+namespace coverpath {
+
+std::vector<std::int32_t> faces_within(const TriMesh& mesh, const SurfacePoint& point, double radius_m) {
+  // A geodesic no longer than r stays in the ball of radius r around its
+  // source, so it only crosses faces that meet the ball, edge to edge from the
+  // source's face: grow that patch, then measure exactly on it.
+  const Eigen::Vector3d p = position(mesh, point);
+  auto meets_ball = [&](std::int32_t f) {
+    double reach = 0.0;
+    for (int k = 0; k < 3; ++k) reach = std::max(reach, (mesh.vertex(mesh.faces()(f, k)) - mesh.centroid(f)).norm());
+    return (mesh.centroid(f) - p).norm() <= radius_m + reach;
+  };
+  std::vector<std::int32_t> patch{point.face};
+  std::vector<std::uint8_t> seen(static_cast<std::size_t>(mesh.num_faces()), 0);
+  seen[point.face] = 1;
+  for (std::size_t at = 0; at < patch.size(); ++at) {
+    for (int k = 0; k < 3; ++k) {
+      const std::int32_t g = mesh.face_neighbors()(patch[at], k);
+      if (g < 0 || seen[g]) continue;
+      seen[g] = 1;
+      if (meets_ball(g)) patch.push_back(g);
+    }
+  }
+  std::sort(patch.begin(), patch.end());
+  ExactGeodesic geo(mesh, patch);
+  std::vector<std::int32_t> out;
+  if (!geo.contains(point.face)) return out;  // a face CGAL cannot hold (non-manifold)
+  geo.set_source(point);
+  const std::vector<double> d = geo.distances_to_centroids(patch);
+  for (std::size_t k = 0; k < patch.size(); ++k) {
+    if (d[k] >= 0.0 && d[k] <= radius_m) out.push_back(patch[k]);
+  }
+  return out;
+}
+
+Baseline random_viewpoint_baseline(const TriMesh& mesh, const BaselineOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (options.viewpoints <= 0 || !(options.radius_m > 0) || options.candidates_per_viewpoint <= 0) {
+    throw OptionError("baseline: the viewpoint count, the radius and the candidates per viewpoint must be positive");
+  }
+  Baseline out;
+  // Candidates uniform by area: a face by its area, a point uniform in it.
+  const std::int64_t n = static_cast<std::int64_t>(options.viewpoints) * options.candidates_per_viewpoint;
+  std::vector<double> cdf(static_cast<std::size_t>(mesh.num_faces()));
+  double total = 0.0;
+  for (std::int32_t f = 0; f < mesh.num_faces(); ++f) cdf[f] = total += mesh.face_areas()(f);
+  std::mt19937_64 rng(options.seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<SurfacePoint> candidates(static_cast<std::size_t>(n));
+  for (auto& c : candidates) {
+    const double x = u(rng) * total;
+    c.face = static_cast<std::int32_t>(std::min<std::ptrdiff_t>(
+        std::upper_bound(cdf.begin(), cdf.end(), x) - cdf.begin(), mesh.num_faces() - 1));
+    const double s = std::sqrt(u(rng)), t = u(rng);
+    c.barycentric = Eigen::Vector3d(1.0 - s, s * (1.0 - t), s * t);
+  }
+  std::vector<std::vector<std::int32_t>> covers(candidates.size());
+  tbb::parallel_for(std::size_t{0}, candidates.size(),
+                    [&](std::size_t i) { covers[i] = faces_within(mesh, candidates[i], options.radius_m); });
+
+  // Greedy set cover by uncovered area, lazily re-evaluated (gains only shrink).
+  std::vector<std::uint8_t> covered(static_cast<std::size_t>(mesh.num_faces()), 0);
+  auto gain = [&](std::size_t i) {
+    double g = 0.0;
+    for (const std::int32_t f : covers[i]) g += covered[f] ? 0.0 : mesh.face_areas()(f);
+    return g;
+  };
+  using Entry = std::pair<double, std::int64_t>;  // (gain, -index): ties to the lower index
+  std::priority_queue<Entry> queue;
+  for (std::size_t i = 0; i < candidates.size(); ++i) queue.emplace(gain(i), -static_cast<std::int64_t>(i));
+  out.counts.assign(static_cast<std::size_t>(mesh.num_faces()), 0);
+  while (static_cast<std::int32_t>(out.viewpoints.size()) < options.viewpoints && !queue.empty()) {
+    const auto [g, neg] = queue.top();
+    queue.pop();
+    const auto i = static_cast<std::size_t>(-neg);
+    const double now = gain(i);
+    if (now < g && !queue.empty() && now < queue.top().first) {
+      queue.emplace(now, neg);  // stale: put back with its true gain
+      continue;
+    }
+    out.viewpoints.push_back(candidates[i]);
+    for (const std::int32_t f : covers[i]) {
+      covered[f] = 1;
+      ++out.counts[f];
+    }
+  }
+  out.candidates = n;
+  out.coverage = coverage_metrics(mesh, out.counts, static_cast<std::int64_t>(out.viewpoints.size()));
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace coverpath
