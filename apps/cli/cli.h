@@ -44,5 +44,6 @@ Runner add_segment_command(CLI::App& app, const GlobalFlags& flags);
 Runner add_tour_command(CLI::App& app, const GlobalFlags& flags);
 Runner add_view_command(CLI::App& app, const GlobalFlags& flags);
 Runner add_robot_command(CLI::App& app, const GlobalFlags& flags);
+Runner add_bench_command(CLI::App& app, const GlobalFlags& flags);
 
 }  // namespace coverpath::cli

@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   add(cli::add_tour_command);
   add(cli::add_view_command);
   add(cli::add_robot_command);
+  add(cli::add_bench_command);
   add(cli::add_plan_command);
 
   try {

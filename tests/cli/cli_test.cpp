@@ -159,6 +159,33 @@ TEST_F(Cli, PlanWritesReportAndRefusesNonEmptyOut) {
   EXPECT_EQ(not_dir.code, exit_code(ErrorKind::kOutputFailed));
 }
 
+TEST_F(Cli, Table1HarnessRunsEveryMethodOnTwoMeshes) {
+  test::write_stl_binary(dir / "ball.stl", test::make_icosphere(3, 20.0));  // mm
+  test::write_stl_binary(dir / "box.stl", test::make_cube(30.0));
+  const std::string out = (dir / "t1").string();
+  const CliRun r = run("-q bench table1 " + (dir / "ball.stl").string() + " " + (dir / "box.stl").string() + " -o " + out, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(test::read_text(dir / "t1" / "table1.json"));
+  ASSERT_EQ(j["rows"].size(), 12u);  // 6 methods × 2 meshes
+  std::size_t ours = 0;
+  for (const auto& row : j["rows"]) {
+    EXPECT_LE(row["coverage_pct"].get<double>(), 100.0);
+    EXPECT_LE(row["overlap_pct"].get<double>(), row["coverage_pct"].get<double>());
+    const std::string method = row["method"];
+    if (method == "l1n") ours = row["viewpoints"];
+    if (method == "bl") {
+      EXPECT_EQ(row["viewpoints"].get<std::size_t>(), ours);
+    } else if (method == "bl3") {
+      EXPECT_EQ(row["viewpoints"].get<std::size_t>(), 3 * ours);
+    }
+    EXPECT_EQ(row.contains("energy_history"), method[0] == 'l') << method;
+  }
+  const std::string md = test::read_text(dir / "t1" / "table1.md");
+  EXPECT_NE(md.find("| ball.stl |"), std::string::npos);
+  EXPECT_NE(md.find("| box.stl |"), std::string::npos);
+  EXPECT_NE(md.find("Coverage l1n"), std::string::npos);
+}
+
 TEST_F(Cli, ViewWritesOneViewpointPerClusterWithEveryKey) {
   test::write_stl_binary(dir / "part.stl", test::make_icosphere(3, 25.0));  // a 5 cm ball in mm
   const std::string out = (dir / "out").string();

@@ -1,0 +1,42 @@
+#pragma once
+//! \file table1.h
+//! The paper's Table I: coverage, overlap, RSD and F_unreach of the four CCVT
+//! energies (l1, l2, l1n, l2n) and the random-viewpoint baseline with as many
+//! viewpoints as ours (bl) and three times as many (bl3), per mesh, with the
+//! paper's parameters (α2 = 0.93, α3 = 1/1.9, α4 = 7, r_c = 5·√2 mm, m = A/σe).
+//! Also the data of its Fig. 3 (cluster-area SD) and Fig. 4 (energy per iteration).
+
+#include "coverpath/io/json.h"
+#include "coverpath/io/read_mesh.h"
+#include "coverpath/metrics/coverage.h"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace coverpath {
+
+struct Table1Row {
+  std::string mesh;    //!< file name
+  std::string method;  //!< l1, l2, l1n, l2n, bl, bl3
+  CoverageMetrics coverage;
+  std::optional<double> rsd_pct, f_unreach_pct, area_sd_m2;  //!< CCVT methods only (the baseline makes no clusters)
+  std::vector<double> energy_history;                        //!< CCVT methods: E after each assignment (Fig. 4)
+  double seconds = 0.0;
+};
+
+struct Table1Options {
+  double nozzle_radius_m = 0.005 * 1.4142135623730951;
+  std::uint64_t seed = 1;
+};
+
+//! All six methods on one mesh (the baselines get l1n's viewpoint count).
+std::vector<Table1Row> table1_rows(const LoadedMesh& mesh, const Table1Options& options = {});
+
+//! table1.md: the paper's layout, one block of columns per criterion.
+std::string table1_markdown(const std::vector<Table1Row>& rows);
+//! table1.json: every row with every figure, plus the options.
+Json table1_json(const std::vector<Table1Row>& rows, const Table1Options& options);
+
+}  // namespace coverpath
