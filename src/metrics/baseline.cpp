@@ -2,6 +2,7 @@
 
 #include "coverpath/core/exceptions.h"
 #include "coverpath/geodesic/exact_geodesic.h"
+#include "../segment/detail/point_index.h"
 
 #include <tbb/parallel_for.h>
 
@@ -98,6 +99,24 @@ Baseline random_viewpoint_baseline(const TriMesh& mesh, const BaselineOptions& o
   }
   out.candidates = n;
   out.coverage = coverage_metrics(mesh, out.counts, static_cast<std::int64_t>(out.viewpoints.size()));
+  // Clusters by nearest viewpoint, so RSD and F_unreach can be compared.
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Cluster> clusters(out.viewpoints.size());
+  for (std::size_t k = 0; k < out.viewpoints.size(); ++k) {
+    points.push_back(position(mesh, out.viewpoints[k]));
+    clusters[k].id = static_cast<std::int32_t>(k);
+    clusters[k].normal = mesh.normal(out.viewpoints[k].face);
+  }
+  if (!points.empty()) {
+    const detail::PointIndex index(points);
+    std::vector<std::int32_t> label(static_cast<std::size_t>(mesh.num_faces()));
+    for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+      label[f] = index.nearest(mesh.centroid(f));
+      clusters[label[f]].area_m2 += mesh.face_areas()(f);
+      ++clusters[label[f]].num_faces;
+    }
+    out.clusters = segmentation_metrics(mesh, label, clusters, M_PI * options.radius_m * options.radius_m, M_PI / 3);
+  }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }

@@ -55,6 +55,9 @@ std::vector<Table1Row> table1_rows(const LoadedMesh& loaded, const Table1Options
     row.mesh = name;
     row.method = times == 1 ? "bl" : "bl3";
     row.coverage = b.coverage;
+    row.rsd_pct = b.clusters.rsd_pct;
+    row.f_unreach_pct = b.clusters.f_unreach_pct;
+    row.area_sd_m2 = b.clusters.area_sd_m2;
     row.seconds = b.seconds;
     rows.push_back(std::move(row));
   }
@@ -110,8 +113,8 @@ Json table1_json(const std::vector<Table1Row>& rows, const Table1Options& option
       e["rsd_pct"] = *r.rsd_pct;
       e["f_unreach_pct"] = *r.f_unreach_pct;
       e["area_sd_m2"] = *r.area_sd_m2;  // Fig. 3
-      e["energy_history"] = r.energy_history;  // Fig. 4
     }
+    if (!r.energy_history.empty()) e["energy_history"] = r.energy_history;  // Fig. 4
     list.push_back(std::move(e));
   }
   j["rows"] = std::move(list);

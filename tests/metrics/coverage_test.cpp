@@ -117,6 +117,11 @@ TEST(Baseline, DeterministicExactCountAndWorseThanOursOnABall) {
   const Baseline three = random_viewpoint_baseline(ball, {.viewpoints = 120, .radius_m = r, .seed = 3});
   EXPECT_GE(three.coverage.coverage_pct, a.coverage.coverage_pct);
   EXPECT_THROW(random_viewpoint_baseline(ball, {.viewpoints = 0}), OptionError);
+  // Nearest-viewpoint clusters: a ball's faces are never more than 60° off
+  // the normal of a viewpoint close enough to be their nearest.
+  EXPECT_GT(a.clusters.rsd_pct, 0.0);
+  EXPECT_NEAR(a.clusters.sigma_e_m2, M_PI * r * r, 1e-15);
+  EXPECT_EQ(a.clusters.f_unreach_faces, 0);
 }
 
 TEST(Baseline, FacesWithinMatchesTheEuclideanDiscOnAPlane) {

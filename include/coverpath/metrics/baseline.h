@@ -8,6 +8,7 @@
 
 #include "coverpath/core/surface_point.h"
 #include "coverpath/metrics/coverage.h"
+#include "coverpath/segment/ccvt.h"
 
 #include <cstdint>
 #include <vector>
@@ -25,6 +26,10 @@ struct Baseline {
   std::vector<SurfacePoint> viewpoints;   //!< the picked candidates, in picking order
   std::vector<std::int32_t> counts;       //!< per face, picked viewpoints covering it
   CoverageMetrics coverage;
+  //! Cluster criteria for comparison with Table I: every face belongs to the
+  //! nearest picked viewpoint (Euclidean, to its centroid), and a viewpoint's
+  //! normal is its face's normal (the baseline aims along it).
+  SegmentationMetrics clusters;
   std::int64_t candidates = 0;
   double seconds = 0.0;
 };

@@ -21,7 +21,8 @@ struct Table1Row {
   std::string mesh;    //!< file name
   std::string method;  //!< l1, l2, l1n, l2n, bl, bl3
   CoverageMetrics coverage;
-  std::optional<double> rsd_pct, f_unreach_pct, area_sd_m2;  //!< CCVT methods only (the baseline makes no clusters)
+  //! The baseline's are of its nearest-viewpoint clusters (baseline.h).
+  std::optional<double> rsd_pct, f_unreach_pct, area_sd_m2;
   std::vector<double> energy_history;                        //!< CCVT methods: E after each assignment (Fig. 4)
   double seconds = 0.0;
 };
