@@ -33,10 +33,22 @@ struct Body {
   int frame = 0;
   Eigen::Vector3d a, b;  // the axis segment in that frame
   Geometry geometry;
+  double radius = 0.0;  // margin included
   int chain = 0;  // position along the arm; bodies less than 3 apart are neighbours
   bool fixed = false;  // the base: mounted on the table, never tested against it
   bool axial = false;  // on the flange axis (frames 5 and 6, x = y = 0): its pose follows the flange alone
 };
+
+// A BVH over a mesh's triangles, in the mesh's frame.
+std::shared_ptr<fcl::BVHModel<fcl::RSSd>> mesh_bvh(const TriMesh& mesh, const std::string& name) {
+  auto model = std::make_shared<fcl::BVHModel<fcl::RSSd>>();
+  model->beginModel(mesh.num_faces(), mesh.num_vertices());
+  for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+    model->addTriangle(mesh.vertex(mesh.faces()(f, 0)), mesh.vertex(mesh.faces()(f, 1)), mesh.vertex(mesh.faces()(f, 2)));
+  }
+  if (model->endModel() != fcl::BVH_OK) throw Error(ErrorKind::kInternal, "FCL could not build the BVH of " + name);
+  return model;
+}
 
 }  // namespace
 
@@ -50,15 +62,6 @@ struct CollisionChecker::Impl {
   bool part_closed = false;
   Eigen::AlignedBox3d part_box;
   fcl::CollisionRequestd request;
-
-  // Bodies' world poses at q.
-  std::vector<fcl::Transform3d> poses(const Joints& q) const {
-    const auto frames = joint_frames(robot, q);
-    std::vector<fcl::Transform3d> out;
-    out.reserve(bodies.size());
-    for (const Body& b : bodies) out.push_back(frames[b.frame] * along(b.a, b.b));
-    return out;
-  }
 
   bool point_inside_part(const Eigen::Vector3d& p) const {
     // Parity of crossings along a direction no axis-aligned face is parallel to.
@@ -82,21 +85,25 @@ struct CollisionChecker::Impl {
     return result.isCollision();
   }
 
+  // The first obstacle (not the part, which is last in `world`) the object touches.
+  const std::string* hit_obstacle(const fcl::CollisionObjectd& object) const {
+    for (std::size_t o = 0; o + 1 < world.size(); ++o) {
+      fcl::CollisionResultd result;
+      fcl::collide(&object, &world[o].second, request, result);
+      if (result.isCollision()) return &world[o].first;
+    }
+    return nullptr;
+  }
+
   // Axial bodies against the obstacles and the part, from the flange pose.
   bool tool_collides(const Eigen::Isometry3d& flange) const {
-    for (std::size_t i = 0; i < bodies.size(); ++i) {
-      const Body& body = bodies[i];
+    for (const Body& body : bodies) {
       if (!body.axial) continue;
       const Eigen::Vector3d shift(0.0, 0.0, body.frame == 5 ? -robot.d6 : 0.0);
       const Eigen::Vector3d a = flange * (body.a + shift), b = flange * (body.b + shift);
       const fcl::Transform3d pose = flange * along(body.a + shift, body.b + shift);
       const fcl::CollisionObjectd object(body.geometry, pose);
-      for (std::size_t o = 0; o + 1 < world.size(); ++o) {
-        fcl::CollisionResultd result;
-        fcl::collide(&object, &world[o].second, request, result);
-        if (result.isCollision()) return true;
-      }
-      if (hits_part(object, a, b, radii[i])) return true;
+      if (hit_obstacle(object) != nullptr || hits_part(object, a, b, body.radius)) return true;
     }
     return false;
   }
@@ -104,46 +111,43 @@ struct CollisionChecker::Impl {
   // The first collision at q, or {} when free. Cheap tests first: self, the
   // obstacles, then the part.
   std::optional<std::string> first_collision(const Joints& q) const {
-    const auto pose = poses(q);
+    const auto frames = joint_frames(robot, q);
     std::vector<fcl::CollisionObjectd> objects;
+    std::vector<Eigen::Vector3d> ends(2 * bodies.size());  // each body's axis, base frame
     objects.reserve(bodies.size());
-    for (std::size_t i = 0; i < bodies.size(); ++i) objects.emplace_back(bodies[i].geometry, pose[i]);
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      const Body& body = bodies[i];
+      objects.emplace_back(body.geometry, frames[body.frame] * along(body.a, body.b));
+      ends[2 * i] = frames[body.frame] * body.a;
+      ends[2 * i + 1] = frames[body.frame] * body.b;
+    }
     // Self-collision: capsule against capsule is a segment distance (the
     // nozzle counts as a capsule here, a little larger at its ends).
-    const auto frames = joint_frames(robot, q);
-    std::vector<Eigen::Vector3d> ends(2 * bodies.size());
-    for (std::size_t i = 0; i < bodies.size(); ++i) {
-      ends[2 * i] = frames[bodies[i].frame] * bodies[i].a;
-      ends[2 * i + 1] = frames[bodies[i].frame] * bodies[i].b;
-    }
     for (std::size_t i = 0; i < bodies.size(); ++i)
       for (std::size_t j = i + 1; j < bodies.size(); ++j) {
         if (bodies[j].chain - bodies[i].chain < 3) continue;
-        const double reach = radii[i] + radii[j];
+        const double reach = bodies[i].radius + bodies[j].radius;
         if (detail::segment_distance_squared(ends[2 * i], ends[2 * i + 1], ends[2 * j], ends[2 * j + 1]) < reach * reach) {
           return bodies[i].name + " / " + bodies[j].name;
         }
       }
     for (std::size_t i = 0; i < bodies.size(); ++i) {
       if (bodies[i].fixed) continue;
-      for (std::size_t o = 0; o + 1 < world.size(); ++o) {
-        fcl::CollisionResultd result;
-        fcl::collide(&objects[i], &world[o].second, request, result);
-        if (result.isCollision()) return bodies[i].name + " / " + world[o].first;
-      }
+      if (const std::string* obstacle = hit_obstacle(objects[i])) return bodies[i].name + " / " + *obstacle;
     }
     for (std::size_t i = 0; i < bodies.size(); ++i) {
       if (bodies[i].fixed) continue;
-      if (hits_part(objects[i], ends[2 * i], ends[2 * i + 1], radii[i])) return bodies[i].name + " / part";
+      if (hits_part(objects[i], ends[2 * i], ends[2 * i + 1], bodies[i].radius)) return bodies[i].name + " / part";
     }
     if (part_closed) {
       for (std::size_t i = 0; i < bodies.size(); ++i) {
-        if (!bodies[i].fixed && point_inside_part(pose[i].translation())) return bodies[i].name + " / inside part";
+        if (!bodies[i].fixed && point_inside_part(0.5 * (ends[2 * i] + ends[2 * i + 1]))) {
+          return bodies[i].name + " / inside part";
+        }
       }
     }
     return std::nullopt;
   }
-  std::vector<double> radii;  // per body, margin included (the swept box test)
 };
 
 CollisionChecker::CollisionChecker(const Cell& cell, const TriMesh& part, bool part_closed)
@@ -155,15 +159,14 @@ CollisionChecker::CollisionChecker(const Cell& cell, const TriMesh& part, bool p
   const double margin = cell.collision_margin_m;
   int chain = 0;
   for (const LinkCapsule& c : cell.links) {
-    s.radii.push_back(c.radius + margin);
     s.bodies.push_back({c.name, c.frame, c.a, c.b,
                         std::make_shared<fcl::Capsuled>(c.radius + margin, std::max(1e-9, (c.b - c.a).norm())),
-                        chain++, c.name == "base", c.frame >= 5 && c.a.head<2>().isZero() && c.b.head<2>().isZero()});
+                        c.radius + margin, chain++, c.name == "base",
+                        c.frame >= 5 && c.a.head<2>().isZero() && c.b.head<2>().isZero()});
   }
-  s.radii.push_back(cell.tool.radius_m + margin);
   s.bodies.push_back({"nozzle", 6, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, cell.tool.length_m),
-                      std::make_shared<fcl::Cylinderd>(cell.tool.radius_m + margin, cell.tool.length_m), chain++,
-                      false, true});
+                      std::make_shared<fcl::Cylinderd>(cell.tool.radius_m + margin, cell.tool.length_m),
+                      cell.tool.radius_m + margin, chain++, false, true});
   for (const Obstacle& o : cell.obstacles) {
     Geometry g;
     if (o.shape == Obstacle::Shape::kBox) {
@@ -171,24 +174,11 @@ CollisionChecker::CollisionChecker(const Cell& cell, const TriMesh& part, bool p
     } else if (o.shape == Obstacle::Shape::kCylinder) {
       g = std::make_shared<fcl::Cylinderd>(o.radius, o.length);
     } else {
-      auto model = std::make_shared<fcl::BVHModel<fcl::RSSd>>();
-      model->beginModel(o.mesh.num_faces(), o.mesh.num_vertices());
-      for (std::int32_t f = 0; f < o.mesh.num_faces(); ++f) {
-        model->addTriangle(o.mesh.vertex(o.mesh.faces()(f, 0)), o.mesh.vertex(o.mesh.faces()(f, 1)),
-                           o.mesh.vertex(o.mesh.faces()(f, 2)));
-      }
-      model->endModel();
-      g = model;
+      g = mesh_bvh(o.mesh, "obstacle '" + o.name + "'");
     }
     s.world.emplace_back(o.name, fcl::CollisionObjectd(g, fcl::Transform3d(o.pose.matrix())));
   }
-  s.part = std::make_shared<fcl::BVHModel<fcl::RSSd>>();
-  s.part->beginModel(part.num_faces(), part.num_vertices());
-  for (std::int32_t f = 0; f < part.num_faces(); ++f) {
-    s.part->addTriangle(part.vertex(part.faces()(f, 0)), part.vertex(part.faces()(f, 1)),
-                        part.vertex(part.faces()(f, 2)));
-  }
-  if (s.part->endModel() != fcl::BVH_OK) throw Error(ErrorKind::kInternal, "FCL could not build the part's BVH");
+  s.part = mesh_bvh(part, "the part");
   s.world.emplace_back("part", fcl::CollisionObjectd(s.part, fcl::Transform3d::Identity()));
   s.rays.emplace(part);
   s.part_closed = part_closed;

@@ -229,22 +229,21 @@ RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& vi
         any_clear = true;
         const Eigen::Vector3d tip = v.surface_point + standoff * ray;
         const Eigen::Matrix3d base_frame = frame_with_z(-ray);
-        {  // The nozzle's own position decides for every θ and branch at once.
-          Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
-          tcp.linear() = base_frame;
-          tcp.translation() = tip;
-          if (checker.tool_in_collision(flange_for_tcp(cell, plan.part_pose * tcp))) {
-            any_tool_hit = true;
-            continue;
-          }
-        }
-        for (int step = 0; step < cell.rotation_steps; ++step) {
-          const double theta = 2.0 * M_PI * step / cell.rotation_steps;
+        // The flange, in the robot base frame, for the TCP at the tip rotated by θ about the jet.
+        auto flange_at = [&](double theta) {
           Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
           tcp.linear() = base_frame * Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
           tcp.translation() = tip;
-          const Eigen::Isometry3d tcp_base = plan.part_pose * tcp;
-          for (const Joints& q : inverse_kinematics(cell.robot, flange_for_tcp(cell, tcp_base))) {
+          return flange_for_tcp(cell, plan.part_pose * tcp);
+        };
+        // The nozzle's own position decides for every θ and branch at once.
+        if (checker.tool_in_collision(flange_at(0.0))) {
+          any_tool_hit = true;
+          continue;
+        }
+        for (int step = 0; step < cell.rotation_steps; ++step) {
+          const double theta = 2.0 * M_PI * step / cell.rotation_steps;
+          for (const Joints& q : inverse_kinematics(cell.robot, flange_at(theta))) {
             any_ik = true;
             if (!checker.in_collision(q)) nodes[i].push_back({q, theta});
           }
