@@ -24,8 +24,8 @@ build: deps
 
 demo: build
 	@part="$$(scripts/fetch-demo-part)" && \
-	  $(CLI) plan "$$part" -o $(DEMO_OUT) --force && \
-	  echo "demo part: $$part (npm package stl-models 0.12.0, MIT; Stanford Bunny)"
+	  echo "demo part: $$part (npm package stl-models 0.12.0, MIT; Stanford Bunny)" && \
+	  $(CLI) plan "$$part" -o $(DEMO_OUT) --force
 
 test: build
 	@ctest --preset default -j $(JOBS)

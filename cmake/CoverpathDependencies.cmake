@@ -22,3 +22,14 @@ endif()
 if(COVERPATH_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED CONFIG)
 endif()
+
+# The report viewer (web/): three.js and esbuild from the npm registry, pinned
+# in web/package-lock.json and installed into web/node_modules by
+# scripts/install-deps. esbuild bundles the viewer into one script at build
+# time; the library embeds it, so report.html never fetches anything.
+find_program(COVERPATH_ESBUILD esbuild PATHS ${PROJECT_SOURCE_DIR}/web/node_modules/.bin NO_DEFAULT_PATH)
+if(NOT COVERPATH_ESBUILD OR NOT EXISTS ${PROJECT_SOURCE_DIR}/web/node_modules/three/package.json)
+  message(FATAL_ERROR
+    "coverpath: the report viewer's npm packages (three, esbuild) are missing from "
+    "${PROJECT_SOURCE_DIR}/web/node_modules. Run scripts/install-deps (it runs 'npm ci' in web/).")
+endif()

@@ -1,3 +1,28 @@
+# The report viewer: web/src bundled by esbuild (three.js included, minified,
+# licence comments kept), then the bundle, page template and style embedded
+# as byte arrays (report/detail/assets.h).
+file(GLOB COVERPATH_WEB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/web/src/*.js)
+set(COVERPATH_VIEWER_BUNDLE ${CMAKE_CURRENT_BINARY_DIR}/report/viewer.js)
+add_custom_command(
+  OUTPUT ${COVERPATH_VIEWER_BUNDLE}
+  COMMAND ${COVERPATH_ESBUILD} ${PROJECT_SOURCE_DIR}/web/src/report.js --bundle --minify --format=iife
+          --target=es2020 --legal-comments=eof --log-level=warning --outfile=${COVERPATH_VIEWER_BUNDLE}
+  DEPENDS ${COVERPATH_WEB_SOURCES} ${PROJECT_SOURCE_DIR}/web/package-lock.json
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web
+  COMMENT "Bundling the report viewer (three.js) with esbuild"
+  VERBATIM)
+add_executable(coverpath_embed_files ${PROJECT_SOURCE_DIR}/cmake/embed_files.cpp)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/report/report_assets.cpp
+  COMMAND coverpath_embed_files ${CMAKE_CURRENT_BINARY_DIR}/report/report_assets.cpp coverpath::detail
+          report_template=${PROJECT_SOURCE_DIR}/web/report.html
+          report_style=${PROJECT_SOURCE_DIR}/web/report.css
+          report_script=${COVERPATH_VIEWER_BUNDLE}
+  DEPENDS coverpath_embed_files ${COVERPATH_VIEWER_BUNDLE} ${PROJECT_SOURCE_DIR}/web/report.html
+          ${PROJECT_SOURCE_DIR}/web/report.css
+  COMMENT "Embedding the report viewer"
+  VERBATIM)
+
 configure_file(${PROJECT_SOURCE_DIR}/cmake/version.h.in
                ${PROJECT_BINARY_DIR}/include/coverpath/version.h @ONLY)
 
@@ -35,6 +60,8 @@ add_library(coverpath SHARED
   robot/detail/layered_graph.cpp
   segment/segmentation_io.cpp
   pipeline.cpp
+  report/html_report.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/report/report_assets.cpp
 )
 add_library(coverpath::coverpath ALIAS coverpath)
 coverpath_target_defaults(coverpath)

@@ -2,6 +2,7 @@
 
 #include "coverpath/io/artifacts.h"
 #include "coverpath/io/json.h"
+#include "coverpath/report/html_report.h"
 #include "coverpath/segment/segmentation_io.h"
 #include "coverpath/tour/tour_io.h"
 #include "coverpath/robot/robot_io.h"
@@ -127,9 +128,10 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     report_progress(progress, "tour", 1.0);
     Stopwatch metrics_watch;
     const ClusterGeodesics& g = *result.geodesics;
-    const auto counts = coverage_counts(result.input.mesh.num_faces(), g.patch_faces, g.patch_distances,
-                                        options.segment.nozzle_radius_m);
-    result.coverage = coverage_metrics(result.input.mesh, counts, static_cast<std::int64_t>(result.segmentation->clusters.size()));
+    result.coverage_counts = coverage_counts(result.input.mesh.num_faces(), g.patch_faces, g.patch_distances,
+                                             options.segment.nozzle_radius_m);
+    result.coverage = coverage_metrics(result.input.mesh, result.coverage_counts,
+                                       static_cast<std::int64_t>(result.segmentation->clusters.size()));
     result.timings.push_back({"metrics", metrics_watch.seconds()});
   }
   if (view) {
@@ -242,6 +244,7 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
   timings["total"] = total;
   report["timings_s"] = timings;
   write_file_atomic(out_dir / "report.json", dump_json(report));
+  write_file_atomic(out_dir / "report.html", plan_report_html(result, options, report));
 }
 
 }  // namespace coverpath

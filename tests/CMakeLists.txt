@@ -44,3 +44,13 @@ if(NOT COVERPATH_SANITIZE)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check_install.cmake)
   set_tests_properties(install_and_consume PROPERTIES TIMEOUT 600)
 endif()
+
+# report.html in a real browser (Debian's chromium, driven by playwright-core
+# from web/node_modules): exit 77 = skipped outside CI when either is missing.
+find_program(COVERPATH_NODE node)
+if(COVERPATH_NODE)
+  add_test(NAME report_html_in_chromium
+    COMMAND ${COVERPATH_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/report_test.mjs
+      --coverpath $<TARGET_FILE:coverpath_cli> --work ${CMAKE_CURRENT_BINARY_DIR}/browser-check)
+  set_tests_properties(report_html_in_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()

@@ -5,6 +5,7 @@
 #include "coverpath/core/exceptions.h"
 #include "coverpath/io/artifacts.h"
 #include "coverpath/metrics/table1.h"
+#include "coverpath/report/html_report.h"
 
 #include <cstdio>
 #include <memory>
@@ -47,8 +48,15 @@ Runner add_bench_command(CLI::App& app, const GlobalFlags& flags) {
       }
     }
     write_file_atomic(std::filesystem::path(args->out) / "table1.md", table1_markdown(rows));
-    write_file_atomic(std::filesystem::path(args->out) / "table1.json", dump_json(table1_json(rows, args->options)));
-    if (!flags.quiet) std::printf("outputs in %s: table1.md, table1.json\n", args->out.c_str());
+    const Json json = table1_json(rows, args->options);
+    const std::filesystem::path out(args->out);
+    write_file_atomic(out / "table1.json", dump_json(json));
+    write_file_atomic(out / "report.html", table1_report_html(json, "Table I on " + std::to_string(args->meshes.size()) +
+                                                                     (args->meshes.size() == 1 ? " mesh" : " meshes")));
+    if (!flags.quiet) {
+      std::printf("outputs in %s: table1.md, table1.json, report.html\nreport: %s\n", args->out.c_str(),
+                  std::filesystem::absolute(out / "report.html").lexically_normal().c_str());
+    }
     return 0;
   };
 }

@@ -162,6 +162,8 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
       if (result.tour) std::printf("  path.json\n  path.ply\n");
       if (result.view) std::printf("  viewpoints.json\n  viewpoints.ply\n");
       if (result.robot) std::printf("  trajectory.json\n  trajectory.csv\n  toolpath.yaml\n");
+      std::printf("  report.html\nreport: %s (open it in a browser; it needs nothing else)\n",
+                  std::filesystem::absolute(out_dir / "report.html").lexically_normal().c_str());
     }
     return 0;
   };

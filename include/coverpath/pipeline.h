@@ -61,6 +61,7 @@ struct PlanResult {
   std::optional<ViewResult> view;
   std::optional<RobotPlan> robot;
   std::optional<CoverageMetrics> coverage;  //!< with the tour (it needs the patch geodesics)
+  std::vector<std::int32_t> coverage_counts; //!< per face, generators within r_c (with `coverage`)
   std::vector<StageTiming> timings;
 };
 
@@ -72,7 +73,8 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
 //! Writes the run's artifacts into `out_dir` (prepared with prepare_output_dir):
 //! report.json, and per stage that ran its files: segmentation.json and
 //! clusters.ply; path.json and path.ply; viewpoints.json and viewpoints.ply;
-//! trajectory.json, trajectory.csv and toolpath.yaml (docs/artifacts.md).
+//! trajectory.json, trajectory.csv and toolpath.yaml; and report.html, the
+//! page that shows them all (docs/artifacts.md).
 void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                           const std::filesystem::path& out_dir);
 

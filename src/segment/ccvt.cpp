@@ -573,6 +573,16 @@ std::vector<std::int32_t> edge_connected_parts(const TriMesh& mesh, std::int32_t
   return part;
 }
 
+std::vector<std::uint8_t> unreached_faces(const TriMesh& mesh, std::span<const std::int32_t> face_cluster,
+                                          std::span<const Cluster> clusters, double unreach_angle_rad) {
+  const double cos0 = std::cos(unreach_angle_rad);
+  std::vector<std::uint8_t> out(mesh.num_faces(), 0);
+  for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+    out[f] = mesh.normal(f).dot(clusters[face_cluster[f]].normal) < cos0 ? 1 : 0;
+  }
+  return out;
+}
+
 SegmentationMetrics segmentation_metrics(const TriMesh& mesh, std::span<const std::int32_t> face_cluster,
                                          std::span<const Cluster> clusters, double sigma_e_m2,
                                          double unreach_angle_rad) {
@@ -587,10 +597,10 @@ SegmentationMetrics segmentation_metrics(const TriMesh& mesh, std::span<const st
   for (const auto& c : clusters) var += (c.area_m2 - mean) * (c.area_m2 - mean);
   r.area_sd_m2 = std::sqrt(var / m);
   r.rsd_pct = sigma_e_m2 > 0.0 ? 100.0 * r.area_sd_m2 / sigma_e_m2 : 0.0;
-  const double cos0 = std::cos(unreach_angle_rad);
+  const std::vector<std::uint8_t> unreached = unreached_faces(mesh, face_cluster, clusters, unreach_angle_rad);
   double unreached_area = 0.0;
   for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
-    if (mesh.normal(f).dot(clusters[face_cluster[f]].normal) < cos0) {
+    if (unreached[f]) {
       ++r.f_unreach_faces;
       unreached_area += mesh.face_areas()[f];
     }

@@ -146,6 +146,11 @@ Assignment assign_faces(const TriMesh& mesh, std::span<const std::int32_t> face_
 //! numbered by their smallest face.
 std::vector<std::int32_t> edge_connected_parts(const TriMesh& mesh, std::int32_t* num_parts = nullptr);
 
+//! Per face, 1 when its normal is more than `unreach_angle_rad` (θ0) from its
+//! cluster's proxy normal: the faces F_unreach counts.
+std::vector<std::uint8_t> unreached_faces(const TriMesh& mesh, std::span<const std::int32_t> face_cluster,
+                                          std::span<const Cluster> clusters, double unreach_angle_rad);
+
 //! Area SD, RSD (= SD / σe) and F_unreach of a labelling with its cluster normals.
 SegmentationMetrics segmentation_metrics(const TriMesh& mesh, std::span<const std::int32_t> face_cluster,
                                          std::span<const Cluster> clusters, double sigma_e_m2,

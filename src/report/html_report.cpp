@@ -1,0 +1,247 @@
+#include "coverpath/report/html_report.h"
+
+#include "coverpath/core/exceptions.h"
+#include "coverpath/robot/robot_io.h"
+#include "coverpath/segment/segmentation_io.h"
+#include "coverpath/version.h"
+#include "detail/assets.h"
+
+#include <openssl/evp.h>
+
+#include <bit>
+#include <cmath>
+#include <span>
+#include <string_view>
+
+namespace coverpath {
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "report.html's arrays are little-endian");
+
+// A typed array as the viewer's decode() reads it: {dtype, count, base64}.
+template <typename T>
+Json blob(std::span<const T> values, const char* dtype) {
+  const auto* bytes = reinterpret_cast<const unsigned char*>(values.data());
+  const std::size_t n = values.size_bytes();
+  std::string encoded(4 * ((n + 2) / 3), '\0');
+  const int written = n == 0 ? 0 : EVP_EncodeBlock(reinterpret_cast<unsigned char*>(encoded.data()), bytes, static_cast<int>(n));
+  encoded.resize(static_cast<std::size_t>(written));
+  return {{"dtype", dtype}, {"count", values.size()}, {"base64", std::move(encoded)}};
+}
+
+Json blob(const std::vector<float>& v) { return blob(std::span<const float>(v), "float32"); }
+Json blob(const std::vector<double>& v) { return blob(std::span<const double>(v), "float64"); }
+Json blob(const std::vector<std::int32_t>& v) { return blob(std::span<const std::int32_t>(v), "int32"); }
+Json blob(const std::vector<std::uint32_t>& v) { return blob(std::span<const std::uint32_t>(v), "uint32"); }
+Json blob(const std::vector<std::uint8_t>& v) { return blob(std::span<const std::uint8_t>(v), "uint8"); }
+
+void push(std::vector<float>& out, const Eigen::Vector3d& p) {
+  out.push_back(static_cast<float>(p.x()));
+  out.push_back(static_cast<float>(p.y()));
+  out.push_back(static_cast<float>(p.z()));
+}
+
+Json column_major(const Eigen::Isometry3d& pose) {
+  const Eigen::Matrix4d m = pose.matrix();
+  return std::vector<double>(m.data(), m.data() + 16);
+}
+
+Json mesh_data(const TriMesh& mesh) {
+  std::vector<float> vertices;
+  vertices.reserve(3 * static_cast<std::size_t>(mesh.num_vertices()));
+  for (std::int32_t v = 0; v < mesh.num_vertices(); ++v) push(vertices, mesh.vertex(v));
+  const Faces& f = mesh.faces();
+  std::vector<std::uint32_t> faces(f.data(), f.data() + f.size());  // row-major: corner triples
+  return {{"vertices", blob(vertices)}, {"faces", blob(faces)}};
+}
+
+Json cluster_data(const Segmentation& seg) {
+  std::vector<float> generators;
+  for (const Cluster& c : seg.clusters) push(generators, c.generator);
+  std::vector<std::uint8_t> colours;
+  for (const auto& rgb : cluster_colours(seg)) colours.insert(colours.end(), rgb.begin(), rgb.end());
+  return {{"face_cluster", blob(seg.face_cluster)}, {"colours", blob(colours)}, {"generators", blob(generators)}};
+}
+
+// Bit 0: F_unreach (normal more than θ0 off the generator's); bit 1: no
+// generator within r_c.
+std::vector<std::uint8_t> face_flags(const PlanResult& result, const PlanOptions& options) {
+  const TriMesh& mesh = result.input.mesh;
+  const Segmentation& seg = *result.segmentation;
+  std::vector<std::uint8_t> flags = unreached_faces(mesh, seg.face_cluster, seg.clusters, options.segment.unreach_angle_rad);
+  if (!result.coverage_counts.empty()) {
+    for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+      if (result.coverage_counts[f] == 0) flags[f] |= 2;
+    }
+  }
+  return flags;
+}
+
+Json path_data(const CoverageTour& tour) {
+  std::vector<float> points;
+  for (const Eigen::Vector3d& p : tour.polyline) push(points, p);
+  return {{"points", blob(points)}, {"part_starts", tour.polyline_part_starts}};
+}
+
+// The ray each viewpoint ends with and its status: 0 clear, 1 corrected,
+// 2 occluded, 3 unrecoverable (the robot found no valid configuration for a
+// ray the view stage had cleared or corrected).
+Json viewpoint_data(const ViewResult& view, const RobotPlan* robot) {
+  std::vector<float> tips, targets;
+  std::vector<std::uint8_t> status;
+  for (const Viewpoint& v : view.viewpoints) {
+    std::uint8_t s = v.status == ViewStatus::kClear ? 0 : v.status == ViewStatus::kCorrected ? 1 : 2;
+    Eigen::Vector3d tip = v.position;
+    if (robot) {
+      const RobotViewpoint& r = robot->viewpoints[v.cluster];
+      if (r.status == RobotStatus::kUnrecoverable) {
+        if (s != 2) s = 3;
+      } else {
+        s = r.status == RobotStatus::kCorrected ? 1 : 0;
+        tip = r.chosen_position;
+      }
+    }
+    push(tips, tip);
+    push(targets, v.surface_point);
+    status.push_back(s);
+  }
+  return {{"tips", blob(tips)}, {"targets", blob(targets)}, {"status", blob(status)}};
+}
+
+Json obstacle_data(const Obstacle& o) {
+  Json j = {{"name", o.name}};
+  switch (o.shape) {
+    case Obstacle::Shape::kBox:
+      j["shape"] = "box";
+      j["pose"] = column_major(o.pose);
+      j["size"] = json_vec3(o.size);
+      break;
+    case Obstacle::Shape::kCylinder:
+      j["shape"] = "cylinder";
+      j["pose"] = column_major(o.pose);
+      j["radius"] = o.radius;
+      j["length"] = o.length;
+      break;
+    case Obstacle::Shape::kMesh: {
+      // Drawn as its bounding box.
+      const Eigen::AlignedBox3d& box = o.mesh.bounding_box();
+      Eigen::Isometry3d pose = o.pose;
+      pose.translate(box.isEmpty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(box.center()));
+      j["shape"] = "mesh";
+      j["pose"] = column_major(pose);
+      j["size"] = json_vec3(box.isEmpty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(box.sizes()));
+      break;
+    }
+  }
+  return j;
+}
+
+Json robot_data(const RobotPlan& plan, const TriMesh& part, const Cell& given_cell) {
+  const Cell cell = place_part(part, given_cell).cell;
+  Json dh = {{"d", Json::array()}, {"a", Json::array()}, {"alpha", Json::array()}};
+  for (int j = 0; j < 6; ++j) {
+    // At q = 0 the DH transform is Tz(d) Tx(a) Rx(alpha).
+    const Eigen::Isometry3d t = dh_transform(cell.robot, j, 0.0);
+    dh["d"].push_back(t.translation().z());
+    dh["a"].push_back(t.translation().x());
+    dh["alpha"].push_back(std::atan2(t.linear()(2, 1), t.linear()(1, 1)));
+  }
+  Json capsules = Json::array();
+  for (const LinkCapsule& c : cell.links) {
+    capsules.push_back({{"name", c.name}, {"frame", c.frame}, {"a", json_vec3(c.a)}, {"b", json_vec3(c.b)}, {"radius", c.radius}});
+  }
+  Json obstacles = Json::array();
+  for (const Obstacle& o : cell.obstacles) obstacles.push_back(obstacle_data(o));
+  std::vector<double> times, positions;
+  for (const double t : sample_times(plan.moves, kTrajectoryPointGapS)) {
+    const JointState s = sample(plan.moves, t);
+    times.push_back(t);
+    positions.insert(positions.end(), s.position.data(), s.position.data() + 6);
+  }
+  Json dwells = Json::array();
+  for (const TimedMove& m : plan.moves) {
+    if (m.viewpoint < 0) continue;
+    dwells.push_back({{"cluster", m.viewpoint},
+                      {"start_s", m.start_s},
+                      {"duration_s", m.duration_s},
+                      {"tcp", json_vec3(plan.viewpoints[m.viewpoint].tcp_in_base.translation())}});
+  }
+  return {{"name", cell.robot.name},
+          {"dh", dh},
+          {"capsules", capsules},
+          {"tool", {{"length", cell.tool.length_m}, {"radius", cell.tool.radius_m}}},
+          {"obstacles", obstacles},
+          {"execution_s", plan.execution_s},
+          {"trajectory", {{"times", blob(times)}, {"positions", blob(positions)}}},
+          {"dwells", dwells}};
+}
+
+Json plot_data(const Segmentation& seg, CcvtMetric metric) {
+  std::vector<double> areas;
+  for (const Cluster& c : seg.clusters) areas.push_back(c.area_m2);
+  return {{"metric", to_string(metric)},
+          {"energy_history", seg.energy_history},
+          {"best_iteration", seg.best_iteration},
+          {"cluster_areas", blob(areas)},
+          {"sigma_e", seg.metrics.sigma_e_m2},
+          {"area_sd_m2", seg.metrics.area_sd_m2}};
+}
+
+// Fills the template's slots. The data goes inside a <script> element, so
+// "</" is written "<\/" (the same JSON string); the bundle must not close it.
+std::string page(const Json& data) {
+  std::string json = data.dump(-1, ' ', false, Json::error_handler_t::replace);
+  std::string escaped;
+  escaped.reserve(json.size() + 64);
+  for (std::size_t i = 0; i < json.size(); ++i) {
+    escaped += json[i];
+    if (json[i] == '<' && i + 1 < json.size() && json[i + 1] == '/') escaped += '\\';
+  }
+  std::string html(detail::report_template());
+  const auto fill = [&](std::string_view slot, std::string_view content) {
+    const std::size_t at = html.find(slot);
+    if (at == std::string::npos) throw Error(ErrorKind::kInternal, "report template lacks the slot " + std::string(slot));
+    html.replace(at, slot.size(), content);
+  };
+  // Script first: the data may contain the slot names.
+  fill("/*@COVERPATH_SCRIPT@*/", detail::report_script());
+  fill("/*@COVERPATH_STYLE@*/", detail::report_style());
+  fill("/*@COVERPATH_DATA@*/", escaped);
+  return html;
+}
+
+}  // namespace
+
+Json plan_report_data(const PlanResult& result, const PlanOptions& options, const Json& report) {
+  const TriMesh& mesh = result.input.mesh;
+  Json data;
+  data["title"] = result.input.path.filename().string();
+  data["subtitle"] = std::to_string(mesh.num_faces()) + " faces · " + std::string(to_string(result.input.units)) + (result.input.units == Units::kMillimetres ? " (converted to m)" : "") +
+                     " · coverpath " + kVersion;
+  data["report"] = report;
+  data["mesh"] = mesh_data(mesh);
+  if (result.robot) data["part_pose"] = column_major(result.robot->part_pose);
+  if (result.segmentation) {
+    data["clusters"] = cluster_data(*result.segmentation);
+    data["face_flags"] = blob(face_flags(result, options));
+    data["plots"] = plot_data(*result.segmentation, options.segment.metric);
+  }
+  if (result.tour) data["path"] = path_data(*result.tour);
+  if (result.view) data["viewpoints"] = viewpoint_data(*result.view, result.robot ? &*result.robot : nullptr);
+  if (result.robot) data["robot"] = robot_data(*result.robot, mesh, options.cell);
+  return data;
+}
+
+std::string plan_report_html(const PlanResult& result, const PlanOptions& options, const Json& report) {
+  return page(plan_report_data(result, options, report));
+}
+
+std::string table1_report_html(const Json& table1, const std::string& title) {
+  Json data;
+  data["title"] = title;
+  data["subtitle"] = std::string("Table I of Do & Pham with the paper's parameters · coverpath ") + kVersion;
+  data["table1"] = table1;
+  return page(data);
+}
+
+}  // namespace coverpath

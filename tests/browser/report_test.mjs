@@ -1,0 +1,190 @@
+// report.html in a real browser: Debian's chromium, headless, driven by
+// playwright-core (web/node_modules). Plans a small generated part with the
+// coverpath CLI, opens its report and checks that
+//   - the page loads with no console errors and fetches nothing but itself;
+//   - the 3D canvas is not blank (variance of its pixels);
+//   - every layer has its toggle, and each toggle switches its layer;
+//   - the robot, posed by the viewer's own forward kinematics along the
+//     trajectory, puts the nozzle tip where the planner put it at every dwell;
+//   - play / pause and the time slider drive the animation;
+// and does the same load / error / chart checks on a `bench table1` report.
+//
+//   node report_test.mjs --coverpath BIN --work DIR
+// Exit 0: passed; 1: failed; 77: skipped (no chromium or playwright-core,
+// outside CI — in CI, where scripts/install-deps installs both, it fails).
+
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync, rmSync, writeFileSync } from 'node:fs';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath, pathToFileURL } from 'node:url';
+
+const here = dirname(fileURLToPath(import.meta.url));
+const args = Object.fromEntries(process.argv.slice(2).reduce((pairs, a, i, all) => (a.startsWith('--') ? [...pairs, [a.slice(2), all[i + 1]]] : pairs), []));
+const chromiumPath = process.env.COVERPATH_CHROMIUM || '/usr/bin/chromium';
+const playwrightPath = resolve(here, '../../web/node_modules/playwright-core/index.mjs');
+
+function skipOrFail(reason) {
+  if (process.env.CI) {
+    console.error(`report_test: ${reason} (CI must have it: scripts/install-deps installs it)`);
+    process.exit(1);
+  }
+  console.log(`report_test: skipped: ${reason}; run scripts/install-deps`);
+  process.exit(77);
+}
+
+if (!args.coverpath || !args.work) {
+  console.error('usage: node report_test.mjs --coverpath BIN --work DIR');
+  process.exit(2);
+}
+if (!existsSync(chromiumPath)) skipOrFail(`no chromium at ${chromiumPath}`);
+if (!existsSync(playwrightPath)) skipOrFail(`no playwright-core at ${playwrightPath}`);
+const { chromium } = await import(pathToFileURL(playwrightPath).href);
+
+let failures = 0;
+function check(ok, what) {
+  console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`);
+  if (!ok) failures += 1;
+}
+
+// An icosphere (radius r, centre c, scaled along z) as a Wavefront OBJ in metres.
+function icosphereObj(radius, subdivisions, zScale = 1) {
+  const t = (1 + Math.sqrt(5)) / 2;
+  let vertices = [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t], [0, 1, -t],
+    [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]];
+  let faces = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6],
+    [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]];
+  const unit = (v) => { const n = Math.hypot(...v); return v.map((x) => x / n); };
+  vertices = vertices.map(unit);
+  for (let s = 0; s < subdivisions; ++s) {
+    const midpoints = new Map();
+    const mid = (a, b) => {
+      const key = a < b ? `${a},${b}` : `${b},${a}`;
+      if (!midpoints.has(key)) {
+        vertices.push(unit(vertices[a].map((x, k) => (x + vertices[b][k]) / 2)));
+        midpoints.set(key, vertices.length - 1);
+      }
+      return midpoints.get(key);
+    };
+    faces = faces.flatMap(([a, b, c]) => {
+      const ab = mid(a, b), bc = mid(b, c), ca = mid(c, a);
+      return [[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]];
+    });
+  }
+  const lines = vertices.map(([x, y, z]) => `v ${(radius * x).toFixed(7)} ${(radius * y).toFixed(7)} ${(radius * z * zScale).toFixed(7)}`);
+  return `${lines.join('\n')}\n${faces.map(([a, b, c]) => `f ${a + 1} ${b + 1} ${c + 1}`).join('\n')}\n`;
+}
+
+function coverpath(...cliArgs) {
+  execFileSync(args.coverpath, cliArgs, { stdio: ['ignore', 'ignore', 'inherit'] });
+}
+
+const work = resolve(args.work);
+rmSync(work, { recursive: true, force: true });
+mkdirSync(work, { recursive: true });
+const ball = join(work, 'ball.obj'), egg = join(work, 'egg.obj');
+writeFileSync(ball, icosphereObj(0.03, 3));
+writeFileSync(egg, icosphereObj(0.025, 3, 1.6));
+coverpath('plan', ball, '--units', 'm', '-o', join(work, 'plan'), '-q');
+coverpath('bench', 'table1', ball, egg, '--units', 'm', '-o', join(work, 'table1'), '-q');
+
+const browser = await chromium.launch({
+  executablePath: chromiumPath,
+  // Software WebGL (SwiftShader); no sandbox as root; no background traffic.
+  args: ['--no-sandbox', '--disable-gpu', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--no-first-run',
+    '--disable-background-networking', '--disable-component-update', '--disable-sync', '--disable-quic'],
+});
+
+// Opens a report and watches everything it logs and requests.
+async function open(file) {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
+  const errors = [], requests = [];
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  page.on('pageerror', (e) => errors.push(e.message));
+  page.on('request', (r) => requests.push(r.url()));
+  const url = pathToFileURL(file).href;
+  await page.goto(url);
+  await page.waitForFunction(() => window.coverpath && window.coverpath.ready, null, { timeout: 60000 });
+  return { page, errors, requests, url };
+}
+
+try {
+  // The plan's report.
+  const { page, errors, requests, url } = await open(join(work, 'plan', 'report.html'));
+  const layers = await page.evaluate(() => window.coverpath.layers());
+  const expected = ['part', 'clusters', 'unreached', 'uncovered', 'generators', 'path', 'rays-clear', 'rays-corrected',
+    'rays-occluded', 'rays-unrecoverable', 'cell', 'robot'];
+  for (const name of expected) {
+    check(layers.includes(name), `layer ${name} exists`);
+    check(await page.locator(`input[data-layer="${name}"]`).count() === 1, `layer ${name} has its toggle`);
+  }
+  const stats = await page.evaluate(() => window.coverpath.pixelStats());
+  check(stats.width > 100 && stats.height > 100, `canvas is ${stats.width} × ${stats.height}`);
+  check(stats.variance > 50, `canvas is not blank (luminance variance ${stats.variance.toFixed(1)}, mean ${stats.mean.toFixed(1)})`);
+
+  for (const name of expected) {
+    const toggle = page.locator(`input[data-layer="${name}"]`);
+    const before = await toggle.isChecked();
+    const visibleBefore = await page.evaluate((n) => window.coverpath.objectVisible(n), name);
+    const pixelsBefore = await page.evaluate(() => window.coverpath.pixelStats());
+    await toggle.click();
+    const after = await page.evaluate((n) => window.coverpath.layerOn(n), name);
+    const visibleAfter = await page.evaluate((n) => window.coverpath.objectVisible(n), name);
+    const pixelsAfter = await page.evaluate(() => window.coverpath.pixelStats());
+    check(after === !before, `toggle ${name} switches the layer (${before} → ${after})`);
+    if (visibleBefore !== null) check(visibleAfter === !visibleBefore, `toggle ${name} shows / hides its objects`);
+    if (name === 'part' || name === 'clusters') {
+      check(pixelsAfter.mean !== pixelsBefore.mean, `toggle ${name} changes the picture (${pixelsBefore.mean.toFixed(2)} → ${pixelsAfter.mean.toFixed(2)})`);
+    }
+    await toggle.click();
+    check(await page.evaluate((n) => window.coverpath.layerOn(n), name) === before, `toggle ${name} switches back`);
+  }
+
+  // The viewer's FK along the trajectory against the planner's TCP poses.
+  const dwells = await page.evaluate(() => window.coverpath.dwells());
+  check(dwells.length > 0, `${dwells.length} dwells in the trajectory`);
+  let worst = 0;
+  for (const d of dwells) {
+    const tcp = await page.evaluate((t) => window.coverpath.tcpAt(t), d.start_s + d.duration_s / 2);
+    worst = Math.max(worst, Math.hypot(tcp[0] - d.tcp[0], tcp[1] - d.tcp[1], tcp[2] - d.tcp[2]));
+  }
+  check(worst < 1e-6, `nozzle tip at every dwell where the planner put it (worst ${worst.toExponential(2)} m)`);
+
+  // Animation controls.
+  await page.click('#play');
+  await page.waitForTimeout(600);
+  const t1 = await page.evaluate(() => window.coverpath.time());
+  check(t1 > 0, `play advances the time (t = ${t1.toFixed(2)} s)`);
+  await page.click('#play');
+  const t2 = await page.evaluate(() => window.coverpath.time());
+  await page.waitForTimeout(300);
+  check(await page.evaluate(() => window.coverpath.time()) === t2, 'pause stops it');
+  await page.locator('#time').fill('3');
+  check(Math.abs(await page.evaluate(() => window.coverpath.time()) - 3) < 1e-9, 'the slider sets the time');
+  check((await page.locator('#time-label').textContent()).startsWith('t = 3.00 s'), 'the time label follows');
+  await page.click('#fit-cell');
+  const cellView = await page.evaluate(() => window.coverpath.pixelStats());
+  check(cellView.variance > 50, 'the cell view is not blank');
+  await page.locator('input[data-layer="robot"]').click();
+  const noRobot = await page.evaluate(() => window.coverpath.pixelStats());
+  check(noRobot.mean !== cellView.mean, `in the cell view, toggle robot changes the picture (${cellView.mean.toFixed(2)} → ${noRobot.mean.toFixed(2)})`);
+  await page.locator('input[data-layer="robot"]').click();
+  check(await page.locator('#metrics table tr').count() > 10, 'the metrics table is filled');
+  check(await page.locator('#plots svg.chart').count() === 2, 'energy and cluster-area plots are drawn');
+  check(await page.locator('#timings svg.chart').count() === 1, 'the stage timings are drawn');
+  await page.locator('#scene').screenshot({ path: join(work, 'plan', 'report.png') });
+  check(requests.every((r) => r === url), `the page fetched nothing but itself (${requests.length} request(s))`);
+  check(errors.length === 0, `no errors logged${errors.length ? ': ' + errors.join(' | ') : ''}`);
+
+  // The Table I report.
+  const t = await open(join(work, 'table1', 'report.html'));
+  check(await t.page.locator('#table1 tbody tr').count() === 2, 'Table I has a row per mesh');
+  check(await t.page.locator('#table1 svg.chart').count() === 4, 'Fig. 3 and Fig. 4 plots are drawn (1 + 1 + 2)');
+  check(await t.page.locator('#table1 svg.chart path.series').count() >= 2 * 4, 'every CCVT energy has its curve');
+  check(t.requests.every((r) => r === t.url), 'the Table I page fetched nothing but itself');
+  check(t.errors.length === 0, `no errors logged on the Table I page${t.errors.length ? ': ' + t.errors.join(' | ') : ''}`);
+} finally {
+  await browser.close();
+}
+
+console.log(failures ? `report_test: ${failures} check(s) failed` : 'report_test: all checks passed');
+process.exit(failures ? 1 : 0);

@@ -1,0 +1,236 @@
+// report.html: the page around the data block. A plan report shows the 3D
+// view, the metrics, the stage timings and the segmentation's plots; a
+// Table I report (coverpath bench table1) shows the table and Fig. 3 / 4.
+
+import { readData, decode } from './data.js';
+import { barChart, histogram, lineChart } from './plots.js';
+import { Viewer, kStatusNames } from './viewer.js';
+
+const kMethods = ['bl', 'bl3', 'l1', 'l2', 'l1n', 'l2n'];
+const kCcvtMethods = ['l1', 'l2', 'l1n', 'l2n'];
+
+function h(tag, attrs = {}, ...children) {
+  const node = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (k === 'text') node.textContent = v;
+    else if (k.startsWith('on')) node.addEventListener(k.slice(2), v);
+    else node.setAttribute(k, v);
+  }
+  for (const c of children) if (c !== null && c !== undefined) node.append(c);
+  return node;
+}
+
+function fmt(v, digits = 3) {
+  if (v === undefined || v === null) return '–';
+  if (typeof v !== 'number') return String(v);
+  if (Number.isInteger(v)) return v.toLocaleString('en-US');
+  return Number(v.toPrecision(digits)).toLocaleString('en-US', { maximumFractionDigits: 6 });
+}
+
+function table(headers, rows, className = '') {
+  return h('table', { class: className },
+    h('thead', {}, h('tr', {}, ...headers.map((x) => h('th', { text: x })))),
+    h('tbody', {}, ...rows.map((r) => h('tr', {}, ...r.map((x, i) => h(i ? 'td' : 'th', { text: x }))))));
+}
+
+function section(id, title, ...children) {
+  return h('section', { id }, h('h2', { text: title }), ...children);
+}
+
+function metricsSection(report) {
+  const m = report.metrics || {};
+  const rows = [];
+  const add = (label, value, unit = '', note = '') => { if (value !== undefined) rows.push([label, `${fmt(value)}${unit}`, note]); };
+  add('Coverage', m.coverage_pct, ' %', 'area within r_c of ≥ 1 generator (geodesic)');
+  add('Overlap', m.overlap_pct, ' %', 'area within r_c of ≥ 2 generators');
+  add('Coverage (faces)', m.coverage_faces_pct, ' %', 'the same by face count');
+  add('Overlap (faces)', m.overlap_faces_pct, ' %');
+  add('RSD', m.rsd_pct, ' %', 'SD of cluster areas / π r_c²');
+  add('F_unreach', m.f_unreach_pct, ' %', 'faces more than θ₀ from their generator\u2019s normal');
+  add('F_unreach (area)', m.f_unreach_area_pct, ' %');
+  add('Viewpoints', m.viewpoints);
+  add('Tour length', m.tour_length_m, ' m');
+  add('Tour gap', m.tour_gap_pct, ' %', 'above the tour\u2019s lower bound');
+  if (m.jet_visibility_mean !== undefined) {
+    rows.push(['Jet visibility mean / worst', `${fmt(100 * m.jet_visibility_mean)} % / ${fmt(100 * m.jet_visibility_min)} %`, 'share of a cluster the nozzle tip sees']);
+  }
+  if (report.view) {
+    rows.push(['Viewpoints clear / corrected / occluded', `${report.view.clear} / ${report.view.corrected} / ${report.view.occluded}`, 'self-occlusion of the planned rays']);
+  }
+  if (report.robot) {
+    const r = report.robot;
+    rows.push(['Robot reachable / corrected / unrecoverable', `${m.robot_reachable} / ${m.robot_corrected} / ${m.robot_unrecoverable}`, 'Algorithm 2']);
+    add('Execution time', m.execution_s, ' s', 'the trajectory, dwells included');
+    if (r.planning_seconds) add('Robot planning time', r.planning_seconds.total, ' s');
+  }
+  return section('metrics', 'Metrics', table(['', 'value', ''], rows, 'metrics'));
+}
+
+function timingsSection(report) {
+  const t = report.timings_s || {};
+  const stages = Object.keys(t).filter((k) => k !== 'total');
+  const box = h('div', { class: 'charts' });
+  const sec = section('timings', 'Stage timings',
+    table(['stage', 'seconds'], [...stages.map((k) => [k, fmt(t[k])]), ['total', fmt(t.total)]], 'timings'), box);
+  if (stages.length) barChart(box, { title: 'Wall time per stage (s)', groups: stages.map((k) => ({ label: k.replace('_', ' '), values: [t[k]] })), seriesNames: ['s'] });
+  return sec;
+}
+
+function segmentationPlots(data) {
+  const p = data.plots;
+  if (!p) return null;
+  const box = h('div', { class: 'charts' });
+  const sec = section('plots', 'Segmentation', box);
+  if (p.energy_history && p.energy_history.length) {
+    lineChart(box, {
+      title: 'Energy per iteration (cf. the paper\u2019s Fig. 4)', xLabel: 'iteration', yLabel: 'E',
+      series: [{ name: p.metric, values: p.energy_history, marker: p.best_iteration }],
+    });
+  }
+  if (p.cluster_areas) {
+    const areas = Array.from(decode(p.cluster_areas)).map((a) => a / p.sigma_e);
+    histogram(box, {
+      title: `Cluster areas / σe (SD ${fmt(p.area_sd_m2 / p.sigma_e * 100)} % of σe; cf. Fig. 3)`,
+      xLabel: 'cluster area / (π r_c²)', values: areas, markers: [{ at: 1, label: 'σe' }],
+    });
+  }
+  return sec;
+}
+
+function notesSection(report) {
+  const notes = [...((report.input || {}).notes || []), ...((report.robot || {}).warnings || []), ...((report.tour || {}).warnings || [])];
+  if (!notes.length) return null;
+  return section('notes', 'Notes', h('ul', {}, ...notes.map((n) => h('li', { text: n }))));
+}
+
+function viewerSection(data, state) {
+  const canvasBox = h('div', { id: 'viewer' });
+  const panel = h('div', { id: 'panel' });
+  const sec = section('scene', '3D view', h('div', { class: 'scene' }, canvasBox, panel));
+  document.getElementById('content').append(sec);  // sized before the renderer starts
+  const viewer = new Viewer(canvasBox, data);
+  state.viewer = viewer;
+  const layerBox = h('fieldset', { id: 'layers' }, h('legend', { text: 'Layers' }));
+  for (const layer of viewer.layers.values()) {
+    const input = h('input', { type: 'checkbox', 'data-layer': layer.name, id: `layer-${layer.name}` });
+    input.checked = layer.on;
+    input.addEventListener('change', () => viewer.setLayer(layer.name, input.checked));
+    const swatch = layer.swatch ? h('span', { class: 'swatch', style: `background:${layer.swatch}` }) : null;
+    layerBox.append(h('label', { for: `layer-${layer.name}` }, input, swatch, ` ${layer.label}`));
+  }
+  panel.append(layerBox);
+  panel.append(h('div', { class: 'buttons' },
+    h('button', { type: 'button', id: 'fit-part', text: 'Frame the part', onclick: () => viewer.fit('part') }),
+    viewer.robot ? h('button', { type: 'button', id: 'fit-cell', text: 'Frame the cell', onclick: () => viewer.fit('cell') }) : null));
+  if (viewer.robot) panel.append(animationControls(viewer, state));
+  panel.append(h('p', { class: 'hint', text: 'Drag to orbit, right-drag to pan, wheel to zoom. Frames: robot base, z up, metres.' }));
+  return sec;
+}
+
+function animationControls(viewer, state) {
+  const robot = viewer.robot;
+  const slider = h('input', { type: 'range', id: 'time', min: '0', max: String(robot.duration), step: 'any', value: '0' });
+  const label = h('output', { id: 'time-label' });
+  const speed = h('select', { id: 'speed' }, ...[1, 5, 20, 100].map((s) => h('option', { value: String(s), text: `${s}×` })));
+  speed.value = '20';
+  const play = h('button', { type: 'button', id: 'play', text: 'Play' });
+  const show = () => {
+    const dwell = robot.dwellAt(robot.time);
+    label.textContent = `t = ${robot.time.toFixed(2)} s of ${robot.duration.toFixed(1)} s` + (dwell ? ` · at viewpoint ${dwell.cluster}` : '');
+    slider.value = String(robot.time);
+  };
+  const setTime = (t) => { viewer.setTime(t); show(); };
+  let last = null;
+  const step = (now) => {
+    if (!state.playing) return;
+    if (last !== null) {
+      const t = robot.time + ((now - last) / 1000) * Number(speed.value);
+      setTime(t >= robot.duration ? 0 : t);
+    }
+    last = now;
+    requestAnimationFrame(step);
+  };
+  state.play = () => { if (state.playing) return; state.playing = true; play.textContent = 'Pause'; last = null; requestAnimationFrame(step); };
+  state.pause = () => { state.playing = false; play.textContent = 'Play'; };
+  play.addEventListener('click', () => (state.playing ? state.pause() : state.play()));
+  slider.addEventListener('input', () => { state.pause(); setTime(Number(slider.value)); });
+  state.setTime = setTime;
+  show();
+  return h('fieldset', { id: 'animation' }, h('legend', { text: 'Robot trajectory' }),
+    h('div', { class: 'row' }, play, speed), slider, label);
+}
+
+function table1Section(t1) {
+  const rows = t1.rows;
+  const meshes = [...new Set(rows.map((r) => r.mesh))];
+  const get = (mesh, method) => rows.find((r) => r.mesh === mesh && r.method === method) || {};
+  const criteria = [['Coverage (%)', 'coverage_pct'], ['Overlap (%)', 'overlap_pct'], ['RSD (%)', 'rsd_pct'], ['F_unreach (%)', 'f_unreach_pct']];
+  // The paper's layout: one block of method columns per criterion.
+  const head = h('thead', {},
+    h('tr', {}, h('th', { rowspan: '2', text: 'mesh' }), ...criteria.map(([c]) => h('th', { colspan: String(kMethods.length), class: 'block', text: c }))),
+    h('tr', {}, ...criteria.flatMap(() => kMethods.map((m) => h('th', { class: m === 'l1n' ? 'ours' : '', text: m })))));
+  const body = h('tbody', {}, ...meshes.map((mesh) => h('tr', {}, h('th', { text: mesh }),
+    ...criteria.flatMap(([, key]) => kMethods.map((m) => h('td', { class: m === 'l1n' ? 'ours' : '', text: fmt(get(mesh, m)[key], 3) }))))));
+  const charts = h('div', { class: 'charts' });
+  const sec = section('table1', 'Table I', h('div', { class: 'wide' }, h('table', { class: 'table1' }, head, body)),
+    h('p', { class: 'hint', text: 'l1n is the paper\u2019s method (highlighted); bl and bl3 are the random-viewpoint baseline with as many and three times as many viewpoints. Per-method figures and timings: table1.json.' }),
+    charts);
+  barChart(charts, {
+    title: 'Cluster-area SD per method (cf. Fig. 3), mm²', yLabel: 'SD (mm²)',
+    groups: meshes.map((mesh) => ({ label: mesh.replace(/\.[^.]+$/, ''), values: kCcvtMethods.map((m) => (get(mesh, m).area_sd_m2 ?? NaN) * 1e6) })),
+    seriesNames: kCcvtMethods,
+  });
+  // Energies of different meshes and metrics differ in scale: each curve is
+  // drawn relative to its first value.
+  const relative = (values) => values.map((v) => v / values[0]);
+  lineChart(charts, {
+    title: 'l1n energy per iteration, E / E₁ (cf. Fig. 4)', xLabel: 'iteration', yLabel: 'E / E₁',
+    series: meshes.filter((mesh) => get(mesh, 'l1n').energy_history).map((mesh) => ({ name: mesh.replace(/\.[^.]+$/, ''), values: relative(get(mesh, 'l1n').energy_history) })),
+  });
+  for (const mesh of meshes) {
+    lineChart(charts, {
+      title: `${mesh}: every energy, E / E₁`, xLabel: 'iteration', yLabel: 'E / E₁',
+      series: kCcvtMethods.filter((m) => get(mesh, m).energy_history).map((m) => ({ name: m, values: relative(get(mesh, m).energy_history) })),
+    });
+  }
+  return sec;
+}
+
+function main() {
+  const state = { playing: false };
+  window.coverpath = { ready: false, state };
+  const data = readData();
+  const content = document.getElementById('content');
+  const report = data.report || {};
+  document.title = data.title;
+  document.getElementById('title').textContent = data.title;
+  document.getElementById('subtitle').textContent = data.subtitle || '';
+  if (data.mesh) viewerSection(data, state);
+  if (data.table1) content.append(table1Section(data.table1));
+  if (data.report) {
+    content.append(metricsSection(report));
+    const plots = segmentationPlots(data);
+    if (plots) content.append(plots);
+    content.append(timingsSection(report));
+    const notes = notesSection(report);
+    if (notes) content.append(notes);
+  }
+  const viewer = state.viewer;
+  Object.assign(window.coverpath, {
+    layers: () => (viewer ? [...viewer.layers.keys()] : []),
+    setLayer: (name, on) => viewer.setLayer(name, on),
+    layerOn: (name) => viewer.layerOn(name),
+    objectVisible: (name) => { const l = viewer.layers.get(name); return l && l.object ? l.object.visible : null; },
+    setTime: (t) => state.setTime(t),
+    time: () => viewer.robot.time,
+    play: () => state.play(),
+    pause: () => state.pause(),
+    tcpAt: (t) => viewer.robot.tcpAt(t),
+    dwells: () => (viewer && viewer.robot ? viewer.robot.spec.dwells : []),
+    pixelStats: () => viewer.pixelStats(),
+    statuses: kStatusNames,
+    ready: true,
+  });
+}
+
+main();

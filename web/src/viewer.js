@@ -1,0 +1,380 @@
+// The 3D view of a plan: the part with its clusters, generators, the coverage
+// path, the viewpoint rays by status, the cell and the robot animated along
+// its trajectory. Frames as in the artifacts: the robot base frame is the
+// world (REP-103, z up, metres); the part's own objects sit in a group posed
+// by the part's placement.
+
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { decode } from './data.js';
+
+export const kStatusNames = ['clear', 'corrected', 'occluded', 'unrecoverable'];
+export const kStatusColours = ['#2ca02c', '#ff7f0e', '#d62728', '#9467bd'];
+const kNeutral = [0.78, 0.78, 0.8];
+const kUncovered = [1.0, 0.0, 0.66];
+
+function srgbToLinear(c) {
+  const colour = new THREE.Color();
+  colour.setRGB(c[0], c[1], c[2], THREE.SRGBColorSpace);
+  return [colour.r, colour.g, colour.b];
+}
+
+function matrixFromColumnMajor(values) {
+  const m = new THREE.Matrix4();
+  m.fromArray(values);
+  return m;
+}
+
+// Standard DH of joint i at angle q: Rz(q) Tz(d) Tx(a) Rx(alpha), as robot/kinematics.h.
+function dhMatrix(dh, i, q) {
+  const ct = Math.cos(q), st = Math.sin(q), ca = Math.cos(dh.alpha[i]), sa = Math.sin(dh.alpha[i]);
+  const a = dh.a[i], d = dh.d[i];
+  return new THREE.Matrix4().set(
+    ct, -st * ca, st * sa, a * ct,
+    st, ct * ca, -ct * sa, a * st,
+    0, sa, ca, d,
+    0, 0, 0, 1);
+}
+
+// Frames 0..6 of the arm at q, in the base frame.
+export function jointFrames(dh, q) {
+  const frames = [new THREE.Matrix4()];
+  for (let i = 0; i < 6; ++i) frames.push(frames[i].clone().multiply(dhMatrix(dh, i, q[i])));
+  return frames;
+}
+
+// Joint positions at time t by linear interpolation between trajectory points
+// (they are at most a tenth of a second apart and include every corner).
+export function jointsAt(trajectory, t) {
+  const { times, positions } = trajectory;
+  const n = times.length;
+  if (n === 0) return [0, 0, 0, 0, 0, 0];
+  if (t <= times[0]) return Array.from(positions.subarray(0, 6));
+  if (t >= times[n - 1]) return Array.from(positions.subarray(6 * (n - 1), 6 * n));
+  let lo = 0, hi = n - 1;
+  while (hi - lo > 1) {
+    const mid = (lo + hi) >> 1;
+    if (times[mid] <= t) lo = mid; else hi = mid;
+  }
+  const s = (t - times[lo]) / (times[hi] - times[lo]);
+  const q = [];
+  for (let j = 0; j < 6; ++j) q.push(positions[6 * lo + j] + s * (positions[6 * hi + j] - positions[6 * lo + j]));
+  return q;
+}
+
+function partGeometry(data) {
+  const vertices = decode(data.mesh.vertices);
+  const faces = decode(data.mesh.faces);
+  const nf = faces.length / 3;
+  const positions = new Float32Array(nf * 9);
+  for (let f = 0; f < nf; ++f) {
+    for (let k = 0; k < 3; ++k) {
+      const v = faces[3 * f + k];
+      positions.set(vertices.subarray(3 * v, 3 * v + 3), 9 * f + 3 * k);
+    }
+  }
+  const geometry = new THREE.BufferGeometry();
+  geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
+  geometry.setAttribute('color', new THREE.BufferAttribute(new Float32Array(nf * 9), 3));
+  geometry.computeVertexNormals();
+  geometry.computeBoundingSphere();
+  return { geometry, numFaces: nf };
+}
+
+function pointsObject(coords, colour, size) {
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(coords, 3));
+  return new THREE.Points(g, new THREE.PointsMaterial({ color: colour, size, sizeAttenuation: false }));
+}
+
+function segmentsObject(coords, colour) {
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(coords, 3));
+  return new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: colour }));
+}
+
+// The polyline's parts as segment pairs (no segment joins two parts).
+function pathObject(path) {
+  const points = decode(path.points);
+  const n = points.length / 3;
+  const starts = [...path.part_starts, n];
+  const pairs = [];
+  for (let p = 0; p + 1 < starts.length; ++p) {
+    for (let i = starts[p]; i + 1 < starts[p + 1]; ++i) {
+      pairs.push(...points.subarray(3 * i, 3 * i + 6));
+    }
+  }
+  return segmentsObject(new Float32Array(pairs), '#1f4fd8');
+}
+
+function capsuleMesh(capsule, material) {
+  const a = new THREE.Vector3(...capsule.a), b = new THREE.Vector3(...capsule.b);
+  const axis = b.clone().sub(a);
+  const mesh = new THREE.Mesh(new THREE.CapsuleGeometry(capsule.radius, axis.length(), 6, 16), material);
+  mesh.position.copy(a.clone().add(b).multiplyScalar(0.5));
+  if (axis.length() > 0) mesh.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), axis.normalize());
+  mesh.name = capsule.name;
+  return mesh;
+}
+
+function obstacleMesh(obstacle) {
+  const material = new THREE.MeshLambertMaterial({ color: '#8a8f98', transparent: true, opacity: 0.35, depthWrite: false });
+  let geometry;
+  if (obstacle.shape === 'box') {
+    geometry = new THREE.BoxGeometry(...obstacle.size);
+  } else if (obstacle.shape === 'cylinder') {
+    geometry = new THREE.CylinderGeometry(obstacle.radius, obstacle.radius, obstacle.length, 32);
+    geometry.rotateX(Math.PI / 2);  // three's cylinders run along y, ours along z
+  } else {
+    geometry = new THREE.BoxGeometry(...obstacle.size);  // a mesh obstacle: its bounding box
+    material.wireframe = true;
+  }
+  const mesh = new THREE.Mesh(geometry, material);
+  mesh.matrixAutoUpdate = false;
+  mesh.matrix.copy(matrixFromColumnMajor(obstacle.pose));
+  mesh.name = obstacle.name;
+  return mesh;
+}
+
+class Robot {
+  constructor(spec) {
+    this.spec = spec;
+    this.trajectory = {
+      times: decode(spec.trajectory.times),
+      positions: decode(spec.trajectory.positions),
+    };
+    this.group = new THREE.Group();
+    this.frames = [];
+    const linkMaterial = new THREE.MeshStandardMaterial({ color: '#5b7db1', roughness: 0.6, metalness: 0.1 });
+    const toolMaterial = new THREE.MeshStandardMaterial({ color: '#333842', roughness: 0.5 });
+    for (let k = 0; k <= 6; ++k) {
+      const frame = new THREE.Group();
+      frame.matrixAutoUpdate = false;
+      this.group.add(frame);
+      this.frames.push(frame);
+    }
+    for (const capsule of spec.capsules) this.frames[capsule.frame].add(capsuleMesh(capsule, linkMaterial));
+    const nozzle = new THREE.Mesh(new THREE.CylinderGeometry(spec.tool.radius, spec.tool.radius * 0.6, spec.tool.length, 24), toolMaterial);
+    nozzle.rotation.x = Math.PI / 2;
+    nozzle.position.z = spec.tool.length / 2;
+    nozzle.name = 'nozzle';
+    this.frames[6].add(nozzle);
+    this.duration = spec.execution_s;
+    this.setTime(0);
+  }
+
+  setTime(t) {
+    this.time = Math.min(Math.max(0, t), this.duration);
+    const frames = jointFrames(this.spec.dh, jointsAt(this.trajectory, this.time));
+    frames.forEach((m, k) => { this.frames[k].matrix.copy(m); this.frames[k].matrixWorldNeedsUpdate = true; });
+  }
+
+  tcpAt(t) {
+    const frames = jointFrames(this.spec.dh, jointsAt(this.trajectory, t));
+    const tcp = new THREE.Vector3(0, 0, this.spec.tool.length).applyMatrix4(frames[6]);
+    return [tcp.x, tcp.y, tcp.z];
+  }
+
+  // The dwell at time t, if any.
+  dwellAt(t) {
+    return this.spec.dwells.find((d) => t >= d.start_s && t <= d.start_s + d.duration_s) || null;
+  }
+}
+
+export class Viewer {
+  constructor(container, data) {
+    this.container = container;
+    this.data = data;
+    this.layers = new Map();  // name -> {label, object | apply(on), on}
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+    container.appendChild(this.renderer.domElement);
+    this.scene = new THREE.Scene();
+    this.scene.background = new THREE.Color('#f4f5f7');
+    this.camera = new THREE.PerspectiveCamera(35, 1, 1e-4, 100);
+    this.camera.up.set(0, 0, 1);
+    this.scene.add(this.camera);
+    this.scene.add(new THREE.HemisphereLight('#ffffff', '#666670', 1.6));
+    const key = new THREE.DirectionalLight('#ffffff', 1.8);
+    key.position.set(0.3, 0.5, 1);
+    this.camera.add(key);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.addEventListener('change', () => this.render());
+
+    this.partGroup = new THREE.Group();
+    this.partGroup.matrixAutoUpdate = false;
+    if (data.part_pose) this.partGroup.matrix.copy(matrixFromColumnMajor(data.part_pose));
+    this.scene.add(this.partGroup);
+    this.buildPart();
+    this.buildOverlays();
+    this.buildCell();
+    this.fit('part');
+    new ResizeObserver(() => this.resize()).observe(container);
+    this.resize();
+  }
+
+  buildPart() {
+    const { geometry, numFaces } = partGeometry(this.data);
+    this.numFaces = numFaces;
+    this.faceCluster = this.data.clusters ? decode(this.data.clusters.face_cluster) : null;
+    this.faceFlags = this.data.face_flags ? decode(this.data.face_flags) : null;
+    const rgb = this.data.clusters ? decode(this.data.clusters.colours) : null;
+    this.clusterColours = [];
+    if (rgb) for (let c = 0; c < rgb.length / 3; ++c) this.clusterColours.push(srgbToLinear([rgb[3 * c] / 255, rgb[3 * c + 1] / 255, rgb[3 * c + 2] / 255]));
+    this.neutral = srgbToLinear(kNeutral);
+    this.uncovered = srgbToLinear(kUncovered);
+    this.mesh = new THREE.Mesh(geometry, new THREE.MeshLambertMaterial({ vertexColors: true, side: THREE.DoubleSide }));
+    this.mesh.name = 'part';
+    this.partGroup.add(this.mesh);
+    this.addLayer('part', 'Part', this.mesh, true);
+    if (this.faceCluster) this.addColourLayer('clusters', 'Cluster colours', true);
+    if (this.faceFlags) {
+      this.addColourLayer('unreached', 'Unreached faces darker (normal > θ₀ from the generator\u2019s)', true);
+      this.addColourLayer('uncovered', 'Uncovered faces (beyond r_c of every generator)', false);
+    }
+    this.paintFaces();
+  }
+
+  // Face colours from the colour layers: cluster or neutral, darker when
+  // unreached, magenta when uncovered.
+  paintFaces() {
+    const colour = this.mesh.geometry.getAttribute('color');
+    const clusters = this.layerOn('clusters'), unreached = this.layerOn('unreached'), uncovered = this.layerOn('uncovered');
+    for (let f = 0; f < this.numFaces; ++f) {
+      let c = clusters && this.faceCluster && this.faceCluster[f] >= 0 ? this.clusterColours[this.faceCluster[f]] : this.neutral;
+      const flags = this.faceFlags ? this.faceFlags[f] : 0;
+      if (uncovered && (flags & 2)) c = this.uncovered;
+      else if (unreached && (flags & 1)) c = [c[0] * 0.25, c[1] * 0.25, c[2] * 0.25];
+      for (let k = 0; k < 3; ++k) colour.setXYZ(3 * f + k, c[0], c[1], c[2]);
+    }
+    colour.needsUpdate = true;
+  }
+
+  buildOverlays() {
+    const d = this.data;
+    if (d.clusters && d.clusters.generators) {
+      const generators = pointsObject(decode(d.clusters.generators), '#ffd400', 7);
+      generators.name = 'generators';
+      this.partGroup.add(generators);
+      this.addLayer('generators', 'Generators', generators, true);
+    }
+    if (d.path) {
+      const path = pathObject(d.path);
+      path.name = 'path';
+      this.partGroup.add(path);
+      this.addLayer('path', 'Coverage path', path, true);
+    }
+    if (d.viewpoints) {
+      const tips = decode(d.viewpoints.tips), targets = decode(d.viewpoints.targets), status = decode(d.viewpoints.status);
+      kStatusNames.forEach((name, s) => {
+        const pairs = [], points = [];
+        for (let i = 0; i < status.length; ++i) {
+          if (status[i] !== s) continue;
+          pairs.push(...tips.subarray(3 * i, 3 * i + 3), ...targets.subarray(3 * i, 3 * i + 3));
+          points.push(...tips.subarray(3 * i, 3 * i + 3));
+        }
+        const group = new THREE.Group();
+        group.name = `rays-${name}`;
+        group.add(segmentsObject(new Float32Array(pairs), kStatusColours[s]));
+        group.add(pointsObject(new Float32Array(points), kStatusColours[s], 5));
+        this.partGroup.add(group);
+        const count = points.length / 3;
+        this.addLayer(`rays-${name}`, `Rays: ${name} (${count})`, group, true, kStatusColours[s]);
+      });
+    }
+  }
+
+  buildCell() {
+    const d = this.data;
+    if (!d.robot) return;
+    const cell = new THREE.Group();
+    cell.name = 'cell';
+    for (const o of d.robot.obstacles) cell.add(obstacleMesh(o));
+    cell.add(new THREE.AxesHelper(0.1));
+    this.scene.add(cell);
+    this.addLayer('cell', 'Cell (table, holder, obstacles)', cell, true);
+    this.robot = new Robot(d.robot);
+    this.robot.group.name = 'robot';
+    this.scene.add(this.robot.group);
+    this.addLayer('robot', 'Robot and nozzle', this.robot.group, true);
+  }
+
+  addLayer(name, label, object, on, swatch = null) {
+    this.layers.set(name, { name, label, object, on, swatch });
+    if (object) object.visible = on;
+  }
+
+  addColourLayer(name, label, on) {
+    this.layers.set(name, { name, label, object: null, on, swatch: null });
+  }
+
+  layerOn(name) {
+    const layer = this.layers.get(name);
+    return Boolean(layer && layer.on);
+  }
+
+  setLayer(name, on) {
+    const layer = this.layers.get(name);
+    if (!layer) throw new Error(`no layer ${name}`);
+    layer.on = on;
+    if (layer.object) layer.object.visible = on;
+    else this.paintFaces();
+    this.render();
+  }
+
+  // Frames the part (or the whole cell with the robot).
+  fit(what) {
+    const box = new THREE.Box3();
+    this.scene.updateMatrixWorld(true);
+    if (what === 'cell' && this.robot) {
+      box.expandByObject(this.robot.group);
+      box.expandByObject(this.partGroup);
+    } else {
+      box.expandByObject(this.mesh);
+    }
+    const sphere = box.getBoundingSphere(new THREE.Sphere());
+    const r = Math.max(sphere.radius, 1e-3);
+    const dir = new THREE.Vector3(1.0, -1.4, 0.9).normalize();
+    this.camera.position.copy(sphere.center).addScaledVector(dir, r / Math.sin((this.camera.fov * Math.PI) / 360) * 1.05);
+    this.camera.near = r / 100;
+    this.camera.far = r * 100;
+    this.camera.updateProjectionMatrix();
+    this.controls.target.copy(sphere.center);
+    this.controls.update();
+    this.render();
+  }
+
+  resize() {
+    const w = Math.max(1, this.container.clientWidth), h = Math.max(1, this.container.clientHeight);
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+    this.render();
+  }
+
+  render() {
+    this.renderer.render(this.scene, this.camera);
+  }
+
+  setTime(t) {
+    if (!this.robot) return;
+    this.robot.setTime(t);
+    this.render();
+  }
+
+  // Mean and variance of the rendered image's luminance (0..255), sampled.
+  pixelStats() {
+    this.render();
+    const gl = this.renderer.getContext();
+    const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+    const pixels = new Uint8Array(w * h * 4);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, pixels);
+    let n = 0, sum = 0, sum2 = 0;
+    for (let i = 0; i < w * h; i += 7) {
+      const y = 0.2126 * pixels[4 * i] + 0.7152 * pixels[4 * i + 1] + 0.0722 * pixels[4 * i + 2];
+      sum += y; sum2 += y * y; ++n;
+    }
+    const mean = sum / n;
+    return { width: w, height: h, mean, variance: sum2 / n - mean * mean };
+  }
+}
