@@ -23,11 +23,12 @@ add_executable(coverpath_tests
   view/ray_caster_test.cpp
   view/viewpoints_test.cpp
   metrics/coverage_test.cpp
+  metrics/html_report_test.cpp
   robot/kinematics_test.cpp
   robot/robot_test.cpp
 )
 coverpath_target_defaults(coverpath_tests)
-target_link_libraries(coverpath_tests PRIVATE coverpath_test_support GTest::gtest_main assimp::assimp TBB::tbb fcl)
+target_link_libraries(coverpath_tests PRIVATE coverpath_test_support GTest::gtest_main assimp::assimp TBB::tbb fcl OpenSSL::Crypto)
 # White-box tests of a few internals (robot/detail) against their library oracles.
 target_include_directories(coverpath_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(coverpath_tests PRIVATE COVERPATH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

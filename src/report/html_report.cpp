@@ -87,9 +87,13 @@ Json path_data(const CoverageTour& tour) {
 // 2 occluded, 3 unrecoverable (the robot found no valid configuration for a
 // ray the view stage had cleared or corrected).
 Json viewpoint_data(const ViewResult& view, const RobotPlan* robot) {
-  std::vector<float> tips, targets;
+  std::vector<float> tips, targets, angles, visibility;
   std::vector<std::uint8_t> status;
+  Json reasons = Json::array();
   for (const Viewpoint& v : view.viewpoints) {
+    angles.push_back(static_cast<float>(robot ? robot->viewpoints[v.cluster].ray_angle_rad : v.ray_angle_rad));
+    visibility.push_back(static_cast<float>(v.jet_visibility));
+    reasons.push_back(robot ? robot->viewpoints[v.cluster].reason : std::string());
     std::uint8_t s = v.status == ViewStatus::kClear ? 0 : v.status == ViewStatus::kCorrected ? 1 : 2;
     Eigen::Vector3d tip = v.position;
     if (robot) {
@@ -105,7 +109,13 @@ Json viewpoint_data(const ViewResult& view, const RobotPlan* robot) {
     push(targets, v.surface_point);
     status.push_back(s);
   }
-  return {{"tips", blob(tips)}, {"targets", blob(targets)}, {"status", blob(status)}};
+  return {{"tips", blob(tips)},
+          {"targets", blob(targets)},
+          {"status", blob(status)},
+          {"ray_angle_rad", blob(angles)},
+          {"jet_visibility", blob(visibility)},
+          {"jet_visibility_computed", !view.face_seen.empty()},
+          {"reasons", reasons}};
 }
 
 Json obstacle_data(const Obstacle& o) {

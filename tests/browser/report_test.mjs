@@ -112,7 +112,7 @@ try {
   const { page, errors, requests, url } = await open(join(work, 'plan', 'report.html'));
   const layers = await page.evaluate(() => window.coverpath.layers());
   const expected = ['part', 'clusters', 'unreached', 'uncovered', 'generators', 'path', 'rays-clear', 'rays-corrected',
-    'rays-occluded', 'rays-unrecoverable', 'cell', 'robot'];
+    'rays-occluded', 'rays-unrecoverable', 'cell', 'robot', 'tcp-path'];
   for (const name of expected) {
     check(layers.includes(name), `layer ${name} exists`);
     check(await page.locator(`input[data-layer="${name}"]`).count() === 1, `layer ${name} has its toggle`);
@@ -168,6 +168,11 @@ try {
   const noRobot = await page.evaluate(() => window.coverpath.pixelStats());
   check(noRobot.mean !== cellView.mean, `in the cell view, toggle robot changes the picture (${cellView.mean.toFixed(2)} → ${noRobot.mean.toFixed(2)})`);
   await page.locator('input[data-layer="robot"]').click();
+  await page.click('#fit-part');
+  const box = await page.locator('#viewer canvas').boundingBox();
+  await page.mouse.click(box.x + box.width / 2, box.y + box.height / 2);
+  const picked = await page.locator('#pick').textContent();
+  check(/cluster\d+/.test(picked) && /viewpoint(clear|corrected|occluded|unrecoverable)/.test(picked), `clicking the part inspects its cluster (${picked.slice(0, 60)}…)`);
   check(await page.locator('#metrics table tr').count() > 10, 'the metrics table is filled');
   check(await page.locator('#plots svg.chart').count() === 2, 'energy and cluster-area plots are drawn');
   check(await page.locator('#timings svg.chart').count() === 1, 'the stage timings are drawn');

@@ -123,8 +123,43 @@ function viewerSection(data, state) {
     h('button', { type: 'button', id: 'fit-part', text: 'Frame the part', onclick: () => viewer.fit('part') }),
     viewer.robot ? h('button', { type: 'button', id: 'fit-cell', text: 'Frame the cell', onclick: () => viewer.fit('cell') }) : null));
   if (viewer.robot) panel.append(animationControls(viewer, state));
+  const pick = h('div', { id: 'pick', class: 'hint', text: 'Click the part to inspect a cluster and its viewpoint.' });
+  panel.append(pick);
+  viewer.enablePicking((selection) => showPick(pick, data, selection));
   panel.append(h('p', { class: 'hint', text: 'Drag to orbit, right-drag to pan, wheel to zoom. Frames: robot base, z up, metres.' }));
   return sec;
+}
+
+// What the page knows of a picked cluster and its viewpoint.
+function showPick(box, data, selection) {
+  box.replaceChildren();
+  if (!selection || selection.cluster < 0) {
+    box.textContent = 'Click the part to inspect a cluster and its viewpoint.';
+    return;
+  }
+  const c = selection.cluster;
+  const rows = [['face', String(selection.face)], ['cluster', String(c)]];
+  const p = data.plots;
+  if (p && p.cluster_areas) {
+    const area = decodeCached(p, 'cluster_areas')[c];
+    rows.push(['area', `${fmt(area * 1e6)} mm² (${fmt(area / p.sigma_e)} σe)`]);
+  }
+  const v = data.viewpoints;
+  if (v) {
+    rows.push(['viewpoint', kStatusNames[decodeCached(v, 'status')[c]]]);
+    rows.push(['ray angle', `${fmt((decodeCached(v, 'ray_angle_rad')[c] * 180) / Math.PI)}°`]);
+    if (v.jet_visibility_computed) rows.push(['jet visibility', `${fmt(100 * decodeCached(v, 'jet_visibility')[c])} %`]);
+    if (v.reasons[c]) rows.push(['reason', v.reasons[c]]);
+  }
+  box.append(table(['', ''], rows, 'pick'));
+}
+
+const decoded = new WeakMap();
+function decodeCached(owner, key) {
+  if (!decoded.has(owner)) decoded.set(owner, {});
+  const cache = decoded.get(owner);
+  if (!cache[key]) cache[key] = decode(owner[key]);
+  return cache[key];
 }
 
 function animationControls(viewer, state) {
@@ -228,6 +263,7 @@ function main() {
     tcpAt: (t) => viewer.robot.tcpAt(t),
     dwells: () => (viewer && viewer.robot ? viewer.robot.spec.dwells : []),
     pixelStats: () => viewer.pixelStats(),
+    select: (face) => { viewer.select(face); showPick(document.getElementById('pick'), data, viewer.selection); },
     statuses: kStatusNames,
     ready: true,
   });

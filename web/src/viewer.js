@@ -186,6 +186,8 @@ export class Viewer {
     this.container = container;
     this.data = data;
     this.layers = new Map();  // name -> {label, object | apply(on), on}
+    this.selectedCluster = -1;
+    this.selection = null;
     this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
     container.appendChild(this.renderer.domElement);
@@ -245,6 +247,9 @@ export class Viewer {
       const flags = this.faceFlags ? this.faceFlags[f] : 0;
       if (uncovered && (flags & 2)) c = this.uncovered;
       else if (unreached && (flags & 1)) c = [c[0] * 0.25, c[1] * 0.25, c[2] * 0.25];
+      if (this.selectedCluster >= 0 && this.faceCluster && this.faceCluster[f] === this.selectedCluster) {
+        c = [0.5 + 0.5 * c[0], 0.5 + 0.5 * c[1], 0.5 + 0.5 * c[2]];
+      }
       for (let k = 0; k < 3; ++k) colour.setXYZ(3 * f + k, c[0], c[1], c[2]);
     }
     colour.needsUpdate = true;
@@ -276,7 +281,7 @@ export class Viewer {
         const group = new THREE.Group();
         group.name = `rays-${name}`;
         group.add(segmentsObject(new Float32Array(pairs), kStatusColours[s]));
-        group.add(pointsObject(new Float32Array(points), kStatusColours[s], 5));
+        group.add(pointsObject(new Float32Array(points), kStatusColours[s], 4));
         this.partGroup.add(group);
         const count = points.length / 3;
         this.addLayer(`rays-${name}`, `Rays: ${name} (${count})`, group, true, kStatusColours[s]);
@@ -297,6 +302,42 @@ export class Viewer {
     this.robot.group.name = 'robot';
     this.scene.add(this.robot.group);
     this.addLayer('robot', 'Robot and nozzle', this.robot.group, true);
+    // Where the nozzle tip goes over the whole trajectory.
+    const { times } = this.robot.trajectory;
+    const tcp = new Float32Array(3 * times.length);
+    for (let i = 0; i < times.length; ++i) tcp.set(this.robot.tcpAt(times[i]), 3 * i);
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(tcp, 3));
+    const tcpPath = new THREE.Line(g, new THREE.LineBasicMaterial({ color: '#0b7a75' }));
+    tcpPath.name = 'tcp-path';
+    this.scene.add(tcpPath);
+    this.addLayer('tcp-path', 'Nozzle tip path (trajectory)', tcpPath, false, '#0b7a75');
+  }
+
+  // Calls onPick({face, cluster}) when the part is clicked (not dragged).
+  enablePicking(onPick) {
+    const canvas = this.renderer.domElement;
+    const raycaster = new THREE.Raycaster();
+    let down = null;
+    canvas.addEventListener('pointerdown', (e) => { down = [e.clientX, e.clientY]; });
+    canvas.addEventListener('pointerup', (e) => {
+      if (!down || Math.hypot(e.clientX - down[0], e.clientY - down[1]) > 4) return;
+      const rect = canvas.getBoundingClientRect();
+      const ndc = new THREE.Vector2(((e.clientX - rect.left) / rect.width) * 2 - 1, -((e.clientY - rect.top) / rect.height) * 2 + 1);
+      raycaster.setFromCamera(ndc, this.camera);
+      const hit = this.mesh.visible ? raycaster.intersectObject(this.mesh, false)[0] : null;
+      this.select(hit ? hit.faceIndex : -1);
+      onPick(this.selection);
+    });
+  }
+
+  // Selects the cluster of a face (-1: none) and lightens it.
+  select(face) {
+    const cluster = face >= 0 && this.faceCluster ? this.faceCluster[face] : -1;
+    this.selection = face >= 0 ? { face, cluster } : null;
+    this.selectedCluster = cluster;
+    this.paintFaces();
+    this.render();
   }
 
   addLayer(name, label, object, on, swatch = null) {
