@@ -109,7 +109,8 @@ Json viewpoint_data(const ViewResult& view, const RobotPlan* robot) {
     push(targets, v.surface_point);
     status.push_back(s);
   }
-  return {{"tips", blob(tips)},
+  return {{"robot", robot != nullptr},
+          {"tips", blob(tips)},
           {"targets", blob(targets)},
           {"status", blob(status)},
           {"ray_angle_rad", blob(angles)},
@@ -234,6 +235,7 @@ Json plan_report_data(const PlanResult& result, const PlanOptions& options, cons
   if (result.segmentation) {
     data["clusters"] = cluster_data(*result.segmentation);
     data["face_flags"] = blob(face_flags(result, options));
+    data["coverage_known"] = !result.coverage_counts.empty();  // bit 1 means something
     data["plots"] = plot_data(*result.segmentation, options.segment.metric);
   }
   if (result.tour) data["path"] = path_data(*result.tour);

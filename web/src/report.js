@@ -126,7 +126,8 @@ function viewerSection(data, state) {
   const pick = h('div', { id: 'pick', class: 'hint', text: 'Click the part to inspect a cluster and its viewpoint.' });
   panel.append(pick);
   viewer.enablePicking((selection) => showPick(pick, data, selection));
-  panel.append(h('p', { class: 'hint', text: 'Drag to orbit, right-drag to pan, wheel to zoom. Frames: robot base, z up, metres.' }));
+  const frame = viewer.robot ? 'the robot base frame' : 'the part\u2019s frame';
+  panel.append(h('p', { class: 'hint', text: `Drag to orbit, right-drag to pan, wheel to zoom. Coordinates: ${frame}, z up, metres.` }));
   return sec;
 }
 
@@ -253,7 +254,10 @@ function main() {
   const viewer = state.viewer;
   Object.assign(window.coverpath, {
     layers: () => (viewer ? [...viewer.layers.keys()] : []),
-    setLayer: (name, on) => viewer.setLayer(name, on),
+    setLayer: (name, on) => {
+      viewer.setLayer(name, on);
+      document.querySelector(`input[data-layer="${name}"]`).checked = on;
+    },
     layerOn: (name) => viewer.layerOn(name),
     objectVisible: (name) => { const l = viewer.layers.get(name); return l && l.object ? l.object.visible : null; },
     setTime: (t) => state.setTime(t),

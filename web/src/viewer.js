@@ -6,6 +6,9 @@
 
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { LineMaterial } from 'three/addons/lines/LineMaterial.js';
+import { LineSegments2 } from 'three/addons/lines/LineSegments2.js';
+import { LineSegmentsGeometry } from 'three/addons/lines/LineSegmentsGeometry.js';
 import { decode } from './data.js';
 
 export const kStatusNames = ['clear', 'corrected', 'occluded', 'unrecoverable'];
@@ -82,15 +85,19 @@ function partGeometry(data) {
 }
 
 function pointsObject(coords, colour, size) {
+  if (coords.length === 0) return new THREE.Group();
   const g = new THREE.BufferGeometry();
   g.setAttribute('position', new THREE.BufferAttribute(coords, 3));
   return new THREE.Points(g, new THREE.PointsMaterial({ color: colour, size, sizeAttenuation: false }));
 }
 
-function segmentsObject(coords, colour) {
-  const g = new THREE.BufferGeometry();
-  g.setAttribute('position', new THREE.BufferAttribute(coords, 3));
-  return new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: colour }));
+// Segments (pairs of points) drawn `width` CSS pixels wide; an empty group
+// when there are none.
+function segmentsObject(coords, colour, width) {
+  if (coords.length === 0) return new THREE.Group();
+  const g = new LineSegmentsGeometry();
+  g.setPositions(coords);
+  return new LineSegments2(g, new LineMaterial({ color: colour, linewidth: width }));
 }
 
 // The polyline's parts as segment pairs (no segment joins two parts).
@@ -104,7 +111,7 @@ function pathObject(path) {
       pairs.push(...points.subarray(3 * i, 3 * i + 6));
     }
   }
-  return segmentsObject(new Float32Array(pairs), '#1f4fd8');
+  return segmentsObject(new Float32Array(pairs), '#1f4fd8', 2.5);
 }
 
 function capsuleMesh(capsule, material) {
@@ -225,14 +232,18 @@ export class Viewer {
     if (rgb) for (let c = 0; c < rgb.length / 3; ++c) this.clusterColours.push(srgbToLinear([rgb[3 * c] / 255, rgb[3 * c + 1] / 255, rgb[3 * c + 2] / 255]));
     this.neutral = srgbToLinear(kNeutral);
     this.uncovered = srgbToLinear(kUncovered);
-    this.mesh = new THREE.Mesh(geometry, new THREE.MeshLambertMaterial({ vertexColors: true, side: THREE.DoubleSide }));
+    this.mesh = new THREE.Mesh(geometry, new THREE.MeshLambertMaterial({
+      vertexColors: true, side: THREE.DoubleSide,
+      // Pushed back a little so the path and rays drawn on the surface win the depth test.
+      polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
+    }));
     this.mesh.name = 'part';
     this.partGroup.add(this.mesh);
     this.addLayer('part', 'Part', this.mesh, true);
     if (this.faceCluster) this.addColourLayer('clusters', 'Cluster colours', true);
     if (this.faceFlags) {
       this.addColourLayer('unreached', 'Unreached faces darker (normal > θ₀ from the generator\u2019s)', true);
-      this.addColourLayer('uncovered', 'Uncovered faces (beyond r_c of every generator)', false);
+      if (this.data.coverage_known) this.addColourLayer('uncovered', 'Uncovered faces (beyond r_c of every generator)', false);
     }
     this.paintFaces();
   }
@@ -272,6 +283,7 @@ export class Viewer {
     if (d.viewpoints) {
       const tips = decode(d.viewpoints.tips), targets = decode(d.viewpoints.targets), status = decode(d.viewpoints.status);
       kStatusNames.forEach((name, s) => {
+        if (name === 'unrecoverable' && !d.viewpoints.robot) return;  // a verdict of the robot stage
         const pairs = [], points = [];
         for (let i = 0; i < status.length; ++i) {
           if (status[i] !== s) continue;
@@ -280,7 +292,7 @@ export class Viewer {
         }
         const group = new THREE.Group();
         group.name = `rays-${name}`;
-        group.add(segmentsObject(new Float32Array(pairs), kStatusColours[s]));
+        group.add(segmentsObject(new Float32Array(pairs), kStatusColours[s], 1.5));
         group.add(pointsObject(new Float32Array(points), kStatusColours[s], 4));
         this.partGroup.add(group);
         const count = points.length / 3;
@@ -376,7 +388,7 @@ export class Viewer {
     const sphere = box.getBoundingSphere(new THREE.Sphere());
     const r = Math.max(sphere.radius, 1e-3);
     const dir = new THREE.Vector3(1.0, -1.4, 0.9).normalize();
-    this.camera.position.copy(sphere.center).addScaledVector(dir, r / Math.sin((this.camera.fov * Math.PI) / 360) * 1.05);
+    this.camera.position.copy(sphere.center).addScaledVector(dir, (r / Math.sin((this.camera.fov * Math.PI) / 360)) * 0.8);
     this.camera.near = r / 100;
     this.camera.far = r * 100;
     this.camera.updateProjectionMatrix();
