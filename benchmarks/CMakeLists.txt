@@ -23,3 +23,7 @@ target_link_libraries(bench_robot PRIVATE coverpath::coverpath)
 add_executable(bench_metrics bench_metrics.cpp)
 coverpath_target_defaults(bench_metrics)
 target_link_libraries(bench_metrics PRIVATE coverpath::coverpath)
+
+add_executable(bench_report bench_report.cpp)
+coverpath_target_defaults(bench_report)
+target_link_libraries(bench_report PRIVATE coverpath::coverpath)
