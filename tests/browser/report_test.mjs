@@ -191,5 +191,24 @@ try {
   await browser.close();
 }
 
+// Without WebGL the page still shows its figures and says why the view is missing.
+const noGl = await chromium.launch({
+  executablePath: chromiumPath,
+  args: ['--no-sandbox', '--disable-gpu', '--disable-3d-apis', '--no-first-run', '--disable-background-networking',
+    '--disable-component-update', '--disable-sync', '--disable-quic'],
+});
+try {
+  const page = await noGl.newPage();
+  const thrown = [];
+  page.on('pageerror', (e) => thrown.push(e.message));
+  await page.goto(pathToFileURL(join(work, 'plan', 'report.html')).href);
+  await page.waitForFunction(() => window.coverpath && window.coverpath.ready, null, { timeout: 60000 });
+  check((await page.locator('#scene .warning').textContent()).includes('WebGL'), 'without WebGL the page says the 3D view could not start');
+  check(await page.locator('#metrics table tr').count() > 10, 'without WebGL the metrics still show');
+  check(thrown.length === 0, `without WebGL nothing is thrown${thrown.length ? ': ' + thrown.join(' | ') : ''}`);
+} finally {
+  await noGl.close();
+}
+
 console.log(failures ? `report_test: ${failures} check(s) failed` : 'report_test: all checks passed');
 process.exit(failures ? 1 : 0);

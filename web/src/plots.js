@@ -36,8 +36,9 @@ export function formatNumber(v) {
 }
 
 // The frame every chart shares: margins, axes, ticks, labels, title.
-function frame(container, { title, xLabel, yLabel, xRange, yRange, width = 460, height = 260, xTicks }) {
-  const m = { left: 62, right: 14, top: 28, bottom: 42 };
+function frame(container, { title, xLabel, yLabel, xRange, yRange, width = 460, height = 260, xTicks, legendRows = 0, bottom = 42 }) {
+  const m = { left: 62, right: 14, top: 28 + 15 * legendRows, bottom };
+  height += 15 * legendRows + (bottom - 42);
   const svg = el('svg', { viewBox: `0 0 ${width} ${height}`, class: 'chart', role: 'img' });
   if (title) el('title', {}, svg).textContent = title;
   container.appendChild(svg);
@@ -69,11 +70,27 @@ function frame(container, { title, xLabel, yLabel, xRange, yRange, width = 460, 
   return { svg, sx, sy, m, w, h };
 }
 
-function legend(svg, entries, x, y) {
-  entries.forEach(([name, colour], i) => {
-    el('rect', { x, y: y + i * 15 - 8, width: 10, height: 10, fill: colour }, svg);
-    text(svg, x + 14, y + i * 15 + 1, name, { class: 'tick' });
-  });
+// Legend rows under the title, left to right, wrapping at `width`.
+const kLegendWidth = 460 - 62 - 14;
+function legendRows(names) {
+  let rows = 1, x = 0;
+  for (const n of names) {
+    const w = 22 + 6 * n.length;
+    if (x + w > kLegendWidth && x > 0) { rows += 1; x = 0; }
+    x += w;
+  }
+  return names.length > 1 ? rows : 0;
+}
+function legend(f, entries) {
+  let x = 0, row = 0;
+  for (const [name, colour] of entries) {
+    const w = 22 + 6 * name.length;
+    if (x + w > kLegendWidth && x > 0) { row += 1; x = 0; }
+    const y = 32 + row * 15;
+    el('rect', { x: f.m.left + x, y: y - 8, width: 10, height: 10, fill: colour }, f.svg);
+    text(f.svg, f.m.left + x + 14, y + 1, name, { class: 'tick' });
+    x += w;
+  }
 }
 
 function extent(values) {
@@ -91,7 +108,8 @@ export function lineChart(container, { title, xLabel, yLabel, series }) {
   const n = Math.max(1, ...series.map((s) => s.values.length));
   let [lo, hi] = extent(series.flatMap((s) => s.values));
   const pad = (hi - lo) * 0.06 || Math.abs(hi) * 0.05 || 1;
-  const f = frame(container, { title, xLabel, yLabel, xRange: [1, Math.max(2, n)], yRange: [lo - pad, hi + pad] });
+  const rows = legendRows(series.map((s) => s.name));
+  const f = frame(container, { title, xLabel, yLabel, xRange: [1, Math.max(2, n)], yRange: [lo - pad, hi + pad], legendRows: rows });
   series.forEach((s, k) => {
     const colour = s.colour || kPalette[k % kPalette.length];
     const d = s.values.map((v, i) => `${i ? 'L' : 'M'}${f.sx(i + 1).toFixed(1)},${f.sy(v).toFixed(1)}`).join('');
@@ -100,10 +118,7 @@ export function lineChart(container, { title, xLabel, yLabel, series }) {
       el('circle', { cx: f.sx(s.marker + 1), cy: f.sy(s.values[s.marker]), r: 3.5, fill: colour }, f.svg);
     }
   });
-  if (series.length > 1) {
-    const longest = Math.max(...series.map((s) => s.name.length));
-    legend(f.svg, series.map((s, k) => [s.name, s.colour || kPalette[k % kPalette.length]]), f.m.left + f.w - 22 - 6 * longest, f.m.top + 14);
-  }
+  if (rows) legend(f, series.map((s, k) => [s.name, s.colour || kPalette[k % kPalette.length]]));
   return f.svg;
 }
 
@@ -111,8 +126,14 @@ export function lineChart(container, { title, xLabel, yLabel, series }) {
 export function barChart(container, { title, yLabel, groups, seriesNames }) {
   const all = groups.flatMap((g) => g.values).filter(Number.isFinite);
   const hi = all.length ? Math.max(...all) : 1;
-  const f = frame(container, { title, yLabel, xRange: [0, groups.length], yRange: [0, hi * 1.08 || 1], xTicks: null });
   const k = seriesNames.length;
+  // Labels that do not fit their slot are slanted.
+  const longest = Math.max(0, ...groups.map((g) => g.label.length));
+  const slanted = 6 * longest > (460 - 76) / Math.max(1, groups.length);
+  const f = frame(container, {
+    title, yLabel, xRange: [0, groups.length], yRange: [0, hi * 1.08 || 1], xTicks: null,
+    legendRows: k > 1 ? legendRows(seriesNames) : 0, bottom: slanted ? 30 + 5 * longest : 42,
+  });
   const slot = f.w / Math.max(1, groups.length);
   const bar = (slot * 0.8) / k;
   groups.forEach((g, i) => {
@@ -122,9 +143,12 @@ export function barChart(container, { title, yLabel, groups, seriesNames }) {
       const rect = el('rect', { x, y: f.sy(v), width: Math.max(1, bar - 1), height: f.sy(0) - f.sy(v), fill: kPalette[j % kPalette.length] }, f.svg);
       el('title', {}, rect).textContent = `${g.label} ${seriesNames[j]}: ${formatNumber(v)}`;
     });
-    text(f.svg, f.m.left + i * slot + slot / 2, f.m.top + f.h + 16, g.label, { class: 'tick', 'text-anchor': 'middle' });
+    const x = f.m.left + i * slot + slot / 2, y = f.m.top + f.h + 14;
+    text(f.svg, x, y, g.label, slanted
+      ? { class: 'tick', 'text-anchor': 'end', transform: `rotate(-35 ${x} ${y})` }
+      : { class: 'tick', 'text-anchor': 'middle' });
   });
-  if (k > 1) legend(f.svg, seriesNames.map((s, j) => [s, kPalette[j % kPalette.length]]), f.m.left + f.w - 50, f.m.top + 14);
+  if (k > 1) legend(f, seriesNames.map((s, j) => [s, kPalette[j % kPalette.length]]));
   return f.svg;
 }
 

@@ -196,6 +196,12 @@ function animationControls(viewer, state) {
     h('div', { class: 'row' }, play, speed), slider, label);
 }
 
+// Table I's figures: one decimal, two below 1 % (as the paper prints them).
+function percent(v) {
+  if (v === undefined || v === null) return '–';
+  return v.toFixed(Math.abs(v) < 1 ? 2 : 1);
+}
+
 function table1Section(t1) {
   const rows = t1.rows;
   const meshes = [...new Set(rows.map((r) => r.mesh))];
@@ -206,7 +212,7 @@ function table1Section(t1) {
     h('tr', {}, h('th', { rowspan: '2', text: 'mesh' }), ...criteria.map(([c]) => h('th', { colspan: String(kMethods.length), class: 'block', text: c }))),
     h('tr', {}, ...criteria.flatMap(() => kMethods.map((m) => h('th', { class: m === 'l1n' ? 'ours' : '', text: m })))));
   const body = h('tbody', {}, ...meshes.map((mesh) => h('tr', {}, h('th', { text: mesh }),
-    ...criteria.flatMap(([, key]) => kMethods.map((m) => h('td', { class: m === 'l1n' ? 'ours' : '', text: fmt(get(mesh, m)[key], 3) }))))));
+    ...criteria.flatMap(([, key]) => kMethods.map((m) => h('td', { class: m === 'l1n' ? 'ours' : '', text: percent(get(mesh, m)[key]) }))))));
   const charts = h('div', { class: 'charts' });
   const sec = section('table1', 'Table I', h('div', { class: 'wide' }, h('table', { class: 'table1' }, head, body)),
     h('p', { class: 'hint', text: 'l1n is the paper\u2019s method (highlighted); bl and bl3 are the random-viewpoint baseline with as many and three times as many viewpoints. Per-method figures and timings: table1.json.' }),
@@ -241,7 +247,17 @@ function main() {
   document.title = data.title;
   document.getElementById('title').textContent = data.title;
   document.getElementById('subtitle').textContent = data.subtitle || '';
-  if (data.mesh) viewerSection(data, state);
+  if (data.mesh) {
+    try {
+      viewerSection(data, state);
+    } catch (e) {
+      // No WebGL (or a broken driver): the tables and plots still show.
+      const scene = document.getElementById('scene');
+      if (scene) scene.remove();
+      state.viewer = null;
+      content.append(section('scene', '3D view', h('p', { class: 'warning', text: `The 3D view could not start (${e.message}); this browser may lack WebGL. The figures below and report.json are complete.` })));
+    }
+  }
   if (data.table1) content.append(table1Section(data.table1));
   if (data.report) {
     content.append(metricsSection(report));
