@@ -33,9 +33,10 @@ int main() {
   }
   for (const int times : {1, 3}) {
     const Baseline b = random_viewpoint_baseline(mesh, {.viewpoints = static_cast<std::int32_t>(times * m), .radius_m = r});
-    std::printf("  %-5s %6lld %8.1f%% %8.1f%% %9s %9s %8.2fs  (%lld candidates)\n", times == 1 ? "bl" : "bl3",
-                static_cast<long long>(b.coverage.viewpoints), b.coverage.coverage_pct, b.coverage.overlap_pct, "-",
-                "-", b.seconds, static_cast<long long>(b.candidates));
+    // RSD and F_unreach of its nearest-viewpoint clusters (baseline.h).
+    std::printf("  %-5s %6lld %8.1f%% %8.1f%% %8.1f%% %8.2f%% %8.2fs  (%lld candidates)\n", times == 1 ? "bl" : "bl3",
+                static_cast<long long>(b.coverage.viewpoints), b.coverage.coverage_pct, b.coverage.overlap_pct,
+                b.clusters.rsd_pct, b.clusters.f_unreach_pct, b.seconds, static_cast<long long>(b.candidates));
   }
   return 0;
 }
