@@ -33,3 +33,17 @@ if(NOT COVERPATH_ESBUILD OR NOT EXISTS ${PROJECT_SOURCE_DIR}/web/node_modules/th
     "coverpath: the report viewer's npm packages (three, esbuild) are missing from "
     "${PROJECT_SOURCE_DIR}/web/node_modules. Run scripts/install-deps (it runs 'npm ci' in web/).")
 endif()
+# install-deps stamps node_modules with the lock file's hash: a lock file
+# changed since (a pull) means node_modules holds other versions.
+file(SHA256 ${PROJECT_SOURCE_DIR}/web/package-lock.json COVERPATH_WEB_LOCK_SHA256)
+set(COVERPATH_WEB_STAMP ${PROJECT_SOURCE_DIR}/web/node_modules/.coverpath-lock.sha256)
+if(EXISTS ${COVERPATH_WEB_STAMP})
+  file(STRINGS ${COVERPATH_WEB_STAMP} COVERPATH_WEB_INSTALLED LIMIT_COUNT 1)
+endif()
+if(NOT COVERPATH_WEB_INSTALLED STREQUAL COVERPATH_WEB_LOCK_SHA256)
+  message(FATAL_ERROR
+    "coverpath: web/node_modules does not match web/package-lock.json (changed since the last install). "
+    "Run scripts/install-deps.")
+endif()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/web/package-lock.json ${COVERPATH_WEB_STAMP})

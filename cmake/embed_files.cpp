@@ -32,13 +32,13 @@ int main(int argc, char** argv) {
       return 1;
     }
     const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    out += "namespace {\nconst char k_" + name + "[] = {";
+    out += "namespace {\nconst unsigned char k_" + name + "[] = {";
     char buffer[8];
     for (std::size_t b = 0; b < bytes.size(); ++b) {
-      std::snprintf(buffer, sizeof buffer, "%s%d,", b % 24 == 0 ? "\n" : "", static_cast<int>(static_cast<signed char>(bytes[b])));
+      std::snprintf(buffer, sizeof buffer, "%s%u,", b % 24 == 0 ? "\n" : "", static_cast<unsigned>(bytes[b]));
       out += buffer;
     }
-    out += "0};\n}  // namespace\nstd::string_view " + name + "() { return {k_" + name + ", " +
+    out += "0};\n}  // namespace\nstd::string_view " + name + "() { return {reinterpret_cast<const char*>(k_" + name + "), " +
            std::to_string(bytes.size()) + "}; }\n\n";
   }
   out += "}\n";

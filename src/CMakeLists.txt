@@ -8,6 +8,7 @@ add_custom_command(
   COMMAND ${COVERPATH_ESBUILD} ${PROJECT_SOURCE_DIR}/web/src/report.js --bundle --minify --format=iife
           --target=es2020 --legal-comments=eof --log-level=warning --outfile=${COVERPATH_VIEWER_BUNDLE}
   DEPENDS ${COVERPATH_WEB_SOURCES} ${PROJECT_SOURCE_DIR}/web/package-lock.json
+          ${PROJECT_SOURCE_DIR}/web/node_modules/.coverpath-lock.sha256
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web
   COMMENT "Bundling the report viewer (three.js) with esbuild"
   VERBATIM)

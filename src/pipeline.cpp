@@ -59,8 +59,10 @@ Json summary_metrics(const PlanResult& result) {
     m["tour_gap_pct"] = result.tour->gap_pct;
   }
   if (result.view) {
-    m["jet_visibility_mean"] = result.view->jet_visibility_mean;
-    m["jet_visibility_min"] = result.view->jet_visibility_min;
+    if (!result.view->face_seen.empty()) {  // not with --no-jet-visibility
+      m["jet_visibility_mean"] = result.view->jet_visibility_mean;
+      m["jet_visibility_min"] = result.view->jet_visibility_min;
+    }
     m["occluded_viewpoints"] = result.view->occluded;
   }
   if (result.robot) {
@@ -179,7 +181,8 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                          {"converged", seg.converged},
                          {"merged_pieces", seg.merged_pieces},
                          {"metrics", j["metrics"]},
-                         {"seconds", {{"init", seg.seconds_init}, {"lloyd", seg.seconds_lloyd}, {"connect", seg.seconds_connect}}}};
+                         {"seconds", {{"init", seg.seconds_init}, {"lloyd", seg.seconds_lloyd}, {"connect", seg.seconds_connect}}},
+                         {"warnings", seg.warnings}};
   }
   if (result.tour) {
     const Json j = tour_to_json(*result.tour, *result.geodesics, options.tour, file_faces(result.input, options));
@@ -194,7 +197,8 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                       {"unreachable_pairs", g.unreachable_pairs + result.tour->unreachable_pairs},
                       {"rejected_patch_faces", g.rejected_faces},
                       {"mean_patch_faces", g.patch_faces.empty() ? 0.0 : double(g.patch_faces_total) / g.patch_faces.size()},
-                      {"seconds", {{"geodesics", g.seconds}, {"dijkstra", result.tour->seconds_dijkstra}, {"tsp", result.tour->seconds_tsp}}}};
+                      {"seconds", {{"geodesics", g.seconds}, {"dijkstra", result.tour->seconds_dijkstra}, {"tsp", result.tour->seconds_tsp}}},
+                      {"warnings", result.tour->warnings}};
   }
   if (result.view) {
     const ViewResult& v = *result.view;

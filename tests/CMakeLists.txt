@@ -54,4 +54,12 @@ if(COVERPATH_NODE)
     COMMAND ${COVERPATH_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/report_test.mjs
       --coverpath $<TARGET_FILE:coverpath_cli> --work ${CMAKE_CURRENT_BINARY_DIR}/browser-check)
   set_tests_properties(report_html_in_chromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  add_test(NAME report_plot_ticks COMMAND ${COVERPATH_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/plots_test.mjs)
+  set_tests_properties(report_plot_ticks PROPERTIES TIMEOUT 60)
+else()
+  # Without node the test cannot run: a skip on a developer's machine, a
+  # failure in CI (where scripts/install-deps installs nodejs).
+  add_test(NAME report_html_in_chromium
+    COMMAND sh -c "echo 'report_test: no node found at configure time; run scripts/install-deps'; [ -z \"$CI\" ] && exit 77 || exit 1")
+  set_tests_properties(report_html_in_chromium PROPERTIES SKIP_RETURN_CODE 77)
 endif()

@@ -7,7 +7,9 @@
 #include "coverpath/metrics/table1.h"
 #include "coverpath/report/html_report.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 namespace coverpath::cli {
@@ -38,7 +40,14 @@ Runner add_bench_command(CLI::App& app, const GlobalFlags& flags) {
     for (const std::string& path : args->meshes) {
       const LoadedMesh mesh = read_mesh(path, {.units = parse_units(args->units)});
       if (!flags.quiet) std::printf("table1: %s (%d faces)\n", path.c_str(), mesh.mesh.num_faces());
+      // Rows are told apart by the file name, or the path as given when two
+      // inputs share a name.
+      const auto name = std::filesystem::path(path).filename();
+      const bool shared_name = std::count_if(args->meshes.begin(), args->meshes.end(), [&](const std::string& other) {
+                                 return std::filesystem::path(other).filename() == name;
+                               }) > 1;
       for (Table1Row& r : table1_rows(mesh, args->options)) {
+        if (shared_name) r.mesh = path;
         if (!flags.quiet) {
           std::printf("  %-4s %6lld viewpoints  coverage %5.1f %%  overlap %5.1f %%  %.2f s\n", r.method.c_str(),
                       static_cast<long long>(r.coverage.viewpoints), r.coverage.coverage_pct, r.coverage.overlap_pct,

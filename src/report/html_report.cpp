@@ -8,6 +8,7 @@
 
 #include <openssl/evp.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <span>
@@ -23,9 +24,16 @@ template <typename T>
 Json blob(std::span<const T> values, const char* dtype) {
   const auto* bytes = reinterpret_cast<const unsigned char*>(values.data());
   const std::size_t n = values.size_bytes();
-  std::string encoded(4 * ((n + 2) / 3), '\0');
-  const int written = n == 0 ? 0 : EVP_EncodeBlock(reinterpret_cast<unsigned char*>(encoded.data()), bytes, static_cast<int>(n));
-  encoded.resize(static_cast<std::size_t>(written));
+  // In chunks of whole 3-byte groups, so no length overflows OpenSSL's int.
+  constexpr std::size_t kChunk = 3 << 20;
+  std::string encoded(4 * ((n + 2) / 3) + 1, '\0');
+  std::size_t out = 0;
+  for (std::size_t at = 0; at < n; at += kChunk) {
+    const std::size_t len = std::min(kChunk, n - at);
+    out += static_cast<std::size_t>(EVP_EncodeBlock(reinterpret_cast<unsigned char*>(encoded.data()) + out, bytes + at,
+                                                    static_cast<int>(len)));
+  }
+  encoded.resize(out);
   return {{"dtype", dtype}, {"count", values.size()}, {"base64", std::move(encoded)}};
 }
 
@@ -91,7 +99,9 @@ Json viewpoint_data(const ViewResult& view, const RobotPlan* robot) {
   std::vector<std::uint8_t> status;
   Json reasons = Json::array();
   for (const Viewpoint& v : view.viewpoints) {
-    angles.push_back(static_cast<float>(robot ? robot->viewpoints[v.cluster].ray_angle_rad : v.ray_angle_rad));
+    // The ray the arm uses; the view stage's where the robot found none.
+    const bool robot_ray = robot && robot->viewpoints[v.cluster].candidate >= 0;
+    angles.push_back(static_cast<float>(robot_ray ? robot->viewpoints[v.cluster].ray_angle_rad : v.ray_angle_rad));
     visibility.push_back(static_cast<float>(v.jet_visibility));
     reasons.push_back(robot ? robot->viewpoints[v.cluster].reason : std::string());
     std::uint8_t s = v.status == ViewStatus::kClear ? 0 : v.status == ViewStatus::kCorrected ? 1 : 2;
@@ -199,14 +209,18 @@ Json plot_data(const Segmentation& seg, CcvtMetric metric) {
 }
 
 // Fills the template's slots. The data goes inside a <script> element, so
-// "</" is written "<\/" (the same JSON string); the bundle must not close it.
+// every '<', '>' and '&' (in JSON they occur only inside strings) is written
+// as a JSON unicode escape: no name or path can end the element or change how the
+// HTML parser reads it. The bundle is checked for the same at build time.
 std::string page(const Json& data) {
-  std::string json = data.dump(-1, ' ', false, Json::error_handler_t::replace);
+  const std::string json = data.dump(-1, ' ', false, Json::error_handler_t::replace);
   std::string escaped;
   escaped.reserve(json.size() + 64);
-  for (std::size_t i = 0; i < json.size(); ++i) {
-    escaped += json[i];
-    if (json[i] == '<' && i + 1 < json.size() && json[i + 1] == '/') escaped += '\\';
+  for (const char c : json) {
+    if (c == '<') escaped += "\\u003c";
+    else if (c == '>') escaped += "\\u003e";
+    else if (c == '&') escaped += "\\u0026";
+    else escaped += c;
   }
   std::string html(detail::report_template());
   const auto fill = [&](std::string_view slot, std::string_view content) {
@@ -230,6 +244,12 @@ Json plan_report_data(const PlanResult& result, const PlanOptions& options, cons
   data["subtitle"] = std::to_string(mesh.num_faces()) + " faces · " + std::string(to_string(result.input.units)) + (result.input.units == Units::kMillimetres ? " (converted to m)" : "") +
                      " · coverpath " + kVersion;
   data["report"] = report;
+  if (mesh.num_faces() > kReportMaxFaces) {
+    // A page this large would not open; the numbers still show.
+    data["mesh_left_out"] = "the part has " + std::to_string(mesh.num_faces()) + " faces, more than the " +
+                            std::to_string(kReportMaxFaces) + " the 3D view takes; open clusters.ply in a mesh viewer";
+    return data;
+  }
   data["mesh"] = mesh_data(mesh);
   if (result.robot) data["part_pose"] = column_major(result.robot->part_pose);
   if (result.segmentation) {

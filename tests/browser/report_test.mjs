@@ -85,6 +85,8 @@ const ball = join(work, 'ball.obj'), egg = join(work, 'egg.obj');
 writeFileSync(ball, icosphereObj(0.03, 3));
 writeFileSync(egg, icosphereObj(0.025, 3, 1.6));
 coverpath('plan', ball, '--units', 'm', '-o', join(work, 'plan'), '-q');
+coverpath('segment', ball, '--units', 'm', '-o', join(work, 'segment'), '-q');
+coverpath('view', ball, '--units', 'm', '--no-jet-visibility', '-o', join(work, 'view'), '-q');
 coverpath('bench', 'table1', ball, egg, '--units', 'm', '-o', join(work, 'table1'), '-q');
 
 const browser = await chromium.launch({
@@ -148,8 +150,17 @@ try {
     worst = Math.max(worst, Math.hypot(tcp[0] - d.tcp[0], tcp[1] - d.tcp[1], tcp[2] - d.tcp[2]));
   }
   check(worst < 1e-6, `nozzle tip at every dwell where the planner put it (worst ${worst.toExponential(2)} m)`);
+  // The part placed by the page's part_pose: each kept viewpoint's tip lands
+  // on the planner's TCP.
+  let worstPose = 0;
+  for (const d of dwells) {
+    const tip = await page.evaluate((c) => window.coverpath.tipInWorld(c), d.cluster);
+    worstPose = Math.max(worstPose, Math.hypot(tip[0] - d.tcp[0], tip[1] - d.tcp[1], tip[2] - d.tcp[2]));
+  }
+  check(worstPose < 1e-5, `the part is placed where the planner placed it (worst tip offset ${worstPose.toExponential(2)} m, float32 data)`);
 
-  // Animation controls.
+  // Animation controls, at real time (no wrap-around within the wait).
+  await page.selectOption('#speed', '1');
   await page.click('#play');
   await page.waitForTimeout(600);
   const t1 = await page.evaluate(() => window.coverpath.time());
@@ -158,9 +169,12 @@ try {
   const t2 = await page.evaluate(() => window.coverpath.time());
   await page.waitForTimeout(300);
   check(await page.evaluate(() => window.coverpath.time()) === t2, 'pause stops it');
-  await page.locator('#time').fill('3');
-  check(Math.abs(await page.evaluate(() => window.coverpath.time()) - 3) < 1e-9, 'the slider sets the time');
-  check((await page.locator('#time-label').textContent()).startsWith('t = 3.00 s'), 'the time label follows');
+  const target = dwells[Math.floor(dwells.length / 2)];
+  const at = Number((target.start_s + target.duration_s / 2).toFixed(2));
+  await page.locator('#time').fill(String(at));
+  check(Math.abs(await page.evaluate(() => window.coverpath.time()) - at) < 1e-9, `the slider sets the time (${at} s)`);
+  const label = await page.locator('#time-label').textContent();
+  check(label.startsWith(`t = ${at.toFixed(2)} s`) && label.includes(`viewpoint ${target.cluster}`), `the time label follows (${label})`);
   await page.click('#fit-cell');
   const cellView = await page.evaluate(() => window.coverpath.pixelStats());
   check(cellView.variance > 50, 'the cell view is not blank');
@@ -179,6 +193,20 @@ try {
   await page.locator('#scene').screenshot({ path: join(work, 'plan', 'report.png') });
   check(requests.every((r) => r === url), `the page fetched nothing but itself (${requests.length} request(s))`);
   check(errors.length === 0, `no errors logged${errors.length ? ': ' + errors.join(' | ') : ''}`);
+
+  // Pages of runs without some stages: they load, clean, with the layers they can have.
+  for (const [run, layers, absent] of [['segment', ['part', 'clusters', 'unreached', 'generators'], ['path', 'robot', 'uncovered']],
+    ['view', ['part', 'clusters', 'generators', 'rays-clear', 'rays-corrected', 'rays-occluded'], ['robot', 'rays-unrecoverable', 'path']]]) {
+    const r = await open(join(work, run, 'report.html'));
+    const have = await r.page.evaluate(() => window.coverpath.layers());
+    check(layers.every((l) => have.includes(l)) && absent.every((l) => !have.includes(l)), `${run} page: layers ${have.join(', ')}`);
+    check((await r.page.evaluate(() => window.coverpath.pixelStats())).variance > 50, `${run} page: canvas is not blank`);
+    check(await r.page.locator('#animation').count() === 0, `${run} page: no robot controls`);
+    if (run === 'view') check(!(await r.page.locator('#metrics').textContent()).includes('Jet visibility'), 'view page without jet visibility shows none');
+    check(r.requests.every((u) => u === r.url), `${run} page fetched nothing but itself`);
+    check(r.errors.length === 0, `${run} page: no errors logged${r.errors.length ? ': ' + r.errors.join(' | ') : ''}`);
+    await r.page.close();
+  }
 
   // The Table I report.
   const t = await open(join(work, 'table1', 'report.html'));

@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 #include <openssl/evp.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstring>
 
 namespace coverpath {
@@ -42,9 +44,11 @@ class HtmlReport : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new test::TempDir();
-    // "</" in the part's path: the data block must not close its <script>.
-    std::filesystem::create_directories(dir_->path() / "x<");
-    path_ = new std::filesystem::path(dir_->path() / "x<" / "script.obj");
+    // "<!--<script>" and "</script" in the part's path: the data block must
+    // neither close its <script> nor put the HTML parser into a state where
+    // the real end tag no longer closes it.
+    std::filesystem::create_directories(dir_->path() / "x<!--<script>" / "y<");
+    path_ = new std::filesystem::path(dir_->path() / "x<!--<script>" / "y<" / "script.obj");
     test::write_obj(*path_, test::make_icosphere(3, 0.03));
     PlanOptions options;
     options.read.units = Units::kMetres;
@@ -162,10 +166,16 @@ TEST_F(HtmlReport, DhParametersReproduceTheFlange) {
 TEST_F(HtmlReport, PageIsSelfContainedAndItsDataCannotCloseTheScript) {
   const std::string html = plan_report_html(*result_, *options_, *report_);
   // Two <script> elements (data, viewer), closed once each, though the part's
-  // path holds "</script".
+  // path holds "<!--<script>" and "</script"; no markup character is left in
+  // the data.
   EXPECT_EQ(occurrences(html, "<script"), 2u);
   EXPECT_EQ(occurrences(html, "</script"), 2u);
-  EXPECT_NE(html.find("x<\\/script.obj"), std::string::npos);
+  EXPECT_EQ(occurrences(html, "<!--"), 0u);
+  std::string lower = html;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  EXPECT_EQ(occurrences(lower, "<script"), 2u);  // nor in the bundle, in any case
+  EXPECT_EQ(occurrences(lower, "</script"), 2u);
+  EXPECT_NE(html.find("x\\u003c!--\\u003cscript\\u003e/y\\u003c/script.obj"), std::string::npos);
   EXPECT_EQ(html.find("/*@COVERPATH_"), std::string::npos);  // every slot filled
   EXPECT_EQ(occurrences(html, "<script src"), 0u);
   EXPECT_EQ(occurrences(html, "<link"), 0u);

@@ -19,12 +19,19 @@ function text(parent, x, y, content, attrs = {}) {
 
 // Round tick steps (1, 2, 5 × 10^k) covering [lo, hi] with about `count` ticks.
 export function niceTicks(lo, hi, count = 5) {
-  if (!(hi > lo)) hi = lo + (lo === 0 ? 1 : Math.abs(lo) * 0.1);
+  // A span below the values' precision would give a step that adds nothing.
+  const floor = Math.max(Math.abs(lo), Math.abs(hi)) * 1e-9 || 1e-12;
+  if (!(hi - lo > floor)) hi = lo + Math.max(floor, lo === 0 ? 1 : Math.abs(lo) * 0.1);
   const raw = (hi - lo) / count;
   const power = Math.pow(10, Math.floor(Math.log10(raw)));
   const step = [1, 2, 5, 10].map((m) => m * power).find((s) => s >= raw);
   const ticks = [];
-  for (let v = Math.ceil(lo / step) * step; v <= hi + step * 1e-9; v += step) ticks.push(Number(v.toPrecision(12)));
+  const first = Math.ceil(lo / step);
+  for (let i = 0; i <= 4 * count + 2; ++i) {
+    const v = (first + i) * step;
+    if (v > hi + step * 1e-9) break;
+    ticks.push(Number(v.toPrecision(12)));
+  }
   return ticks;
 }
 

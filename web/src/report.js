@@ -98,7 +98,10 @@ function segmentationPlots(data) {
 }
 
 function notesSection(report) {
-  const notes = [...((report.input || {}).notes || []), ...((report.robot || {}).warnings || []), ...((report.tour || {}).warnings || [])];
+  const notes = [...((report.input || {}).notes || [])];
+  for (const stage of ['segment', 'tour', 'robot']) notes.push(...((report[stage] || {}).warnings || []).map((w) => `${stage}: ${w}`));
+  const data = window.coverpath.data;
+  if (data && data.mesh_left_out) notes.push(`3D view left out: ${data.mesh_left_out}`);
   if (!notes.length) return null;
   return section('notes', 'Notes', h('ul', {}, ...notes.map((n) => h('li', { text: n }))));
 }
@@ -241,7 +244,14 @@ function table1Section(t1) {
 function main() {
   const state = { playing: false };
   window.coverpath = { ready: false, state };
-  const data = readData();
+  let data;
+  try {
+    data = readData();
+  } catch (e) {
+    document.getElementById('content').append(h('p', { class: 'warning', text: `This report could not read its data (${e.message}). report.json beside it holds the figures.` }));
+    return;
+  }
+  window.coverpath.data = data;
   const content = document.getElementById('content');
   const report = data.report || {};
   document.title = data.title;
@@ -283,6 +293,7 @@ function main() {
     tcpAt: (t) => viewer.robot.tcpAt(t),
     dwells: () => (viewer && viewer.robot ? viewer.robot.spec.dwells : []),
     pixelStats: () => viewer.pixelStats(),
+    tipInWorld: (cluster) => viewer.tipInWorld(cluster),
     select: (face) => { viewer.select(face); showPick(document.getElementById('pick'), data, viewer.selection); },
     statuses: kStatusNames,
     ready: true,

@@ -203,10 +203,15 @@ export class Viewer {
     this.camera = new THREE.PerspectiveCamera(35, 1, 1e-4, 100);
     this.camera.up.set(0, 0, 1);
     this.scene.add(this.camera);
-    this.scene.add(new THREE.HemisphereLight('#ffffff', '#666670', 1.6));
+    const sky = new THREE.HemisphereLight('#ffffff', '#666670', 1.6);
+    sky.position.set(0, 0, 1);  // z up
+    this.scene.add(sky);
+    // A key light that moves with the camera, shining along its view.
     const key = new THREE.DirectionalLight('#ffffff', 1.8);
     key.position.set(0.3, 0.5, 1);
+    key.target.position.set(0, 0, -1);
     this.camera.add(key);
+    this.camera.add(key.target);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
     this.controls.addEventListener('change', () => this.render());
 
@@ -407,6 +412,13 @@ export class Viewer {
 
   render() {
     this.renderer.render(this.scene, this.camera);
+  }
+
+  // A viewpoint's nozzle tip in world coordinates (the part placed).
+  tipInWorld(cluster) {
+    const tips = decode(this.data.viewpoints.tips);
+    const p = new THREE.Vector3(tips[3 * cluster], tips[3 * cluster + 1], tips[3 * cluster + 2]);
+    return p.applyMatrix4(this.partGroup.matrix).toArray();
   }
 
   setTime(t) {

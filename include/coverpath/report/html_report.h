@@ -12,9 +12,14 @@
 #include "coverpath/io/json.h"
 #include "coverpath/pipeline.h"
 
+#include <cstdint>
 #include <string>
 
 namespace coverpath {
+
+//! Parts with more faces get a page without the 3D view (browsers cannot
+//! hold the data), which says so.
+inline constexpr std::int32_t kReportMaxFaces = 4'000'000;
 
 //! The page of a plan run; `report` is the run's report.json.
 std::string plan_report_html(const PlanResult& result, const PlanOptions& options, const Json& report);
