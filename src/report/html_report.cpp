@@ -237,17 +237,18 @@ std::string page(const Json& data) {
 
 }  // namespace
 
-Json plan_report_data(const PlanResult& result, const PlanOptions& options, const Json& report) {
+Json plan_report_data(const PlanResult& result, const PlanOptions& options, const Json& report,
+                      std::int32_t max_faces) {
   const TriMesh& mesh = result.input.mesh;
   Json data;
   data["title"] = result.input.path.filename().string();
   data["subtitle"] = std::to_string(mesh.num_faces()) + " faces · " + std::string(to_string(result.input.units)) + (result.input.units == Units::kMillimetres ? " (converted to m)" : "") +
                      " · coverpath " + kVersion;
   data["report"] = report;
-  if (mesh.num_faces() > kReportMaxFaces) {
+  if (mesh.num_faces() > max_faces) {
     // A page this large would not open; the numbers still show.
     data["mesh_left_out"] = "the part has " + std::to_string(mesh.num_faces()) + " faces, more than the " +
-                            std::to_string(kReportMaxFaces) + " the 3D view takes; open clusters.ply in a mesh viewer";
+                            std::to_string(max_faces) + " the 3D view takes; open clusters.ply in a mesh viewer";
     return data;
   }
   data["mesh"] = mesh_data(mesh);

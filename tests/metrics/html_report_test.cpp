@@ -183,6 +183,16 @@ TEST_F(HtmlReport, PageIsSelfContainedAndItsDataCannotCloseTheScript) {
   EXPECT_EQ(html, plan_report_html(*result_, *options_, *report_));
 }
 
+TEST_F(HtmlReport, TooLargeAPartGetsThePageWithoutThe3dView) {
+  const std::int32_t faces = result_->input.mesh.num_faces();
+  const Json data = plan_report_data(*result_, *options_, *report_, faces - 1);
+  EXPECT_FALSE(data.contains("mesh"));
+  EXPECT_FALSE(data.contains("clusters"));
+  EXPECT_NE(data["mesh_left_out"].get<std::string>().find(std::to_string(faces) + " faces"), std::string::npos);
+  EXPECT_EQ(data["report"], *report_);  // the figures stay
+  EXPECT_TRUE(plan_report_data(*result_, *options_, *report_, faces).contains("mesh"));
+}
+
 TEST_F(HtmlReport, PlanArtifactsIncludeTheReport) {
   test::TempDir out;
   write_plan_artifacts(*result_, *options_, out.path());

@@ -27,7 +27,9 @@ std::string plan_report_html(const PlanResult& result, const PlanOptions& option
 //! The page of `coverpath bench table1`; `table1` is its table1.json.
 std::string table1_report_html(const Json& table1, const std::string& title);
 
-//! The data block of a plan's page, as the viewer reads it (for tests).
-Json plan_report_data(const PlanResult& result, const PlanOptions& options, const Json& report);
+//! The data block of a plan's page, as the viewer reads it (for tests);
+//! parts over `max_faces` get `mesh_left_out` instead of the 3D view's data.
+Json plan_report_data(const PlanResult& result, const PlanOptions& options, const Json& report,
+                      std::int32_t max_faces = kReportMaxFaces);
 
 }  // namespace coverpath
