@@ -36,6 +36,7 @@ if (!args.coverpath || !args.work) {
   console.error('usage: node report_test.mjs --coverpath BIN --work DIR');
   process.exit(2);
 }
+if (Number(process.versions.node.split('.')[0]) < 20) skipOrFail(`node ${process.version} is older than playwright-core 1.66 needs (20)`);
 if (!existsSync(chromiumPath)) skipOrFail(`no chromium at ${chromiumPath}`);
 if (!existsSync(playwrightPath)) skipOrFail(`no playwright-core at ${playwrightPath}`);
 const { chromium } = await import(pathToFileURL(playwrightPath).href);
