@@ -99,21 +99,18 @@ Json viewpoint_data(const ViewResult& view, const RobotPlan* robot) {
   std::vector<std::uint8_t> status;
   Json reasons = Json::array();
   for (const Viewpoint& v : view.viewpoints) {
+    const RobotViewpoint* r = robot ? &robot->viewpoints[v.cluster] : nullptr;
     // The ray the arm uses; the view stage's where the robot found none.
-    const bool robot_ray = robot && robot->viewpoints[v.cluster].candidate >= 0;
-    angles.push_back(static_cast<float>(robot_ray ? robot->viewpoints[v.cluster].ray_angle_rad : v.ray_angle_rad));
+    angles.push_back(static_cast<float>(r && r->candidate >= 0 ? r->ray_angle_rad : v.ray_angle_rad));
     visibility.push_back(static_cast<float>(v.jet_visibility));
-    reasons.push_back(robot ? robot->viewpoints[v.cluster].reason : std::string());
+    reasons.push_back(r ? r->reason : std::string());
     std::uint8_t s = v.status == ViewStatus::kClear ? 0 : v.status == ViewStatus::kCorrected ? 1 : 2;
     Eigen::Vector3d tip = v.position;
-    if (robot) {
-      const RobotViewpoint& r = robot->viewpoints[v.cluster];
-      if (r.status == RobotStatus::kUnrecoverable) {
-        if (s != 2) s = 3;
-      } else {
-        s = r.status == RobotStatus::kCorrected ? 1 : 0;
-        tip = r.chosen_position;
-      }
+    if (r && r->status == RobotStatus::kUnrecoverable) {
+      if (s != 2) s = 3;
+    } else if (r) {
+      s = r->status == RobotStatus::kCorrected ? 1 : 0;
+      tip = r->chosen_position;
     }
     push(tips, tip);
     push(targets, v.surface_point);
@@ -157,8 +154,8 @@ Json obstacle_data(const Obstacle& o) {
   return j;
 }
 
-Json robot_data(const RobotPlan& plan, const TriMesh& part, const Cell& given_cell) {
-  const Cell cell = place_part(part, given_cell).cell;
+Json robot_data(const RobotPlan& plan, const Cell& given_cell) {
+  const Cell cell = with_holder(given_cell);
   Json dh = {{"d", Json::array()}, {"a", Json::array()}, {"alpha", Json::array()}};
   for (int j = 0; j < 6; ++j) {
     // At q = 0 the DH transform is Tz(d) Tx(a) Rx(alpha).
@@ -174,8 +171,7 @@ Json robot_data(const RobotPlan& plan, const TriMesh& part, const Cell& given_ce
   Json obstacles = Json::array();
   for (const Obstacle& o : cell.obstacles) obstacles.push_back(obstacle_data(o));
   std::vector<double> times, positions;
-  for (const double t : sample_times(plan.moves, kTrajectoryPointGapS)) {
-    const JointState s = sample(plan.moves, t);
+  for (const auto& [t, s] : trajectory_points(plan)) {
     times.push_back(t);
     positions.insert(positions.end(), s.position.data(), s.position.data() + 6);
   }
@@ -261,7 +257,7 @@ Json plan_report_data(const PlanResult& result, const PlanOptions& options, cons
   }
   if (result.tour) data["path"] = path_data(*result.tour);
   if (result.view) data["viewpoints"] = viewpoint_data(*result.view, result.robot ? &*result.robot : nullptr);
-  if (result.robot) data["robot"] = robot_data(*result.robot, mesh, options.cell);
+  if (result.robot) data["robot"] = robot_data(*result.robot, options.cell);
   return data;
 }
 

@@ -20,13 +20,18 @@ const std::array<const char*, 6>& ur_joint_names() {
   return names;
 }
 
+std::vector<TrajectoryPoint> trajectory_points(const RobotPlan& plan) {
+  std::vector<TrajectoryPoint> points;
+  for (const double t : sample_times(plan.moves, kTrajectoryPointGapS)) points.push_back({t, sample(plan.moves, t)});
+  return points;
+}
+
 Json trajectory_to_json(const RobotPlan& plan, const Cell& cell) {
   Json j;
   j["header"] = {{"frame_id", "base"}};
   j["joint_names"] = ur_joint_names();
   Json points = Json::array();
-  for (const double t : sample_times(plan.moves, kTrajectoryPointGapS)) {
-    const JointState s = sample(plan.moves, t);
+  for (const auto& [t, s] : trajectory_points(plan)) {
     points.push_back({{"positions", joints_json(s.position)},
                       {"velocities", joints_json(s.velocity)},
                       {"accelerations", joints_json(s.acceleration)},
@@ -48,8 +53,7 @@ std::string trajectory_csv(const RobotPlan& plan) {
   for (const char* name : ur_joint_names()) out += std::string(",") + name;
   out += "\n";
   char buffer[64];
-  for (const double t : sample_times(plan.moves, kTrajectoryPointGapS)) {
-    const JointState s = sample(plan.moves, t);
+  for (const auto& [t, s] : trajectory_points(plan)) {
     std::snprintf(buffer, sizeof buffer, "%.6f", t);
     out += buffer;
     for (int k = 0; k < 6; ++k) {

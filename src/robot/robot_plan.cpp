@@ -157,11 +157,8 @@ Eigen::Isometry3d flange_for_tcp(const Cell& cell, const Eigen::Isometry3d& tcp)
   return tcp * Eigen::Translation3d(0.0, 0.0, -cell.tool.length_m);
 }
 
-PlacedPart place_part(const TriMesh& part, const Cell& given_cell) {
-  PlacedPart placed;
-  placed.cell = given_cell;
-  Cell& cell = placed.cell;
-  placed.part_pose = cell.part_pose(part.bounding_box().min(), part.bounding_box().max());
+Cell with_holder(const Cell& given_cell) {
+  Cell cell = given_cell;
   if (cell.holder && cell.part_position_m.z() > 1e-3) {
     Obstacle holder;
     holder.name = "holder";
@@ -169,6 +166,13 @@ PlacedPart place_part(const TriMesh& part, const Cell& given_cell) {
     holder.pose.translation() = Eigen::Vector3d(cell.part_position_m.x(), cell.part_position_m.y(), 0.5 * holder.size.z());
     cell.obstacles.push_back(holder);
   }
+  return cell;
+}
+
+PlacedPart place_part(const TriMesh& part, const Cell& given_cell) {
+  PlacedPart placed;
+  placed.cell = with_holder(given_cell);
+  placed.part_pose = placed.cell.part_pose(part.bounding_box().min(), part.bounding_box().max());
   Vertices moved = (part.vertices() * placed.part_pose.linear().transpose()).rowwise() +
                    placed.part_pose.translation().transpose();
   placed.part_in_base = TriMesh(moved, part.faces());

@@ -15,9 +15,17 @@ export function readData(doc = document) {
   return JSON.parse(node.textContent);
 }
 
-// A typed array from a blob written by the C++ side (html_report.cpp).
+const decoded = new WeakMap();  // blob object -> its typed array (read-only to callers)
+
+// A typed array from a blob written by the C++ side (html_report.cpp),
+// decoded once per blob.
 export function decode(blob) {
   if (!blob) return null;
+  if (!decoded.has(blob)) decoded.set(blob, decodeBase64(blob));
+  return decoded.get(blob);
+}
+
+function decodeBase64(blob) {
   const Type = kArrayTypes[blob.dtype];
   if (!Type) throw new Error(`report.html: unknown array type ${blob.dtype}`);
   const text = atob(blob.base64);

@@ -145,25 +145,17 @@ function showPick(box, data, selection) {
   const rows = [['face', String(selection.face)], ['cluster', String(c)]];
   const p = data.plots;
   if (p && p.cluster_areas) {
-    const area = decodeCached(p, 'cluster_areas')[c];
+    const area = decode(p.cluster_areas)[c];
     rows.push(['area', `${fmt(area * 1e6)} mm² (${fmt(area / p.sigma_e)} σe)`]);
   }
   const v = data.viewpoints;
   if (v) {
-    rows.push(['viewpoint', kStatusNames[decodeCached(v, 'status')[c]]]);
-    rows.push(['ray angle', `${fmt((decodeCached(v, 'ray_angle_rad')[c] * 180) / Math.PI)}°`]);
-    if (v.jet_visibility_computed) rows.push(['jet visibility', `${fmt(100 * decodeCached(v, 'jet_visibility')[c])} %`]);
+    rows.push(['viewpoint', kStatusNames[decode(v.status)[c]]]);
+    rows.push(['ray angle', `${fmt((decode(v.ray_angle_rad)[c] * 180) / Math.PI)}°`]);
+    if (v.jet_visibility_computed) rows.push(['jet visibility', `${fmt(100 * decode(v.jet_visibility)[c])} %`]);
     if (v.reasons[c]) rows.push(['reason', v.reasons[c]]);
   }
   box.append(table(['', ''], rows, 'pick'));
-}
-
-const decoded = new WeakMap();
-function decodeCached(owner, key) {
-  if (!decoded.has(owner)) decoded.set(owner, {});
-  const cache = decoded.get(owner);
-  if (!cache[key]) cache[key] = decode(owner[key]);
-  return cache[key];
 }
 
 function animationControls(viewer, state) {

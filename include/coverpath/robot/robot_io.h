@@ -8,6 +8,7 @@
 #include "coverpath/robot/robot_plan.h"
 
 #include <string>
+#include <vector>
 
 namespace coverpath {
 
@@ -16,6 +17,14 @@ const std::array<const char*, 6>& ur_joint_names();
 
 //! Time between published trajectory points at most (s).
 inline constexpr double kTrajectoryPointGapS = 0.1;
+
+//! The published points of the plan's trajectory: its moves sampled at
+//! sample_times(moves, kTrajectoryPointGapS).
+struct TrajectoryPoint {
+  double time_s = 0.0;
+  JointState state;
+};
+std::vector<TrajectoryPoint> trajectory_points(const RobotPlan& plan);
 
 Json trajectory_to_json(const RobotPlan& plan, const Cell& cell);
 std::string trajectory_csv(const RobotPlan& plan);

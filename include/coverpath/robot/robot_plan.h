@@ -62,6 +62,10 @@ struct PlacedPart {
 };
 PlacedPart place_part(const TriMesh& part, const Cell& cell);
 
+//! The cell with its part holder added to the obstacles (sized by the
+//! placement alone; place_part's cell).
+Cell with_holder(const Cell& cell);
+
 //! Throws CellError when the arm at home collides with the placed part or the
 //! cell (cheap; run it before the expensive stages).
 void check_cell(const TriMesh& part, bool part_closed, const Cell& cell);
