@@ -11,7 +11,7 @@ JOBS      ?= 2
 DEMO_OUT  ?= demo-out
 CLI       := $(BUILD)/apps/cli/coverpath
 
-.PHONY: all deps build demo test test-asan bench install clean
+.PHONY: all deps build demo test test-asan bench mutants install clean
 
 all: build
 
@@ -37,6 +37,13 @@ test-asan: deps
 
 bench: build
 	@for b in $(BUILD)/benchmarks/bench_*; do echo "== $$b"; COVERPATH_TEST_MESHES=$${COVERPATH_TEST_MESHES:-../shared/meshes} $$b; done
+
+# Mutation check (not in CI: it rebuilds a scratch copy once per mutant). Runs
+# the one-line bugs of tests/mutants.txt, ONLY="m01 m05" for some; the scratch
+# copy is in /tmp/coverpath-mutants unless MUTANTS_DIR says. docs/testing.md.
+mutants: deps
+	@COVERPATH_TEST_MESHES=$${COVERPATH_TEST_MESHES:-../shared/meshes} scripts/mutants --jobs $(JOBS) \
+	  $(if $(ONLY),--only "$(ONLY)") $(if $(MUTANTS_DIR),--scratch "$(MUTANTS_DIR)")
 
 install: build
 	@cmake --install $(BUILD) --prefix $(or $(PREFIX),/usr/local)
