@@ -17,6 +17,7 @@ add_executable(coverpath_tests
   cli/cli_test.cpp
   segment/ccvt_test.cpp
   geodesic/exact_geodesic_test.cpp
+  geodesic/cluster_geodesics_test.cpp
   tour/tsp_test.cpp
   tour/coverage_tour_test.cpp
   view/candidate_rays_test.cpp

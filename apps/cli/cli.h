@@ -16,6 +16,7 @@ namespace coverpath::cli {
 struct GlobalFlags {
   int verbosity = 0;  // -v, -vv
   bool quiet = false;
+  int threads = 0;  // --threads: worker threads (0: every core)
 };
 
 // A progress bar on stderr, drawn only for a terminal, without --quiet, and

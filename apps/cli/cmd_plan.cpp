@@ -94,7 +94,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     command->add_flag("--open", args->open, "Plan an open path instead of a closed tour");
     command->add_option("--start", args->start,
                         "Open path: where it starts, a cluster id or a point x,y,z in metres (nearest generator)");
-    command->add_option("--tour-time-s", args->tour.time_budget_s, "Tour search budget per part in seconds (default 0.5)")
+    command->add_option("--tour-time-s", args->tour.time_budget_s, "Wall-time safety net of the tour search per part in seconds (default 10); the search's fixed work decides unless this cuts it")
         ->check(CLI::PositiveNumber);
   }
   return [args, &flags, stages, name, robot]() {

@@ -7,10 +7,12 @@
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <tbb/global_control.h>
 
 #include <cstdio>
 #include <exception>
 #include <new>
+#include <optional>
 
 int main(int argc, char** argv) {
   using namespace coverpath;
@@ -26,6 +28,8 @@ int main(int argc, char** argv) {
   cli::GlobalFlags flags;
   app.add_flag("-v,--verbose", flags.verbosity, "More log output on stderr (-vv for debug)");
   app.add_flag("-q,--quiet", flags.quiet, "No progress bars and only errors on stderr");
+  app.add_option("-j,--threads", flags.threads, "Worker threads (default: every core; the output is the same for any)")
+      ->check(CLI::NonNegativeNumber);
 
   std::vector<std::pair<CLI::App*, cli::Runner>> commands;
   auto add = [&](auto factory) {
@@ -56,6 +60,10 @@ int main(int argc, char** argv) {
                     : flags.verbosity >= 2 ? spdlog::level::debug
                     : flags.verbosity == 1 ? spdlog::level::info
                                            : spdlog::level::warn);
+
+  // Results never depend on the thread count, only the wall time does.
+  std::optional<tbb::global_control> threads;
+  if (flags.threads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, flags.threads);
 
   try {
     for (auto& [command, run] : commands) {

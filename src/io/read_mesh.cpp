@@ -48,6 +48,9 @@ std::string format_number(double x) {
 std::uintmax_t check_file(const fs::path& path) {
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
+  if (ec == std::errc::permission_denied) {
+    fail(ErrorKind::kFileUnreadable, path, "cannot be reached: permission denied on a folder of its path");
+  }
   if (ec || !fs::exists(status)) fail(ErrorKind::kFileNotFound, path, "no such file; check the path");
   if (fs::is_directory(status)) fail(ErrorKind::kNotAFile, path, "is a directory, not a mesh file");
   if (!fs::is_regular_file(status)) fail(ErrorKind::kNotAFile, path, "is not a regular file (a device, pipe or socket)");

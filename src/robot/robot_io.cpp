@@ -112,6 +112,7 @@ Json robot_report(const RobotPlan& plan, const Cell& cell) {
           {"kept_viewpoints", plan.order.size()},
           {"transitions", {{"straight", plan.transitions_straight}, {"detour", plan.transitions_planned},
                            {"failed", plan.transitions_failed}, {"ompl_runs", plan.transitions_searched},
+                           {"ompl_time_limited", plan.searches_time_limited},
                            {"ompl_seconds", plan.seconds_search}}},
           {"sequence_cost_s", plan.dp_cost_s},
           {"execution_s", plan.execution_s},

@@ -144,6 +144,7 @@ Transition searched_transition(const CollisionChecker& checker, const Cell& cell
   detail::JointPlan p = detail::plan_joint_motion(checker, cell.robot, a, b, cell.check_step_rad, cell.planner_time_s, seed);
   out.found = p.solved;
   out.search_seconds = p.seconds;
+  out.time_limited = p.time_limited;
   out.waypoints = std::move(p.waypoints);
   return out;
 }
@@ -361,6 +362,7 @@ RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& vi
     }
     if (tr.searched) {
       ++plan.transitions_searched;
+      plan.searches_time_limited += tr.time_limited;
       plan.seconds_search += tr.search_seconds;
     }
     if (!tr.found) return false;
@@ -426,6 +428,11 @@ RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& vi
   if (plan.unrecoverable > 0) {
     plan.warnings.push_back(std::to_string(plan.unrecoverable) + " of " + std::to_string(m) +
                             " viewpoints are unrecoverable and left out (see viewpoints.json 'reason')");
+  }
+  if (plan.searches_time_limited > 0) {
+    plan.warnings.push_back(std::to_string(plan.searches_time_limited) + " motion search(es) ran into the cell's " +
+                            "planner_time_s safety net before their check budget: this plan may differ from a run " +
+                            "on a less busy machine; raise planner_time_s for a reproducible plan");
   }
   plan.collision_checks = checker.checks();
   plan.collision_seconds = checker.seconds();

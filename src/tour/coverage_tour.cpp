@@ -202,6 +202,12 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
     part.gap_pct = r.gap_pct;
     part.kicks = r.kicks;
     part.budget_hit = r.budget_hit;
+    if (r.budget_hit) {
+      tour.warnings.push_back("part " + std::to_string(p) + ": the tour search ran out of its --tour-time-s (" +
+                              std::to_string(options.time_budget_s) + " s) before its fixed amount of work, so this "
+                              "tour may differ on a slower or busier machine; raise --tour-time-s for a reproducible "
+                              "tour");
+    }
     tour.length_m += r.length;
     tour.lower_bound_m += r.lower_bound;
     tour.order.insert(tour.order.end(), part.order.begin(), part.order.end());

@@ -324,7 +324,8 @@ double tour_length(const CostMatrix& cost, const std::vector<std::int32_t>& orde
   return length;
 }
 
-double held_karp_bound(const CostMatrix& cost, double upper, int iterations, double time_budget_s) {
+double held_karp_bound(const CostMatrix& cost, double upper, int iterations, double time_budget_s, bool* budget_hit) {
+  if (budget_hit != nullptr) *budget_hit = false;
   const auto start = Clock::now();
   const auto n = static_cast<std::int32_t>(cost.rows());
   if (n <= 1) return 0.0;
@@ -336,7 +337,10 @@ double held_karp_bound(const CostMatrix& cost, double upper, int iterations, dou
   double lambda = 2.0;
   int since_improvement = 0;
   for (int it = 0; it < iterations; ++it) {
-    if (it > 0 && std::chrono::duration<double>(Clock::now() - start).count() > time_budget_s) break;
+    if (it > 0 && std::chrono::duration<double>(Clock::now() - start).count() > time_budget_s) {
+      if (budget_hit != nullptr) *budget_hit = true;
+      break;
+    }
     // Minimum spanning tree on nodes 1..n-1 (Prim, dense), costs c + π_i + π_j.
     std::fill(in_tree.begin(), in_tree.end(), 0);
     std::fill(degree.begin(), degree.end(), 0);
@@ -475,7 +479,9 @@ TspResult solve_tsp(const CostMatrix& input, const TspOptions& options) {
   }
   result.order = std::move(best);
   result.length = tour_length(input, result.order, options.closed);
-  result.lower_bound = held_karp_bound(d, best_length, 300, std::max(1.0, 2.0 * options.time_budget_s));
+  bool bound_cut = false;
+  result.lower_bound = held_karp_bound(d, best_length, 300, std::max(1.0, 2.0 * options.time_budget_s), &bound_cut);
+  result.budget_hit = result.budget_hit || bound_cut;
   // Open paths: the bound is on the augmented instance. Without a start its
   // optimum is the path's optimum; with one, every tour pays `big` exactly
   // once (the dummy's edge to the path's other end), so subtract it.

@@ -5,8 +5,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
 #include <string>
 
 namespace coverpath {
@@ -19,10 +24,10 @@ struct CliRun {
   std::string out, err;
 };
 
-CliRun run(const std::string& args, const test::TempDir& dir) {
+CliRun run(const std::string& args, const test::TempDir& dir, const std::string& prefix = "") {
   const fs::path out = dir / ".stdout", err = dir / ".stderr";
-  const std::string command =
-      test::cli_path().string() + " " + args + " > " + out.string() + " 2> " + err.string() + " < /dev/null";
+  const std::string command = prefix + test::cli_path().string() + " " + args + " > " + out.string() + " 2> " +
+                              err.string() + " < /dev/null";
   const int status = std::system(command.c_str());
   CliRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
@@ -31,6 +36,12 @@ CliRun run(const std::string& args, const test::TempDir& dir) {
   fs::remove(out);
   fs::remove(err);
   return r;
+}
+
+// As `run`, but as user nobody when the suite runs as root, where file
+// permissions stop nothing (util-linux's setpriv drops the rights).
+CliRun run_as_nobody(const std::string& args, const test::TempDir& dir) {
+  return run(args, dir, "setpriv --reuid=65534 --regid=65534 --clear-groups ");
 }
 
 class Cli : public ::testing::Test {
@@ -87,6 +98,79 @@ TEST_F(Cli, BadInputsGetDistinctCodesAndNoOutput) {
   EXPECT_EQ(units.code, exit_code(ErrorKind::kUsage));
 }
 
+// docs/cli.md's exit codes, as the numbers a script would test for: each one
+// the tool really returns for the case the table names. The table in the doc
+// and the error kinds' names must say the same.
+TEST_F(Cli, ExitCodesAreTheDocumentedNumbers) {
+  std::map<std::string, int> documented;
+  {
+    std::istringstream doc(test::read_text(fs::path(COVERPATH_SOURCE_DIR) / "docs" / "cli.md"));
+    const std::regex row(R"(^\| (\d+) \| `([a-z_]+)` \|)");
+    for (std::string line; std::getline(doc, line);) {
+      std::smatch m;
+      if (std::regex_search(line, m, row)) documented[m[2]] = std::stoi(m[1]);
+    }
+  }
+  const std::map<std::string, int> expected{
+      {"internal", 1},         {"usage", 2},           {"file_not_found", 10}, {"not_a_file", 11},
+      {"file_unreadable", 12}, {"unsupported_format", 13}, {"malformed_file", 14}, {"size_limit", 15},
+      {"invalid_mesh", 16},    {"empty_mesh", 17},     {"output_exists", 20},  {"output_failed", 21},
+      {"invalid_option", 22},  {"bad_cell", 23}};
+  EXPECT_EQ(documented, expected) << "docs/cli.md's exit-code table changed: scripts depend on these numbers";
+  for (const ErrorKind kind :
+       {ErrorKind::kInternal, ErrorKind::kUsage, ErrorKind::kFileNotFound, ErrorKind::kNotAFile,
+        ErrorKind::kFileUnreadable, ErrorKind::kUnsupportedFormat, ErrorKind::kMalformedFile, ErrorKind::kSizeLimit,
+        ErrorKind::kInvalidMesh, ErrorKind::kEmptyMesh, ErrorKind::kOutputExists, ErrorKind::kOutputFailed,
+        ErrorKind::kInvalidOption, ErrorKind::kBadCell}) {
+    ASSERT_TRUE(expected.count(to_string(kind))) << to_string(kind);
+    EXPECT_EQ(exit_code(kind), expected.at(to_string(kind))) << to_string(kind);
+  }
+
+  // Each case as a user meets it.
+  test::write_stl_binary(dir / "part.stl", test::make_icosphere(2, 20.0));
+  test::write_text(dir / "empty.stl", "");
+  test::write_text(dir / "notes.txt", "hello");
+  test::write_text(dir / "cut.stl", "solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n");
+  test::write_text(dir / "huge.off", "OFF\n100000000000 1 0\n0 0 0\n");
+  test::write_text(dir / "index.ply",
+                   "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                   "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
+  test::write_text(dir / "cell.yaml", "tool: {lenght: 0.2}\n");
+  test::write_text(dir / "a-file", "x");
+  fs::create_directory(dir / "adir");
+  fs::create_directory(dir / "full");
+  test::write_text(dir / "full" / "x", "x");
+  const std::string part = (dir / "part.stl").string(), out = " -o " + (dir / "out").string();
+  const std::pair<std::string, int> cases[] = {
+      {"--version", 0},
+      {"frobnicate", 2},
+      {"plan " + part, 2},  // no -o
+      {"plan " + (dir / "missing.ply").string() + out, 10},
+      {"plan " + (dir / "adir").string() + out, 11},
+      {"plan " + (dir / "notes.txt").string() + out, 13},
+      {"plan " + (dir / "cut.stl").string() + out, 14},
+      {"plan " + (dir / "huge.off").string() + out, 15},
+      {"plan " + (dir / "index.ply").string() + out, 16},
+      {"plan " + (dir / "empty.stl").string() + out, 17},
+      {"plan " + part + " -o " + (dir / "full").string(), 20},
+      {"plan " + part + " -o " + (dir / "a-file").string(), 21},
+      {"plan --start 1 " + part + out, 22},
+      {"robot --cell " + (dir / "cell.yaml").string() + " " + part + out, 23},
+  };
+  for (const auto& [args, code] : cases) {
+    const CliRun r = run(args, dir);
+    EXPECT_EQ(r.code, code) << "coverpath " << args << "\n" << r.err;
+  }
+  // 12: permissions stop reads only for a user without root's override.
+  fs::permissions(dir.path(), fs::perms::owner_all | fs::perms::group_exec | fs::perms::others_exec);
+  test::write_stl_binary(dir / "locked.stl", test::make_cube());
+  fs::permissions(dir / "locked.stl", fs::perms::none);
+  const CliRun locked =
+      ::geteuid() == 0 ? run_as_nobody("info " + (dir / "locked.stl").string(), dir) : run("info " + (dir / "locked.stl").string(), dir);
+  EXPECT_EQ(locked.code, 12) << locked.err;
+  EXPECT_NE(locked.err.find("locked.stl"), std::string::npos) << locked.err;
+}
+
 TEST_F(Cli, PlanWritesReportAndRefusesNonEmptyOut) {
   test::write_stl_binary(dir / "part.stl", test::make_icosphere(2, 20.0));
   const std::string out = (dir / "out").string();
@@ -124,8 +208,14 @@ TEST_F(Cli, PlanWritesReportAndRefusesNonEmptyOut) {
   const CliRun again = run("plan " + (dir / "part.stl").string() + " -o " + out, dir);
   EXPECT_EQ(again.code, exit_code(ErrorKind::kOutputExists));
   EXPECT_NE(again.err.find("--force"), std::string::npos) << again.err;
+  // --force writes into the folder: its own files are replaced whole, other
+  // files are left alone.
+  test::write_text(dir / "out" / "notes.txt", "the operator's notes");
+  test::write_text(dir / "out" / "report.json", "not json");
   const CliRun forced = run("plan --force " + (dir / "part.stl").string() + " -o " + out, dir);
   EXPECT_EQ(forced.code, 0) << forced.err;
+  EXPECT_EQ(test::read_text(dir / "out" / "notes.txt"), "the operator's notes");
+  EXPECT_EQ(nlohmann::json::parse(test::read_text(dir / "out" / "report.json"))["tool"], "coverpath");
   // No temporary files left behind.
   for (const auto& e : fs::directory_iterator(dir / "out")) {
     EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
@@ -223,6 +313,100 @@ TEST_F(Cli, ViewWritesOneViewpointPerClusterWithEveryKey) {
   const CliRun bad = run("view --force --cap-angle 2 " + (dir / "part.stl").string() + " -o " + out, dir);
   EXPECT_EQ(bad.code, exit_code(ErrorKind::kInvalidOption)) << bad.err;
   EXPECT_NE(bad.err.find("--cap-angle"), std::string::npos) << bad.err;
+}
+
+// The wall times docs/artifacts.md lists (every other byte is reproducible).
+void drop_wall_times(nlohmann::json& j) {
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end();) {
+      const std::string& key = it.key();
+      if (key == "timings_s" || key == "seconds" || key == "checks_per_second" ||
+          (key.size() > 8 && key.compare(key.size() - 8, 8, "_seconds") == 0)) {
+        it = j.erase(it);
+      } else {
+        drop_wall_times(*it);
+        ++it;
+      }
+    }
+  } else if (j.is_array()) {
+    for (auto& e : j) drop_wall_times(e);
+  }
+}
+
+// Two output folders hold the same artifacts, byte for byte but for the wall
+// times in report.json and in the copy report.html embeds.
+void expect_same_artifacts(const fs::path& a, const fs::path& b) {
+  std::set<std::string> names_a, names_b;
+  for (const auto& e : fs::directory_iterator(a)) names_a.insert(e.path().filename().string());
+  for (const auto& e : fs::directory_iterator(b)) names_b.insert(e.path().filename().string());
+  ASSERT_EQ(names_a, names_b);
+  const std::string open_data = "<script type=\"application/json\" id=\"coverpath-data\">";
+  for (const std::string& name : names_a) {
+    SCOPED_TRACE(name);
+    std::string x = test::read_text(a / name), y = test::read_text(b / name);
+    if (name == "report.json") {
+      auto jx = nlohmann::json::parse(x), jy = nlohmann::json::parse(y);
+      drop_wall_times(jx);
+      drop_wall_times(jy);
+      EXPECT_TRUE(jx == jy) << nlohmann::json::diff(jx, jy).dump().substr(0, 2000);
+    } else if (name == "report.html") {
+      const std::size_t bx = x.find(open_data), by = y.find(open_data);
+      ASSERT_NE(bx, std::string::npos);
+      ASSERT_NE(by, std::string::npos);
+      const std::size_t ex = x.find("</script>", bx), ey = y.find("</script>", by);
+      auto jx = nlohmann::json::parse(x.substr(bx + open_data.size(), ex - bx - open_data.size()));
+      auto jy = nlohmann::json::parse(y.substr(by + open_data.size(), ey - by - open_data.size()));
+      drop_wall_times(jx);
+      drop_wall_times(jy);
+      EXPECT_TRUE(jx == jy) << nlohmann::json::diff(jx, jy).dump().substr(0, 2000);
+      EXPECT_TRUE(x.substr(0, bx) == y.substr(0, by)) << "the page before the data block differs";
+      EXPECT_TRUE(x.substr(ex) == y.substr(ey)) << "the page after the data block differs";
+    } else {
+      EXPECT_TRUE(x == y) << "differs (" << x.size() << " and " << y.size() << " bytes)";
+    }
+  }
+}
+
+// docs/artifacts.md: the same input and seed give the same bytes, for any
+// thread count. The Bunny through every stage, on one thread and on two.
+TEST_F(Cli, PlanArtifactsAreByteIdenticalOnOneAndTwoThreads) {
+  const fs::path catalogue = test::catalogue_dir();
+  if (catalogue.empty()) GTEST_SKIP() << test::kNoCatalogue;
+  const std::string bunny = (catalogue / "bun_zipper.ply").string();
+  const CliRun one = run("-q --threads 1 plan " + bunny + " -o " + (dir / "one").string(), dir);
+  ASSERT_EQ(one.code, 0) << one.err;
+  const CliRun two = run("-q --threads 2 plan " + bunny + " -o " + (dir / "two").string(), dir);
+  ASSERT_EQ(two.code, 0) << two.err;
+  expect_same_artifacts(dir / "one", dir / "two");
+  // And the comparison can fail: a different seed is a different plan.
+  const CliRun other = run("-q plan --seed 2 " + bunny + " -o " + (dir / "seed2").string(), dir);
+  ASSERT_EQ(other.code, 0) << other.err;
+  EXPECT_NE(test::read_text(dir / "one" / "segmentation.json"), test::read_text(dir / "seed2" / "segmentation.json"));
+}
+
+// docs/view.md: every catalogue mesh runs through `coverpath view`, with one
+// viewpoint per cluster and a status for each.
+TEST_F(Cli, EveryCatalogueMeshRunsThroughView) {
+  const fs::path catalogue = test::catalogue_dir();
+  if (catalogue.empty()) GTEST_SKIP() << test::kNoCatalogue;
+  int meshes = 0;
+  for (const fs::path& path : test::catalogue_meshes(catalogue)) {
+    const std::string name = path.filename().string();
+    SCOPED_TRACE(name);
+    const fs::path out = dir / ("view-" + name);
+    const CliRun r = run("-q view " + path.string() + " -o " + out.string(), dir);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto v = nlohmann::json::parse(test::read_text(out / "viewpoints.json"));
+    const auto report = nlohmann::json::parse(test::read_text(out / "report.json"));
+    const auto clusters = report["segment"]["num_clusters"].get<std::size_t>();
+    EXPECT_EQ(v["viewpoints"].size(), clusters);
+    EXPECT_EQ(report["view"]["clear"].get<std::size_t>() + report["view"]["corrected"].get<std::size_t>() +
+                  report["view"]["occluded"].get<std::size_t>(),
+              clusters);
+    ++meshes;
+    fs::remove_all(out);
+  }
+  EXPECT_GE(meshes, 43);
 }
 
 }  // namespace

@@ -43,7 +43,15 @@ TEST(Artifacts, OutputDirRules) {
   } catch (const OutputError& e) {
     EXPECT_EQ(e.kind(), ErrorKind::kOutputExists);
   }
+  // --force: the folder is taken as it is; files of other names stay, a
+  // file of the same name is replaced whole when it is written.
+  test::write_text(dir / "new" / "nested" / "report.json", "stale, and longer than what replaces it");
   EXPECT_NO_THROW(prepare_output_dir(dir / "new" / "nested", true));
+  EXPECT_EQ(test::read_text(dir / "new" / "nested" / "x"), "x");
+  EXPECT_EQ(test::read_text(dir / "new" / "nested" / "report.json"), "stale, and longer than what replaces it");
+  write_file_atomic(dir / "new" / "nested" / "report.json", "{}\n");
+  EXPECT_EQ(test::read_text(dir / "new" / "nested" / "report.json"), "{}\n");
+  EXPECT_EQ(test::read_text(dir / "new" / "nested" / "x"), "x");
   test::write_text(dir / "plain", "x");
   EXPECT_THROW(prepare_output_dir(dir / "plain", true), OutputError);
 }

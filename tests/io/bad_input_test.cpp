@@ -7,9 +7,12 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstring>
+#include <functional>
 #include <limits>
 
 namespace coverpath {
@@ -54,11 +57,41 @@ TEST_F(BadInput, FifoDoesNotHang) {
   expect_error(dir / "pipe.stl", ErrorKind::kNotAFile, "not a regular file");
 }
 
+// Runs `check` as an unprivileged user when the suite runs as root (where
+// file permissions stop nothing), in a child process so the suite keeps its
+// rights: the child exits 0 when every expectation held.
+void as_unprivileged_user(const std::function<void()>& check) {
+  if (::geteuid() != 0) {
+    check();
+    return;
+  }
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0) << std::strerror(errno);
+  if (child == 0) {
+    if (::setgid(65534) != 0 || ::setuid(65534) != 0) ::_exit(3);
+    check();
+    ::_exit(::testing::Test::HasFailure() ? 1 : 0);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "expectations failed as user nobody (3: could not drop privileges)";
+}
+
 TEST_F(BadInput, Unreadable) {
-  if (::geteuid() == 0) GTEST_SKIP() << "running as root: file permissions do not stop reads";
+  fs::permissions(dir.path(), fs::perms::owner_all | fs::perms::group_exec | fs::perms::others_exec);
   test::write_ply_binary(dir / "locked.ply", test::make_cube());
   fs::permissions(dir / "locked.ply", fs::perms::none);
-  expect_error(dir / "locked.ply", ErrorKind::kFileUnreadable, "cannot be opened");
+  // A folder on the path that may not be searched: the file exists, so it is
+  // unreadable, not missing.
+  fs::create_directory(dir / "closed");
+  test::write_ply_binary(dir / "closed" / "part.ply", test::make_cube());
+  fs::permissions(dir / "closed", fs::perms::none);
+  as_unprivileged_user([&] {
+    expect_error(dir / "locked.ply", ErrorKind::kFileUnreadable, "cannot be opened");
+    expect_error(dir / "closed" / "part.ply", ErrorKind::kFileUnreadable, "permission");
+  });
+  fs::permissions(dir / "closed", fs::perms::owner_all);  // so TempDir can remove it
 }
 
 TEST_F(BadInput, EmptyFile) {
@@ -159,7 +192,7 @@ TEST_F(BadInput, BrokenAsciiFiles) {
   test::write_text(dir / "short.ply",
                    "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
                    "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0 3 0 1\n");
-  expect_error(dir / "short.ply", ErrorKind::kMalformedFile, "");
+  expect_error(dir / "short.ply", ErrorKind::kMalformedFile, "not a valid ply file");
   test::write_text(dir / "line.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n");
   expect_error(dir / "line.off", ErrorKind::kMalformedFile, "at least 3");
 }

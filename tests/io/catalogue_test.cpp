@@ -81,18 +81,15 @@ std::optional<std::int64_t> count_of(const std::string& text, const std::string&
 
 TEST(Catalogue, EveryMeshMatchesItsListedFacts) {
   const fs::path dir = test::catalogue_dir();
-  if (dir.empty()) GTEST_SKIP() << "COVERPATH_TEST_MESHES is not set: the mesh catalogue tests need it "
-                                   "(make test sets it to ../shared/meshes)";
+  if (dir.empty()) GTEST_SKIP() << test::kNoCatalogue;
   ASSERT_TRUE(fs::exists(dir / "SOURCES.md")) << dir << " has no SOURCES.md";
   const auto facts = read_sources(dir / "SOURCES.md");
   int checked = 0;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    const std::string ext = entry.path().extension().string();
-    if (ext != ".ply" && ext != ".stl" && ext != ".obj" && ext != ".off" && ext != ".3mf") continue;
-    const std::string name = entry.path().filename().string();
+  for (const fs::path& path : test::catalogue_meshes(dir)) {
+    const std::string name = path.filename().string();
     SCOPED_TRACE(name);
     LoadedMesh loaded;
-    ASSERT_NO_THROW(loaded = read_mesh(entry.path())) << "catalogue meshes are all readable";
+    ASSERT_NO_THROW(loaded = read_mesh(path)) << "catalogue meshes are all readable";
     const MeshReport& r = loaded.report;
     const auto it = facts.find(name);
     ASSERT_NE(it, facts.end()) << "not listed in SOURCES.md";
@@ -135,7 +132,7 @@ TEST(Catalogue, EveryMeshMatchesItsListedFacts) {
 
 TEST(Catalogue, FactsTheIssueNames) {
   const fs::path dir = test::catalogue_dir();
-  if (dir.empty()) GTEST_SKIP() << "COVERPATH_TEST_MESHES is not set";
+  if (dir.empty()) GTEST_SKIP() << test::kNoCatalogue;
   const LoadedMesh bunny = read_mesh(dir / "bun_zipper.ply");
   EXPECT_EQ(bunny.report.num_faces, 69451);
   EXPECT_EQ(bunny.report.num_vertices, 35947);

@@ -53,9 +53,14 @@ TEST(Coverage, FlatLatticeByHand) {
   const auto wide = coverage_counts(l.grid.num_faces(), l.faces, l.distances, 0.012);
   const CoverageMetrics w = coverage_metrics(l.grid, wide, 4);
   EXPECT_GT(w.overlap_pct, 0.0);
-  EXPECT_LE(w.overlap_pct, w.coverage_pct);
-  EXPECT_LE(w.coverage_pct, 100.0);
+  EXPECT_LT(w.overlap_pct, w.coverage_pct);
+  EXPECT_LT(w.coverage_pct, 100.0);  // the corners of the square stay out of reach
   EXPECT_GT(w.coverage_pct, m.coverage_pct);
+  // Equal faces: the area shares are the face-count shares, counted here.
+  std::int32_t covered = 0, overlapped = 0;
+  for (const std::int32_t c : wide) covered += c >= 1, overlapped += c >= 2;
+  EXPECT_NEAR(w.coverage_pct, 100.0 * covered / l.grid.num_faces(), 1e-9);
+  EXPECT_NEAR(w.overlap_pct, 100.0 * overlapped / l.grid.num_faces(), 1e-9);
   // A face midway between two lattice points (x = 2 cm, y = 1 cm) is 1 cm from both.
   std::int32_t midway = -1;
   for (std::int32_t f = 0; f < l.grid.num_faces(); ++f)
@@ -67,6 +72,69 @@ TEST(Coverage, FlatLatticeByHand) {
   const CoverageMetrics a = coverage_metrics(l.grid, all, 4);
   EXPECT_DOUBLE_EQ(a.coverage_pct, 100.0);
   EXPECT_DOUBLE_EQ(a.overlap_pct, 100.0);
+}
+
+// A flat strip of 8 columns whose widths double from 1 mm to 128 mm, two
+// triangles each: face areas differ 128-fold, so coverage by area and by face
+// count part ways, and each can be counted by hand.
+TEST(Coverage, UnequalFacesByAreaAndByCountByHand) {
+  Vertices v(18, 3);
+  double x = 0.0;
+  for (int k = 0; k <= 8; ++k) {
+    v.row(2 * k) << x, 0.0, 0.0;
+    v.row(2 * k + 1) << x, 0.01, 0.0;
+    x += 0.001 * (1 << k);
+  }
+  Faces f(16, 3);
+  for (int k = 0; k < 8; ++k) {
+    f.row(2 * k) << 2 * k, 2 * k + 2, 2 * k + 3;
+    f.row(2 * k + 1) << 2 * k, 2 * k + 3, 2 * k + 1;
+  }
+  const TriMesh strip(v, f);
+  // Column k's two faces have area w_k · 1 cm / 2 each; the strip is 255 mm long.
+  for (int k = 0; k < 8; ++k) ASSERT_NEAR(strip.face_areas()(2 * k), 0.5 * 0.001 * (1 << k) * 0.01, 1e-18);
+  // Generator 0 reaches columns 0–3 (15 mm of 255), generator 1 columns 2 and
+  // 7 (4 + 128 mm): covered 0–3 and 7 (143 mm), overlapped column 2 (4 mm);
+  // a face listed beyond the radius (column 5 for generator 1) or with an
+  // unknown distance (-1, column 6) does not count.
+  const std::vector<std::vector<std::int32_t>> faces{{0, 1, 2, 3, 4, 5, 6, 7}, {4, 5, 14, 15, 10, 11, 12, 13}};
+  const std::vector<std::vector<float>> distances{{0.001f, 0.001f, 0.002f, 0.002f, 0.003f, 0.003f, 0.004f, 0.004f},
+                                                  {0.004f, 0.004f, 0.001f, 0.001f, 0.0051f, 0.0051f, -1.0f, -1.0f}};
+  const auto counts = coverage_counts(strip.num_faces(), faces, distances, 0.005);
+  EXPECT_EQ(counts, (std::vector<std::int32_t>{1, 1, 1, 1, 2, 2, 1, 1, 0, 0, 0, 0, 0, 0, 1, 1}));
+  const CoverageMetrics m = coverage_metrics(strip, counts, 2);
+  EXPECT_NEAR(m.coverage_pct, 100.0 * 143.0 / 255.0, 1e-9);
+  EXPECT_NEAR(m.overlap_pct, 100.0 * 4.0 / 255.0, 1e-9);
+  EXPECT_DOUBLE_EQ(m.coverage_faces_pct, 100.0 * 10 / 16);
+  EXPECT_DOUBLE_EQ(m.overlap_faces_pct, 100.0 * 2 / 16);
+  EXPECT_EQ(m.viewpoints, 2);
+}
+
+// Shares are raw, never clamped: a count that would push them past their
+// bounds is a bug upstream and is reported, not hidden.
+TEST(Coverage, AnOverCountIsReportedNotClamped) {
+  const TriMesh grid = test::make_grid(2, 0.01);
+  const std::vector<std::vector<std::int32_t>> twice{{0, 1, 1}};
+  const std::vector<std::vector<float>> near{{0.0f, 0.0f, 0.0f}};
+  try {
+    coverage_counts(grid.num_faces(), twice, near, 0.005);
+    ADD_FAILURE() << "a face listed twice by one generator was counted as overlap";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::kInternal);
+    EXPECT_NE(std::string(e.what()).find("face 1 twice"), std::string::npos) << e.what();
+  }
+  const std::vector<std::vector<std::int32_t>> outside{{0, 8}};
+  const std::vector<std::vector<float>> two{{0.0f, 0.0f}};
+  EXPECT_THROW(coverage_counts(grid.num_faces(), outside, two, 0.005), Error);
+  const std::vector<std::vector<float>> short_list{{0.0f}};
+  EXPECT_THROW(coverage_counts(grid.num_faces(), outside, short_list, 0.005), Error);
+  // One count too few for the faces.
+  const std::vector<std::int32_t> seven(7, 1);
+  EXPECT_THROW(coverage_metrics(grid, seven, 1), Error);
+  // Every face counted: exactly 100 %, with no clamp to get there.
+  const CoverageMetrics all = coverage_metrics(grid, std::vector<std::int32_t>(8, 1), 1);
+  EXPECT_EQ(all.coverage_pct, 100.0);
+  EXPECT_EQ(all.overlap_pct, 0.0);
 }
 
 TEST(Coverage, PatchGeodesicsGiveTheEuclideanAnswerOnAPlane) {
@@ -98,7 +166,7 @@ TEST(Coverage, PatchGeodesicsGiveTheEuclideanAnswerOnAPlane) {
 namespace coverpath {
 namespace {
 
-TEST(Baseline, DeterministicExactCountAndWorseThanOursOnABall) {
+TEST(Baseline, DeterministicExactCountAndMonotoneOnABall) {
   const TriMesh ball = test::make_icosphere(4, 0.05);
   const double r = 0.01;
   const BaselineOptions options{.viewpoints = 40, .radius_m = r, .seed = 3};
@@ -122,6 +190,28 @@ TEST(Baseline, DeterministicExactCountAndWorseThanOursOnABall) {
   EXPECT_GT(a.clusters.rsd_pct, 0.0);
   EXPECT_NEAR(a.clusters.sigma_e_m2, M_PI * r * r, 1e-15);
   EXPECT_EQ(a.clusters.f_unreach_faces, 0);
+}
+
+// Table I's ordering on a ball: at the paper's viewpoint count (m = A/σe),
+// random viewpoints picked greedily cover less and overlap more than the
+// CCVT generators, both measured by the same exact r_c rule.
+TEST(Baseline, CoversLessAndOverlapsMoreThanOursAtTheNozzleCount) {
+  const TriMesh ball = test::make_icosphere(4, 0.05);
+  const double r = 0.01;
+  const std::int32_t m = clusters_for_nozzle(ball.total_area(), r);
+  ASSERT_EQ(m, 100);
+  const Segmentation seg = segment_ccvt(ball, {.num_clusters = m});
+  const ClusterGeodesics g = cluster_geodesics(ball, seg, {.exact_radius_m = r});
+  const CoverageMetrics ours =
+      coverage_metrics(ball, coverage_counts(ball.num_faces(), g.patch_faces, g.patch_distances, r), m);
+  const Baseline bl = random_viewpoint_baseline(ball, {.viewpoints = m, .radius_m = r, .seed = 3});
+  EXPECT_EQ(bl.coverage.viewpoints, ours.viewpoints);
+  EXPECT_LT(bl.coverage.coverage_pct, ours.coverage_pct);
+  EXPECT_GT(bl.coverage.overlap_pct, ours.overlap_pct);
+  // Three times the random viewpoints buy (almost) full coverage with heavy overlap.
+  const Baseline bl3 = random_viewpoint_baseline(ball, {.viewpoints = 3 * m, .radius_m = r, .seed = 3});
+  EXPECT_GT(bl3.coverage.coverage_pct, ours.coverage_pct);
+  EXPECT_GT(bl3.coverage.overlap_pct, 3 * ours.overlap_pct);
 }
 
 TEST(Baseline, FacesWithinMatchesTheEuclideanDiscOnAPlane) {

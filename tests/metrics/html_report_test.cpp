@@ -179,8 +179,10 @@ TEST_F(HtmlReport, PageIsSelfContainedAndItsDataCannotCloseTheScript) {
   EXPECT_EQ(html.find("/*@COVERPATH_"), std::string::npos);  // every slot filled
   EXPECT_EQ(occurrences(html, "<script src"), 0u);
   EXPECT_EQ(occurrences(html, "<link"), 0u);
-  // Same plan, same bytes.
-  EXPECT_EQ(html, plan_report_html(*result_, *options_, *report_));
+  // Same input, a fresh plan, same bytes: nothing of the run's own (addresses,
+  // thread timing, hash order) reaches the page but the report it is given.
+  const PlanResult again = run_plan(*path_, *options_);
+  EXPECT_EQ(html, plan_report_html(again, *options_, *report_));
 }
 
 TEST_F(HtmlReport, TooLargeAPartGetsThePageWithoutThe3dView) {

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -79,7 +80,12 @@ void expect_valid(const TriMesh& mesh, const Segmentation& seg, std::int32_t exp
   for (std::int32_t c = 0; c < m; ++c) {
     EXPECT_EQ(std::vector<std::int32_t>(adjacent[c].begin(), adjacent[c].end()), seg.clusters[c].neighbors);
   }
+  // docs/segment.md: the assignment returned is the one with the lowest E seen.
   ASSERT_FALSE(seg.energy_history.empty());
+  EXPECT_EQ(seg.energy, *std::min_element(seg.energy_history.begin(), seg.energy_history.end()));
+  ASSERT_GE(seg.best_iteration, 0);
+  ASSERT_LT(seg.best_iteration, static_cast<std::int32_t>(seg.energy_history.size()));
+  EXPECT_EQ(seg.energy, seg.energy_history[seg.best_iteration]);
 }
 
 TEST(Ccvt, PartitionsAnIcosphere) {
@@ -103,12 +109,57 @@ TEST(Ccvt, SphereClustersHaveNearlyEqualArea) {
   const Segmentation seg = segment_ccvt(sphere, {.metric = CcvtMetric::kL2});
   expect_valid(sphere, seg, 200);
   // A converged CVT on the sphere has cells of 5 and 6 sides whose areas
-  // differ by a few percent (measured: 6.3 % at the default tolerance).
+  // differ by a few percent (measured: 6.3 % at the default tolerance), and
+  // no CVT of 200 cells on an icosphere is exactly equal: RSD is bounded on
+  // both sides.
   EXPECT_LT(seg.metrics.rsd_pct, 7.0);
+  EXPECT_GT(seg.metrics.rsd_pct, 0.5);
   const Segmentation l1n = segment_ccvt(sphere);
   EXPECT_LT(l1n.metrics.rsd_pct, 7.0);
+  EXPECT_GT(l1n.metrics.rsd_pct, 0.5);
+  // RSD is the SD of the cluster areas in units of σe (the paper's §III-A),
+  // recomputed here from the clusters' own faces.
+  std::vector<double> area(l1n.clusters.size(), 0.0);
+  for (std::int32_t f = 0; f < sphere.num_faces(); ++f) area[l1n.face_cluster[f]] += sphere.face_areas()[f];
+  double mean = 0.0, var = 0.0;
+  for (const double a : area) mean += a / static_cast<double>(area.size());
+  for (const double a : area) var += (a - mean) * (a - mean) / static_cast<double>(area.size());
+  EXPECT_NEAR(l1n.metrics.area_sd_m2, std::sqrt(var), 1e-9 * std::sqrt(var));
+  EXPECT_NEAR(l1n.metrics.rsd_pct, 100.0 * std::sqrt(var) / (M_PI * 5e-5), 1e-6);
   EXPECT_NEAR(l1n.metrics.sigma_e_m2, M_PI * 5e-5, 1e-12);
   EXPECT_EQ(l1n.metrics.f_unreach_faces, 0);
+}
+
+// RSD and F_unreach of a partition small enough to work out by hand: a 4 × 4
+// grid of 1 cm cells (32 faces of 0.5 cm²) split 2 / 6 / 8 / 16 faces.
+TEST(Ccvt, MetricsOfAHandMadePartition) {
+  const TriMesh grid = test::make_grid(4, 0.04);
+  std::vector<std::int32_t> label(32);
+  for (std::int32_t f = 0; f < 32; ++f) label[f] = f < 2 ? 0 : f < 8 ? 1 : f < 16 ? 2 : 3;
+  std::vector<Cluster> clusters(4);
+  for (std::int32_t f = 0; f < 32; ++f) clusters[label[f]].area_m2 += grid.face_areas()[f];
+  // Normals 0°, 30°, 59° and 61° off the faces' +z: only the last cluster's
+  // 16 faces lie beyond θ0 = 60°.
+  const double tilt_deg[4] = {0.0, 30.0, 59.0, 61.0};
+  for (int c = 0; c < 4; ++c) {
+    const double t = tilt_deg[c] * M_PI / 180.0;
+    clusters[c].id = c;
+    clusters[c].normal = Eigen::Vector3d(std::sin(t), 0.0, std::cos(t));
+  }
+  const double sigma_e = M_PI * 5e-5;  // r_c = 5·√2 mm
+  const SegmentationMetrics r = segmentation_metrics(grid, label, clusters, sigma_e, M_PI / 3);
+  // Areas 1, 3, 4, 8 cm²: mean 4, squared deviations 9, 1, 0, 16, variance 6.5.
+  EXPECT_NEAR(r.area_sd_m2, std::sqrt(6.5) * 1e-4, 1e-15);
+  EXPECT_NEAR(r.rsd_pct, 100.0 * std::sqrt(6.5) * 1e-4 / sigma_e, 1e-9);
+  EXPECT_GT(r.rsd_pct, 150.0);
+  EXPECT_LT(r.rsd_pct, 170.0);
+  EXPECT_EQ(r.sigma_e_m2, sigma_e);
+  EXPECT_EQ(r.f_unreach_faces, 16);
+  EXPECT_DOUBLE_EQ(r.f_unreach_pct, 50.0);
+  EXPECT_NEAR(r.f_unreach_area_pct, 50.0, 1e-9);
+  // Equal clusters: no spread at all.
+  for (auto& c : clusters) c.area_m2 = 4e-4;
+  EXPECT_NEAR(segmentation_metrics(grid, label, clusters, sigma_e, M_PI / 3).rsd_pct, 0.0, 1e-9);
 }
 
 TEST(Ccvt, EveryMetricAndInitGivesAValidPartition) {
@@ -240,11 +291,20 @@ TEST(Ccvt, BadOptionsAreRefused) {
   EXPECT_THROW(segment_ccvt(cube, {.num_clusters = 4, .alpha3 = 1.0}), OptionError);
   EXPECT_THROW(segment_ccvt(cube, {.num_clusters = 4, .alpha4 = 1.0}), OptionError);
   EXPECT_THROW(segment_ccvt(cube, {.num_clusters = 4, .max_iterations = 0}), OptionError);
+  // Asking for more clusters than faces is refused with the face count and
+  // what to do; the nozzle rule instead falls back to one cluster per face,
+  // with a warning (a 1 m cube holds about 38,000 nozzle discs).
   try {
     segment_ccvt(cube, {.num_clusters = 100});
+    ADD_FAILURE() << "100 clusters on 12 faces were accepted";
   } catch (const OptionError& e) {
     EXPECT_NE(std::string(e.what()).find("12 faces"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("at most one cluster per face"), std::string::npos) << e.what();
   }
+  const Segmentation by_nozzle = segment_ccvt(cube);
+  EXPECT_EQ(by_nozzle.clusters.size(), 12u);
+  ASSERT_FALSE(by_nozzle.warnings.empty());
+  EXPECT_NE(by_nozzle.warnings.front().find("only 12 faces"), std::string::npos) << by_nozzle.warnings.front();
   EXPECT_THROW(parse_metric("l3"), OptionError);
 }
 
@@ -272,13 +332,11 @@ TEST(Ccvt, ArtifactsRoundTrip) {
 // nozzle (m from the area), or a clear error.
 TEST(CcvtCatalogue, EveryMeshSegments) {
   const fs::path dir = test::catalogue_dir();
-  if (dir.empty()) GTEST_SKIP() << "COVERPATH_TEST_MESHES is not set: the mesh catalogue tests need it";
+  if (dir.empty()) GTEST_SKIP() << test::kNoCatalogue;
   int segmented = 0;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    const std::string ext = entry.path().extension().string();
-    if (ext != ".ply" && ext != ".stl") continue;
-    SCOPED_TRACE(entry.path().filename().string());
-    const LoadedMesh loaded = read_mesh(entry.path());
+  for (const fs::path& path : test::catalogue_meshes(dir)) {
+    SCOPED_TRACE(path.filename().string());
+    const LoadedMesh loaded = read_mesh(path);
     const std::int32_t m =
         std::min(loaded.mesh.num_faces(), clusters_for_nozzle(loaded.mesh.total_area(), 0.005 * std::sqrt(2.0)));
     // Keep the suite fast: at most 400 clusters, the paper's scale.
@@ -299,7 +357,7 @@ TEST(CcvtCatalogue, EveryMeshSegments) {
 
 TEST(CcvtCatalogue, NormalCostLowersUnreachableFaces) {
   const fs::path dir = test::catalogue_dir();
-  if (dir.empty()) GTEST_SKIP() << "COVERPATH_TEST_MESHES is not set";
+  if (dir.empty()) GTEST_SKIP() << test::kNoCatalogue;
   for (const char* name : {"fandisk.ply", "bumpy_cube.ply"}) {
     SCOPED_TRACE(name);
     const LoadedMesh loaded = read_mesh(dir / name);

@@ -1,5 +1,8 @@
 #include "fixtures.h"
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -26,15 +29,17 @@ TriMesh make_cube(double s) {
   return TriMesh(v, f);
 }
 
-TriMesh make_grid(int n, double s) {
-  Vertices v((n + 1) * (n + 1), 3);
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) v.row(j * (n + 1) + i) << s * i / n, s * j / n, 0.0;
-  Faces f(2 * n * n, 3);
+TriMesh make_grid(int n, double s) { return make_rect_grid(n, n, s, s); }
+
+TriMesh make_rect_grid(int nx, int ny, double sx, double sy) {
+  Vertices v((nx + 1) * (ny + 1), 3);
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i) v.row(j * (nx + 1) + i) << sx * i / nx, sy * j / ny, 0.0;
+  Faces f(2 * nx * ny, 3);
   int t = 0;
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < n; ++i) {
-      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      const int a = j * (nx + 1) + i, b = a + 1, c = a + nx + 1, d = c + 1;
       f.row(t++) << a, b, d;
       f.row(t++) << a, d, c;
     }
@@ -206,7 +211,28 @@ TempDir::~TempDir() {
 
 fs::path catalogue_dir() {
   const char* dir = std::getenv("COVERPATH_TEST_MESHES");
-  return dir == nullptr ? fs::path() : fs::path(dir);
+  const fs::path path = dir == nullptr ? fs::path() : fs::path(dir);
+  // In CI a missing catalogue is a broken set-up, not a reason to skip: the
+  // test that asked fails here, whatever it does next.
+  const char* ci = std::getenv("CI");
+  if (ci != nullptr && *ci != '\0') {
+    if (path.empty()) {
+      ADD_FAILURE() << "CI is set but COVERPATH_TEST_MESHES is not: .ci/run points it at ../shared/meshes";
+    } else if (!fs::is_directory(path)) {
+      ADD_FAILURE() << "CI is set but COVERPATH_TEST_MESHES=" << path << " is not a folder";
+    }
+  }
+  return path;
+}
+
+std::vector<fs::path> catalogue_meshes(const fs::path& dir) {
+  std::vector<fs::path> out;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string ext = entry.path().extension().string();
+    if (ext == ".ply" || ext == ".stl" || ext == ".obj" || ext == ".off" || ext == ".3mf") out.push_back(entry.path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 fs::path cli_path() { return COVERPATH_CLI_PATH; }

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace coverpath::test {
 
@@ -12,6 +13,10 @@ namespace coverpath::test {
 TriMesh make_cube(double s = 1.0);
 // Flat n x n grid of squares (2n² triangles) on [0, s]^2 at z = 0, normals +z.
 TriMesh make_grid(int n, double s = 1.0);
+// Flat nx x ny grid of cells (2 triangles each) on [0, sx] x [0, sy] at z = 0:
+// cell (i, j) holds faces 2(j·nx + i) (corners (i,j), (i+1,j), (i+1,j+1)) and
+// 2(j·nx + i) + 1 (corners (i,j), (i+1,j+1), (i,j+1)); normals +z.
+TriMesh make_rect_grid(int nx, int ny, double sx, double sy);
 // Icosphere of radius r: 20·4^subdivisions triangles, outward normals.
 TriMesh make_icosphere(int subdivisions, double r = 1.0);
 // Vertices and faces of `a` followed by `b` (two components).
@@ -42,8 +47,15 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-// The shared mesh catalogue (COVERPATH_TEST_MESHES), or empty when unset.
+// The shared mesh catalogue (COVERPATH_TEST_MESHES), or empty when unset;
+// with CI set, an unset or missing catalogue fails the calling test.
 std::filesystem::path catalogue_dir();
+// Why a catalogue test skips, and what to run instead.
+inline constexpr const char* kNoCatalogue =
+    "COVERPATH_TEST_MESHES is not set: run `COVERPATH_TEST_MESHES=../shared/meshes make test` for the mesh "
+    "catalogue tests";
+// The mesh files of a catalogue folder (every format the reader takes), sorted.
+std::vector<std::filesystem::path> catalogue_meshes(const std::filesystem::path& dir);
 // Path of the coverpath executable under test.
 std::filesystem::path cli_path();
 

@@ -162,7 +162,7 @@ TEST(CoverageTour, SeparatePartsGetSeparateTours) {
 // Small and medium real meshes: patch geodesics against whole-mesh ones.
 TEST(CoverageTourCatalogue, PatchDistancesMatchTheWholeMeshOnRealParts) {
   const fs::path dir = test::catalogue_dir();
-  if (dir.empty()) GTEST_SKIP() << "COVERPATH_TEST_MESHES is not set";
+  if (dir.empty()) GTEST_SKIP() << test::kNoCatalogue;
   for (const char* name : {"tiny_knight.ply", "screwdriver.ply", "tiny_prusa_endstop_block.stl"}) {
     SCOPED_TRACE(name);
     const LoadedMesh loaded = read_mesh(dir / name);
@@ -189,7 +189,7 @@ TEST(CoverageTourCatalogue, PatchDistancesMatchTheWholeMeshOnRealParts) {
 
 TEST(CoverageTourCatalogue, OpenMultiPartAndRealParts) {
   const fs::path dir = test::catalogue_dir();
-  if (dir.empty()) GTEST_SKIP() << "COVERPATH_TEST_MESHES is not set";
+  if (dir.empty()) GTEST_SKIP() << test::kNoCatalogue;
   for (const char* name : {"tiny_blobby_3cc.ply", "tiny_elephant_with_holes.ply", "tiny_prusa_y_belt_idler.stl",
                            "prusa_fan_shroud.stl", "tiny_knight.ply", "prusa_extruder_motor_plate.stl"}) {
     SCOPED_TRACE(name);
@@ -198,7 +198,11 @@ TEST(CoverageTourCatalogue, OpenMultiPartAndRealParts) {
     const ClusterGeodesics g = cluster_geodesics(loaded.mesh, seg);
     const CoverageTour t = coverage_tour(loaded.mesh, seg, g, {.time_budget_s = 0.2});
     EXPECT_EQ(t.parts.size(), static_cast<std::size_t>(seg.num_parts));
-    if (g.unreachable_pairs == 0 && t.unreachable_pairs == 0) expect_valid_tour(loaded.mesh, seg, g, t);
+    // These parts are manifold: every adjacent pair has its geodesic, so the
+    // whole tour is checked (no pair may be skipped for being unreachable).
+    EXPECT_EQ(g.unreachable_pairs, 0);
+    EXPECT_EQ(t.unreachable_pairs, 0);
+    expect_valid_tour(loaded.mesh, seg, g, t);
   }
 }
 

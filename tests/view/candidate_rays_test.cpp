@@ -44,6 +44,12 @@ TEST(CandidateRays, DefaultSetSatisfiesEveryConstraint) {
   EXPECT_GT(rays.centres.size(), 20u);
   // "As many as fit" is at least the hexagonal lattice's count.
   EXPECT_GE(static_cast<std::int32_t>(rays.centres.size()), rays.lattice_count);
+  // docs/view.md's figures for the defaults (r_s = 5 cm, r_c = 5·√2 mm,
+  // φ = π/3): l = 14.0 mm, a lattice of 37 and N_c = 46, the packing bound's
+  // floor (46.8).
+  EXPECT_NEAR(rays.spacing_m, 0.0140, 5e-5);
+  EXPECT_EQ(rays.lattice_count, 37);
+  EXPECT_EQ(rays.centres.size(), 46u);
 }
 
 TEST(CandidateRays, GrowsWithTheCap) {

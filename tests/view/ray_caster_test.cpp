@@ -71,7 +71,7 @@ TEST(RayCaster, AgreesWithBruteForce) {
 
 TEST(RayCaster, AgreesWithBruteForceOnCatalogueMeshes) {
   const fs::path dir = test::catalogue_dir();
-  if (dir.empty()) GTEST_SKIP() << "COVERPATH_TEST_MESHES is not set";
+  if (dir.empty()) GTEST_SKIP() << test::kNoCatalogue;
   for (const char* name : {"tiny_knight.ply", "tiny_m3_hex_nut.stl", "tiny_elephant_with_holes.ply"}) {
     SCOPED_TRACE(name);
     compare_random_rays(read_mesh(dir / name).mesh, 200, 4);

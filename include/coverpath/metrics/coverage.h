@@ -23,10 +23,15 @@ struct CoverageMetrics {
 //! Per face, how many generators reach its centroid within `radius_m`:
 //! `faces[i]` and `distances[i]` list generator i's faces and the geodesic
 //! distances to their centroids (negative: unknown, farther than the radius).
+//! Throws Error (kInternal) when the lists differ in length or a generator
+//! lists a face twice or out of range: either would count as false overlap.
 std::vector<std::int32_t> coverage_counts(std::int32_t num_faces, std::span<const std::vector<std::int32_t>> faces,
                                           std::span<const std::vector<float>> distances, double radius_m);
 
-//! Coverage and overlap from per-face counts (a face counts whole).
+//! Coverage and overlap from per-face counts (a face counts whole), as raw
+//! shares: nothing is clamped. Throws Error (kInternal) when `counts` does not
+//! have one entry per face, or on an over-count (coverage above 100 %, or
+//! overlap above coverage), which only a bug upstream can produce.
 CoverageMetrics coverage_metrics(const TriMesh& mesh, std::span<const std::int32_t> counts, std::int64_t viewpoints);
 
 }  // namespace coverpath

@@ -68,7 +68,11 @@ struct Cell {
   Joints home = (Joints() << 0.0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966,
                  -1.5707963267948966, 0.0).finished();
   double check_step_rad = 0.0174532925199433;  //!< collision checks along motions: at most 1° per joint
-  double planner_time_s = 2.0;                 //!< OMPL RRTConnect budget per blocked transition
+  //! Wall-time safety net per OMPL search. A search ends by its budget of
+  //! collision checks, the same on every machine; this net only stops one
+  //! on a machine so slow or busy that the budget takes longer, and the plan
+  //! then warns that it may differ between runs.
+  double planner_time_s = 30.0;
   std::uint64_t seed = 1;
 
   //! The part's frame → robot base frame for a mesh with this bounding box.

@@ -42,6 +42,7 @@ struct RobotPlan {
   std::int64_t reachable = 0, corrected = 0, unrecoverable = 0;
   std::int32_t transitions_straight = 0, transitions_planned = 0, transitions_failed = 0;
   std::int32_t transitions_searched = 0;  //!< OMPL runs (successful or not)
+  std::int32_t searches_time_limited = 0;  //!< of those, ended by the wall-time safety net (then not reproducible)
   double seconds_search = 0.0;            //!< in OMPL
   double execution_s = 0.0;     //!< the trajectory's duration, dwells included
   double dp_cost_s = 0.0;       //!< the layered graph's optimum (synchronised transition times)
@@ -82,6 +83,7 @@ struct Transition {
   bool planned = false;           //!< not the straight move (it is blocked)
   bool searched = false;          //!< OMPL was run (retract and home detours blocked too)
   double search_seconds = 0.0;
+  bool time_limited = false;      //!< the search ran into cell.planner_time_s (see Cell)
   std::vector<Joints> waypoints;  //!< a → b, both included; every segment passes motion_free
 };
 

@@ -21,7 +21,10 @@ struct TourStart {
 struct TourOptions {
   bool closed = true;                //!< closed tour; false: an open path
   TourStart start = {};              //!< open path: where it starts (none: the best start)
-  double time_budget_s = 0.5;        //!< TSP search budget per part (s)
+  //! TSP wall-time safety net per part (s): the search ends by its fixed
+  //! work (20·n kicks) on any machine unless this cuts it first (then the
+  //! tour warns, as it may differ between runs).
+  double time_budget_s = 10.0;
   std::uint64_t seed = 1;
 };
 

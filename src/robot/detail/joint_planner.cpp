@@ -81,8 +81,10 @@ JointPlan search(const CollisionChecker& checker, const UrModel& robot, const Jo
   // The wall time is only a safety net.
   const auto t0 = std::chrono::steady_clock::now();
   const ob::PlannerTerminationCondition stop([&] {
-    return checks.load() > check_budget ||
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > time_s;
+    if (checks.load() > check_budget) return true;
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() <= time_s) return false;
+    plan.time_limited = true;
+    return true;
   });
   if (setup.solve(stop) != ob::PlannerStatus::EXACT_SOLUTION) return plan;
   std::vector<Joints> path;
@@ -106,16 +108,22 @@ JointPlan plan_joint_motion(const CollisionChecker& checker, const UrModel& robo
   std::call_once(once, [] { ompl::msg::setLogLevel(ompl::msg::LOG_ERROR); });
   const auto t0 = std::chrono::steady_clock::now();
   JointPlan plan;
+  bool time_limited = false;
   // A coarse search first (3× the check step; the result is re-checked at
   // the full resolution), then a fine one if that re-check fails.
   constexpr std::int64_t kCheckBudget = 40000;
   for (const double coarse : {3.0, 1.0}) {
     const double left = time_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (left <= 0.0) break;
+    if (left <= 0.0) {
+      time_limited = true;
+      break;
+    }
     plan = search(checker, robot, start, goal, coarse * check_step_rad, left, kCheckBudget,
                   static_cast<std::uint_fast32_t>(seed * 2654435761u + (coarse > 1.5 ? 1 : 2)));
+    time_limited = time_limited || plan.time_limited;
     if (plan.solved) break;
   }
+  plan.time_limited = time_limited;
   plan.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return plan;
 }

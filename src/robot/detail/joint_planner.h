@@ -13,6 +13,9 @@ struct JointPlan {
   bool solved = false;
   std::vector<Joints> waypoints;  //!< from start to goal, both included, every segment motion_free
   double seconds = 0.0;
+  //! The wall-time safety net, not the check budget, ended a search: only
+  //! then may the result differ between runs (a slower or busier machine).
+  bool time_limited = false;
 };
 
 //! RRTConnect from `start` to `goal` inside the joint limits with the

@@ -1,0 +1,103 @@
+#include "coverpath/geodesic/cluster_geodesics.h"
+
+#include "support/fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+namespace coverpath {
+namespace {
+
+// A hand-made segmentation of a flat 30 × 10 cm strip of 1 cm cells in which
+// the geodesic between the generators of A and B differs with the patch it
+// is measured on. A is the left third plus a strip along the top edge, B the
+// right third; under A's strip lies E (one row), and under E the left column
+// C and the block K. A touches B, C and E; B touches A, E and K. So A's
+// patch (A and its neighbours) lacks K and B's patch lacks C, and each run
+// must go round the block the other one may cross.
+struct Blocks {
+  static constexpr int kNx = 30, kNy = 10;
+  static constexpr double kCell = 0.01;
+  enum : std::int32_t { kA, kB, kC, kE, kK };
+  TriMesh mesh = test::make_rect_grid(kNx, kNy, kNx * kCell, kNy * kCell);
+  Segmentation seg;
+
+  static std::int32_t label(int i, int j) {
+    if (i >= 20) return kB;
+    if (i < 10 || j == 9) return kA;
+    if (j == 8) return kE;
+    return i == 10 ? kC : kK;
+  }
+  static std::int32_t face_of(int i, int j) { return 2 * (j * kNx + i); }
+
+  Blocks() {
+    seg.face_cluster.resize(static_cast<std::size_t>(mesh.num_faces()));
+    for (int j = 0; j < kNy; ++j)
+      for (int i = 0; i < kNx; ++i) seg.face_cluster[face_of(i, j)] = seg.face_cluster[face_of(i, j) + 1] = label(i, j);
+    seg.clusters.resize(5);
+    // Generators at the centroid of the first face of a cell in each block.
+    const std::pair<int, int> at[5] = {{1, 1}, {28, 1}, {10, 3}, {15, 8}, {15, 3}};
+    std::vector<std::set<std::int32_t>> adjacent(5);
+    for (std::int32_t e = 0; e < mesh.num_edges(); ++e) {
+      const auto faces = mesh.edge_faces().row(e);
+      for (const auto f : faces)
+        for (const auto g : faces)
+          if (seg.face_cluster[f] != seg.face_cluster[g]) adjacent[seg.face_cluster[f]].insert(seg.face_cluster[g]);
+    }
+    for (std::int32_t c = 0; c < 5; ++c) {
+      Cluster& cl = seg.clusters[c];
+      cl.id = c;
+      cl.generator_face = face_of(at[c].first, at[c].second);
+      cl.generator = mesh.centroid(cl.generator_face);
+      cl.generator_barycentric = Eigen::Vector3d::Constant(1.0 / 3.0);
+      cl.neighbors.assign(adjacent[c].begin(), adjacent[c].end());
+    }
+    for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+      seg.clusters[seg.face_cluster[f]].area_m2 += mesh.face_areas()[f];
+      ++seg.clusters[seg.face_cluster[f]].num_faces;
+    }
+    seg.num_parts = 1;
+  }
+};
+
+TEST(ClusterGeodesics, APairSeenFromBothPatchesKeepsTheShorterRun) {
+  const Blocks b;
+  ASSERT_EQ(b.seg.clusters[Blocks::kA].neighbors, (std::vector<std::int32_t>{Blocks::kB, Blocks::kC, Blocks::kE}));
+  ASSERT_EQ(b.seg.clusters[Blocks::kB].neighbors, (std::vector<std::int32_t>{Blocks::kA, Blocks::kE, Blocks::kK}));
+  const Eigen::Vector3d za = b.seg.clusters[Blocks::kA].generator, zb = b.seg.clusters[Blocks::kB].generator;
+  // The taut strings round the blocks, by hand (metres): from A over K's top
+  // edge (11, 8) → (20, 8) cm, and from B over C's top edge (11, 8) → (10, 8).
+  const Eigen::Vector3d k_left(0.11, 0.08, 0), k_right(0.20, 0.08, 0), c_left(0.10, 0.08, 0);
+  const double from_a = (za - k_left).norm() + 0.09 + (k_right - zb).norm();
+  const double from_b = (zb - k_left).norm() + 0.01 + (c_left - za).norm();
+  ASSERT_GT(from_a, 1.02 * from_b);  // the two directions really differ
+
+  for (const bool crop : {true, false}) {
+    SCOPED_TRACE(crop ? "cropped patches" : "whole patches");
+    const ClusterGeodesics g = cluster_geodesics(b.mesh, b.seg, {.crop_patches = crop});
+    EXPECT_EQ(g.unreachable_pairs, 0);
+    const AdjacentPair* ab = nullptr;
+    for (const AdjacentPair& p : g.pairs)
+      if (p.a == Blocks::kA && p.b == Blocks::kB) ab = &p;
+    ASSERT_NE(ab, nullptr);
+    EXPECT_NEAR(ab->length_m, from_b, 1e-9);
+    EXPECT_NEAR(ab->path.length, ab->length_m, 1e-12);
+    // Kept from B's patch, it is turned round to run from z_a to z_b.
+    ASSERT_GE(ab->path.points.size(), 2u);
+    EXPECT_NEAR((ab->path.points.front() - za).norm(), 0.0, 1e-9);
+    EXPECT_NEAR((ab->path.points.back() - zb).norm(), 0.0, 1e-9);
+    // The run from A's own patch is the longer one: measured there directly.
+    std::vector<std::int32_t> faces_a;
+    for (std::int32_t f = 0; f < b.mesh.num_faces(); ++f)
+      if (b.seg.face_cluster[f] != Blocks::kK) faces_a.push_back(f);
+    ExactGeodesic geo(b.mesh, faces_a);
+    geo.set_source({b.seg.clusters[Blocks::kA].generator_face, Eigen::Vector3d::Constant(1.0 / 3.0)});
+    const auto direct = geo.distance({b.seg.clusters[Blocks::kB].generator_face, Eigen::Vector3d::Constant(1.0 / 3.0)});
+    ASSERT_TRUE(direct.has_value());
+    EXPECT_NEAR(*direct, from_a, 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace coverpath
