@@ -50,6 +50,7 @@ add_library(coverpath SHARED
   view/view_io.cpp
   metrics/baseline.cpp
   metrics/coverage.cpp
+  metrics/delivered_coverage.cpp
   metrics/table1.cpp
   robot/cell.cpp
   robot/collision.cpp

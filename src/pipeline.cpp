@@ -47,6 +47,15 @@ Json summary_metrics(const PlanResult& result) {
     m["coverage_faces_pct"] = c.coverage_faces_pct;
     m["overlap_faces_pct"] = c.overlap_faces_pct;
   }
+  auto add = [&m](const std::string& prefix, const std::optional<CoverageMetrics>& c) {
+    if (!c) return;
+    m[prefix + "_coverage_pct"] = c->coverage_pct;
+    m[prefix + "_overlap_pct"] = c->overlap_pct;
+    m[prefix + "_coverage_faces_pct"] = c->coverage_faces_pct;
+    m[prefix + "_overlap_faces_pct"] = c->overlap_faces_pct;
+  };
+  add("planned", result.planned_coverage);
+  add("delivered", result.delivered_coverage);
   if (result.segmentation) {
     const SegmentationMetrics& s = result.segmentation->metrics;
     m["rsd_pct"] = s.rsd_pct;
@@ -74,6 +83,14 @@ Json summary_metrics(const PlanResult& result) {
   return m;
 }
 
+// Conditions (1)–(3) of delivered coverage with the run's nozzle: its r_c, the
+// segmentation's θ0 and a start off the surface as the view stage's.
+DeliveryOptions delivery_options(const PlanOptions& options, const TriMesh& mesh) {
+  return {.radius_m = options.segment.nozzle_radius_m,
+          .max_angle_rad = options.segment.unreach_angle_rad,
+          .offset_m = options.view.surface_offset_rel * mesh.diagonal()};
+}
+
 void report_progress(const ProgressFn& progress, std::string_view stage, double fraction) {
   if (progress) progress(stage, fraction);
 }
@@ -96,6 +113,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
   if (options.runs(Stage::kRobot)) check_cell(result.input.mesh, result.repaired_report.closed, options.cell);
   const bool robot = options.runs(Stage::kRobot);
   const bool tour = robot || options.runs(Stage::kTour), view = robot || options.runs(Stage::kView);
+  std::optional<RayCaster> caster;  // the part, for the coverage that the jets deliver
   if (options.runs(Stage::kSegment) || tour || view) {
     report_progress(progress, "segment", 0.0);
     Stopwatch watch;
@@ -114,7 +132,9 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     result.timings.push_back({"segment", watch.seconds()});
     report_progress(progress, "segment", 1.0);
   }
-  if (tour) {
+  // The patch geodesics measure coverage, so the view stage needs them as
+  // much as the tour does.
+  if (tour || view) {
     report_progress(progress, "geodesics", 0.0);
     Stopwatch watch;
     ClusterGeodesicsOptions geodesic_options;
@@ -123,11 +143,6 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     result.geodesics = cluster_geodesics(result.input.mesh, *result.segmentation, geodesic_options);
     result.timings.push_back({"geodesics", watch.seconds()});
     report_progress(progress, "geodesics", 1.0);
-    report_progress(progress, "tour", 0.0);
-    Stopwatch tour_watch;
-    result.tour = coverage_tour(result.input.mesh, *result.segmentation, *result.geodesics, options.tour);
-    result.timings.push_back({"tour", tour_watch.seconds()});
-    report_progress(progress, "tour", 1.0);
     Stopwatch metrics_watch;
     const ClusterGeodesics& g = *result.geodesics;
     result.coverage_counts = coverage_counts(result.input.mesh.num_faces(), g.patch_faces, g.patch_distances,
@@ -136,12 +151,28 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
                                        static_cast<std::int64_t>(result.segmentation->clusters.size()));
     result.timings.push_back({"metrics", metrics_watch.seconds()});
   }
+  if (tour) {
+    report_progress(progress, "tour", 0.0);
+    Stopwatch tour_watch;
+    result.tour = coverage_tour(result.input.mesh, *result.segmentation, *result.geodesics, options.tour);
+    result.timings.push_back({"tour", tour_watch.seconds()});
+    report_progress(progress, "tour", 1.0);
+  }
   if (view) {
     report_progress(progress, "viewpoints", 0.0);
     Stopwatch watch;
     result.view = plan_viewpoints(result.input.mesh, *result.segmentation, view_options(options));
     result.timings.push_back({"viewpoints", watch.seconds()});
     report_progress(progress, "viewpoints", 1.0);
+    Stopwatch planned_watch;
+    caster.emplace(result.input.mesh);
+    std::vector<Shot> shots;
+    for (const Viewpoint& v : result.view->viewpoints) shots.push_back({v.cluster, v.position, v.direction});
+    result.planned_counts = delivered_counts(result.input.mesh, *caster, result.geodesics->patch_faces,
+                                             result.geodesics->patch_distances, shots, delivery_options(options, result.input.mesh));
+    result.planned_coverage = coverage_metrics(result.input.mesh, result.planned_counts,
+                                               static_cast<std::int64_t>(shots.size()));
+    result.timings.push_back({"planned_coverage", planned_watch.seconds()});
   }
   if (robot) {
     report_progress(progress, "robot", 0.0);
@@ -150,6 +181,19 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
                               [&](double f) { report_progress(progress, "robot", f); });
     result.timings.push_back({"robot", watch.seconds()});
     report_progress(progress, "robot", 1.0);
+    // What the program really blows: the executed viewpoints, with the rays
+    // the arm uses.
+    Stopwatch delivered_watch;
+    std::vector<Shot> shots;
+    for (const std::int32_t c : result.robot->order) {
+      const RobotViewpoint& r = result.robot->viewpoints[static_cast<std::size_t>(c)];
+      shots.push_back({c, r.chosen_position, r.chosen_direction});
+    }
+    result.delivered_counts = delivered_counts(result.input.mesh, *caster, result.geodesics->patch_faces,
+                                               result.geodesics->patch_distances, shots, delivery_options(options, result.input.mesh));
+    result.delivered_coverage = coverage_metrics(result.input.mesh, result.delivered_counts,
+                                                 static_cast<std::int64_t>(shots.size()));
+    result.timings.push_back({"delivered_coverage", delivered_watch.seconds()});
   }
   return result;
 }

@@ -24,6 +24,7 @@ add_executable(coverpath_tests
   view/ray_caster_test.cpp
   view/viewpoints_test.cpp
   metrics/coverage_test.cpp
+  metrics/delivered_coverage_test.cpp
   metrics/html_report_test.cpp
   robot/kinematics_test.cpp
   robot/robot_test.cpp

@@ -155,6 +155,16 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                     static_cast<long long>(r.corrected), static_cast<long long>(r.unrecoverable), r.execution_s,
                     r.seconds, static_cast<long long>(r.collision_checks));
       }
+      if (result.coverage) {
+        std::printf("  coverage: %.1f %% within r_c of a generator (overlap %.1f %%)", result.coverage->coverage_pct,
+                    result.coverage->overlap_pct);
+        if (result.planned_coverage) std::printf("; planned %.1f %%", result.planned_coverage->coverage_pct);
+        if (result.delivered_coverage) {
+          std::printf("; delivered by the program %.1f %% (overlap %.1f %%)", result.delivered_coverage->coverage_pct,
+                      result.delivered_coverage->overlap_pct);
+        }
+        std::printf("\n");
+      }
       std::filesystem::path out_dir(args->out);
       if (out_dir.filename().empty()) out_dir = out_dir.parent_path();  // "out/" prints as "out/", not "out//"
       std::printf("outputs in %s/\n  report.json\n", out_dir.c_str());

@@ -12,6 +12,7 @@
 
 #include "coverpath/io/read_mesh.h"
 #include "coverpath/metrics/coverage.h"
+#include "coverpath/metrics/delivered_coverage.h"
 #include "coverpath/robot/robot_plan.h"
 #include "coverpath/segment/ccvt.h"
 #include "coverpath/tour/coverage_tour.h"
@@ -62,6 +63,13 @@ struct PlanResult {
   std::optional<RobotPlan> robot;
   std::optional<CoverageMetrics> coverage;  //!< with the tour (it needs the patch geodesics)
   std::vector<std::int32_t> coverage_counts; //!< per face, generators within r_c (with `coverage`)
+  //! Planned coverage (with the viewpoints): every viewpoint, its planned ray;
+  //! per face, the shots that blow it (metrics/delivered_coverage.h).
+  std::optional<CoverageMetrics> planned_coverage;
+  std::vector<std::int32_t> planned_counts;
+  //! Delivered coverage (with the robot): the executed viewpoints, the rays used.
+  std::optional<CoverageMetrics> delivered_coverage;
+  std::vector<std::int32_t> delivered_counts;
   std::vector<StageTiming> timings;
 };
 

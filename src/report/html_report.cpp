@@ -72,7 +72,8 @@ Json cluster_data(const Segmentation& seg) {
 }
 
 // Bit 0: F_unreach (normal more than θ0 off the generator's); bit 1: no
-// generator within r_c.
+// generator within r_c; bit 2: no planned viewpoint blows it; bit 3: the
+// robot program does not clean it (metrics/delivered_coverage.h).
 std::vector<std::uint8_t> face_flags(const PlanResult& result, const PlanOptions& options) {
   const TriMesh& mesh = result.input.mesh;
   const Segmentation& seg = *result.segmentation;
@@ -81,6 +82,12 @@ std::vector<std::uint8_t> face_flags(const PlanResult& result, const PlanOptions
     for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
       if (result.coverage_counts[f] == 0) flags[f] |= 2;
     }
+  }
+  for (std::size_t f = 0; f < result.planned_counts.size(); ++f) {
+    if (result.planned_counts[f] == 0) flags[f] |= 4;
+  }
+  for (std::size_t f = 0; f < result.delivered_counts.size(); ++f) {
+    if (result.delivered_counts[f] == 0) flags[f] |= 8;
   }
   return flags;
 }
@@ -253,6 +260,8 @@ Json plan_report_data(const PlanResult& result, const PlanOptions& options, cons
     data["clusters"] = cluster_data(*result.segmentation);
     data["face_flags"] = blob(face_flags(result, options));
     data["coverage_known"] = !result.coverage_counts.empty();  // bit 1 means something
+    data["planned_known"] = !result.planned_counts.empty();    // bit 2
+    data["delivered_known"] = !result.delivered_counts.empty();  // bit 3
     data["plots"] = plot_data(*result.segmentation, options.segment.metric);
   }
   if (result.tour) data["path"] = path_data(*result.tour);

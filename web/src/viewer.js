@@ -15,6 +15,8 @@ export const kStatusNames = ['clear', 'corrected', 'occluded', 'unrecoverable'];
 export const kStatusColours = ['#2ca02c', '#ff7f0e', '#d62728', '#9467bd'];
 const kNeutral = [0.78, 0.78, 0.8];
 const kUncovered = [1.0, 0.0, 0.66];
+const kUnplanned = [0.55, 0.0, 1.0];   // no planned viewpoint blows it
+const kUncleaned = [1.0, 0.33, 0.0];   // the robot program does not clean it
 
 function srgbToLinear(c) {
   const colour = new THREE.Color();
@@ -237,6 +239,8 @@ export class Viewer {
     if (rgb) for (let c = 0; c < rgb.length / 3; ++c) this.clusterColours.push(srgbToLinear([rgb[3 * c] / 255, rgb[3 * c + 1] / 255, rgb[3 * c + 2] / 255]));
     this.neutral = srgbToLinear(kNeutral);
     this.uncovered = srgbToLinear(kUncovered);
+    this.unplanned = srgbToLinear(kUnplanned);
+    this.uncleaned = srgbToLinear(kUncleaned);
     this.mesh = new THREE.Mesh(geometry, new THREE.MeshLambertMaterial({
       vertexColors: true, side: THREE.DoubleSide,
       // Pushed back a little so the path and rays drawn on the surface win the depth test.
@@ -249,19 +253,25 @@ export class Viewer {
     if (this.faceFlags) {
       this.addColourLayer('unreached', 'Unreached faces darker (normal > θ₀ from the generator\u2019s)', true);
       if (this.data.coverage_known) this.addColourLayer('uncovered', 'Uncovered faces (beyond r_c of every generator)', false);
+      if (this.data.planned_known) this.addColourLayer('unplanned', 'Not blown by any planned viewpoint (r_c, θ₀, clear jet)', false);
+      if (this.data.delivered_known) this.addColourLayer('uncleaned', 'Not cleaned by the program (executed viewpoints, rays used)', false);
     }
     this.paintFaces();
   }
 
   // Face colours from the colour layers: cluster or neutral, darker when
-  // unreached, magenta when uncovered.
+  // unreached; orange when the program leaves it, violet when no planned
+  // viewpoint blows it, magenta when uncovered (the first layer on wins).
   paintFaces() {
     const colour = this.mesh.geometry.getAttribute('color');
     const clusters = this.layerOn('clusters'), unreached = this.layerOn('unreached'), uncovered = this.layerOn('uncovered');
+    const unplanned = this.layerOn('unplanned'), uncleaned = this.layerOn('uncleaned');
     for (let f = 0; f < this.numFaces; ++f) {
       let c = clusters && this.faceCluster && this.faceCluster[f] >= 0 ? this.clusterColours[this.faceCluster[f]] : this.neutral;
       const flags = this.faceFlags ? this.faceFlags[f] : 0;
-      if (uncovered && (flags & 2)) c = this.uncovered;
+      if (uncleaned && (flags & 8)) c = this.uncleaned;
+      else if (unplanned && (flags & 4)) c = this.unplanned;
+      else if (uncovered && (flags & 2)) c = this.uncovered;
       else if (unreached && (flags & 1)) c = [c[0] * 0.25, c[1] * 0.25, c[2] * 0.25];
       if (this.selectedCluster >= 0 && this.faceCluster && this.faceCluster[f] === this.selectedCluster) {
         c = [0.5 + 0.5 * c[0], 0.5 + 0.5 * c[1], 0.5 + 0.5 * c[2]];

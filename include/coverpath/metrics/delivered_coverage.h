@@ -1,0 +1,47 @@
+#pragma once
+//! \file delivered_coverage.h
+//! What a nozzle shot really cleans. A face is blown by a shot when (1) its
+//! centroid lies within geodesic distance r_c of the shot's aim point (the
+//! cluster's generator, measured as the coverage figure is), (2) its normal
+//! lies within θ0 of the reversed jet direction, and (3) the segment from the
+//! nozzle tip to the face is clear of the part. Counted over every planned
+//! viewpoint this is the *planned* coverage; over the viewpoints the robot's
+//! trajectory executes, with the rays it uses, the *delivered* coverage.
+
+#include "coverpath/metrics/coverage.h"
+#include "coverpath/view/ray_caster.h"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace coverpath {
+
+//! One nozzle shot, in the part's frame.
+struct Shot {
+  std::int32_t cluster = 0;  //!< whose generator it aims at (its patch distances give condition 1)
+  Eigen::Vector3d tip = Eigen::Vector3d::Zero();         //!< nozzle tip (m)
+  Eigen::Vector3d direction = -Eigen::Vector3d::UnitZ();  //!< jet direction, unit, tip towards the surface
+};
+
+struct DeliveryOptions {
+  double radius_m = 0.005 * 1.4142135623730951;   //!< r_c
+  double max_angle_rad = 1.0471975511965976;      //!< θ0 between a face's normal and the reversed jet
+  //! The segment starts this far off the face along its normal, so it does
+  //! not hit the face itself (m).
+  double offset_m = 1e-7;
+};
+
+//! Per face, how many shots blow it. `patch_faces[c]` and `patch_distances[c]`
+//! list the faces around generator c and their geodesic distances (as
+//! ClusterGeodesics keeps them; negative: farther than r_c). Parallel over
+//! shots, deterministic. Throws Error (kInternal) for a shot whose cluster has
+//! no patch.
+std::vector<std::int32_t> delivered_counts(const TriMesh& mesh, const RayCaster& caster,
+                                           std::span<const std::vector<std::int32_t>> patch_faces,
+                                           std::span<const std::vector<float>> patch_distances,
+                                           std::span<const Shot> shots, const DeliveryOptions& options = {});
+
+}  // namespace coverpath

@@ -1,0 +1,54 @@
+#include "coverpath/metrics/delivered_coverage.h"
+
+#include "coverpath/core/exceptions.h"
+
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <string>
+
+namespace coverpath {
+
+std::vector<std::int32_t> delivered_counts(const TriMesh& mesh, const RayCaster& caster,
+                                           std::span<const std::vector<std::int32_t>> patch_faces,
+                                           std::span<const std::vector<float>> patch_distances,
+                                           std::span<const Shot> shots, const DeliveryOptions& options) {
+  const double cos_max = std::cos(options.max_angle_rad);
+  // Per shot, the faces that pass the distance and angle tests, and the
+  // segments whose clearance decides the rest; all segments go to Embree in
+  // one stream.
+  for (std::size_t s = 0; s < shots.size(); ++s) {
+    const auto c = static_cast<std::size_t>(shots[s].cluster);
+    if (shots[s].cluster < 0 || c >= patch_faces.size() || c >= patch_distances.size() ||
+        patch_faces[c].size() != patch_distances[c].size()) {
+      throw Error(ErrorKind::kInternal, "delivered coverage: shot " + std::to_string(s) + " aims at cluster " +
+                                            std::to_string(shots[s].cluster) + ", which has no patch distances");
+    }
+  }
+  std::vector<std::vector<std::int32_t>> candidates(shots.size());
+  std::vector<std::vector<Segment>> segments(shots.size());
+  tbb::parallel_for(std::size_t{0}, shots.size(), [&](std::size_t s) {
+    const Shot& shot = shots[s];
+    const auto c = static_cast<std::size_t>(shot.cluster);
+    for (std::size_t k = 0; k < patch_faces[c].size(); ++k) {
+      const float d = patch_distances[c][k];
+      if (!(d >= 0.0f && d <= options.radius_m)) continue;
+      const std::int32_t f = patch_faces[c][k];
+      const Eigen::Vector3d n = mesh.normal(f);
+      if (-n.dot(shot.direction) < cos_max) continue;
+      candidates[s].push_back(f);
+      segments[s].push_back({mesh.centroid(f) + options.offset_m * n, shot.tip});
+    }
+  });
+  std::vector<Segment> all;
+  for (const auto& list : segments) all.insert(all.end(), list.begin(), list.end());
+  const std::vector<std::uint8_t> blocked = caster.occluded(all);
+  std::vector<std::int32_t> counts(static_cast<std::size_t>(mesh.num_faces()), 0);
+  std::size_t at = 0;
+  for (const auto& faces : candidates) {
+    for (const std::int32_t f : faces) counts[static_cast<std::size_t>(f)] += blocked[at++] ? 0 : 1;
+  }
+  return counts;
+}
+
+}  // namespace coverpath
