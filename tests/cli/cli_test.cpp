@@ -7,7 +7,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <regex>
 #include <set>
@@ -42,6 +44,34 @@ CliRun run(const std::string& args, const test::TempDir& dir, const std::string&
 // permissions stop nothing (util-linux's setpriv drops the rights).
 CliRun run_as_nobody(const std::string& args, const test::TempDir& dir) {
   return run(args, dir, "setpriv --reuid=65534 --regid=65534 --clear-groups ");
+}
+
+// The keys docs/artifacts.md lists for one report.json section: the
+// backquoted names in the first column of the table under "### `name`".
+std::set<std::string> documented_keys(const std::string& section) {
+  std::istringstream doc(test::read_text(fs::path(COVERPATH_SOURCE_DIR) / "docs" / "artifacts.md"));
+  std::set<std::string> keys;
+  bool inside = false;
+  for (std::string line; std::getline(doc, line);) {
+    if (line.rfind("#", 0) == 0) {
+      inside = line == "### `" + section + "`";
+      continue;
+    }
+    if (!inside || line.rfind("| `", 0) != 0) continue;
+    const std::string first = line.substr(1, line.find('|', 1) - 1);
+    for (std::size_t at = first.find('`'); at != std::string::npos; at = first.find('`', at + 1)) {
+      const std::size_t end = first.find('`', at + 1);
+      keys.insert(first.substr(at + 1, end - at - 1));
+      at = end;
+    }
+  }
+  return keys;
+}
+
+std::set<std::string> keys_of(const nlohmann::json& object) {
+  std::set<std::string> keys;
+  for (const auto& [key, value] : object.items()) keys.insert(key);
+  return keys;
 }
 
 class Cli : public ::testing::Test {
@@ -187,6 +217,11 @@ TEST_F(Cli, PlanWritesReportAndRefusesNonEmptyOut) {
   EXPECT_LE(metrics["coverage_pct"].get<double>(), 100.0);
   EXPECT_LE(metrics["overlap_pct"].get<double>(), metrics["coverage_pct"].get<double>());
   EXPECT_EQ(metrics["viewpoints"], report["segment"]["num_clusters"]);
+  // Every stage ran: report.json has exactly the keys docs/artifacts.md lists.
+  EXPECT_EQ(keys_of(metrics), documented_keys("metrics"));
+  std::set<std::string> robot_keys = documented_keys("robot");
+  robot_keys.erase("total");  // the timings table's row that follows
+  EXPECT_EQ(keys_of(report["robot"]), robot_keys);
   for (const char* file : {"trajectory.json", "trajectory.csv", "toolpath.yaml"}) {
     EXPECT_TRUE(fs::exists(dir / "out" / file)) << file;
   }
@@ -313,6 +348,51 @@ TEST_F(Cli, ViewWritesOneViewpointPerClusterWithEveryKey) {
   const CliRun bad = run("view --force --cap-angle 2 " + (dir / "part.stl").string() + " -o " + out, dir);
   EXPECT_EQ(bad.code, exit_code(ErrorKind::kInvalidOption)) << bad.err;
   EXPECT_NE(bad.err.find("--cap-angle"), std::string::npos) << bad.err;
+}
+
+// Distance from p to triangle f of `mesh` (the closest point by clamping to
+// the edges where the projection falls outside).
+double distance_to_face(const TriMesh& mesh, std::int32_t f, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d a = mesh.vertex(mesh.faces()(f, 0)), b = mesh.vertex(mesh.faces()(f, 1)),
+                        c = mesh.vertex(mesh.faces()(f, 2));
+  const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
+  const Eigen::Vector3d q = p - n.dot(p - a) * n;
+  const auto inside = [&](const Eigen::Vector3d& u, const Eigen::Vector3d& v) { return (v - u).cross(q - u).dot(n) >= 0; };
+  if (inside(a, b) && inside(b, c) && inside(c, a)) return (p - q).norm();
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& [u, v] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) {
+    const double t = std::clamp((p - u).dot(v - u) / (v - u).squaredNorm(), 0.0, 1.0);
+    best = std::min(best, (p - (u + t * (v - u))).norm());
+  }
+  return best;
+}
+
+// docs/artifacts.md: with --repair, face ids in the artifacts index the file's
+// faces, not the repaired mesh's. A file whose first faces are a duplicate and
+// a degenerate one (both dropped) shifts every index by two.
+TEST_F(Cli, RepairedRunsIndexTheFilesFaces) {
+  const TriMesh ball = test::make_icosphere(2, 20.0);  // mm
+  Faces faces(ball.num_faces() + 2, 3);
+  faces.row(0) = ball.faces().row(5);
+  faces.row(1) << 0, 0, 1;
+  faces.bottomRows(ball.num_faces()) = ball.faces();
+  const TriMesh dirty(ball.vertices(), faces);
+  test::write_ply_binary(dir / "dirty.ply", dirty);
+  const CliRun r = run("-q tour --repair --clusters 20 " + (dir / "dirty.ply").string() + " -o " + (dir / "out").string(), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto path = nlohmann::json::parse(test::read_text(dir / "out" / "path.json"));
+  const auto seg = nlohmann::json::parse(test::read_text(dir / "out" / "segmentation.json"));
+  ASSERT_EQ(seg["face_cluster"].size(), static_cast<std::size_t>(dirty.num_faces()));
+  ASSERT_EQ(path["polyline"].size(), path["polyline_faces"].size());
+  ASSERT_GT(path["polyline"].size(), 20u);
+  for (std::size_t i = 0; i < path["polyline"].size(); ++i) {
+    const std::int32_t f = path["polyline_faces"][i];
+    ASSERT_GE(f, 2) << "point " << i << " names a face the repair dropped";
+    ASSERT_LT(f, dirty.num_faces());
+    const Eigen::Vector3d p(path["polyline"][i][0].get<double>(), path["polyline"][i][1].get<double>(),
+                            path["polyline"][i][2].get<double>());
+    EXPECT_LT(distance_to_face(dirty, f, 1e3 * p), 1e-6) << "point " << i << " is not on file face " << f;
+  }
 }
 
 // The wall times docs/artifacts.md lists (every other byte is reproducible).

@@ -31,6 +31,23 @@ TEST(Artifacts, AtomicWriteIntoMissingFolderFailsCleanly) {
   }
 }
 
+// The temporary goes beside its target, never into the working folder: a
+// rename is atomic only within one file system, and a crash must not leave
+// litter where the user runs the tool. Here the working folder is gone.
+TEST(Artifacts, AtomicWriteDoesNotUseTheWorkingFolder) {
+  test::TempDir out;
+  const fs::path before = fs::current_path();
+  {
+    test::TempDir gone;
+    fs::current_path(gone.path());
+    fs::remove(gone.path());
+    EXPECT_NO_THROW(write_file_atomic(out / "a.json", "{}\n"));
+    fs::current_path(before);
+    fs::create_directory(gone.path());  // for its destructor
+  }
+  EXPECT_EQ(test::read_text(out / "a.json"), "{}\n");
+}
+
 TEST(Artifacts, OutputDirRules) {
   test::TempDir dir;
   prepare_output_dir(dir / "new" / "nested", false);

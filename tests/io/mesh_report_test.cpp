@@ -118,6 +118,20 @@ TEST(MeshReport, DegenerateAndUnreferenced) {
   EXPECT_EQ(r.num_unreferenced_vertices, 2);  // vertices 3 and 4
 }
 
+// Unreferenced vertices are no part of the surface: a closed cube with a
+// stray vertex is still a sphere (χ = 2, genus 0).
+TEST(MeshReport, StrayVerticesLeaveTheEulerCharacteristicAlone) {
+  const TriMesh cube = test::make_cube();
+  Vertices v(cube.num_vertices() + 2, 3);
+  v.topRows(cube.num_vertices()) = cube.vertices();
+  v.bottomRows(2) << 5, 5, 5, 6, 6, 6;
+  const MeshReport r = analyze_mesh(TriMesh(v, cube.faces()));
+  EXPECT_EQ(r.num_unreferenced_vertices, 2);
+  EXPECT_EQ(r.euler_characteristic, 2);
+  ASSERT_TRUE(r.genus.has_value());
+  EXPECT_EQ(*r.genus, 0);
+}
+
 TEST(Repair, DropsOnlyWhatIsSafe) {
   const TriMesh cube = test::make_cube();
   Vertices v(10, 3);
@@ -136,6 +150,29 @@ TEST(Repair, DropsOnlyWhatIsSafe) {
   for (std::int32_t i = 0; i < 12; ++i) EXPECT_EQ(fixed.original_face[i], i);
   // A clean mesh is left alone.
   EXPECT_TRUE(repair_mesh(cube).actions.empty());
+}
+
+// Only a closed component encloses a volume, so only a closed one that winds
+// inwards is turned out; an open one (a shell without its lid) is left as
+// the file has it, whatever its signed volume says.
+TEST(Repair, TurnsOutOnlyClosedInwardComponents) {
+  const TriMesh cube = test::make_cube();
+  Faces inward = cube.faces();
+  for (Eigen::Index f = 0; f < inward.rows(); ++f) std::swap(inward(f, 1), inward(f, 2));
+  const TriMesh closed_in(cube.vertices(), inward);
+  // The same box without two of its faces (one side), far away.
+  Faces open_faces(10, 3);
+  for (Eigen::Index f = 0, k = 0; f < inward.rows(); ++f) {
+    if (f == 4 || f == 5) continue;
+    open_faces.row(k++) = inward.row(f);
+  }
+  const TriMesh open_in(cube.vertices().rowwise() + Eigen::RowVector3d(5, 0, 0), open_faces);
+  const TriMesh both = test::concatenate(closed_in, open_in);
+  const OrientResult r = orient_outward(both, true);
+  EXPECT_EQ(r.flipped_components, 1);
+  EXPECT_EQ(r.flipped_faces, 12);
+  for (Eigen::Index f = 0; f < 12; ++f) EXPECT_EQ(r.mesh.faces().row(f), cube.faces().row(f)) << f;
+  for (Eigen::Index f = 12; f < 22; ++f) EXPECT_EQ(r.mesh.faces().row(f), both.faces().row(f)) << f;
 }
 
 TEST(Repair, KeepsInconsistentOrientationAsIs) {

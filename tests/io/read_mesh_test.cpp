@@ -157,6 +157,17 @@ TEST(ReadMesh, UnitsAutoGivenAndConverted) {
               read_mesh(dir / "m.ply").mesh.diagonal() * 1e-3, 1e-15);
 }
 
+// docs/io.md: a diagonal at or below the threshold is metres, above it
+// millimetres. The boundary itself, in both directions.
+TEST(ReadMesh, AutoUnitsThresholdIsInclusive) {
+  test::TempDir dir;
+  test::write_ply_binary(dir / "cube.ply", test::make_cube(1.5));
+  const double diagonal = read_mesh(dir / "cube.ply", {.units = Units::kMetres}).report.bbox_diagonal;
+  EXPECT_EQ(read_mesh(dir / "cube.ply", {.auto_mm_diagonal_threshold = diagonal}).units, Units::kMetres);
+  EXPECT_EQ(read_mesh(dir / "cube.ply", {.auto_mm_diagonal_threshold = std::nextafter(diagonal, 0.0)}).units,
+            Units::kMillimetres);
+}
+
 TEST(ReadMesh, ParseUnits) {
   EXPECT_EQ(parse_units("mm"), Units::kMillimetres);
   EXPECT_EQ(parse_units("m"), Units::kMetres);

@@ -148,6 +148,23 @@ TEST_F(HtmlReport, RaysAndStatusesFollowTheRobotStage) {
   EXPECT_DOUBLE_EQ(data["robot"]["execution_s"].get<double>(), robot.execution_s);
 }
 
+// A viewpoint whose every ray the view stage found occluded is drawn as
+// occluded, though the robot leaves it out too; one the view stage cleared
+// but the arm cannot reach is unrecoverable.
+TEST_F(HtmlReport, AnOccludedViewpointStaysOccludedWhenTheRobotDropsIt) {
+  PlanResult changed = *result_;
+  ASSERT_GE(changed.view->viewpoints.size(), 2u);
+  changed.view->viewpoints[0].status = ViewStatus::kOccluded;
+  changed.view->viewpoints[1].status = ViewStatus::kClear;
+  for (const std::size_t i : {std::size_t{0}, std::size_t{1}}) {
+    changed.robot->viewpoints[i].status = RobotStatus::kUnrecoverable;
+    changed.robot->viewpoints[i].candidate = -1;
+  }
+  const auto status = decode<std::uint8_t>(plan_report_data(changed, *options_, *report_)["viewpoints"]["status"]);
+  EXPECT_EQ(status[0], 2);
+  EXPECT_EQ(status[1], 3);
+}
+
 TEST_F(HtmlReport, DhParametersReproduceTheFlange) {
   // The viewer composes Rz(q) Tz(d) Tx(a) Rx(alpha) from the page's numbers:
   // redo that here and compare with forward_kinematics.

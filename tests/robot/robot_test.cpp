@@ -10,6 +10,7 @@
 #include <fcl/fcl.h>
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <random>
 
 namespace coverpath {
@@ -158,6 +159,47 @@ TEST(Collision, TableBoxPartAndInsideTests) {
   const CollisionChecker open(bare, around, false);  // an open part has no inside
   EXPECT_FALSE(open.in_collision(bare.home));
   EXPECT_GT(inside.checks(), 0);
+}
+
+// The collision margin pads every body against obstacles: a small box half a
+// margin off a link's surface collides, one two margins off does not touch
+// that link.
+TEST(Collision, TheMarginPadsEveryLinkAgainstObstacles) {
+  const TriMesh far = test::make_icosphere(1, 0.01);
+  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  const Cell bare = bare_cell();
+  const auto frames = joint_frames(bare.robot, bare.home);
+  const double margin = bare.collision_margin_m;
+  ASSERT_GT(margin, 0.0);
+  int probed = 0;
+  for (const LinkCapsule& link : bare.links) {
+    if (link.name == "base" || (link.b - link.a).norm() < 1e-6) continue;
+    SCOPED_TRACE(link.name);
+    const Eigen::Vector3d a = frames[link.frame] * link.a, b = frames[link.frame] * link.b;
+    const Eigen::Vector3d mid = 0.5 * (a + b), axis = (b - a).normalized();
+    // Sideways, away from the base's vertical axis where the other links are.
+    Eigen::Vector3d out = Eigen::Vector3d(mid.x(), mid.y(), 0.0);
+    if (out.norm() < 1e-3) out = Eigen::Vector3d::UnitX();
+    out = (out - out.dot(axis) * axis).normalized();
+    if (!out.allFinite() || out.norm() < 0.5) continue;
+    for (const double gap : {0.5 * margin, 2.0 * margin}) {
+      Cell cell = bare;
+      Obstacle probe;
+      probe.name = "probe";
+      probe.size = Eigen::Vector3d::Constant(0.004);
+      probe.pose.translation() = mid + (link.radius + gap + 0.002) * out;
+      cell.obstacles.push_back(probe);
+      const CollisionChecker checker(cell, away, true);
+      const std::string hit = checker.explain(cell.home);
+      if (gap < margin) {
+        EXPECT_NE(hit.find("probe"), std::string::npos) << "gap " << gap << ": " << hit;
+      } else {
+        EXPECT_EQ(hit.find(link.name + " / probe"), std::string::npos) << "gap " << gap << ": " << hit;
+      }
+    }
+    ++probed;
+  }
+  EXPECT_GE(probed, 4);
 }
 
 TEST(Collision, TheToolPretestNeverRejectsAFreeConfiguration) {
@@ -338,6 +380,49 @@ TEST(RobotPlan, OutOfReachViewpointsAreUnrecoverableNotACrash) {
   EXPECT_TRUE(plan.order.empty());
   for (const RobotViewpoint& r : plan.viewpoints) EXPECT_NE(r.reason.find("reach"), std::string::npos) << r.reason;
   EXPECT_FALSE(plan.warnings.empty());
+}
+
+// The nozzle pointing down at two spots 10 cm up and 20 cm apart, a 15 cm
+// wall between them: the straight move drags the tip through the wall (it
+// rises to 13 cm on the way); backing the tool off 8 cm along its own axis
+// (up, away from what it points at) clears it.
+TEST(RobotPlan, TheRetractDetourBacksTheToolOffAlongItsAxis) {
+  Cell cell = bare_cell();
+  const TriMesh far = test::make_icosphere(1, 0.01);
+  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  Obstacle wall;
+  wall.name = "wall";
+  wall.size = Eigen::Vector3d(0.01, 0.30, 0.15);
+  wall.pose.translation() = Eigen::Vector3d(0.25, 0.10, 0.075);
+  cell.obstacles.push_back(wall);
+  const CollisionChecker checker(cell, away, false);
+  // The configuration closest to home whose tip is at `tip`, jet straight down.
+  auto pointing_down_at = [&](const Eigen::Vector3d& tip) {
+    Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
+    tcp.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();  // z down
+    tcp.translation() = tip;
+    std::optional<Joints> best;
+    for (const Joints& q : inverse_kinematics(cell.robot, tcp * Eigen::Translation3d(0, 0, -cell.tool.length_m))) {
+      for (const Joints& e : limit_equivalents(cell.robot, q)) {
+        if (!checker.in_collision(e) && (!best || (e - cell.home).norm() < (*best - cell.home).norm())) best = e;
+      }
+    }
+    return best;
+  };
+  const std::optional<Joints> a = pointing_down_at({0.15, 0.10, 0.10}), b = pointing_down_at({0.35, 0.10, 0.10});
+  ASSERT_TRUE(a && b);
+  ASSERT_FALSE(checker.motion_free(*a, *b)) << "the wall should block the straight move";
+  const Transition t = plan_transition(checker, cell, *a, *b);
+  ASSERT_TRUE(t.found);
+  EXPECT_FALSE(t.searched) << "the retract detour should do without a search";
+  ASSERT_EQ(t.waypoints.size(), 4u);  // a, a backed off, b backed off, b
+  for (const auto& [end, next] : {std::pair{*a, t.waypoints[1]}, std::pair{*b, t.waypoints[2]}}) {
+    const Eigen::Isometry3d from = forward_kinematics(cell.robot, end), to = forward_kinematics(cell.robot, next);
+    EXPECT_NEAR((to.translation() - (from.translation() - 0.08 * from.linear().col(2))).norm(), 0.0, 1e-9);
+    EXPECT_GT(to.translation().z(), from.translation().z() + 0.079);  // up, away from the spot below
+    EXPECT_NEAR((to.linear() - from.linear()).norm(), 0.0, 1e-9);
+  }
+  for (std::size_t k = 1; k < t.waypoints.size(); ++k) EXPECT_TRUE(checker.motion_free(t.waypoints[k - 1], t.waypoints[k]));
 }
 
 TEST(RobotPlan, AnObstacleInTheWayForcesADetourThatPassesTheRecheck) {

@@ -68,6 +68,9 @@ TEST(Tsp, SmallInstancesAreOptimal) {
     expect_permutation(open.order, n);
     EXPECT_NEAR(open.length, optimum(d, false), 1e-9) << "open n=" << n;
     EXPECT_GE(open.gap_pct, -1e-9);
+    // A bound that means something: positive, and no higher than the optimum.
+    EXPECT_GT(open.lower_bound, 0.5 * optimum(d, false)) << "open n=" << n;
+    EXPECT_LE(open.lower_bound, optimum(d, false) + 1e-9);
 
     const TspResult from2 = solve_tsp(d, {.closed = false, .start = 2, .seed = seed});
     EXPECT_EQ(from2.order.front(), 2);
