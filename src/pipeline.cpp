@@ -55,6 +55,17 @@ Json summary_metrics(const PlanResult& result) {
     m[prefix + "_overlap_faces_pct"] = c->overlap_faces_pct;
   };
   add("planned", result.planned_coverage);
+  if (!result.unblowable.empty()) {
+    const TriMesh& mesh = result.input.mesh;
+    double area = 0.0, total = 0.0;
+    std::int64_t faces = 0;
+    for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+      total += mesh.face_areas()(f);
+      if (result.unblowable[static_cast<std::size_t>(f)]) area += mesh.face_areas()(f), ++faces;
+    }
+    m["unblowable_pct"] = total > 0.0 ? 100.0 * area / total : 0.0;
+    m["unblowable_faces_pct"] = 100.0 * static_cast<double>(faces) / mesh.num_faces();
+  }
   add("delivered", result.delivered_coverage);
   if (result.segmentation) {
     const SegmentationMetrics& s = result.segmentation->metrics;
@@ -172,6 +183,9 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
                                              result.geodesics->patch_distances, shots, delivery_options(options, result.input.mesh));
     result.planned_coverage = coverage_metrics(result.input.mesh, result.planned_counts,
                                                static_cast<std::int64_t>(shots.size()));
+    const DeliveryOptions delivery = delivery_options(options, result.input.mesh);
+    result.unblowable = unblowable_faces(result.input.mesh, *caster, result.view->candidates.directions,
+                                         options.view.standoff_m, delivery.max_angle_rad, delivery.offset_m);
     result.timings.push_back({"planned_coverage", planned_watch.seconds()});
   }
   if (robot) {
@@ -255,7 +269,13 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                                     {"nozzle_radius_m", view.nozzle_radius_m},
                                     {"cap_angle_rad", view.cap_angle_rad},
                                     {"candidate_rays", v.candidates.directions.size()}};
+    std::vector<std::int32_t> unblowable;
+    const auto to_file = file_faces(result.input, options);
+    for (std::size_t f = 0; f < result.unblowable.size(); ++f) {
+      if (result.unblowable[f]) unblowable.push_back(to_file.empty() ? static_cast<std::int32_t>(f) : to_file[f]);
+    }
     report["view"] = {{"viewpoints", v.viewpoints.size()},
+                      {"unblowable_faces", unblowable},
                       {"clear", v.clear},
                       {"corrected", v.corrected},
                       {"occluded", v.occluded},

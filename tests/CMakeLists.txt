@@ -34,6 +34,11 @@ target_link_libraries(coverpath_tests PRIVATE coverpath_test_support GTest::gtes
 # White-box tests of a few internals (robot/detail) against their library oracles.
 target_include_directories(coverpath_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(coverpath_tests PRIVATE COVERPATH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Under the sanitizers (several times slower) the whole-part end-to-end tests
+# take smaller parts; the default build runs them on the Bunny.
+if(COVERPATH_SANITIZE)
+  target_compile_definitions(coverpath_tests PRIVATE COVERPATH_TEST_SANITIZED=1)
+endif()
 add_dependencies(coverpath_tests coverpath_cli)
 gtest_discover_tests(coverpath_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 

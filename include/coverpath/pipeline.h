@@ -67,6 +67,9 @@ struct PlanResult {
   //! per face, the shots that blow it (metrics/delivered_coverage.h).
   std::optional<CoverageMetrics> planned_coverage;
   std::vector<std::int32_t> planned_counts;
+  //! Per face, 1 when no nozzle pose within θ0 of its normal has a clear jet
+  //! at the standoff (with the view stage; metrics/delivered_coverage.h).
+  std::vector<std::uint8_t> unblowable;
   //! Delivered coverage (with the robot): the executed viewpoints, the rays used.
   std::optional<CoverageMetrics> delivered_coverage;
   std::vector<std::int32_t> delivered_counts;

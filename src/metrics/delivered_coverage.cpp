@@ -1,7 +1,9 @@
 #include "coverpath/metrics/delivered_coverage.h"
 
 #include "coverpath/core/exceptions.h"
+#include "coverpath/view/viewpoints.h"
 
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <cmath>
@@ -49,6 +51,28 @@ std::vector<std::int32_t> delivered_counts(const TriMesh& mesh, const RayCaster&
     for (const std::int32_t f : faces) counts[static_cast<std::size_t>(f)] += blocked[at++] ? 0 : 1;
   }
   return counts;
+}
+
+std::vector<std::uint8_t> unblowable_faces(const TriMesh& mesh, const RayCaster& caster,
+                                           std::span<const Eigen::Vector3d> directions, double standoff_m,
+                                           double max_angle_rad, double offset_m) {
+  const double cos_max = std::cos(max_angle_rad) - 1e-12;
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(mesh.num_faces()), 0);
+  tbb::parallel_for(tbb::blocked_range<std::int32_t>(0, mesh.num_faces(), 1024), [&](const auto& range) {
+    for (std::int32_t f = range.begin(); f != range.end(); ++f) {
+      const Eigen::Vector3d n = mesh.normal(f);
+      if (n.squaredNorm() < 0.5) continue;  // zero area: nothing to blow, nothing to report
+      const Eigen::Matrix3d frame = frame_with_z(n);
+      const Eigen::Vector3d from = mesh.centroid(f) + offset_m * n;
+      bool clear = false;
+      for (std::size_t k = 0; k < directions.size() && !clear; ++k) {
+        if (directions[k].z() < cos_max) continue;
+        clear = !caster.occluded(from, frame * directions[k], 0.0, standoff_m);
+      }
+      out[static_cast<std::size_t>(f)] = clear ? 0 : 1;
+    }
+  });
+  return out;
 }
 
 }  // namespace coverpath

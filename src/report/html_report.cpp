@@ -73,7 +73,8 @@ Json cluster_data(const Segmentation& seg) {
 
 // Bit 0: F_unreach (normal more than θ0 off the generator's); bit 1: no
 // generator within r_c; bit 2: no planned viewpoint blows it; bit 3: the
-// robot program does not clean it (metrics/delivered_coverage.h).
+// robot program does not clean it (metrics/delivered_coverage.h); bit 4: no
+// nozzle pose can blow it.
 std::vector<std::uint8_t> face_flags(const PlanResult& result, const PlanOptions& options) {
   const TriMesh& mesh = result.input.mesh;
   const Segmentation& seg = *result.segmentation;
@@ -88,6 +89,9 @@ std::vector<std::uint8_t> face_flags(const PlanResult& result, const PlanOptions
   }
   for (std::size_t f = 0; f < result.delivered_counts.size(); ++f) {
     if (result.delivered_counts[f] == 0) flags[f] |= 8;
+  }
+  for (std::size_t f = 0; f < result.unblowable.size(); ++f) {
+    if (result.unblowable[f]) flags[f] |= 16;
   }
   return flags;
 }
@@ -262,6 +266,7 @@ Json plan_report_data(const PlanResult& result, const PlanOptions& options, cons
     data["coverage_known"] = !result.coverage_counts.empty();  // bit 1 means something
     data["planned_known"] = !result.planned_counts.empty();    // bit 2
     data["delivered_known"] = !result.delivered_counts.empty();  // bit 3
+    data["unblowable_known"] = !result.unblowable.empty();  // bit 4
     data["plots"] = plot_data(*result.segmentation, options.segment.metric);
   }
   if (result.tour) data["path"] = path_data(*result.tour);

@@ -114,7 +114,7 @@ try {
   // The plan's report.
   const { page, errors, requests, url } = await open(join(work, 'plan', 'report.html'));
   const layers = await page.evaluate(() => window.coverpath.layers());
-  const expected = ['part', 'clusters', 'unreached', 'uncovered', 'unplanned', 'uncleaned', 'generators', 'path', 'rays-clear', 'rays-corrected',
+  const expected = ['part', 'clusters', 'unreached', 'uncovered', 'unplanned', 'uncleaned', 'unblowable', 'generators', 'path', 'rays-clear', 'rays-corrected',
     'rays-occluded', 'rays-unrecoverable', 'cell', 'robot', 'tcp-path'];
   for (const name of expected) {
     check(layers.includes(name), `layer ${name} exists`);
@@ -197,7 +197,7 @@ try {
 
   // Pages of runs without some stages: they load, clean, with the layers they can have.
   for (const [run, layers, absent] of [['segment', ['part', 'clusters', 'unreached', 'generators'], ['path', 'robot', 'uncovered']],
-    ['view', ['part', 'clusters', 'generators', 'unplanned', 'rays-clear', 'rays-corrected', 'rays-occluded'], ['robot', 'uncleaned', 'rays-unrecoverable', 'path']]]) {
+    ['view', ['part', 'clusters', 'generators', 'unplanned', 'unblowable', 'rays-clear', 'rays-corrected', 'rays-occluded'], ['robot', 'uncleaned', 'rays-unrecoverable', 'path']]]) {
     const r = await open(join(work, run, 'report.html'));
     const have = await r.page.evaluate(() => window.coverpath.layers());
     check(layers.every((l) => have.includes(l)) && absent.every((l) => !have.includes(l)), `${run} page: layers ${have.join(', ')}`);

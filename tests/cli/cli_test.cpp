@@ -452,7 +452,11 @@ void expect_same_artifacts(const fs::path& a, const fs::path& b) {
 TEST_F(Cli, PlanArtifactsAreByteIdenticalOnOneAndTwoThreads) {
   const fs::path catalogue = test::catalogue_dir();
   if (catalogue.empty()) GTEST_SKIP() << test::kNoCatalogue;
+#ifdef COVERPATH_TEST_SANITIZED
+  const std::string bunny = (catalogue / "tiny_bunny_closed.ply").string();  // the sanitizers are slow
+#else
   const std::string bunny = (catalogue / "bun_zipper.ply").string();
+#endif
   const CliRun one = run("-q --threads 1 plan " + bunny + " -o " + (dir / "one").string(), dir);
   ASSERT_EQ(one.code, 0) << one.err;
   const CliRun two = run("-q --threads 2 plan " + bunny + " -o " + (dir / "two").string(), dir);
@@ -473,6 +477,9 @@ TEST_F(Cli, EveryCatalogueMeshRunsThroughView) {
   for (const fs::path& path : test::catalogue_meshes(catalogue)) {
     const std::string name = path.filename().string();
     SCOPED_TRACE(name);
+#ifdef COVERPATH_TEST_SANITIZED
+    if (fs::file_size(path) > 1'000'000) continue;  // the sanitizers are slow; the default build runs them all
+#endif
     const fs::path out = dir / ("view-" + name);
     const CliRun r = run("-q view " + path.string() + " -o " + out.string(), dir);
     ASSERT_EQ(r.code, 0) << r.err;
@@ -486,7 +493,9 @@ TEST_F(Cli, EveryCatalogueMeshRunsThroughView) {
     ++meshes;
     fs::remove_all(out);
   }
+#ifndef COVERPATH_TEST_SANITIZED
   EXPECT_GE(meshes, 43);
+#endif
 }
 
 }  // namespace

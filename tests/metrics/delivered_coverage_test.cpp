@@ -4,6 +4,7 @@
 
 #include "coverpath/core/exceptions.h"
 #include "coverpath/pipeline.h"
+#include "coverpath/view/candidate_rays.h"
 #include "support/fixtures.h"
 
 #include <gtest/gtest.h>
@@ -106,6 +107,34 @@ TEST(DeliveredCoverage, AShotAtAClusterWithoutPatchIsABug) {
   const RayCaster caster(flat.grid);
   const Shot stray{3, flat.centre, -Eigen::Vector3d::UnitZ()};
   EXPECT_THROW(delivered_counts(flat.grid, caster, flat.faces, flat.distances, std::span(&stray, 1)), Error);
+}
+
+// A blind square hole 1 cm wide and 8 cm deep (normals into the hole): from
+// its walls no jet within 60° of the normal gets out (it meets the opposite
+// wall within 2 cm), while its bottom sees straight up for the whole 5 cm
+// standoff.
+TEST(Unblowable, TheWallsOfADeepNarrowHoleButNotItsBottom) {
+  Vertices v(8, 3);
+  v << 0, 0, 0, 0.01, 0, 0, 0.01, 0.01, 0, 0, 0.01, 0,  //
+      0, 0, 0.08, 0.01, 0, 0.08, 0.01, 0.01, 0.08, 0, 0.01, 0.08;
+  Faces f(10, 3);
+  f << 0, 1, 2, 0, 2, 3,  // bottom, facing up
+      0, 5, 1, 0, 4, 5,   // y = 0 wall, facing +y
+      1, 6, 2, 1, 5, 6,   // x = 1 cm wall, facing -x
+      2, 7, 3, 2, 6, 7,   // y = 1 cm wall, facing -y
+      3, 4, 0, 3, 7, 4;   // x = 0 wall, facing +x
+  const TriMesh hole(v, f);
+  const RayCaster caster(hole);
+  const CandidateRays candidates = candidate_rays();
+  const auto out = unblowable_faces(hole, caster, candidates.directions, 0.05, M_PI / 3, 1e-7);
+  EXPECT_EQ(out, (std::vector<std::uint8_t>{0, 0, 1, 1, 1, 1, 1, 1, 1, 1}));
+  // A standoff short enough to fit across the hole frees the walls too.
+  const auto near = unblowable_faces(hole, caster, candidates.directions, 0.005, M_PI / 3, 1e-7);
+  EXPECT_EQ(near, std::vector<std::uint8_t>(10, 0));
+  // An open plate has nothing unblowable.
+  const TriMesh plate = test::make_grid(4, 0.04);
+  EXPECT_EQ(unblowable_faces(plate, RayCaster(plate), candidates.directions, 0.05, M_PI / 3, 1e-7),
+            std::vector<std::uint8_t>(32, 0));
 }
 
 // The pipeline on a ball the arm reaches all round: planned ≤ coverage (the

@@ -44,6 +44,7 @@ function metricsSection(report) {
   add('Coverage', m.coverage_pct, ' %', 'area within r_c of ≥ 1 generator (geodesic)');
   add('Overlap', m.overlap_pct, ' %', 'area within r_c of ≥ 2 generators');
   add('Planned coverage', m.planned_coverage_pct, ' %', 'area a planned viewpoint blows: within r_c, normal within θ₀ of the jet, jet clear');
+  add('Unblowable', m.unblowable_pct, ' %', 'area no nozzle pose can blow: every jet within θ₀ of the normal blocked at the standoff');
   add('Delivered coverage', m.delivered_coverage_pct, ' %', 'the same, for the viewpoints the program executes with the rays it uses');
   add('Delivered overlap', m.delivered_overlap_pct, ' %', 'area two or more executed viewpoints blow');
   add('Coverage (faces)', m.coverage_faces_pct, ' %', 'the same by face count');

@@ -17,6 +17,7 @@ const kNeutral = [0.78, 0.78, 0.8];
 const kUncovered = [1.0, 0.0, 0.66];
 const kUnplanned = [0.55, 0.0, 1.0];   // no planned viewpoint blows it
 const kUncleaned = [1.0, 0.33, 0.0];   // the robot program does not clean it
+const kUnblowable = [0.1, 0.1, 0.1];   // no nozzle pose can blow it
 
 function srgbToLinear(c) {
   const colour = new THREE.Color();
@@ -241,6 +242,7 @@ export class Viewer {
     this.uncovered = srgbToLinear(kUncovered);
     this.unplanned = srgbToLinear(kUnplanned);
     this.uncleaned = srgbToLinear(kUncleaned);
+    this.unblowable = srgbToLinear(kUnblowable);
     this.mesh = new THREE.Mesh(geometry, new THREE.MeshLambertMaterial({
       vertexColors: true, side: THREE.DoubleSide,
       // Pushed back a little so the path and rays drawn on the surface win the depth test.
@@ -255,6 +257,7 @@ export class Viewer {
       if (this.data.coverage_known) this.addColourLayer('uncovered', 'Uncovered faces (beyond r_c of every generator)', false);
       if (this.data.planned_known) this.addColourLayer('unplanned', 'Not blown by any planned viewpoint (r_c, θ₀, clear jet)', false);
       if (this.data.delivered_known) this.addColourLayer('uncleaned', 'Not cleaned by the program (executed viewpoints, rays used)', false);
+      if (this.data.unblowable_known) this.addColourLayer('unblowable', 'Unblowable faces (every jet within θ₀ blocked at the standoff)', false);
     }
     this.paintFaces();
   }
@@ -265,11 +268,12 @@ export class Viewer {
   paintFaces() {
     const colour = this.mesh.geometry.getAttribute('color');
     const clusters = this.layerOn('clusters'), unreached = this.layerOn('unreached'), uncovered = this.layerOn('uncovered');
-    const unplanned = this.layerOn('unplanned'), uncleaned = this.layerOn('uncleaned');
+    const unplanned = this.layerOn('unplanned'), uncleaned = this.layerOn('uncleaned'), unblowable = this.layerOn('unblowable');
     for (let f = 0; f < this.numFaces; ++f) {
       let c = clusters && this.faceCluster && this.faceCluster[f] >= 0 ? this.clusterColours[this.faceCluster[f]] : this.neutral;
       const flags = this.faceFlags ? this.faceFlags[f] : 0;
-      if (uncleaned && (flags & 8)) c = this.uncleaned;
+      if (unblowable && (flags & 16)) c = this.unblowable;
+      else if (uncleaned && (flags & 8)) c = this.uncleaned;
       else if (unplanned && (flags & 4)) c = this.unplanned;
       else if (uncovered && (flags & 2)) c = this.uncovered;
       else if (unreached && (flags & 1)) c = [c[0] * 0.25, c[1] * 0.25, c[2] * 0.25];

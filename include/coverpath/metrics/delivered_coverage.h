@@ -44,4 +44,15 @@ std::vector<std::int32_t> delivered_counts(const TriMesh& mesh, const RayCaster&
                                            std::span<const std::vector<float>> patch_distances,
                                            std::span<const Shot> shots, const DeliveryOptions& options = {});
 
+//! Per face, 1 when no nozzle pose can blow it: every direction of
+//! `directions` (unit, in a frame whose +z is the face normal, as the view
+//! stage's candidate set) that lies within `max_angle_rad` of the normal is
+//! blocked by the part within `standoff_m` of the face's centroid (offset by
+//! `offset_m` along its normal), as at the bottom of a deep slot. Sampled: a
+//! face is called blowable as soon as one sampled direction is clear.
+//! Parallel, deterministic.
+std::vector<std::uint8_t> unblowable_faces(const TriMesh& mesh, const RayCaster& caster,
+                                           std::span<const Eigen::Vector3d> directions, double standoff_m,
+                                           double max_angle_rad, double offset_m);
+
 }  // namespace coverpath
