@@ -10,6 +10,7 @@
 #include "coverpath/version.h"
 
 #include <chrono>
+#include <cmath>
 
 namespace coverpath {
 namespace {
@@ -38,7 +39,7 @@ ViewOptions view_options(const PlanOptions& options) {
 }
 
 // The numbers that say how good the plan is, in one place (docs/metrics.md).
-Json summary_metrics(const PlanResult& result) {
+Json summary_metrics(const PlanResult& result, const PlanOptions& options) {
   Json m = Json::object();
   if (result.coverage) {
     const CoverageMetrics& c = *result.coverage;
@@ -73,6 +74,13 @@ Json summary_metrics(const PlanResult& result) {
     m["f_unreach_pct"] = s.f_unreach_pct;
     m["f_unreach_area_pct"] = s.f_unreach_area_pct;
     m["viewpoints"] = result.segmentation->clusters.size();
+    // The hexagonal covering's 2π/(3√3) discs per disc area (docs/metrics.md).
+    const double sigma_e = M_PI * options.segment.nozzle_radius_m * options.segment.nozzle_radius_m;
+    if (sigma_e > 0.0) {
+      const double bound = std::ceil(2.0 * M_PI / (3.0 * std::sqrt(3.0)) * result.input.mesh.total_area() / sigma_e);
+      m["covering_bound_viewpoints"] = static_cast<std::int64_t>(bound);
+      m["viewpoints_over_covering_bound"] = static_cast<double>(result.segmentation->clusters.size()) / bound;
+    }
   }
   if (result.tour) {
     m["tour_length_m"] = result.tour->length_m;
@@ -302,7 +310,7 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                                      {"check_step_rad", options.cell.check_step_rad}};
     report["robot"] = robot_report(r, options.cell);
   }
-  report["metrics"] = summary_metrics(result);
+  report["metrics"] = summary_metrics(result, options);
   Json timings = Json::object();
   double total = 0.0;
   for (const auto& t : result.timings) {

@@ -109,16 +109,27 @@ TEST_F(HtmlReport, FaceFlagsAreFUnreachAndUncoveredFaces) {
   const auto flags = decode<std::uint8_t>(data["face_flags"]);
   const TriMesh& mesh = result_->input.mesh;
   ASSERT_EQ(flags.size(), static_cast<std::size_t>(mesh.num_faces()));
-  std::int64_t unreached = 0, uncovered = 0;
+  std::int64_t unreached = 0, uncovered = 0, unplanned = 0, uncleaned = 0;
   for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
-    EXPECT_LE(flags[f], 3);
+    EXPECT_LT(flags[f], 32);
     unreached += flags[f] & 1;
     uncovered += (flags[f] >> 1) & 1;
+    unplanned += (flags[f] >> 2) & 1;
+    uncleaned += (flags[f] >> 3) & 1;
     EXPECT_EQ((flags[f] >> 1) & 1, result_->coverage_counts[f] == 0 ? 1 : 0);
+    EXPECT_EQ((flags[f] >> 2) & 1, result_->planned_counts[f] == 0 ? 1 : 0);
+    EXPECT_EQ((flags[f] >> 3) & 1, result_->delivered_counts[f] == 0 ? 1 : 0);
+    EXPECT_EQ((flags[f] >> 4) & 1, result_->unblowable[f]);
   }
   EXPECT_EQ(unreached, result_->segmentation->metrics.f_unreach_faces);
   EXPECT_NEAR(100.0 * static_cast<double>(mesh.num_faces() - uncovered) / mesh.num_faces(),
               result_->coverage->coverage_faces_pct, 1e-9);
+  EXPECT_NEAR(100.0 * static_cast<double>(mesh.num_faces() - unplanned) / mesh.num_faces(),
+              result_->planned_coverage->coverage_faces_pct, 1e-9);
+  EXPECT_NEAR(100.0 * static_cast<double>(mesh.num_faces() - uncleaned) / mesh.num_faces(),
+              result_->delivered_coverage->coverage_faces_pct, 1e-9);
+  EXPECT_TRUE(data["planned_known"].get<bool>() && data["delivered_known"].get<bool>() &&
+              data["unblowable_known"].get<bool>());
 }
 
 TEST_F(HtmlReport, RaysAndStatusesFollowTheRobotStage) {
