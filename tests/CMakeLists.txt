@@ -1,9 +1,9 @@
 include(GoogleTest)
 
-add_library(coverpath_test_support STATIC support/fixtures.cpp)
+add_library(coverpath_test_support STATIC support/fixtures.cpp support/trajectory_recheck.cpp)
 coverpath_target_defaults(coverpath_test_support)
 target_include_directories(coverpath_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(coverpath_test_support PUBLIC coverpath::coverpath GTest::gtest)
+target_link_libraries(coverpath_test_support PUBLIC coverpath::coverpath GTest::gtest PRIVATE embree TBB::tbb)
 target_compile_definitions(coverpath_test_support PRIVATE
   COVERPATH_CLI_PATH="$<TARGET_FILE:coverpath_cli>")
 
@@ -26,6 +26,7 @@ add_executable(coverpath_tests
   metrics/html_report_test.cpp
   robot/kinematics_test.cpp
   robot/robot_test.cpp
+  robot/trajectory_recheck_test.cpp
 )
 coverpath_target_defaults(coverpath_tests)
 target_link_libraries(coverpath_tests PRIVATE coverpath_test_support GTest::gtest_main assimp::assimp TBB::tbb fcl OpenSSL::Crypto)
