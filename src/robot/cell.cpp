@@ -184,15 +184,18 @@ std::vector<LinkCapsule> ur_link_capsules(const UrModel& m) {
   };
 }
 
-Eigen::Isometry3d Cell::part_pose(const Eigen::Vector3d& bbox_min, const Eigen::Vector3d& bbox_max) const {
+Eigen::Isometry3d Cell::part_pose(const TriMesh& part) const {
   const Eigen::Matrix3d r = rpy_matrix(part_rpy_rad);
-  // The rotated box's bottom centre: rotate the 8 corners, take min z and the x-y centre.
+  // The bounding box of the rotated part itself (not the rotated box of the
+  // part, whose corners would leave a turned part floating above its holder):
+  // its bottom centre goes to part_position_m. Only vertices faces use count.
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
-  for (int c = 0; c < 8; ++c) {
-    const Eigen::Vector3d corner((c & 1) ? bbox_max.x() : bbox_min.x(), (c & 2) ? bbox_max.y() : bbox_min.y(),
-                                 (c & 4) ? bbox_max.z() : bbox_min.z());
-    lo = lo.cwiseMin(r * corner);
-    hi = hi.cwiseMax(r * corner);
+  for (std::int32_t f = 0; f < part.num_faces(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d p = r * part.vertex(part.faces()(f, k));
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
   }
   const Eigen::Vector3d bottom_centre(0.5 * (lo.x() + hi.x()), 0.5 * (lo.y() + hi.y()), lo.z());
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();

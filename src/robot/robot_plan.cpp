@@ -173,7 +173,7 @@ Cell with_holder(const Cell& given_cell) {
 PlacedPart place_part(const TriMesh& part, const Cell& given_cell) {
   PlacedPart placed;
   placed.cell = with_holder(given_cell);
-  placed.part_pose = placed.cell.part_pose(part.bounding_box().min(), part.bounding_box().max());
+  placed.part_pose = placed.cell.part_pose(part);
   Vertices moved = (part.vertices() * placed.part_pose.linear().transpose()).rowwise() +
                    placed.part_pose.translation().transpose();
   placed.part_in_base = TriMesh(moved, part.faces());

@@ -27,8 +27,24 @@ TEST(Cell, DefaultIsThePapersSetUp) {
   EXPECT_NEAR(cell.obstacles[0].pose.translation().z() + 0.5 * cell.obstacles[0].size.z(), 0.0, 1e-15);
   EXPECT_EQ(cell.rotation_steps, 12);
   // The part's bounding-box bottom centre lands where the cell says.
-  const Eigen::Isometry3d t = cell.part_pose(Eigen::Vector3d(-1, -2, -3), Eigen::Vector3d(1, 4, 5));
-  EXPECT_NEAR((t * Eigen::Vector3d(0, 1, -3) - cell.part_position_m).norm(), 0.0, 1e-15);
+  const TriMesh box = test::make_cube(2.0);
+  const TriMesh moved(box.vertices().rowwise() + Eigen::RowVector3d(-1, -2, -3), box.faces());
+  const Eigen::Isometry3d t = cell.part_pose(moved);
+  EXPECT_NEAR((t * Eigen::Vector3d(0, -1, -3) - cell.part_position_m).norm(), 0.0, 1e-15);
+}
+
+// A turned part rests on its holder: the lowest point of the rotated part
+// itself (not of its rotated bounding box) is at part.position's height.
+TEST(Cell, ATurnedPartRestsOnItsHolder) {
+  Cell cell = default_cell();
+  cell.part_rpy_rad = Eigen::Vector3d(M_PI / 4, 0.3, -0.7);
+  const TriMesh ball = test::make_icosphere(3, 0.03);
+  const Eigen::Isometry3d t = cell.part_pose(ball);
+  Eigen::AlignedBox3d placed;
+  for (std::int32_t v = 0; v < ball.num_vertices(); ++v) placed.extend(t * ball.vertex(v));
+  EXPECT_NEAR(placed.min().z(), cell.part_position_m.z(), 1e-12);
+  EXPECT_NEAR(0.5 * (placed.min().x() + placed.max().x()), cell.part_position_m.x(), 1e-12);
+  EXPECT_NEAR(0.5 * (placed.min().y() + placed.max().y()), cell.part_position_m.y(), 1e-12);
 }
 
 TEST(Cell, ReadsEveryKeyAndNamesBadOnes) {

@@ -56,7 +56,7 @@ struct Cell {
   //! yaw about fixed x, y, z).
   Eigen::Vector3d part_position_m{0.24, 0.20, 0.08};
   Eigen::Vector3d part_rpy_rad = Eigen::Vector3d::Zero();
-  //! A box holder from the table up to the part's bottom, under its centre.
+  //! A box holder from the table up to 1 mm below the part's lowest point, under its centre.
   bool holder = true;
   Eigen::Vector2d holder_size_m{0.04, 0.04};
   Tool tool;
@@ -75,8 +75,9 @@ struct Cell {
   double planner_time_s = 30.0;
   std::uint64_t seed = 1;
 
-  //! The part's frame → robot base frame for a mesh with this bounding box.
-  Eigen::Isometry3d part_pose(const Eigen::Vector3d& bbox_min, const Eigen::Vector3d& bbox_max) const;
+  //! The part's frame → robot base frame: the part rotated by part_rpy_rad,
+  //! the bounding box of the rotated part's bottom centre at part_position_m.
+  Eigen::Isometry3d part_pose(const TriMesh& part) const;
 };
 
 //! The cell of §III-B with a table (a 1.2 × 1.2 × 0.05 m slab under z = 0).
