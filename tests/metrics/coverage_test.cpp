@@ -214,6 +214,27 @@ TEST(Baseline, CoversLessAndOverlapsMoreThanOursAtTheNozzleCount) {
   EXPECT_GT(bl3.coverage.overlap_pct, 3 * ours.overlap_pct);
 }
 
+// The patch must hold every face a short geodesic crosses, also one whose
+// centroid lies beyond r_c: here the only way from the source face to a
+// face 4 mm away runs across a 4 cm sliver (centroid 14 mm away).
+TEST(Baseline, FacesWithinCrossesAFaceWhoseCentroidIsOutOfReach) {
+  Vertices v(5, 3);
+  v << -0.002, 0.0, 0.0,  // v0
+      0.001, 0.0, 0.0,    // v1
+      0.001, 0.001, 0.0,  // v2
+      0.04, 0.0005, 0.0,  // v3: the sliver's far tip
+      -0.03, 0.003, 0.0;  // v4
+  Faces f(3, 3);
+  f << 0, 1, 2,  // the source face
+      1, 3, 2,   // the sliver
+      2, 3, 4;   // the face beyond it, its centroid 3.6 mm from the source's
+  const TriMesh mesh(v, f);
+  const double r = 0.012;
+  ASSERT_GT((mesh.centroid(1) - mesh.centroid(0)).norm(), r);
+  ASSERT_LT((mesh.centroid(2) - mesh.centroid(0)).norm(), 0.5 * r);
+  EXPECT_EQ(faces_within(mesh, {0, Eigen::Vector3d::Constant(1.0 / 3.0)}, r), (std::vector<std::int32_t>{0, 2}));
+}
+
 TEST(Baseline, FacesWithinMatchesTheEuclideanDiscOnAPlane) {
   const TriMesh grid = test::make_grid(40, 0.1);
   // A point inside a face near the middle.
