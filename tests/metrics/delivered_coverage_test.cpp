@@ -114,16 +114,7 @@ TEST(DeliveredCoverage, AShotAtAClusterWithoutPatchIsABug) {
 // wall within 2 cm), while its bottom sees straight up for the whole 5 cm
 // standoff.
 TEST(Unblowable, TheWallsOfADeepNarrowHoleButNotItsBottom) {
-  Vertices v(8, 3);
-  v << 0, 0, 0, 0.01, 0, 0, 0.01, 0.01, 0, 0, 0.01, 0,  //
-      0, 0, 0.08, 0.01, 0, 0.08, 0.01, 0.01, 0.08, 0, 0.01, 0.08;
-  Faces f(10, 3);
-  f << 0, 1, 2, 0, 2, 3,  // bottom, facing up
-      0, 5, 1, 0, 4, 5,   // y = 0 wall, facing +y
-      1, 6, 2, 1, 5, 6,   // x = 1 cm wall, facing -x
-      2, 7, 3, 2, 6, 7,   // y = 1 cm wall, facing -y
-      3, 4, 0, 3, 7, 4;   // x = 0 wall, facing +x
-  const TriMesh hole(v, f);
+  const TriMesh hole = test::make_deep_hole();
   const RayCaster caster(hole);
   const CandidateRays candidates = candidate_rays();
   const auto out = unblowable_faces(hole, caster, candidates.directions, 0.05, M_PI / 3, 1e-7);

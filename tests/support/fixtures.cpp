@@ -47,6 +47,19 @@ TriMesh make_rect_grid(int nx, int ny, double sx, double sy) {
   return TriMesh(v, f);
 }
 
+TriMesh make_deep_hole() {
+  Vertices v(8, 3);
+  v << 0, 0, 0, 0.01, 0, 0, 0.01, 0.01, 0, 0, 0.01, 0,  //
+      0, 0, 0.08, 0.01, 0, 0.08, 0.01, 0.01, 0.08, 0, 0.01, 0.08;
+  Faces f(10, 3);
+  f << 0, 1, 2, 0, 2, 3,  // bottom, facing up
+      0, 5, 1, 0, 4, 5,   // y = 0 wall, facing +y
+      1, 6, 2, 1, 5, 6,   // x = 1 cm wall, facing -x
+      2, 7, 3, 2, 6, 7,   // y = 1 cm wall, facing -y
+      3, 4, 0, 3, 7, 4;   // x = 0 wall, facing +x
+  return TriMesh(v, f);
+}
+
 TriMesh make_icosphere(int subdivisions, double r) {
   const double p = (1.0 + std::sqrt(5.0)) / 2.0;
   std::vector<Eigen::Vector3d> pts = {{-1, p, 0}, {1, p, 0}, {-1, -p, 0}, {1, -p, 0}, {0, -1, p}, {0, 1, p},

@@ -19,6 +19,10 @@ TriMesh make_grid(int n, double s = 1.0);
 TriMesh make_rect_grid(int nx, int ny, double sx, double sy);
 // Icosphere of radius r: 20·4^subdivisions triangles, outward normals.
 TriMesh make_icosphere(int subdivisions, double r = 1.0);
+// A blind square hole 1 cm wide and 8 cm deep, its mouth at z = 8 cm: the
+// bottom (faces 0, 1, facing up) and four walls (faces 2..9, facing into the
+// hole); no rim.
+TriMesh make_deep_hole();
 // Vertices and faces of `a` followed by `b` (two components).
 TriMesh concatenate(const TriMesh& a, const TriMesh& b);
 

@@ -93,23 +93,8 @@ TEST(Viewpoints, InsideAClosedCavityTheRayIsOccluded) {
   EXPECT_EQ(r.status, ViewStatus::kOccluded);
 }
 
-// A blind square hole, 1 cm wide and 8 cm deep (walls and bottom, normals
-// into the hole), its mouth at z = 8 cm.
-TriMesh deep_hole() {
-  Vertices v(8, 3);
-  v << 0, 0, 0, 0.01, 0, 0, 0.01, 0.01, 0, 0, 0.01, 0,  //
-      0, 0, 0.08, 0.01, 0, 0.08, 0.01, 0.01, 0.08, 0, 0.01, 0.08;
-  Faces f(10, 3);
-  f << 0, 1, 2, 0, 2, 3,  // bottom, facing up
-      0, 5, 1, 0, 4, 5,   // y = 0 wall, facing +y
-      1, 6, 2, 1, 5, 6,   // x = 1 cm wall, facing -x
-      2, 7, 3, 2, 6, 7,   // y = 1 cm wall, facing -y
-      3, 4, 0, 3, 7, 4;   // x = 0 wall, facing +x
-  return TriMesh(v, f);
-}
-
 TEST(Viewpoints, AtTheBottomOfADeepNarrowHoleTheRayIsOccluded) {
-  const TriMesh hole = deep_hole();
+  const TriMesh hole = test::make_deep_hole();
   for (std::int32_t f = 2; f < 10; ++f) {  // the fixture's walls face inwards
     EXPECT_GT(hole.normal(f).dot(Eigen::Vector3d(0.005, 0.005, 0.04) - hole.centroid(f)), 0.0) << f;
   }
