@@ -457,9 +457,13 @@ TEST_F(Cli, PlanArtifactsAreByteIdenticalOnOneAndTwoThreads) {
 #else
   const std::string bunny = (catalogue / "bun_zipper.ply").string();
 #endif
-  const CliRun one = run("-q --threads 1 plan " + bunny + " -o " + (dir / "one").string(), dir);
+  // The two wall-time safety nets opened wide, so that a slow or busy test
+  // machine cannot cut a search short (each would warn if it did).
+  test::write_text(dir / "cell.yaml", "planner_time_s: 600\n");
+  const std::string nets = " --tour-time-s 600 --cell " + (dir / "cell.yaml").string() + " ";
+  const CliRun one = run("-q --threads 1 plan" + nets + bunny + " -o " + (dir / "one").string(), dir);
   ASSERT_EQ(one.code, 0) << one.err;
-  const CliRun two = run("-q --threads 2 plan " + bunny + " -o " + (dir / "two").string(), dir);
+  const CliRun two = run("-q --threads 2 plan" + nets + bunny + " -o " + (dir / "two").string(), dir);
   ASSERT_EQ(two.code, 0) << two.err;
   expect_same_artifacts(dir / "one", dir / "two");
   // And the comparison can fail: a different seed is a different plan.

@@ -28,8 +28,8 @@ namespace fs = std::filesystem;
 using Eigen::Vector3d;
 
 // Sanitizer builds run this code some 50x slower: they re-check the Bunny's
-// first minute and sample the brute-force pass. The default build runs
-// everything in full.
+// low-resolution closed version and sample the brute-force pass. The default
+// build runs everything in full.
 #if defined(__SANITIZE_ADDRESS__)
 constexpr bool kSlowBuild = true;
 #else
@@ -462,7 +462,9 @@ TEST(TrajectoryRecheck, TheMotionBoundHoldsForRandomMoves) {
 TEST(TrajectoryRecheck, BunnyTrajectoryIsIndependentlyCollisionFree) {
   const fs::path dir = test::catalogue_dir();
   const bool ci = std::getenv("CI") != nullptr;
-  const fs::path bunny = dir / "bun_zipper.ply";
+  // Sanitizer builds plan the Bunny itself too slowly: they take its closed
+  // low-resolution version and re-check the whole of its trajectory.
+  const fs::path bunny = dir / (kSlowBuild ? "tiny_bunny_closed.ply" : "bun_zipper.ply");
   if (dir.empty() || !fs::is_regular_file(bunny)) {
     const std::string why = dir.empty() ? "COVERPATH_TEST_MESHES is not set" : bunny.string() + " is missing";
     if (ci) FAIL() << why << ": in CI the Bunny's re-check must run";
@@ -470,8 +472,7 @@ TEST(TrajectoryRecheck, BunnyTrajectoryIsIndependentlyCollisionFree) {
   }
   const PlanRun run = plan_with_cli(bunny, "");
   ASSERT_EQ(run.code, 0) << run.log;
-  expect_plan_independently_sound(run, kSlowBuild ? "bun_zipper.ply (first 60 s)" : "bun_zipper.ply", nullptr,
-                                  kSlowBuild ? 60.0 : std::numeric_limits<double>::infinity());
+  expect_plan_independently_sound(run, bunny.filename().string(), nullptr, std::numeric_limits<double>::infinity());
 }
 
 // ---- the re-check can fail ---------------------------------------------------------------
