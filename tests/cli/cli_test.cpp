@@ -482,7 +482,7 @@ TEST_F(Cli, EveryCatalogueMeshRunsThroughView) {
     const std::string name = path.filename().string();
     SCOPED_TRACE(name);
 #ifdef COVERPATH_TEST_SANITIZED
-    if (fs::file_size(path) > 1'000'000) continue;  // the sanitizers are slow; the default build runs them all
+    if (fs::file_size(path) > 150'000) continue;  // the sanitizers are slow; the default build runs them all
 #endif
     const fs::path out = dir / ("view-" + name);
     const CliRun r = run("-q view " + path.string() + " -o " + out.string(), dir);
