@@ -57,15 +57,11 @@ Json summary_metrics(const PlanResult& result, const PlanOptions& options) {
   };
   add("planned", result.planned_coverage);
   if (!result.unblowable.empty()) {
-    const TriMesh& mesh = result.input.mesh;
-    double area = 0.0, total = 0.0;
-    std::int64_t faces = 0;
-    for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
-      total += mesh.face_areas()(f);
-      if (result.unblowable[static_cast<std::size_t>(f)]) area += mesh.face_areas()(f), ++faces;
-    }
-    m["unblowable_pct"] = total > 0.0 ? 100.0 * area / total : 0.0;
-    m["unblowable_faces_pct"] = 100.0 * static_cast<double>(faces) / mesh.num_faces();
+    // The unblowable faces' share, by area and by count, as any coverage share.
+    const std::vector<std::int32_t> flagged(result.unblowable.begin(), result.unblowable.end());
+    const CoverageMetrics u = coverage_metrics(result.input.mesh, flagged, 0);
+    m["unblowable_pct"] = u.coverage_pct;
+    m["unblowable_faces_pct"] = u.coverage_faces_pct;
   }
   add("delivered", result.delivered_coverage);
   if (result.segmentation) {
@@ -133,6 +129,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
   const bool robot = options.runs(Stage::kRobot);
   const bool tour = robot || options.runs(Stage::kTour), view = robot || options.runs(Stage::kView);
   std::optional<RayCaster> caster;  // the part, for the coverage that the jets deliver
+  const DeliveryOptions delivery = delivery_options(options, result.input.mesh);
   if (options.runs(Stage::kSegment) || tour || view) {
     report_progress(progress, "segment", 0.0);
     Stopwatch watch;
@@ -188,10 +185,9 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     std::vector<Shot> shots;
     for (const Viewpoint& v : result.view->viewpoints) shots.push_back({v.cluster, v.position, v.direction});
     result.planned_counts = delivered_counts(result.input.mesh, *caster, result.geodesics->patch_faces,
-                                             result.geodesics->patch_distances, shots, delivery_options(options, result.input.mesh));
+                                             result.geodesics->patch_distances, shots, delivery);
     result.planned_coverage = coverage_metrics(result.input.mesh, result.planned_counts,
                                                static_cast<std::int64_t>(shots.size()));
-    const DeliveryOptions delivery = delivery_options(options, result.input.mesh);
     result.unblowable = unblowable_faces(result.input.mesh, *caster, result.view->candidates.directions,
                                          options.view.standoff_m, delivery.max_angle_rad, delivery.offset_m);
     result.timings.push_back({"planned_coverage", planned_watch.seconds()});
@@ -212,7 +208,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
       shots.push_back({c, r.chosen_position, r.chosen_direction});
     }
     result.delivered_counts = delivered_counts(result.input.mesh, *caster, result.geodesics->patch_faces,
-                                               result.geodesics->patch_distances, shots, delivery_options(options, result.input.mesh));
+                                               result.geodesics->patch_distances, shots, delivery);
     result.delivered_coverage = coverage_metrics(result.input.mesh, result.delivered_counts,
                                                  static_cast<std::int64_t>(shots.size()));
     result.timings.push_back({"delivered_coverage", delivered_watch.seconds()});

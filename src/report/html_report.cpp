@@ -79,17 +79,15 @@ std::vector<std::uint8_t> face_flags(const PlanResult& result, const PlanOptions
   const TriMesh& mesh = result.input.mesh;
   const Segmentation& seg = *result.segmentation;
   std::vector<std::uint8_t> flags = unreached_faces(mesh, seg.face_cluster, seg.clusters, options.segment.unreach_angle_rad);
-  if (!result.coverage_counts.empty()) {
-    for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
-      if (result.coverage_counts[f] == 0) flags[f] |= 2;
+  // Each per-face count that was computed marks the faces it leaves at zero.
+  const auto mark_zero = [&flags](const auto& counts, std::uint8_t bit) {
+    for (std::size_t f = 0; f < counts.size(); ++f) {
+      if (counts[f] == 0) flags[f] |= bit;
     }
-  }
-  for (std::size_t f = 0; f < result.planned_counts.size(); ++f) {
-    if (result.planned_counts[f] == 0) flags[f] |= 4;
-  }
-  for (std::size_t f = 0; f < result.delivered_counts.size(); ++f) {
-    if (result.delivered_counts[f] == 0) flags[f] |= 8;
-  }
+  };
+  mark_zero(result.coverage_counts, 2);
+  mark_zero(result.planned_counts, 4);
+  mark_zero(result.delivered_counts, 8);
   for (std::size_t f = 0; f < result.unblowable.size(); ++f) {
     if (result.unblowable[f]) flags[f] |= 16;
   }
