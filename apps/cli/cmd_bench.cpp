@@ -28,8 +28,8 @@ Runner add_bench_command(CLI::App& app, const GlobalFlags& flags) {
   };
   auto args = std::make_shared<Args>();
   table1->add_option("MESH", args->meshes, "Triangle meshes")->required();
-  table1->add_option("--units", args->units, "Units of the files: m, mm or auto")
-      ->check(CLI::IsMember({"m", "mm", "auto"}));
+  table1->add_option("--units", args->units, "Units of the files: m, mm, cm, in or auto")
+      ->check(CLI::IsMember(unit_names()));
   table1->add_option("-o,--out", args->out, "Output folder")->required();
   table1->add_flag("--force", args->force, "Write into a non-empty output folder");
   table1->add_option("--seed", args->options.seed, "Random seed (default 1)");

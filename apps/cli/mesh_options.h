@@ -16,8 +16,8 @@ struct MeshInput {
 
   void add_to(CLI::App& command) {
     command.add_option("MESH", path, "Triangle mesh: .stl .ply .obj .off .3mf")->required();
-    command.add_option("--units", units, "Units of the file: m, mm or auto (diagonal > 2 means mm)")
-        ->check(CLI::IsMember({"m", "mm", "auto"}))
+    command.add_option("--units", units, "Units of the file: m, mm, cm, in or auto (diagonal > 2 means mm)")
+        ->check(CLI::IsMember(unit_names()))
         ->default_val("auto");
     command.add_flag("--repair", repair,
                      "Drop unreferenced vertices, degenerate and duplicate faces (listed in the output)");

@@ -128,15 +128,33 @@ const char* to_string(Units units) {
     case Units::kAuto: return "auto";
     case Units::kMetres: return "m";
     case Units::kMillimetres: return "mm";
+    case Units::kCentimetres: return "cm";
+    case Units::kInches: return "in";
   }
   return "?";
 }
 
+const std::vector<std::string>& unit_names() {
+  static const std::vector<std::string> names = {"auto", "m", "mm", "cm", "in"};
+  return names;
+}
+
 Units parse_units(const std::string& text) {
-  if (text == "auto") return Units::kAuto;
-  if (text == "m") return Units::kMetres;
-  if (text == "mm") return Units::kMillimetres;
-  throw OptionError("--units must be m, mm or auto, not '" + text + "'");
+  for (const Units u : {Units::kAuto, Units::kMetres, Units::kMillimetres, Units::kCentimetres, Units::kInches}) {
+    if (text == to_string(u)) return u;
+  }
+  throw OptionError("--units must be auto, m, mm, cm or in, not '" + text + "'");
+}
+
+double metres_per_unit(Units units) {
+  switch (units) {
+    case Units::kAuto:
+    case Units::kMetres: return 1.0;
+    case Units::kMillimetres: return 1e-3;
+    case Units::kCentimetres: return 1e-2;
+    case Units::kInches: return 0.0254;
+  }
+  return 1.0;
 }
 
 const char* to_string(MeshFormat format) {
@@ -247,12 +265,11 @@ LoadedMesh read_mesh(const fs::path& path, const ReadOptions& options) {
   const double diagonal = referenced_diagonal(vertices, faces);
   switch (options.units) {
     case Units::kMetres:
-      out.units = Units::kMetres;
-      out.units_reason = "given (--units m)";
-      break;
     case Units::kMillimetres:
-      out.units = Units::kMillimetres;
-      out.units_reason = "given (--units mm)";
+    case Units::kCentimetres:
+    case Units::kInches:
+      out.units = options.units;
+      out.units_reason = std::string("given (--units ") + to_string(options.units) + ")";
       break;
     case Units::kAuto:
       if (diagonal > options.auto_mm_diagonal_threshold) {
@@ -266,7 +283,7 @@ LoadedMesh read_mesh(const fs::path& path, const ReadOptions& options) {
       }
       break;
   }
-  out.scale_to_metres = out.units == Units::kMillimetres ? 1e-3 : 1.0;
+  out.scale_to_metres = metres_per_unit(out.units);
   if (out.scale_to_metres != 1.0) vertices *= out.scale_to_metres;
   TriMesh mesh;
   try {

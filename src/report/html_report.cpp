@@ -247,7 +247,7 @@ Json plan_report_data(const PlanResult& result, const PlanOptions& options, cons
   const TriMesh& mesh = result.input.mesh;
   Json data;
   data["title"] = result.input.path.filename().string();
-  data["subtitle"] = std::to_string(mesh.num_faces()) + " faces · " + std::string(to_string(result.input.units)) + (result.input.units == Units::kMillimetres ? " (converted to m)" : "") +
+  data["subtitle"] = std::to_string(mesh.num_faces()) + " faces · " + std::string(to_string(result.input.units)) + (result.input.units != Units::kMetres ? " (converted to m)" : "") +
                      " · coverpath " + kVersion;
   data["report"] = report;
   if (mesh.num_faces() > max_faces) {

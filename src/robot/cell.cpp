@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -150,10 +151,12 @@ Obstacle read_obstacle(const std::filesystem::path& file, const YAML::Node& node
     std::filesystem::path mesh = r.text("mesh", "");
     if (mesh.is_relative()) mesh = file.parent_path() / mesh;
     const std::string units = r.text("units", "m");
-    if (units != "m" && units != "mm") r.fail("units", "must be m or mm");
+    if (units == "auto" || std::find(unit_names().begin(), unit_names().end(), units) == unit_names().end()) {
+      r.fail("units", "must be m, mm, cm or in");
+    }
     o.mesh_file = mesh;
     try {
-      o.mesh = read_mesh(mesh, {.units = units == "mm" ? Units::kMillimetres : Units::kMetres}).mesh;
+      o.mesh = read_mesh(mesh, {.units = parse_units(units)}).mesh;
     } catch (const Error& e) {
       r.fail("mesh", std::string("could not be read: ") + e.what());
     }

@@ -11,7 +11,6 @@
 #include <cstdlib>
 #include <limits>
 #include <map>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -135,10 +134,14 @@ TEST_F(Cli, ExitCodesAreTheDocumentedNumbers) {
   std::map<std::string, int> documented;
   {
     std::istringstream doc(test::read_text(fs::path(COVERPATH_SOURCE_DIR) / "docs" / "cli.md"));
-    const std::regex row(R"(^\| (\d+) \| `([a-z_]+)` \|)");
+    // Rows "| 12 | `file_unreadable` | ...": a number, then a name in backticks.
     for (std::string line; std::getline(doc, line);) {
-      std::smatch m;
-      if (std::regex_search(line, m, row)) documented[m[2]] = std::stoi(m[1]);
+      std::istringstream cells(line);
+      std::string bar, number, name;
+      if (!(cells >> bar >> number >> bar >> name) || line[0] != '|' || bar != "|") continue;
+      if (number.find_first_not_of("0123456789") != std::string::npos) continue;
+      if (name.size() < 3 || name.front() != '`' || name.back() != '`') continue;
+      documented[name.substr(1, name.size() - 2)] = std::stoi(number);
     }
   }
   const std::map<std::string, int> expected{
@@ -453,7 +456,8 @@ TEST_F(Cli, PlanArtifactsAreByteIdenticalOnOneAndTwoThreads) {
   const fs::path catalogue = test::catalogue_dir();
   if (catalogue.empty()) GTEST_SKIP() << test::kNoCatalogue;
 #ifdef COVERPATH_TEST_SANITIZED
-  const std::string bunny = (catalogue / "tiny_bunny_closed.ply").string();  // the sanitizers are slow
+  // The sanitizers are slow: the Bunny's unit-less low-resolution version, at 10 cm.
+  const std::string bunny = (catalogue / "tiny_bunny_closed.ply").string() + " --units cm";
 #else
   const std::string bunny = (catalogue / "bun_zipper.ply").string();
 #endif

@@ -172,7 +172,25 @@ TEST(ReadMesh, ParseUnits) {
   EXPECT_EQ(parse_units("mm"), Units::kMillimetres);
   EXPECT_EQ(parse_units("m"), Units::kMetres);
   EXPECT_EQ(parse_units("auto"), Units::kAuto);
+  EXPECT_EQ(parse_units("cm"), Units::kCentimetres);
+  EXPECT_EQ(parse_units("in"), Units::kInches);
   EXPECT_THROW(parse_units("inch"), OptionError);
+  EXPECT_THROW(parse_units("MM"), OptionError);
+  for (const std::string& name : unit_names()) EXPECT_EQ(to_string(parse_units(name)), name);
+}
+
+// A 4-unit cube read as centimetres and as inches: 4 cm and 10.16 cm wide.
+TEST(ReadMesh, CentimetresAndInchesScaleToMetres) {
+  test::TempDir dir;
+  test::write_ply_binary(dir / "cube.ply", test::make_cube(4.0));
+  const LoadedMesh cm = read_mesh(dir / "cube.ply", {.units = Units::kCentimetres});
+  EXPECT_EQ(cm.units, Units::kCentimetres);
+  EXPECT_DOUBLE_EQ(cm.scale_to_metres, 0.01);
+  EXPECT_NEAR(cm.mesh.total_area(), 6 * 0.04 * 0.04, 1e-12);
+  EXPECT_EQ(cm.units_reason, "given (--units cm)");
+  const LoadedMesh in = read_mesh(dir / "cube.ply", {.units = Units::kInches});
+  EXPECT_DOUBLE_EQ(in.scale_to_metres, 0.0254);
+  EXPECT_NEAR(in.mesh.diagonal(), 4 * 0.0254 * std::sqrt(3.0), 1e-12);
 }
 
 TEST(ReadMesh, Sha256OfKnownBytes) {

@@ -274,8 +274,7 @@ Vector3d vec3(const nlohmann::json& j) { return {j[0].get<double>(), j[1].get<do
 // The part as the plan read it (the units it chose), in the part's frame.
 TriMesh plan_part(const PlanRun& run) {
   const nlohmann::json report = read_json(run.out / "report.json");
-  const std::string units = report["input"]["units"];
-  return read_mesh(run.mesh, {.units = units == "mm" ? Units::kMillimetres : Units::kMetres}).mesh;
+  return read_mesh(run.mesh, {.units = parse_units(report["input"]["units"].get<std::string>())}).mesh;
 }
 
 // Everything the plan's files claim, checked by the independent model; the
@@ -470,7 +469,8 @@ TEST(TrajectoryRecheck, BunnyTrajectoryIsIndependentlyCollisionFree) {
     if (ci) FAIL() << why << ": in CI the Bunny's re-check must run";
     GTEST_SKIP() << why;
   }
-  const PlanRun run = plan_with_cli(bunny, "");
+  // The low-resolution one has no units; at 10 cm it is close to the real one's size.
+  const PlanRun run = plan_with_cli(bunny, kSlowBuild ? "--units cm" : "");
   ASSERT_EQ(run.code, 0) << run.log;
   expect_plan_independently_sound(run, bunny.filename().string(), nullptr, std::numeric_limits<double>::infinity());
 }

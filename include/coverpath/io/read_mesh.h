@@ -16,11 +16,18 @@ enum class Units {
   kAuto,       //!< guess: a bounding-box diagonal above 2.0 means millimetres
   kMetres,
   kMillimetres,
+  kCentimetres,
+  kInches,  //!< 25.4 mm, as many CAD exports are
 };
 
+//! "auto", "m", "mm", "cm" or "in".
 const char* to_string(Units units);
-//! Parses "m", "mm" or "auto"; throws OptionError otherwise.
+//! Parses the names to_string gives; throws OptionError otherwise.
 Units parse_units(const std::string& text);
+//! Metres per file unit (1 for kAuto, which read_mesh resolves first).
+double metres_per_unit(Units units);
+//! The names parse_units accepts, for option checks and messages.
+const std::vector<std::string>& unit_names();
 
 //! The file formats we read, and who parses them.
 enum class MeshFormat { kStl, kPly, kObj, kOff, kThreeMf, kOther };
