@@ -40,11 +40,13 @@ add_library(coverpath SHARED
   io/detail/preflight.cpp
   geodesic/cluster_geodesics.cpp
   geodesic/exact_geodesic.cpp
+  geodesic/geodesic_disc.cpp
   segment/ccvt.cpp
   tour/coverage_tour.cpp
   tour/tour_io.cpp
   tour/tsp.cpp
   view/candidate_rays.cpp
+  view/fill_in.cpp
   view/ray_caster.cpp
   view/viewpoints.cpp
   view/view_io.cpp

@@ -1,5 +1,6 @@
 #include "coverpath/pipeline.h"
 
+#include "coverpath/core/exceptions.h"
 #include "coverpath/io/artifacts.h"
 #include "coverpath/io/json.h"
 #include "coverpath/report/html_report.h"
@@ -62,6 +63,12 @@ Json summary_metrics(const PlanResult& result, const PlanOptions& options) {
     const CoverageMetrics u = coverage_metrics(result.input.mesh, flagged, 0);
     m["unblowable_pct"] = u.coverage_pct;
     m["unblowable_faces_pct"] = u.coverage_faces_pct;
+    m["planned_or_unblowable_pct"] = planned_or_unblowable_pct(result);
+  }
+  if (result.fill_in) {
+    m["coverage_target_pct"] = options.coverage_target_pct;
+    m["coverage_target_met"] = planned_or_unblowable_pct(result) >= options.coverage_target_pct;
+    m["fill_in_viewpoints"] = result.fill_in->shots.size();
   }
   add("delivered", result.delivered_coverage);
   if (result.segmentation) {
@@ -106,11 +113,68 @@ DeliveryOptions delivery_options(const PlanOptions& options, const TriMesh& mesh
           .offset_m = options.view.surface_offset_rel * mesh.diagonal()};
 }
 
+// A stage that runs twice (before and after the fill-in) sums its times.
+void add_timing(PlanResult& result, const std::string& stage, double seconds) {
+  for (StageTiming& t : result.timings) {
+    if (t.stage == stage) {
+      t.seconds += seconds;
+      return;
+    }
+  }
+  result.timings.push_back({stage, seconds});
+}
+
 void report_progress(const ProgressFn& progress, std::string_view stage, double fraction) {
   if (progress) progress(stage, fraction);
 }
 
 }  // namespace
+
+double planned_or_unblowable_pct(const PlanResult& result) {
+  if (result.planned_counts.empty() || result.unblowable.size() != result.planned_counts.size()) return 0.0;
+  std::vector<std::int32_t> done(result.planned_counts.size());
+  for (std::size_t f = 0; f < done.size(); ++f) done[f] = result.planned_counts[f] > 0 || result.unblowable[f];
+  return coverage_metrics(result.input.mesh, done, 0).coverage_pct;
+}
+
+const char* to_string(CoverageMethod method) {
+  switch (method) {
+    case CoverageMethod::kFillIn: return "fill-in";
+    case CoverageMethod::kShape: return "shape";
+  }
+  return "?";
+}
+
+CoverageMethod parse_coverage_method(const std::string& text) {
+  if (text == "fill-in") return CoverageMethod::kFillIn;
+  if (text == "shape") return CoverageMethod::kShape;
+  throw OptionError("--coverage-method must be fill-in or shape, not '" + text + "'");
+}
+
+CcvtOptions segment_options_for(CoverageMethod method, CcvtOptions base) {
+  if (method == CoverageMethod::kShape) {
+    // Cells of area σe/1.3 have, when hexagonal, a circumradius of 0.96 r_c:
+    // some slack for the CCVT's irregular cells over the covering's 1.209.
+    // The l2 distance gives rounder cells than the paper's l1.
+    base.clusters_per_disc = kShapeClustersPerDisc;
+    base.metric = CcvtMetric::kL2n;
+    base.feature_angle_rad = base.unreach_angle_rad;
+  } else {
+    base.clusters_per_disc = 1.0;
+    base.metric = CcvtMetric::kL1n;
+    base.feature_angle_rad = 0.0;
+  }
+  return base;
+}
+
+void use_coverage_method(PlanOptions& options, CoverageMethod method) {
+  options.segment = segment_options_for(method, options.segment);
+}
+
+void use_paper_method(PlanOptions& options) {
+  use_coverage_method(options, CoverageMethod::kFillIn);
+  options.coverage_target_pct = 0.0;
+}
 
 PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& options,
                     const ProgressFn& progress) {
@@ -146,51 +210,93 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
                                          options.segment.unreach_angle_rad);
     }
     result.timings.push_back({"segment", watch.seconds()});
+    result.ccvt_clusters = static_cast<std::int32_t>(result.segmentation->clusters.size());
     report_progress(progress, "segment", 1.0);
   }
-  // The patch geodesics measure coverage, so the view stage needs them as
-  // much as the tour does.
-  if (tour || view) {
+  // Coverage is measured on each generator's exact geodesic disc of radius
+  // r_c, which the view stage needs as much as the tour does.
+  const double r_c = options.segment.nozzle_radius_m;
+  auto add_discs = [&](std::size_t from) {
+    report_progress(progress, "coverage discs", 0.0);
+    Stopwatch watch;
+    std::vector<SurfacePoint> points;
+    for (std::size_t c = from; c < result.segmentation->clusters.size(); ++c) {
+      const Cluster& cluster = result.segmentation->clusters[c];
+      points.push_back({cluster.generator_face, cluster.generator_barycentric});
+    }
+    GeodesicDiscs more = geodesic_discs(result.input.mesh, points, r_c);
+    if (!result.discs) result.discs.emplace();
+    append(*result.discs, std::move(more));
+    result.coverage_counts = coverage_counts(result.input.mesh.num_faces(), result.discs->faces,
+                                             result.discs->distances, r_c);
+    result.coverage = coverage_metrics(result.input.mesh, result.coverage_counts,
+                                       static_cast<std::int64_t>(result.segmentation->clusters.size()));
+    add_timing(result, "coverage_discs", watch.seconds());
+    report_progress(progress, "coverage discs", 1.0);
+  };
+  auto measure_view = [&] {
+    report_progress(progress, "viewpoints", 0.0);
+    Stopwatch watch;
+    result.view = plan_viewpoints(result.input.mesh, *result.segmentation, view_options(options));
+    add_timing(result, "viewpoints", watch.seconds());
+    report_progress(progress, "viewpoints", 1.0);
+    Stopwatch planned_watch;
+    if (!caster) caster.emplace(result.input.mesh);
+    std::vector<Shot> shots;
+    for (const Viewpoint& v : result.view->viewpoints) shots.push_back({v.cluster, v.position, v.direction});
+    result.planned_counts = delivered_counts(result.input.mesh, *caster, result.discs->faces,
+                                             result.discs->distances, shots, delivery);
+    result.planned_coverage = coverage_metrics(result.input.mesh, result.planned_counts,
+                                               static_cast<std::int64_t>(shots.size()));
+    if (result.unblowable.empty()) {
+      result.unblowable = unblowable_faces(result.input.mesh, *caster, result.view->candidates.directions,
+                                           options.view.standoff_m, delivery.max_angle_rad, delivery.offset_m);
+    }
+    add_timing(result, "planned_coverage", planned_watch.seconds());
+  };
+  if (tour || view) add_discs(0);
+  if (view) {
+    measure_view();
+    if (options.coverage_target_pct > 0.0) {
+      report_progress(progress, "fill-in", 0.0);
+      Stopwatch watch;
+      const TriMesh& mesh = result.input.mesh;
+      std::vector<std::uint8_t> blown(result.planned_counts.size()), no_aim(blown.size(), 0);
+      for (std::size_t f = 0; f < blown.size(); ++f) blown[f] = result.planned_counts[f] > 0 ? 1 : 0;
+      for (const Cluster& c : result.segmentation->clusters) no_aim[static_cast<std::size_t>(c.generator_face)] = 1;
+      FillInOptions fill = options.fill_in;
+      fill.target_pct = options.coverage_target_pct;
+      fill.radius_m = delivery.radius_m;
+      fill.max_angle_rad = delivery.max_angle_rad;
+      fill.standoff_m = options.view.standoff_m;
+      fill.offset_m = delivery.offset_m;
+      result.fill_in = choose_fill_in(mesh, *caster, result.view->candidates, blown, result.unblowable, no_aim, fill);
+      add_timing(result, "fill_in", watch.seconds());
+      report_progress(progress, "fill-in", 1.0);
+      if (!result.fill_in->shots.empty()) {
+        const std::size_t before = result.segmentation->clusters.size();
+        result.segmentation = with_fill_in(mesh, std::move(*result.segmentation), *result.fill_in);
+        add_discs(before);
+        measure_view();
+      }
+    }
+  }
+  if (tour) {
+    // Algorithm 1: exact geodesics between adjacent generators, then the TSP.
     report_progress(progress, "geodesics", 0.0);
     Stopwatch watch;
     ClusterGeodesicsOptions geodesic_options;
-    geodesic_options.exact_radius_m = options.segment.nozzle_radius_m;
+    geodesic_options.keep_patch_distances = false;  // coverage has its own discs
+    geodesic_options.exact_radius_m = r_c;
     if (progress) geodesic_options.on_progress = [&](double f) { progress("geodesics", f); };
     result.geodesics = cluster_geodesics(result.input.mesh, *result.segmentation, geodesic_options);
-    result.timings.push_back({"geodesics", watch.seconds()});
+    add_timing(result, "geodesics", watch.seconds());
     report_progress(progress, "geodesics", 1.0);
-    Stopwatch metrics_watch;
-    const ClusterGeodesics& g = *result.geodesics;
-    result.coverage_counts = coverage_counts(result.input.mesh.num_faces(), g.patch_faces, g.patch_distances,
-                                             options.segment.nozzle_radius_m);
-    result.coverage = coverage_metrics(result.input.mesh, result.coverage_counts,
-                                       static_cast<std::int64_t>(result.segmentation->clusters.size()));
-    result.timings.push_back({"metrics", metrics_watch.seconds()});
-  }
-  if (tour) {
     report_progress(progress, "tour", 0.0);
     Stopwatch tour_watch;
     result.tour = coverage_tour(result.input.mesh, *result.segmentation, *result.geodesics, options.tour);
     result.timings.push_back({"tour", tour_watch.seconds()});
     report_progress(progress, "tour", 1.0);
-  }
-  if (view) {
-    report_progress(progress, "viewpoints", 0.0);
-    Stopwatch watch;
-    result.view = plan_viewpoints(result.input.mesh, *result.segmentation, view_options(options));
-    result.timings.push_back({"viewpoints", watch.seconds()});
-    report_progress(progress, "viewpoints", 1.0);
-    Stopwatch planned_watch;
-    caster.emplace(result.input.mesh);
-    std::vector<Shot> shots;
-    for (const Viewpoint& v : result.view->viewpoints) shots.push_back({v.cluster, v.position, v.direction});
-    result.planned_counts = delivered_counts(result.input.mesh, *caster, result.geodesics->patch_faces,
-                                             result.geodesics->patch_distances, shots, delivery);
-    result.planned_coverage = coverage_metrics(result.input.mesh, result.planned_counts,
-                                               static_cast<std::int64_t>(shots.size()));
-    result.unblowable = unblowable_faces(result.input.mesh, *caster, result.view->candidates.directions,
-                                         options.view.standoff_m, delivery.max_angle_rad, delivery.offset_m);
-    result.timings.push_back({"planned_coverage", planned_watch.seconds()});
   }
   if (robot) {
     report_progress(progress, "robot", 0.0);
@@ -207,8 +313,8 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
       const RobotViewpoint& r = result.robot->viewpoints[static_cast<std::size_t>(c)];
       shots.push_back({c, r.chosen_position, r.chosen_direction});
     }
-    result.delivered_counts = delivered_counts(result.input.mesh, *caster, result.geodesics->patch_faces,
-                                               result.geodesics->patch_distances, shots, delivery);
+    result.delivered_counts = delivered_counts(result.input.mesh, *caster, result.discs->faces,
+                                               result.discs->distances, shots, delivery);
     result.delivered_coverage = coverage_metrics(result.input.mesh, result.delivered_counts,
                                                  static_cast<std::int64_t>(shots.size()));
     result.timings.push_back({"delivered_coverage", delivered_watch.seconds()});
@@ -278,7 +384,20 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
     for (std::size_t f = 0; f < result.unblowable.size(); ++f) {
       if (result.unblowable[f]) unblowable.push_back(to_file.empty() ? static_cast<std::int32_t>(f) : to_file[f]);
     }
+    report["parameters"]["coverage_target_pct"] = options.coverage_target_pct;
+    Json fill = nullptr;
+    if (result.fill_in) {
+      const FillInResult& f = *result.fill_in;
+      fill = {{"viewpoints", f.shots.size()},
+              {"ccvt_clusters", result.ccvt_clusters},
+              {"candidates", f.candidates},
+              {"rounds", f.rounds},
+              {"before_pct", f.before_pct},
+              {"estimated_after_pct", f.after_pct},
+              {"seconds", f.seconds}};
+    }
     report["view"] = {{"viewpoints", v.viewpoints.size()},
+                      {"fill_in", fill},
                       {"unblowable_faces", unblowable},
                       {"clear", v.clear},
                       {"corrected", v.corrected},

@@ -21,6 +21,7 @@ add_executable(coverpath_tests
   tour/tsp_test.cpp
   tour/coverage_tour_test.cpp
   view/candidate_rays_test.cpp
+  view/fill_in_test.cpp
   view/ray_caster_test.cpp
   view/viewpoints_test.cpp
   metrics/coverage_test.cpp

@@ -67,6 +67,9 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     std::string cell_file;
     std::string start;
     bool open = false;
+    double coverage_target_pct = 99.5;
+    std::string coverage_method = "shape";
+    bool paper = false;
     std::string out;
     bool force = false;
   };
@@ -86,6 +89,21 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     command->add_option("--cap-angle", args->view.cap_angle_rad,
                         "Candidate rays: cap angle phi in rad, in (0, pi/2) (default pi/3)");
     command->add_flag("!--no-jet-visibility", args->view.jet_visibility, "Skip the per-viewpoint jet visibility");
+    auto* target = command
+                       ->add_option("--coverage-target", args->coverage_target_pct,
+                                    "Planned coverage plus unblowable area to reach, in % (default 99.5; 0: none): "
+                                    "fill-in viewpoints are added until it is met")
+                       ->check(CLI::Range(0.0, 100.0));
+    auto* method = command
+                       ->add_option("--coverage-method", args->coverage_method,
+                                    "How: shape (1.3x round clusters that keep off sharp edges, then fill-in "
+                                    "viewpoints; default) or fill-in (the paper's clusters, then fill-in viewpoints)")
+                       ->check(CLI::IsMember({"fill-in", "shape"}));
+    command
+        ->add_flag("--paper", args->paper,
+                   "The paper's method exactly: m = A/(pi r_c^2) clusters and no fill-in (Table I)")
+        ->excludes(target)
+        ->excludes(method);
   }
   if (robot) {
     command->add_option("--cell", args->cell_file, "Robot cell YAML (docs/robot.md; default: the paper's UR3e cell)");
@@ -97,13 +115,22 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     command->add_option("--tour-time-s", args->tour.time_budget_s, "Wall-time safety net of the tour search per part in seconds (default 10); the search's fixed work decides unless this cuts it")
         ->check(CLI::PositiveNumber);
   }
-  return [args, &flags, stages, name, robot]() {
+  return [args, &flags, stages, name, robot, view, command]() {
     PlanOptions options;
     options.read = args->input.read_options();
     options.segment = args->segment.resolved();
     options.stages = stages;
     options.tour = args->tour;
     options.view = args->view;
+    if (!view) {
+      options.coverage_target_pct = 0.0;  // segment and tour: the paper's clusters, nothing to fill in
+    } else if (args->paper) {
+      use_paper_method(options);
+    } else {
+      options.coverage_target_pct = args->coverage_target_pct;
+      use_coverage_method(options, parse_coverage_method(args->coverage_method));
+    }
+    if (command->count("--metric") > 0) options.segment.metric = parse_metric(args->segment.metric);
     if (robot && !args->cell_file.empty()) options.cell = read_cell(args->cell_file);
     options.segmentation_file = args->segmentation_file;
     options.tour.closed = !args->open;
@@ -122,6 +149,11 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     if (result.tour) {
       for (const auto& w : result.tour->warnings) spdlog::warn("tour: {}", w);
     }
+    if (result.fill_in && planned_or_unblowable_pct(result) < options.coverage_target_pct) {
+      spdlog::warn("fill-in: planned coverage plus unblowable area reaches {:.2f} %, short of --coverage-target {:.1f} "
+                   "%: no candidate shot blows what is left (see report.html's layers)",
+                   planned_or_unblowable_pct(result), options.coverage_target_pct);
+    }
     if (result.robot) {
       for (const auto& w : result.robot->warnings) spdlog::warn("robot: {}", w);
     }
@@ -133,13 +165,20 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                   result.input.units_reason.c_str());
       if (result.segmentation) {
         const Segmentation& s = *result.segmentation;
-        std::printf("  segment: %zu clusters, %d iterations%s, RSD %.2f %%, F_unreach %.2f %%\n", s.clusters.size(),
+        std::printf("  segment: %d clusters, %d iterations%s, RSD %.2f %%, F_unreach %.2f %%\n", result.ccvt_clusters,
                     s.iterations, s.converged ? "" : " (not converged)", s.metrics.rsd_pct, s.metrics.f_unreach_pct);
       }
       if (result.tour) {
         const CoverageTour& t = *result.tour;
         std::printf("  tour: %s over %zu generators, %.4f m, %.2f %% above the Held-Karp bound; geodesics %.2f s\n",
                     t.closed ? "closed" : "open", t.order.size(), t.length_m, t.gap_pct, result.geodesics->seconds);
+      }
+      if (result.fill_in) {
+        const FillInResult& f = *result.fill_in;
+        std::printf("  fill-in: %zu more viewpoints for the %.2f %% left (target %.1f %%%s), %lld candidates, %.2f s\n",
+                    f.shots.size(), 100.0 - f.before_pct, options.coverage_target_pct,
+                    planned_or_unblowable_pct(result) >= options.coverage_target_pct ? ", met" : ", not met",
+                    static_cast<long long>(f.candidates), f.seconds);
       }
       if (result.view) {
         const ViewResult& v = *result.view;
@@ -158,7 +197,10 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
       if (result.coverage) {
         std::printf("  coverage: %.1f %% within r_c of a generator (overlap %.1f %%)", result.coverage->coverage_pct,
                     result.coverage->overlap_pct);
-        if (result.planned_coverage) std::printf("; planned %.1f %%", result.planned_coverage->coverage_pct);
+        if (result.planned_coverage) {
+          std::printf("; planned %.1f %%", result.planned_coverage->coverage_pct);
+          if (!result.unblowable.empty()) std::printf(", with the unblowable %.1f %%", planned_or_unblowable_pct(result));
+        }
         if (result.delivered_coverage) {
           std::printf("; delivered by the program %.1f %% (overlap %.1f %%)", result.delivered_coverage->coverage_pct,
                       result.delivered_coverage->overlap_pct);

@@ -16,6 +16,7 @@
 #include "coverpath/robot/robot_plan.h"
 #include "coverpath/segment/ccvt.h"
 #include "coverpath/tour/coverage_tour.h"
+#include "coverpath/view/fill_in.h"
 #include "coverpath/view/viewpoints.h"
 
 #include <filesystem>
@@ -35,9 +36,29 @@ using ProgressFn = std::function<void(std::string_view stage, double fraction)>;
 //! viewpoints each need the segmentation, not each other; the robot needs both.
 enum class Stage { kMesh, kSegment, kTour, kView, kRobot };
 
+//! How a plan reaches its coverage target (docs/metrics.md).
+enum class CoverageMethod {
+  kFillIn,  //!< (a) the paper's segmentation, then fill-in viewpoints (view/fill_in.h)
+  kShape,   //!< (b) m = 1.3·A/σe round (l2n) clusters that do not straddle sharp edges, then fill-in for the rest
+};
+//! kShape's clusters per nozzle disc: the covering's 2π/(3√3) ≈ 1.209 and some slack.
+inline constexpr double kShapeClustersPerDisc = 1.3;
+const char* to_string(CoverageMethod method);
+//! Parses "fill-in" or "shape"; throws OptionError otherwise.
+CoverageMethod parse_coverage_method(const std::string& text);
+
+//! `base` with the segmentation options `method` asks for: kShape, k = 1.3
+//! clusters per nozzle disc, the l2n metric and feature angle θ0; kFillIn,
+//! the paper's k = 1, l1n and no feature angle.
+CcvtOptions segment_options_for(CoverageMethod method, CcvtOptions base = {});
+
 struct PlanOptions {
   ReadOptions read;
-  CcvtOptions segment;
+  CcvtOptions segment = segment_options_for(CoverageMethod::kShape);  //!< the default method's
+  //! Planned coverage plus unblowable area to reach (%), with the view stage:
+  //! fill-in viewpoints are added until it is met. 0: none (--paper).
+  double coverage_target_pct = 99.5;
+  FillInOptions fill_in;  //!< spacing and rounds; target and nozzle are set from the rest
   //! Read the clusters from this segmentation.json instead of segmenting.
   std::filesystem::path segmentation_file;
   TourOptions tour;
@@ -46,6 +67,12 @@ struct PlanOptions {
   std::set<Stage> stages = {Stage::kMesh, Stage::kSegment, Stage::kTour, Stage::kView, Stage::kRobot};
   bool runs(Stage stage) const { return stages.contains(stage); }
 };
+
+//! options.segment = segment_options_for(method, options.segment).
+void use_coverage_method(PlanOptions& options, CoverageMethod method);
+
+//! The paper's method exactly: m = A/σe, no feature edges, no fill-in.
+void use_paper_method(PlanOptions& options);
 
 //! Wall time of one stage.
 struct StageTiming {
@@ -56,12 +83,19 @@ struct StageTiming {
 struct PlanResult {
   LoadedMesh input;
   MeshReport repaired_report;  //!< of the mesh the stages used (equals input.report without --repair)
+  //! The clusters the stages used: the CCVT's, then one per fill-in shot.
   std::optional<Segmentation> segmentation;
-  std::optional<ClusterGeodesics> geodesics;
+  //! The fill-in viewpoints (with a coverage target and the view stage).
+  std::optional<FillInResult> fill_in;
+  std::int32_t ccvt_clusters = 0;  //!< clusters before the fill-in
+  //! Per generator, its exact geodesic disc of radius r_c: what coverage,
+  //! planned and delivered coverage are measured on (with the tour or view).
+  std::optional<GeodesicDiscs> discs;
+  std::optional<ClusterGeodesics> geodesics;  //!< with the tour: between adjacent generators
   std::optional<CoverageTour> tour;
   std::optional<ViewResult> view;
   std::optional<RobotPlan> robot;
-  std::optional<CoverageMetrics> coverage;  //!< with the tour (it needs the patch geodesics)
+  std::optional<CoverageMetrics> coverage;  //!< with the tour or the view (on `discs`)
   std::vector<std::int32_t> coverage_counts; //!< per face, generators within r_c (with `coverage`)
   //! Planned coverage (with the viewpoints): every viewpoint, its planned ray;
   //! per face, the shots that blow it (metrics/delivered_coverage.h).
@@ -75,6 +109,11 @@ struct PlanResult {
   std::vector<std::int32_t> delivered_counts;
   std::vector<StageTiming> timings;
 };
+
+//! The area share (%) the planned viewpoints blow or that no nozzle pose can
+//! blow (unblowable): what the coverage target is measured on. 0 without the
+//! view stage.
+double planned_or_unblowable_pct(const PlanResult& result);
 
 //! Runs the chosen stages on the mesh file (a stage's prerequisites run too).
 //! Throws coverpath::Error.

@@ -104,7 +104,7 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
   out.patch_distances.resize(m);
   // Per cluster i, the runs to its neighbours (in neighbour order).
   std::vector<std::vector<std::optional<GeodesicPath>>> runs(m);
-  std::vector<std::int64_t> rejected(m, 0), cropped(m, 0);
+  std::vector<std::int64_t> rejected(m, 0), cropped(m, 0), patch_size(m, 0);
   tbb::enumerable_thread_specific<std::vector<std::int32_t>> scratch(
       [&] { return std::vector<std::int32_t>(static_cast<std::size_t>(mesh.num_faces()), -1); });
   std::atomic<std::int32_t> done{0};
@@ -113,6 +113,7 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
       if (options.on_progress) options.on_progress(static_cast<double>(done++) / m);
       const Cluster& ci = seg.clusters[i];
       std::vector<std::int32_t> patch = cluster_patch(seg, i, faces_of_cluster);
+      patch_size[i] = static_cast<std::int64_t>(patch.size());
       std::vector<std::int32_t> used =
           options.crop_patches ? crop_patch(mesh, seg, i, patch, options.exact_radius_m, scratch.local()) : patch;
       ExactGeodesic geo(mesh, used);
@@ -144,7 +145,7 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
   for (std::int32_t i = 0; i < m; ++i) {
     out.rejected_faces += rejected[i];
     out.cropped_faces_total += cropped[i];
-    out.patch_faces_total += static_cast<std::int64_t>(out.patch_faces[i].size());
+    out.patch_faces_total += patch_size[i];
     const auto& nbrs = seg.clusters[i].neighbors;
     for (std::size_t k = 0; k < nbrs.size(); ++k) {
       const std::int32_t j = nbrs[k];

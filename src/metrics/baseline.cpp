@@ -13,39 +13,6 @@
 
 namespace coverpath {
 
-std::vector<std::int32_t> faces_within(const TriMesh& mesh, const SurfacePoint& point, double radius_m) {
-  // A geodesic no longer than r stays in the ball of radius r around its
-  // source, so it only crosses faces that meet the ball, edge to edge from the
-  // source's face: grow that patch, then measure exactly on it.
-  const Eigen::Vector3d p = position(mesh, point);
-  auto meets_ball = [&](std::int32_t f) {
-    double reach = 0.0;
-    for (int k = 0; k < 3; ++k) reach = std::max(reach, (mesh.vertex(mesh.faces()(f, k)) - mesh.centroid(f)).norm());
-    return (mesh.centroid(f) - p).norm() <= radius_m + reach;
-  };
-  std::vector<std::int32_t> patch{point.face};
-  std::vector<std::uint8_t> seen(static_cast<std::size_t>(mesh.num_faces()), 0);
-  seen[point.face] = 1;
-  for (std::size_t at = 0; at < patch.size(); ++at) {
-    for (int k = 0; k < 3; ++k) {
-      const std::int32_t g = mesh.face_neighbors()(patch[at], k);
-      if (g < 0 || seen[g]) continue;
-      seen[g] = 1;
-      if (meets_ball(g)) patch.push_back(g);
-    }
-  }
-  std::sort(patch.begin(), patch.end());
-  ExactGeodesic geo(mesh, patch);
-  std::vector<std::int32_t> out;
-  if (!geo.contains(point.face)) return out;  // a face CGAL cannot hold (non-manifold)
-  geo.set_source(point);
-  const std::vector<double> d = geo.distances_to_centroids(patch);
-  for (std::size_t k = 0; k < patch.size(); ++k) {
-    if (d[k] >= 0.0 && d[k] <= radius_m) out.push_back(patch[k]);
-  }
-  return out;
-}
-
 Baseline random_viewpoint_baseline(const TriMesh& mesh, const BaselineOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   if (options.viewpoints <= 0 || !(options.radius_m > 0) || options.candidates_per_viewpoint <= 0) {

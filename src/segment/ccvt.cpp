@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <random>
 
@@ -35,6 +36,15 @@ void validate(const TriMesh& mesh, const CcvtOptions& o) {
   if (o.num_clusters > mesh.num_faces()) {
     throw OptionError("--clusters " + std::to_string(o.num_clusters) + " exceeds the mesh's " +
                       std::to_string(mesh.num_faces()) + " faces; ask for at most one cluster per face");
+  }
+  if (!(o.clusters_per_disc >= 0.1 && o.clusters_per_disc <= 100.0)) {
+    throw OptionError("the clusters per nozzle disc must lie in [0.1, 100], not " + std::to_string(o.clusters_per_disc));
+  }
+  if (!(o.feature_angle_rad >= 0.0 && o.feature_angle_rad < M_PI)) {
+    throw OptionError("--feature-angle must lie in [0, 180) degrees (0: off)");
+  }
+  if (!(o.min_region_discs >= 0.0) || !std::isfinite(o.min_region_discs)) {
+    throw OptionError("the smallest smooth region must be a non-negative number of nozzle discs");
   }
   if (!(o.alpha2 >= 0.0 && o.alpha2 <= 1.0)) throw OptionError("--alpha2 must lie in [0, 1]");
   if (!(o.alpha3 > -1.0 && o.alpha3 < 1.0)) throw OptionError("--alpha3 must lie in (-1, 1)");
@@ -573,6 +583,80 @@ std::vector<std::int32_t> edge_connected_parts(const TriMesh& mesh, std::int32_t
   return part;
 }
 
+void set_cluster_neighbors(const TriMesh& mesh, std::span<const std::int32_t> face_cluster,
+                           std::span<Cluster> clusters) {
+  std::vector<std::vector<std::int32_t>> neighbours(clusters.size());
+  for_each_adjacent_pair(mesh, [&](std::int32_t a, std::int32_t b, std::int32_t) {
+    if (face_cluster[a] != face_cluster[b]) {
+      neighbours[face_cluster[a]].push_back(face_cluster[b]);
+      neighbours[face_cluster[b]].push_back(face_cluster[a]);
+    }
+  });
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    auto& list = neighbours[c];
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+    clusters[c].neighbors = std::move(list);
+  }
+}
+
+std::vector<std::int32_t> smooth_regions(const TriMesh& mesh, double feature_angle_rad, double min_area_m2,
+                                         std::int32_t* num_regions) {
+  const std::int32_t nf = mesh.num_faces();
+  const double cos_feature = std::cos(feature_angle_rad);
+  auto smooth = [&](std::int32_t a, std::int32_t b) {
+    // A zero-area face has no normal: it joins whatever it touches.
+    const Eigen::Vector3d na = mesh.normal(a), nb = mesh.normal(b);
+    return na.squaredNorm() < 0.5 || nb.squaredNorm() < 0.5 || na.dot(nb) >= cos_feature;
+  };
+  detail::UnionFind sets(nf);
+  for_each_adjacent_pair(mesh, [&](std::int32_t a, std::int32_t b, std::int32_t) {
+    if (smooth(a, b)) sets.unite(a, b);
+  });
+  // Regions smaller than min_area_m2 (a chamfer strip, a scan's spike) join
+  // the neighbour region they share the longest boundary with, smallest
+  // first, until none is left or a small one has no neighbour (a whole part).
+  for (int round = 0; round < 64; ++round) {
+    std::vector<double> area(static_cast<std::size_t>(nf), 0.0);
+    for (std::int32_t f = 0; f < nf; ++f) area[sets.find(f)] += mesh.face_areas()(f);
+    // Per small root, its boundary length with each neighbouring root.
+    std::map<std::pair<std::int32_t, std::int32_t>, double> boundary;
+    for_each_adjacent_pair(mesh, [&](std::int32_t a, std::int32_t b, std::int32_t e) {
+      const std::int32_t ra = sets.find(a), rb = sets.find(b);
+      if (ra == rb) return;
+      if (area[ra] < min_area_m2) boundary[{ra, rb}] += edge_length(mesh, e);
+      if (area[rb] < min_area_m2) boundary[{rb, ra}] += edge_length(mesh, e);
+    });
+    if (boundary.empty()) break;
+    std::map<std::int32_t, std::pair<double, std::int32_t>> best;  // small root -> (boundary, neighbour)
+    for (const auto& [key, length] : boundary) {
+      auto [it, inserted] = best.try_emplace(key.first, length, key.second);
+      if (!inserted && length > it->second.first) it->second = {length, key.second};
+    }
+    std::vector<std::pair<double, std::int32_t>> order;  // smallest region first
+    for (const auto& [root, target] : best) order.emplace_back(area[root], root);
+    std::sort(order.begin(), order.end());
+    std::int64_t merged = 0;
+    for (const auto& [a, root] : order) {
+      // A region that grew in this round is measured again in the next.
+      if (sets.find(root) != root) continue;
+      sets.unite(root, best[root].second);
+      ++merged;
+    }
+    if (merged == 0) break;
+  }
+  std::vector<std::int32_t> region(static_cast<std::size_t>(nf));
+  std::vector<std::int32_t> id(static_cast<std::size_t>(nf), -1);
+  std::int32_t count = 0;
+  for (std::int32_t f = 0; f < nf; ++f) {
+    std::int32_t& r = id[sets.find(f)];
+    if (r < 0) r = count++;
+    region[f] = r;
+  }
+  if (num_regions != nullptr) *num_regions = count;
+  return region;
+}
+
 std::vector<std::uint8_t> unreached_faces(const TriMesh& mesh, std::span<const std::int32_t> face_cluster,
                                           std::span<const Cluster> clusters, double unreach_angle_rad) {
   const double cos0 = std::cos(unreach_angle_rad);
@@ -615,9 +699,15 @@ Segmentation segment_ccvt(const TriMesh& mesh, const CcvtOptions& options) {
   Segmentation seg;
   const auto t_init = Clock::now();
   const std::int32_t nf = mesh.num_faces();
-  const std::vector<std::int32_t> face_part = edge_connected_parts(mesh, &seg.num_parts);
+  const double disc = M_PI * options.nozzle_radius_m * options.nozzle_radius_m;
+  const std::vector<std::int32_t> face_part =
+      options.feature_angle_rad > 0.0
+          ? smooth_regions(mesh, options.feature_angle_rad, options.min_region_discs * disc, &seg.num_parts)
+          : edge_connected_parts(mesh, &seg.num_parts);
   seg.num_clusters_requested =
-      options.num_clusters > 0 ? options.num_clusters : clusters_for_nozzle(mesh.total_area(), options.nozzle_radius_m);
+      options.num_clusters > 0
+          ? options.num_clusters
+          : clusters_for_nozzle(options.clusters_per_disc * mesh.total_area(), options.nozzle_radius_m);
   if (seg.num_clusters_requested > nf) {
     seg.warnings.push_back("the nozzle asks for " + std::to_string(seg.num_clusters_requested) +
                            " clusters but the mesh has only " + std::to_string(nf) +
@@ -707,20 +797,8 @@ Segmentation segment_ccvt(const TriMesh& mesh, const CcvtOptions& options) {
     seg.merged_pieces += connect_clusters(mesh, label, m);
     update_generators(mesh, label, clusters);
   }
-  std::vector<std::vector<std::int32_t>> neighbours(m);
-  for_each_adjacent_pair(mesh, [&](std::int32_t a, std::int32_t b, std::int32_t) {
-    if (label[a] != label[b]) {
-      neighbours[label[a]].push_back(label[b]);
-      neighbours[label[b]].push_back(label[a]);
-    }
-  });
-  for (std::int32_t c = 0; c < m; ++c) {
-    auto& list = neighbours[c];
-    std::sort(list.begin(), list.end());
-    list.erase(std::unique(list.begin(), list.end()), list.end());
-    clusters[c].neighbors = std::move(list);
-    clusters[c].id = c;
-  }
+  for (std::int32_t c = 0; c < m; ++c) clusters[c].id = c;
+  set_cluster_neighbors(mesh, label, clusters);
   seg.face_cluster = std::move(label);
   // σe is the nozzle's footprint when it set m (paper §III); with m given, the
   // area a cluster should have, A / m.

@@ -33,6 +33,12 @@ Json segmentation_to_json(const Segmentation& seg, const CcvtOptions& options, s
                      {"max_iterations", options.max_iterations},
                      {"tolerance", options.tolerance},
                      {"unreach_angle_rad", options.unreach_angle_rad}};
+  // Beyond the paper: present only when used, so a paper run's file is as before.
+  if (options.clusters_per_disc != 1.0) j["parameters"]["clusters_per_disc"] = options.clusters_per_disc;
+  if (options.feature_angle_rad > 0.0) {
+    j["parameters"]["feature_angle_rad"] = options.feature_angle_rad;
+    j["parameters"]["min_region_discs"] = options.min_region_discs;
+  }
   j["iterations"] = seg.iterations;
   j["energy"] = seg.energy;
   j["best_iteration"] = seg.best_iteration;
@@ -59,6 +65,7 @@ Json segmentation_to_json(const Segmentation& seg, const CcvtOptions& options, s
                         {"num_faces", c.num_faces},
                         {"part", c.part},
                         {"neighbors", c.neighbors}});
+    if (c.fill_in) clusters.back()["fill_in"] = true;
   }
   j["clusters"] = std::move(clusters);
   if (original_face.empty()) {
@@ -120,6 +127,7 @@ Segmentation segmentation_from_json(const std::filesystem::path& path, const Tri
       const auto file_face = jc.at("generator_face").get<std::int64_t>();
       if (file_face < 0 || file_face >= file_faces || to_mesh[file_face] < 0) fail("cluster " + std::to_string(c) + " has an invalid generator_face");
       cl.generator_face = to_mesh[file_face];
+      cl.fill_in = jc.value("fill_in", false);
       if (seg.face_cluster[cl.generator_face] != c) fail("the generator of cluster " + std::to_string(c) + " lies on a face of another cluster");
     }
     seg.iterations = j.value("iterations", 0);

@@ -325,7 +325,13 @@ TEST_F(Cli, ViewWritesOneViewpointPerClusterWithEveryKey) {
   EXPECT_GT(v["nozzle_radius_m"].get<double>(), 0.0);
   ASSERT_GE(v["candidate_rays"]["directions"].size(), 1u);
   EXPECT_EQ(v["candidate_rays"]["directions"][0], nlohmann::json::array({0.0, 0.0, 1.0}));
-  ASSERT_EQ(v["viewpoints"].size(), 30u);
+  const auto report = nlohmann::json::parse(test::read_text(dir / "out" / "report.json"));
+  // 30 segmented, and fill-in viewpoints up to the coverage target.
+  const auto fill_in = report["view"]["fill_in"]["viewpoints"].get<std::size_t>();
+  ASSERT_EQ(v["viewpoints"].size(), 30u + fill_in);
+  EXPECT_EQ(report["segment"]["num_clusters"].get<std::size_t>(), 30u + fill_in);
+  EXPECT_GE(report["metrics"]["planned_or_unblowable_pct"].get<double>(), 99.5);
+  EXPECT_TRUE(report["metrics"]["coverage_target_met"].get<bool>());
   for (const auto& e : v["viewpoints"]) {
     for (const char* key : {"cluster", "surface_point", "normal", "position", "direction", "quaternion_xyzw",
                             "status", "ray_angle_rad", "jet_visibility"}) {
@@ -341,12 +347,12 @@ TEST_F(Cli, ViewWritesOneViewpointPerClusterWithEveryKey) {
     EXPECT_NEAR((p.normalized() - z).norm(), 0.0, 1e-9);
     EXPECT_GT(e["jet_visibility"].get<double>(), 0.99);
   }
-  const auto report = nlohmann::json::parse(test::read_text(dir / "out" / "report.json"));
-  EXPECT_EQ(report["view"]["clear"], 30);
+  EXPECT_EQ(report["view"]["clear"], 30 + fill_in);
   EXPECT_TRUE(report["timings_s"].contains("viewpoints"));
   const std::string ply = test::read_text(dir / "out" / "viewpoints.ply");
-  EXPECT_NE(ply.find("element vertex 60\n"), std::string::npos);
-  EXPECT_NE(ply.find("element edge 30\n"), std::string::npos);
+  const std::size_t n = 30 + fill_in;
+  EXPECT_NE(ply.find("element vertex " + std::to_string(2 * n) + "\n"), std::string::npos);
+  EXPECT_NE(ply.find("element edge " + std::to_string(n) + "\n"), std::string::npos);
   // A cap angle outside (0, pi/2) is refused before any work.
   const CliRun bad = run("view --force --cap-angle 2 " + (dir / "part.stl").string() + " -o " + out, dir);
   EXPECT_EQ(bad.code, exit_code(ErrorKind::kInvalidOption)) << bad.err;
@@ -476,9 +482,12 @@ TEST_F(Cli, PlanArtifactsAreByteIdenticalOnOneAndTwoThreads) {
   EXPECT_NE(test::read_text(dir / "one" / "segmentation.json"), test::read_text(dir / "seed2" / "segmentation.json"));
 }
 
-// docs/view.md: every catalogue mesh runs through `coverpath view`, with one
-// viewpoint per cluster and a status for each.
-TEST_F(Cli, EveryCatalogueMeshRunsThroughView) {
+// Every catalogue mesh through `coverpath view`, with one viewpoint per
+// cluster and a status for each. `method` is "--paper" for all of them, or
+// the default (fill-in up to the target) for the files up to `max_bytes`: on
+// dense meshes the fill-in's exact discs are slow (docs/metrics.md).
+void expect_catalogue_views(const test::TempDir& dir, const std::string& method,
+                            std::uintmax_t max_bytes, int at_least) {
   const fs::path catalogue = test::catalogue_dir();
   if (catalogue.empty()) GTEST_SKIP() << test::kNoCatalogue;
   int meshes = 0;
@@ -486,10 +495,12 @@ TEST_F(Cli, EveryCatalogueMeshRunsThroughView) {
     const std::string name = path.filename().string();
     SCOPED_TRACE(name);
 #ifdef COVERPATH_TEST_SANITIZED
-    if (fs::file_size(path) > 150'000) continue;  // the sanitizers are slow; the default build runs them all
+    max_bytes = std::min<std::uintmax_t>(max_bytes, 150'000);  // the sanitizers are slow
+    at_least = 0;
 #endif
+    if (fs::file_size(path) > max_bytes) continue;
     const fs::path out = dir / ("view-" + name);
-    const CliRun r = run("-q view " + path.string() + " -o " + out.string(), dir);
+    const CliRun r = run("-q view " + method + " " + path.string() + " -o " + out.string(), dir);
     ASSERT_EQ(r.code, 0) << r.err;
     const auto v = nlohmann::json::parse(test::read_text(out / "viewpoints.json"));
     const auto report = nlohmann::json::parse(test::read_text(out / "report.json"));
@@ -498,12 +509,46 @@ TEST_F(Cli, EveryCatalogueMeshRunsThroughView) {
     EXPECT_EQ(report["view"]["clear"].get<std::size_t>() + report["view"]["corrected"].get<std::size_t>() +
                   report["view"]["occluded"].get<std::size_t>(),
               clusters);
+    if (method.empty()) EXPECT_TRUE(report["view"]["fill_in"].is_object());
     ++meshes;
     fs::remove_all(out);
   }
-#ifndef COVERPATH_TEST_SANITIZED
-  EXPECT_GE(meshes, 43);
-#endif
+  EXPECT_GE(meshes, at_least);
+}
+
+// docs/metrics.md: --paper is the paper's method exactly. Its clusters are
+// byte for byte those of `coverpath segment` (which this issue left alone),
+// it adds no fill-in, and the default plan differs from it.
+TEST_F(Cli, PaperIsTheSegmentStageExactly) {
+  test::write_stl_binary(dir / "part.stl", test::make_icosphere(4, 30.0));  // a 6 cm ball in mm
+  const std::string part = (dir / "part.stl").string();
+  const CliRun seg = run("-q segment " + part + " -o " + (dir / "seg").string(), dir);
+  ASSERT_EQ(seg.code, 0) << seg.err;
+  const CliRun paper = run("-q view --paper " + part + " -o " + (dir / "paper").string(), dir);
+  ASSERT_EQ(paper.code, 0) << paper.err;
+  EXPECT_TRUE(test::read_text(dir / "seg" / "segmentation.json") == test::read_text(dir / "paper" / "segmentation.json"));
+  const auto report = nlohmann::json::parse(test::read_text(dir / "paper" / "report.json"));
+  EXPECT_TRUE(report["view"]["fill_in"].is_null());
+  EXPECT_FALSE(report["metrics"].contains("fill_in_viewpoints"));
+  EXPECT_LT(report["metrics"]["planned_or_unblowable_pct"].get<double>(), 99.5);
+  const CliRun fill = run("-q view " + part + " -o " + (dir / "default").string(), dir);
+  ASSERT_EQ(fill.code, 0) << fill.err;
+  const auto filled = nlohmann::json::parse(test::read_text(dir / "default" / "report.json"));
+  EXPECT_GE(filled["metrics"]["planned_or_unblowable_pct"].get<double>(), 99.5);
+  EXPECT_GT(filled["segment"]["num_clusters"].get<int>(), report["segment"]["num_clusters"].get<int>());
+  // --paper and a target together are refused.
+  const CliRun both = run("-q view --paper --coverage-target 90 " + part + " -o " + (dir / "both").string(), dir);
+  EXPECT_EQ(both.code, 2) << both.err;
+}
+
+// docs/view.md: every catalogue mesh runs through `coverpath view`.
+TEST_F(Cli, EveryCatalogueMeshRunsThroughView) {
+  expect_catalogue_views(dir, "--paper", std::numeric_limits<std::uintmax_t>::max(), 43);
+}
+
+// And the small ones with the default coverage target.
+TEST_F(Cli, SmallCatalogueMeshesRunThroughViewWithFillIn) {
+  expect_catalogue_views(dir, "", 150'000, 20);
 }
 
 }  // namespace

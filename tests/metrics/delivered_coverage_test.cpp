@@ -148,8 +148,7 @@ TEST(DeliveredCoverage, PipelineFiguresAreOrderedAsTheirConditions) {
   const RayCaster caster(mesh);
   const DeliveryOptions delivery{.radius_m = options.segment.nozzle_radius_m, .offset_m = 1e-6 * mesh.diagonal()};
   auto counts = [&](const std::vector<Shot>& shots) {
-    return delivered_counts(mesh, caster, result.geodesics->patch_faces, result.geodesics->patch_distances, shots,
-                            delivery);
+    return delivered_counts(mesh, caster, result.discs->faces, result.discs->distances, shots, delivery);
   };
   // The plan's figure is every viewpoint on its planned ray; the program's
   // is the executed ones on the rays the arm uses.

@@ -389,7 +389,7 @@ const PlanRun& ball_plan() {
     static test::TempDir mesh_dir;
     const fs::path mesh = mesh_dir / "ball.ply";
     test::write_ply_binary(mesh, test::make_icosphere(3, 0.03));
-    return plan_with_cli(mesh, "--units m --clusters 24");
+    return plan_with_cli(mesh, "--units m --clusters 24 --paper");  // 24 viewpoints: fast
   }();
   return run;
 }

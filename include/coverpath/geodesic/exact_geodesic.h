@@ -60,4 +60,29 @@ class ExactGeodesic {
   std::unique_ptr<Impl> impl_;
 };
 
+//! The faces whose centroid lies within geodesic distance r of a surface
+//! point, ascending, with those distances.
+struct GeodesicDisc {
+  std::vector<std::int32_t> faces;
+  std::vector<float> distances;  //!< (m), per face
+};
+
+//! Exact: measured on the patch of faces a geodesic no longer than r can
+//! cross, grown edge to edge from the point's face through the faces that
+//! meet the ball of radius r. Empty when CGAL cannot hold the point's face.
+GeodesicDisc geodesic_disc(const TriMesh& mesh, const SurfacePoint& point, double radius_m);
+
+//! geodesic_disc(...).faces.
+std::vector<std::int32_t> faces_within(const TriMesh& mesh, const SurfacePoint& point, double radius_m);
+
+//! Discs of many points, as parallel lists (the layout coverage_counts and
+//! delivered_counts take). Parallel, deterministic.
+struct GeodesicDiscs {
+  std::vector<std::vector<std::int32_t>> faces;
+  std::vector<std::vector<float>> distances;
+};
+GeodesicDiscs geodesic_discs(const TriMesh& mesh, std::span<const SurfacePoint> points, double radius_m);
+//! Appends `more`'s discs after `to`'s.
+void append(GeodesicDiscs& to, GeodesicDiscs&& more);
+
 }  // namespace coverpath

@@ -7,6 +7,7 @@
 //! set cover picking a given number of them.
 
 #include "coverpath/core/surface_point.h"
+#include "coverpath/geodesic/exact_geodesic.h"
 #include "coverpath/metrics/coverage.h"
 #include "coverpath/segment/ccvt.h"
 
@@ -37,9 +38,5 @@ struct Baseline {
 //! Deterministic for a seed (parallel over candidates). Throws OptionError for
 //! a non-positive count or radius.
 Baseline random_viewpoint_baseline(const TriMesh& mesh, const BaselineOptions& options);
-
-//! The faces whose centroid lies within geodesic distance `radius_m` of a
-//! surface point (exact, on the patch of faces a geodesic that short can cross).
-std::vector<std::int32_t> faces_within(const TriMesh& mesh, const SurfacePoint& point, double radius_m);
 
 }  // namespace coverpath

@@ -33,8 +33,20 @@ const char* to_string(CcvtInit init);
 
 //! Options of segment_ccvt. Lengths in metres, angles in radians.
 struct CcvtOptions {
-  //! m; 0 means m = round(A / σe) with σe = π·nozzle_radius_m² (paper §III).
+  //! m; 0 means m = round(k·A / σe) with σe = π·nozzle_radius_m² and k =
+  //! clusters_per_disc (paper §III: k = 1).
   std::int32_t num_clusters = 0;
+  //! k above. The hexagonal covering of a plane needs 2π/(3√3) ≈ 1.209 discs
+  //! per disc area (docs/metrics.md).
+  double clusters_per_disc = 1.0;
+  //! When positive, clusters do not straddle edges whose dihedral angle (the
+  //! angle between the two faces' normals) exceeds it: the surface is cut
+  //! into smooth regions along such edges, and each region is segmented on
+  //! its own, as separate parts are. 0: off (the paper).
+  double feature_angle_rad = 0.0;
+  //! Smooth regions smaller than this many nozzle discs (σe) join the
+  //! neighbouring region they share the longest boundary with.
+  double min_region_discs = 0.25;
   double nozzle_radius_m = 0.005 * 1.4142135623730951;  //!< r_c = 5·√2 mm
   CcvtMetric metric = CcvtMetric::kL1n;
   double alpha1_m = 0.0;         //!< α1 (eq. 6); 0 means d_dgn / 6, the bounding-box diagonal over 6
@@ -60,8 +72,11 @@ struct Cluster {
   Eigen::Vector3d mass_centroid = Eigen::Vector3d::Zero();  //!< eq. 2, generally off the surface
   double area_m2 = 0.0;
   std::int32_t num_faces = 0;
-  std::int32_t part = 0;                                 //!< edge-connected mesh component it lies on
+  std::int32_t part = 0;  //!< the edge-connected mesh component it lies on (the smooth region, with a feature angle)
   std::vector<std::int32_t> neighbors;                   //!< clusters sharing an edge, ascending
+  //! A fill-in viewpoint's cluster (view/fill_in.h): the faces its shot is
+  //! first to blow; `normal` is that shot's ray, not a mean of its faces.
+  bool fill_in = false;
 };
 
 //! Quality figures of a segmentation (also reported by the metrics stage).
@@ -145,6 +160,17 @@ Assignment assign_faces(const TriMesh& mesh, std::span<const std::int32_t> face_
 //! Edge-connected components of the mesh (faces sharing any edge), per face,
 //! numbered by their smallest face.
 std::vector<std::int32_t> edge_connected_parts(const TriMesh& mesh, std::int32_t* num_parts = nullptr);
+
+//! Per face, its smooth region: faces joined across every edge whose two
+//! faces' normals are within `feature_angle_rad` (zero-area faces join any
+//! neighbour); regions under `min_area_m2` then join the neighbouring region
+//! they share the longest boundary with. Numbered by their smallest face.
+std::vector<std::int32_t> smooth_regions(const TriMesh& mesh, double feature_angle_rad, double min_area_m2,
+                                         std::int32_t* num_regions = nullptr);
+
+//! Sets every cluster's `neighbors`: the clusters it shares an edge with, ascending.
+void set_cluster_neighbors(const TriMesh& mesh, std::span<const std::int32_t> face_cluster,
+                           std::span<Cluster> clusters);
 
 //! Per face, 1 when its normal is more than `unreach_angle_rad` (θ0) from its
 //! cluster's proxy normal: the faces F_unreach counts.

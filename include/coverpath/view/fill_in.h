@@ -1,0 +1,79 @@
+#pragma once
+//! \file fill_in.h
+//! Fill-in viewpoints: the shots that blow what the clusters' own viewpoints
+//! leave unblown. Candidate aim points are placed on the faces still not
+//! blown; each candidate, with a jet along its face's normal or along the
+//! mean normal of the unblown faces around it (corrected by the candidate set
+//! where the straight ray is blocked), blows the faces within geodesic r_c
+//! whose normals lie within θ0 of the reversed jet and whose line to the tip
+//! is clear (the three conditions of metrics/delivered_coverage.h). A lazy
+//! greedy set cover by unblown area picks shots until the target is met.
+//! Rounds place denser candidates on what is left.
+
+#include "coverpath/core/surface_point.h"
+#include "coverpath/segment/ccvt.h"
+#include "coverpath/view/candidate_rays.h"
+#include "coverpath/view/ray_caster.h"
+#include "coverpath/view/viewpoints.h"
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace coverpath {
+
+struct FillInOptions {
+  //! Stop when the blown area plus the unblowable area reaches this share of
+  //! the part's area (%).
+  double target_pct = 99.5;
+  double radius_m = 0.005 * 1.4142135623730951;  //!< r_c
+  double max_angle_rad = 1.0471975511965976;     //!< θ0
+  double standoff_m = 0.05;                      //!< r_s
+  double offset_m = 1e-7;  //!< segments start this far off a face, along its normal
+  //! First round's spacing of candidate aim points, as a share of r_c; each
+  //! further round halves it (0: every unblown face is an aim).
+  double spacing_rel = 0.5;
+  std::int32_t rounds = 3;
+  //! At most this many aim points a round: the spacing grows until they fit.
+  std::int64_t max_aims_per_round = 5000;
+};
+
+//! One fill-in shot.
+struct FillInShot {
+  SurfacePoint aim;                                  //!< the face centroid it aims at
+  Eigen::Vector3d aim_point = Eigen::Vector3d::Zero();  //!< (m)
+  Eigen::Vector3d ray = Eigen::Vector3d::UnitZ();    //!< unit, from the surface out to the nozzle tip
+  ViewStatus status = ViewStatus::kClear;            //!< kCorrected when the candidate set moved the ray
+  std::vector<std::int32_t> faces;                   //!< every face it blows, ascending
+  std::vector<std::int32_t> new_faces;               //!< those no earlier shot blew, ascending
+};
+
+struct FillInResult {
+  std::vector<FillInShot> shots;  //!< in picking order
+  std::int64_t candidates = 0;    //!< candidate shots evaluated, over all rounds
+  std::int32_t rounds = 0;        //!< rounds run
+  double before_pct = 0.0;        //!< blown + unblowable area share before (%)
+  double after_pct = 0.0;         //!< and after
+  bool reached = false;           //!< after_pct ≥ target_pct
+  double seconds = 0.0;
+};
+
+//! `blown` per face: 1 where the planned viewpoints already blow it;
+//! `unblowable` per face (may be empty); `no_aim` per face: 1 where no
+//! candidate may aim (the existing generators' faces; may be empty).
+//! Parallel over candidates, deterministic. Throws OptionError for a target
+//! outside [0, 100] or non-positive lengths.
+FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const CandidateRays& rays,
+                            std::span<const std::uint8_t> blown, std::span<const std::uint8_t> unblowable,
+                            std::span<const std::uint8_t> no_aim, const FillInOptions& options = {});
+
+//! The segmentation with one more cluster per fill-in shot, appended in
+//! picking order: a fill-in cluster takes the faces its shot is the first to
+//! blow and its aim face, its generator is the aim point and its normal the
+//! shot's ray, so the view stage gives it exactly that shot. The other
+//! clusters keep their generators and normals (their shots are unchanged);
+//! their areas, face counts and neighbours are updated. The segmentation's
+//! metrics are left as the CCVT computed them.
+Segmentation with_fill_in(const TriMesh& mesh, Segmentation seg, const FillInResult& fill_in);
+
+}  // namespace coverpath

@@ -1,0 +1,260 @@
+#include "coverpath/view/fill_in.h"
+
+#include "coverpath/core/exceptions.h"
+#include "coverpath/geodesic/exact_geodesic.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <queue>
+#include <string>
+#include <unordered_map>
+
+namespace coverpath {
+namespace {
+
+void check(const FillInOptions& o) {
+  if (!(o.target_pct >= 0.0 && o.target_pct <= 100.0)) {
+    throw OptionError("--coverage-target must lie in [0, 100] %, not " + std::to_string(o.target_pct));
+  }
+  if (!(o.radius_m > 0.0) || !(o.standoff_m > 0.0) || !(o.max_angle_rad > 0.0) || !(o.offset_m >= 0.0)) {
+    throw OptionError("fill-in: the nozzle radius, standoff and angle must be positive");
+  }
+  if (!(o.spacing_rel >= 0.0) || o.rounds < 1) throw OptionError("fill-in: a non-negative spacing and one round or more");
+}
+
+// Faces at least `spacing` apart (centroids), first come first served in face
+// order: a hash grid of cell `spacing` holds the accepted ones.
+std::vector<std::int32_t> spread_faces(const TriMesh& mesh, std::span<const std::int32_t> faces, double spacing) {
+  if (spacing <= 0.0) return {faces.begin(), faces.end()};
+  struct Key {
+    std::int64_t x, y, z;
+    bool operator==(const Key&) const = default;
+  };
+  struct Hash {
+    std::size_t operator()(const Key& k) const {
+      return static_cast<std::size_t>(k.x * 73856093) ^ static_cast<std::size_t>(k.y * 19349663) ^
+             static_cast<std::size_t>(k.z * 83492791);
+    }
+  };
+  std::unordered_map<Key, std::vector<std::int32_t>, Hash> grid;
+  auto key = [&](const Eigen::Vector3d& p) {
+    return Key{static_cast<std::int64_t>(std::floor(p.x() / spacing)), static_cast<std::int64_t>(std::floor(p.y() / spacing)),
+               static_cast<std::int64_t>(std::floor(p.z() / spacing))};
+  };
+  std::vector<std::int32_t> out;
+  for (const std::int32_t f : faces) {
+    const Eigen::Vector3d p = mesh.centroid(f);
+    const Key k = key(p);
+    bool near = false;
+    for (std::int64_t dx = -1; dx <= 1 && !near; ++dx)
+      for (std::int64_t dy = -1; dy <= 1 && !near; ++dy)
+        for (std::int64_t dz = -1; dz <= 1 && !near; ++dz) {
+          const auto it = grid.find({k.x + dx, k.y + dy, k.z + dz});
+          if (it == grid.end()) continue;
+          for (const std::int32_t g : it->second) {
+            if ((mesh.centroid(g) - p).squaredNorm() < spacing * spacing) {
+              near = true;
+              break;
+            }
+          }
+        }
+    if (near) continue;
+    grid[k].push_back(f);
+    out.push_back(f);
+  }
+  return out;
+}
+
+struct Candidate {
+  std::int32_t face = -1;
+  Eigen::Vector3d ray = Eigen::Vector3d::UnitZ();
+  ViewStatus status = ViewStatus::kClear;
+  std::vector<std::int32_t> faces;  // blown, ascending
+};
+
+// The shots a candidate aim face offers: along its normal, and along the mean
+// normal of the still-open faces of its geodesic disc (when that differs).
+std::vector<Candidate> candidates_at(const TriMesh& mesh, const RayCaster& caster, const CandidateRays& rays,
+                                     std::int32_t face, std::span<const std::uint8_t> open,
+                                     const FillInOptions& o) {
+  const double cos_max = std::cos(o.max_angle_rad);
+  const SurfacePoint aim{face, Eigen::Vector3d::Constant(1.0 / 3.0)};
+  const Eigen::Vector3d p = mesh.centroid(face), n = mesh.normal(face);
+  const std::vector<std::int32_t> disc = faces_within(mesh, aim, o.radius_m);
+  std::vector<Eigen::Vector3d> directions{n};
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const std::int32_t g : disc) {
+    if (open[g] && mesh.normal(g).dot(n) >= cos_max) mean += mesh.face_areas()(g) * mesh.normal(g);
+  }
+  if (mean.norm() > 0.0 && mean.normalized().dot(n) < std::cos(5.0 * M_PI / 180.0)) directions.push_back(mean.normalized());
+  std::vector<Candidate> out;
+  for (const Eigen::Vector3d& d : directions) {
+    const ViewRay r = check_view(caster, rays, p, n, d, o.standoff_m, o.offset_m);
+    if (r.status == ViewStatus::kOccluded) continue;
+    Candidate c;
+    c.face = face;
+    c.ray = r.ray;
+    c.status = r.status == ViewStatus::kClear ? ViewStatus::kClear : ViewStatus::kCorrected;
+    const Eigen::Vector3d tip = p + o.standoff_m * r.ray;
+    for (const std::int32_t g : disc) {
+      const Eigen::Vector3d ng = mesh.normal(g);
+      if (ng.dot(r.ray) < cos_max) continue;
+      const Eigen::Vector3d from = mesh.centroid(g) + o.offset_m * ng;
+      const double length = (tip - from).norm();
+      if (length > 0.0 && caster.occluded(from, (tip - from) / length, 0.0, length)) continue;
+      c.faces.push_back(g);
+    }
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+}  // namespace
+
+FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const CandidateRays& rays,
+                            std::span<const std::uint8_t> blown_in, std::span<const std::uint8_t> unblowable,
+                            std::span<const std::uint8_t> no_aim_in, const FillInOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  check(options);
+  const std::int32_t nf = mesh.num_faces();
+  const auto size = static_cast<std::size_t>(nf);
+  if (blown_in.size() != size || (!unblowable.empty() && unblowable.size() != size) ||
+      (!no_aim_in.empty() && no_aim_in.size() != size)) {
+    throw Error(ErrorKind::kInternal, "fill-in: per-face inputs of the wrong size");
+  }
+  const Eigen::VectorXd& area = mesh.face_areas();
+  const double total = mesh.total_area();
+  // open: still to blow (not blown, not unblowable, not zero-area).
+  std::vector<std::uint8_t> open(size, 0), no_aim(size, 0);
+  double done = 0.0;
+  for (std::size_t f = 0; f < size; ++f) {
+    const bool lost = !unblowable.empty() && unblowable[f];
+    if (blown_in[f] || lost) {
+      done += area(f);
+    } else if (area(f) > 0.0) {
+      open[f] = 1;
+    }
+    no_aim[f] = !no_aim_in.empty() && no_aim_in[f];
+  }
+  FillInResult out;
+  auto share = [&] { return total > 0.0 ? 100.0 * done / total : 100.0; };
+  out.before_pct = share();
+  const double goal = options.target_pct / 100.0 * total;
+  std::vector<std::uint8_t> blown_now(blown_in.begin(), blown_in.end());
+  for (std::int32_t round = 0; round < options.rounds && done < goal; ++round) {
+    ++out.rounds;
+    std::vector<std::int32_t> open_faces;
+    for (std::int32_t f = 0; f < nf; ++f) {
+      if (open[f] && !no_aim[f]) open_faces.push_back(f);
+    }
+    // Denser each round; on a dense mesh never more aims than the cap (each
+    // costs an exact geodesic disc), so the spacing grows back until they fit.
+    double spacing = options.spacing_rel * options.radius_m / std::pow(2.0, round);
+    std::vector<std::int32_t> aims = spread_faces(mesh, open_faces, spacing);
+    while (static_cast<std::int64_t>(aims.size()) > options.max_aims_per_round && spacing > 0.0) {
+      spacing *= 1.5;
+      aims = spread_faces(mesh, open_faces, spacing);
+    }
+    std::vector<std::vector<Candidate>> per_aim(aims.size());
+    tbb::parallel_for(std::size_t{0}, aims.size(),
+                      [&](std::size_t i) { per_aim[i] = candidates_at(mesh, caster, rays, aims[i], open, options); });
+    std::vector<Candidate> candidates;
+    for (auto& list : per_aim) {
+      for (auto& c : list) candidates.push_back(std::move(c));
+    }
+    out.candidates += static_cast<std::int64_t>(candidates.size());
+    // Lazy greedy by open area (gains only shrink); ties to the lower index.
+    auto gain = [&](const Candidate& c) {
+      double g = 0.0;
+      for (const std::int32_t f : c.faces) g += open[f] ? area(f) : 0.0;
+      return g;
+    };
+    using Entry = std::pair<double, std::int64_t>;
+    std::priority_queue<Entry> queue;
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      const double g = gain(candidates[i]);
+      if (g > 0.0) queue.emplace(g, -static_cast<std::int64_t>(i));
+    }
+    while (done < goal && !queue.empty()) {
+      const auto [g, neg] = queue.top();
+      queue.pop();
+      Candidate& c = candidates[static_cast<std::size_t>(-neg)];
+      if (no_aim[c.face]) continue;  // its face's other jet was picked
+      const double now = gain(c);
+      if (now <= 0.0) continue;
+      if (now < g && !queue.empty() && now < queue.top().first) {
+        queue.emplace(now, neg);
+        continue;
+      }
+      FillInShot shot;
+      shot.aim = {c.face, Eigen::Vector3d::Constant(1.0 / 3.0)};
+      shot.aim_point = mesh.centroid(c.face);
+      shot.ray = c.ray;
+      shot.status = c.status;
+      for (const std::int32_t f : c.faces) {
+        if (!blown_now[f]) shot.new_faces.push_back(f);
+        blown_now[f] = 1;
+        if (open[f]) {
+          open[f] = 0;
+          done += area(f);
+        }
+      }
+      no_aim[c.face] = 1;
+      shot.faces = std::move(c.faces);
+      out.shots.push_back(std::move(shot));
+    }
+  }
+  out.after_pct = share();
+  out.reached = done >= goal;
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+Segmentation with_fill_in(const TriMesh& mesh, Segmentation seg, const FillInResult& fill_in) {
+  if (fill_in.shots.empty()) return seg;
+  const auto m0 = static_cast<std::int32_t>(seg.clusters.size());
+  std::vector<std::uint8_t> generator_face(static_cast<std::size_t>(mesh.num_faces()), 0);
+  for (const Cluster& c : seg.clusters) generator_face[c.generator_face] = 1;
+  for (std::size_t k = 0; k < fill_in.shots.size(); ++k) {
+    const FillInShot& shot = fill_in.shots[k];
+    Cluster c;
+    c.id = m0 + static_cast<std::int32_t>(k);
+    c.generator_face = shot.aim.face;
+    c.generator_barycentric = shot.aim.barycentric;
+    c.generator = shot.aim_point;
+    c.normal = shot.ray;
+    c.part = seg.clusters[seg.face_cluster[shot.aim.face]].part;
+    c.fill_in = true;
+    if (generator_face[shot.aim.face]) {
+      throw Error(ErrorKind::kInternal, "fill-in shot " + std::to_string(k) + " aims at another cluster's generator face");
+    }
+    // A cluster's generator face stays its own, so its patch holds its aim.
+    for (const std::int32_t f : shot.new_faces) {
+      if (!generator_face[f]) seg.face_cluster[f] = c.id;
+    }
+    seg.face_cluster[shot.aim.face] = c.id;
+    generator_face[shot.aim.face] = 1;
+    seg.clusters.push_back(std::move(c));
+  }
+  for (Cluster& c : seg.clusters) {
+    c.area_m2 = 0.0;
+    c.num_faces = 0;
+    c.mass_centroid.setZero();
+  }
+  for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+    Cluster& c = seg.clusters[seg.face_cluster[f]];
+    c.area_m2 += mesh.face_areas()(f);
+    c.mass_centroid += mesh.face_areas()(f) * mesh.centroid(f);
+    ++c.num_faces;
+  }
+  for (Cluster& c : seg.clusters) {
+    if (c.area_m2 > 0.0) c.mass_centroid /= c.area_m2;
+  }
+  set_cluster_neighbors(mesh, seg.face_cluster, seg.clusters);
+  return seg;
+}
+
+}  // namespace coverpath
