@@ -495,7 +495,8 @@ void expect_catalogue_views(const test::TempDir& dir, const std::string& method,
     const std::string name = path.filename().string();
     SCOPED_TRACE(name);
 #ifdef COVERPATH_TEST_SANITIZED
-    max_bytes = std::min<std::uintmax_t>(max_bytes, 150'000);  // the sanitizers are slow
+    // The sanitizers are slow, the fill-in's discs most.
+    max_bytes = std::min<std::uintmax_t>(max_bytes, method.empty() ? 30'000 : 150'000);
     at_least = 0;
 #endif
     if (fs::file_size(path) > max_bytes) continue;
