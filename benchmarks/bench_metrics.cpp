@@ -1,15 +1,57 @@
 // The evaluation stage: coverage and overlap of our plan (l1n, the paper's
 // energy, and plain CVT l2) against the random-viewpoint baseline with the same
 // number of viewpoints (bl) and three times as many (bl3), on the Bunny, with
-// the paper's parameters. Needs COVERPATH_TEST_MESHES.
+// the paper's parameters. Then the coverage target: the paper's method beside
+// fill-in (a) and shape (b), through the view stage, on the Bunny, igea and
+// three printed parts (or the files given as arguments). Needs
+// COVERPATH_TEST_MESHES.
 #include "coverpath/geodesic/cluster_geodesics.h"
 #include "coverpath/io/read_mesh.h"
 #include "coverpath/metrics/baseline.h"
+#include "coverpath/pipeline.h"
 #include "bench_support.h"
 
+#include <cmath>
 #include <cstdio>
+#include <string>
+#include <vector>
 
-int main() {
+namespace {
+
+// One part through the view stage with each method, a row each.
+void coverage_target_rows(const std::filesystem::path& path) {
+  using namespace coverpath;
+  struct Method {
+    const char* name;
+    PlanOptions options;
+  };
+  std::vector<Method> methods(3);
+  methods[0].name = "paper";
+  use_paper_method(methods[0].options);
+  methods[1].name = "fill-in";
+  use_coverage_method(methods[1].options, CoverageMethod::kFillIn);
+  methods[2].name = "shape";
+  use_coverage_method(methods[2].options, CoverageMethod::kShape);
+  for (Method& method : methods) {
+    method.options.stages = {Stage::kMesh, Stage::kSegment, Stage::kView};
+    const bench::Stopwatch watch;
+    const PlanResult r = run_plan(path, method.options);
+    const double seconds = watch.seconds();
+    const double bound = method.options.nozzle.covering_bound(r.input.mesh.total_area());
+    const std::size_t fill = r.fill_in ? r.fill_in->shots.size() : 0;
+    const std::vector<std::int32_t> flagged(r.unblowable.begin(), r.unblowable.end());
+    const double unblowable = coverage_metrics(r.input.mesh, flagged, 0).coverage_pct;
+    std::printf("  %-30s %-8s %5d + %4zu %6.2f %8.1f%% %7.1f%% %8.2f%% %8.2f%% %8.2f%% %8.2f%% %7.2fs\n",
+                path.filename().c_str(), method.name, r.ccvt_clusters, fill,
+                static_cast<double>(r.view->viewpoints.size()) / bound, r.coverage->coverage_pct,
+                r.planned_coverage->overlap_pct, r.planned_coverage->coverage_pct, planned_or_unblowable_pct(r),
+                unblowable, r.segmentation->metrics.f_unreach_pct, seconds);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
   using namespace coverpath;
   const auto dir = bench::mesh_dir_or_exit("bench_metrics");
   const LoadedMesh loaded = read_mesh(dir / "bun_zipper.ply");
@@ -38,5 +80,21 @@ int main() {
                 static_cast<long long>(b.coverage.viewpoints), b.coverage.coverage_pct, b.coverage.overlap_pct,
                 b.clusters.rsd_pct, b.clusters.f_unreach_pct, b.seconds, static_cast<long long>(b.candidates));
   }
+
+  // The coverage target (docs/metrics.md): viewpoints as segmented + fill-in,
+  // and over the hexagonal covering's bound; overlap and planned are the
+  // planned viewpoints'; +unbl. counts the unblowable area as done.
+  std::printf("\ncoverage target 99.5 %%: the paper's method, (a) fill-in, (b) shape\n");
+  std::printf("  %-30s %-8s %12s %6s %9s %8s %9s %9s %9s %9s %8s\n", "part", "method", "VPs", "/bound", "coverage",
+              "overlap", "planned", "+unbl.", "unblow.", "F_unr.", "time");
+  std::vector<std::filesystem::path> parts;
+  for (int i = 1; i < argc; ++i) parts.emplace_back(argv[i]);
+  if (parts.empty()) {
+    for (const char* name : {"bun_zipper.ply", "igea.ply", "prusa_fan_shroud.stl", "prusa_extruder_body.stl",
+                             "prusa_spool_holder.stl"}) {
+      parts.push_back(dir / name);
+    }
+  }
+  for (const auto& part : parts) coverage_target_rows(part);
   return 0;
 }

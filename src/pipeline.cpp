@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <numbers>
 
 namespace coverpath {
 namespace {
@@ -32,11 +33,35 @@ std::span<const std::int32_t> file_faces(const LoadedMesh& input, const PlanOpti
   return options.read.repair ? std::span<const std::int32_t>(input.original_face) : std::span<const std::int32_t>();
 }
 
-// The view stage's options with the nozzle the segmentation was sized for.
+// Each stage's options with the run's one nozzle.
+CcvtOptions segment_options(const PlanOptions& options) {
+  CcvtOptions segment = options.segment;
+  segment.nozzle_radius_m = options.nozzle.radius_m;
+  segment.unreach_angle_rad = options.nozzle.max_angle_rad;
+  return segment;
+}
+
 ViewOptions view_options(const PlanOptions& options) {
   ViewOptions view = options.view;
-  view.nozzle_radius_m = options.segment.nozzle_radius_m;
+  view.nozzle_radius_m = options.nozzle.radius_m;
+  view.standoff_m = options.nozzle.standoff_m;
   return view;
+}
+
+// A stage field set apart from the nozzle would be overridden: refused.
+void check_one_nozzle(const PlanOptions& o) {
+  auto same = [](double stage, double nozzle, double stage_default) { return stage == nozzle || stage == stage_default; };
+  if (!same(o.segment.nozzle_radius_m, o.nozzle.radius_m, Nozzle::kDefaultRadius) ||
+      !same(o.view.nozzle_radius_m, o.nozzle.radius_m, Nozzle::kDefaultRadius) ||
+      !same(o.view.standoff_m, o.nozzle.standoff_m, Nozzle::kDefaultStandoff) ||
+      !same(o.segment.unreach_angle_rad, o.nozzle.max_angle_rad, Nozzle::kDefaultMaxAngle)) {
+    throw OptionError("run_plan takes the nozzle from PlanOptions::nozzle: set its radius, standoff and angle there, "
+                      "not in the segment or view options");
+  }
+  if (!(o.nozzle.radius_m > 0.0) || !(o.nozzle.standoff_m > 0.0) || !(o.nozzle.max_angle_rad > 0.0) ||
+      !(o.nozzle.max_angle_rad < std::numbers::pi / 2)) {
+    throw OptionError("the nozzle needs a positive radius and standoff and an angle in (0, pi/2)");
+  }
 }
 
 // The numbers that say how good the plan is, in one place (docs/metrics.md).
@@ -78,9 +103,8 @@ Json summary_metrics(const PlanResult& result, const PlanOptions& options) {
     m["f_unreach_area_pct"] = s.f_unreach_area_pct;
     m["viewpoints"] = result.segmentation->clusters.size();
     // The hexagonal covering's 2π/(3√3) discs per disc area (docs/metrics.md).
-    const double sigma_e = M_PI * options.segment.nozzle_radius_m * options.segment.nozzle_radius_m;
-    if (sigma_e > 0.0) {
-      const double bound = std::ceil(2.0 * M_PI / (3.0 * std::sqrt(3.0)) * result.input.mesh.total_area() / sigma_e);
+    if (options.nozzle.footprint_m2() > 0.0) {
+      const double bound = std::ceil(options.nozzle.covering_bound(result.input.mesh.total_area()));
       m["covering_bound_viewpoints"] = static_cast<std::int64_t>(bound);
       m["viewpoints_over_covering_bound"] = static_cast<double>(result.segmentation->clusters.size()) / bound;
     }
@@ -108,8 +132,8 @@ Json summary_metrics(const PlanResult& result, const PlanOptions& options) {
 // Conditions (1)–(3) of delivered coverage with the run's nozzle: its r_c, the
 // segmentation's θ0 and a start off the surface as the view stage's.
 DeliveryOptions delivery_options(const PlanOptions& options, const TriMesh& mesh) {
-  return {.radius_m = options.segment.nozzle_radius_m,
-          .max_angle_rad = options.segment.unreach_angle_rad,
+  return {.radius_m = options.nozzle.radius_m,
+          .max_angle_rad = options.nozzle.max_angle_rad,
           .offset_m = options.view.surface_offset_rel * mesh.diagonal()};
 }
 
@@ -179,6 +203,7 @@ void use_paper_method(PlanOptions& options) {
 PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& options,
                     const ProgressFn& progress) {
   PlanResult result;
+  check_one_nozzle(options);
   if (options.runs(Stage::kView)) check_view_options(view_options(options));
   {
     report_progress(progress, "read mesh", 0.0);
@@ -198,16 +223,15 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     report_progress(progress, "segment", 0.0);
     Stopwatch watch;
     if (options.segmentation_file.empty()) {
-      CcvtOptions segment = options.segment;
+      CcvtOptions segment = segment_options(options);
       if (progress) segment.on_progress = [&](double f) { progress("segment", f); };
       result.segmentation = segment_ccvt(result.input.mesh, segment);
     } else {
       result.segmentation = segmentation_from_json(options.segmentation_file, result.input.mesh,
                                                    file_faces(result.input, options), result.input.report.num_faces);
       Segmentation& seg = *result.segmentation;
-      const double sigma_e = M_PI * options.segment.nozzle_radius_m * options.segment.nozzle_radius_m;
-      seg.metrics = segmentation_metrics(result.input.mesh, seg.face_cluster, seg.clusters, sigma_e,
-                                         options.segment.unreach_angle_rad);
+      seg.metrics = segmentation_metrics(result.input.mesh, seg.face_cluster, seg.clusters, options.nozzle.footprint_m2(),
+                                         options.nozzle.max_angle_rad);
     }
     result.timings.push_back({"segment", watch.seconds()});
     result.ccvt_clusters = static_cast<std::int32_t>(result.segmentation->clusters.size());
@@ -215,7 +239,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
   }
   // Coverage is measured on each generator's exact geodesic disc of radius
   // r_c, which the view stage needs as much as the tour does.
-  const double r_c = options.segment.nozzle_radius_m;
+  const double r_c = options.nozzle.radius_m;
   auto add_discs = [&](std::size_t from) {
     report_progress(progress, "coverage discs", 0.0);
     Stopwatch watch;
@@ -250,7 +274,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
                                                static_cast<std::int64_t>(shots.size()));
     if (result.unblowable.empty()) {
       result.unblowable = unblowable_faces(result.input.mesh, *caster, result.view->candidates.directions,
-                                           options.view.standoff_m, delivery.max_angle_rad, delivery.offset_m);
+                                           options.nozzle.standoff_m, delivery.max_angle_rad, delivery.offset_m);
     }
     add_timing(result, "planned_coverage", planned_watch.seconds());
   };
@@ -268,7 +292,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
       fill.target_pct = options.coverage_target_pct;
       fill.radius_m = delivery.radius_m;
       fill.max_angle_rad = delivery.max_angle_rad;
-      fill.standoff_m = options.view.standoff_m;
+      fill.standoff_m = options.nozzle.standoff_m;
       fill.offset_m = delivery.offset_m;
       result.fill_in = choose_fill_in(mesh, *caster, result.view->candidates, blown, result.unblowable, no_aim, fill);
       add_timing(result, "fill_in", watch.seconds());
@@ -337,7 +361,7 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
   };
   if (result.segmentation) {
     const Segmentation& seg = *result.segmentation;
-    const Json j = segmentation_to_json(seg, options.segment, file_faces(result.input, options),
+    const Json j = segmentation_to_json(seg, segment_options(options), file_faces(result.input, options),
                                         result.input.report.num_faces);
     write_file_atomic(out_dir / "segmentation.json", dump_json(j));
     write_file_atomic(out_dir / "clusters.ply", clusters_ply(result.input.mesh, seg));

@@ -122,6 +122,8 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     options.stages = stages;
     options.tour = args->tour;
     options.view = args->view;
+    options.nozzle.radius_m = options.segment.nozzle_radius_m;  // --nozzle-radius
+    options.nozzle.standoff_m = options.view.standoff_m;        // --standoff
     if (!view) {
       options.coverage_target_pct = 0.0;  // segment and tour: the paper's clusters, nothing to fill in
     } else if (args->paper) {

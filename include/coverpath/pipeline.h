@@ -10,6 +10,7 @@
 //!             ──robot──▶ IK, collision-free trajectory        (robot/)
 //!             ──metrics──▶ coverage, overlap, RSD, report     (metrics/)
 
+#include "coverpath/core/nozzle.h"
 #include "coverpath/io/read_mesh.h"
 #include "coverpath/metrics/coverage.h"
 #include "coverpath/metrics/delivered_coverage.h"
@@ -53,6 +54,10 @@ CoverageMethod parse_coverage_method(const std::string& text);
 CcvtOptions segment_options_for(CoverageMethod method, CcvtOptions base = {});
 
 struct PlanOptions {
+  //! The one nozzle every stage plans for: run_plan sets the segmentation's
+  //! r_c and θ0, the view's r_c and r_s, and coverage's from it (and refuses
+  //! those stage fields when they were set apart from it).
+  Nozzle nozzle;
   ReadOptions read;
   CcvtOptions segment = segment_options_for(CoverageMethod::kShape);  //!< the default method's
   //! Planned coverage plus unblowable area to reach (%), with the view stage:
@@ -62,7 +67,7 @@ struct PlanOptions {
   //! Read the clusters from this segmentation.json instead of segmenting.
   std::filesystem::path segmentation_file;
   TourOptions tour;
-  ViewOptions view;  //!< standoff_m, cap angle; the nozzle radius comes from `segment`
+  ViewOptions view;  //!< the cap angle and jet visibility; r_c and r_s come from `nozzle`
   Cell cell = default_cell();  //!< the robot cell (read_cell for --cell)
   std::set<Stage> stages = {Stage::kMesh, Stage::kSegment, Stage::kTour, Stage::kView, Stage::kRobot};
   bool runs(Stage stage) const { return stages.contains(stage); }

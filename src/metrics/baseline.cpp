@@ -82,7 +82,8 @@ Baseline random_viewpoint_baseline(const TriMesh& mesh, const BaselineOptions& o
       clusters[label[f]].area_m2 += mesh.face_areas()(f);
       ++clusters[label[f]].num_faces;
     }
-    out.clusters = segmentation_metrics(mesh, label, clusters, M_PI * options.radius_m * options.radius_m, M_PI / 3);
+    out.clusters = segmentation_metrics(mesh, label, clusters, Nozzle{.radius_m = options.radius_m}.footprint_m2(),
+                                         Nozzle::kDefaultMaxAngle);
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

@@ -78,7 +78,7 @@ Json cluster_data(const Segmentation& seg) {
 std::vector<std::uint8_t> face_flags(const PlanResult& result, const PlanOptions& options) {
   const TriMesh& mesh = result.input.mesh;
   const Segmentation& seg = *result.segmentation;
-  std::vector<std::uint8_t> flags = unreached_faces(mesh, seg.face_cluster, seg.clusters, options.segment.unreach_angle_rad);
+  std::vector<std::uint8_t> flags = unreached_faces(mesh, seg.face_cluster, seg.clusters, options.nozzle.max_angle_rad);
   // Each per-face count that was computed marks the faces it leaves at zero.
   const auto mark_zero = [&flags](const auto& counts, std::uint8_t bit) {
     for (std::size_t f = 0; f < counts.size(); ++f) {

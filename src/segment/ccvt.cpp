@@ -451,7 +451,7 @@ CcvtMetric parse_metric(const std::string& text) {
 const char* to_string(CcvtInit init) { return init == CcvtInit::kRandom ? "random" : "kmeans++"; }
 
 std::int32_t clusters_for_nozzle(double area_m2, double nozzle_radius_m) {
-  const double sigma_e = M_PI * nozzle_radius_m * nozzle_radius_m;
+  const double sigma_e = Nozzle{.radius_m = nozzle_radius_m}.footprint_m2();
   const double m = std::round(area_m2 / sigma_e);
   if (!(m < 2e9)) throw OptionError("the nozzle is too small for this part: more than 2e9 clusters");
   return std::max<std::int32_t>(1, static_cast<std::int32_t>(m));
@@ -699,7 +699,7 @@ Segmentation segment_ccvt(const TriMesh& mesh, const CcvtOptions& options) {
   Segmentation seg;
   const auto t_init = Clock::now();
   const std::int32_t nf = mesh.num_faces();
-  const double disc = M_PI * options.nozzle_radius_m * options.nozzle_radius_m;
+  const double disc = Nozzle{.radius_m = options.nozzle_radius_m}.footprint_m2();
   const std::vector<std::int32_t> face_part =
       options.feature_angle_rad > 0.0
           ? smooth_regions(mesh, options.feature_angle_rad, options.min_region_discs * disc, &seg.num_parts)
@@ -803,7 +803,7 @@ Segmentation segment_ccvt(const TriMesh& mesh, const CcvtOptions& options) {
   // σe is the nozzle's footprint when it set m (paper §III); with m given, the
   // area a cluster should have, A / m.
   const double sigma_e = options.num_clusters > 0 ? mesh.total_area() / m
-                                                  : M_PI * options.nozzle_radius_m * options.nozzle_radius_m;
+                                                  : Nozzle{.radius_m = options.nozzle_radius_m}.footprint_m2();
   seg.metrics = segmentation_metrics(mesh, seg.face_cluster, clusters, sigma_e, options.unreach_angle_rad);
   seg.seconds_connect = seconds_since(t_connect);
   return seg;

@@ -510,7 +510,9 @@ void expect_catalogue_views(const test::TempDir& dir, const std::string& method,
     EXPECT_EQ(report["view"]["clear"].get<std::size_t>() + report["view"]["corrected"].get<std::size_t>() +
                   report["view"]["occluded"].get<std::size_t>(),
               clusters);
-    if (method.empty()) EXPECT_TRUE(report["view"]["fill_in"].is_object());
+    if (method.empty()) {
+      EXPECT_TRUE(report["view"]["fill_in"].is_object());
+    }
     ++meshes;
     fs::remove_all(out);
   }

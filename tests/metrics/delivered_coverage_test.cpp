@@ -146,7 +146,7 @@ TEST(DeliveredCoverage, PipelineFiguresAreOrderedAsTheirConditions) {
   }
   EXPECT_LE(result.planned_coverage->coverage_pct, result.coverage->coverage_pct);
   const RayCaster caster(mesh);
-  const DeliveryOptions delivery{.radius_m = options.segment.nozzle_radius_m, .offset_m = 1e-6 * mesh.diagonal()};
+  const DeliveryOptions delivery{.radius_m = options.nozzle.radius_m, .offset_m = 1e-6 * mesh.diagonal()};
   auto counts = [&](const std::vector<Shot>& shots) {
     return delivered_counts(mesh, caster, result.discs->faces, result.discs->distances, shots, delivery);
   };

@@ -212,3 +212,36 @@ TEST(SmoothRegions, CubeSidesSphereAndTheSmallRegionRule) {
 
 }  // namespace
 }  // namespace coverpath
+
+namespace coverpath {
+namespace {
+
+// core/nozzle.h: one nozzle for every stage. Set on PlanOptions, it sizes the
+// segmentation, the view and coverage alike; a stage field set apart from it
+// is refused rather than silently overridden.
+TEST(Nozzle, OneNozzleSizesEveryStage) {
+  const TriMesh ball = test::make_icosphere(3, 0.04);
+  PlanOptions options;
+  options.nozzle.radius_m = 0.01;
+  options.nozzle.standoff_m = 0.06;
+  const PlanResult r = view_plan(ball, "nozzle", options);
+  const Nozzle& n = options.nozzle;
+  EXPECT_DOUBLE_EQ(n.footprint_m2(), M_PI * 1e-4);
+  EXPECT_DOUBLE_EQ(r.segmentation->metrics.sigma_e_m2, n.footprint_m2());
+  EXPECT_EQ(r.ccvt_clusters, clusters_for_nozzle(kShapeClustersPerDisc * r.input.mesh.total_area(), n.radius_m));
+  for (const Viewpoint& v : r.view->viewpoints) EXPECT_NEAR((v.position - v.surface_point).norm(), 0.06, 1e-12);
+  for (std::size_t c = 0; c < r.discs->distances.size(); ++c) {
+    for (const float d : r.discs->distances[c]) EXPECT_LE(d, n.radius_m * (1 + 1e-6));
+  }
+  EXPECT_NEAR(n.covering_bound(1.0), 2.0 * M_PI / (3.0 * std::sqrt(3.0)) / (M_PI * 1e-4), 1e-9);
+
+  PlanOptions apart;
+  apart.segment.nozzle_radius_m = 0.01;  // the old way: would have disagreed with the view's r_c
+  EXPECT_THROW(view_plan(ball, "apart", apart), OptionError);
+  PlanOptions flat;
+  flat.nozzle.max_angle_rad = M_PI / 2;
+  EXPECT_THROW(view_plan(ball, "flat", flat), OptionError);
+}
+
+}  // namespace
+}  // namespace coverpath

@@ -4,6 +4,7 @@
 //! clusters, each computed on the small patch of a cluster and its neighbours
 //! instead of on the whole mesh.
 
+#include "coverpath/core/nozzle.h"
 #include "coverpath/geodesic/exact_geodesic.h"
 #include "coverpath/segment/ccvt.h"
 
@@ -25,7 +26,7 @@ struct ClusterGeodesicsOptions {
   bool keep_patch_distances = true;
   //! Patch distances are exact up to at least this radius (the coverage
   //! metrics need r_c); beyond it they may be -1 (see crop_patches).
-  double exact_radius_m = 0.005 * 1.4142135623730951;
+  double exact_radius_m = Nozzle::kDefaultRadius;
   //! Crop each patch to the faces that can carry a shortest path to an
   //! adjacent generator (or lie within exact_radius_m): a Euclidean ball around
   //! z_i whose radius is an upper bound of those geodesics. Exact, and faster.

@@ -6,6 +6,7 @@
 //! faces each one covers by the same geodesic r_c rule as ours, and a greedy
 //! set cover picking a given number of them.
 
+#include "coverpath/core/nozzle.h"
 #include "coverpath/core/surface_point.h"
 #include "coverpath/geodesic/exact_geodesic.h"
 #include "coverpath/metrics/coverage.h"
@@ -18,7 +19,7 @@ namespace coverpath {
 
 struct BaselineOptions {
   std::int32_t viewpoints = 0;      //!< how many to pick (the paper: ours, or 3× ours)
-  double radius_m = 0.005 * 1.4142135623730951;  //!< r_c
+  double radius_m = Nozzle::kDefaultRadius;  //!< r_c
   std::int32_t candidates_per_viewpoint = 5;     //!< candidates sampled = this × viewpoints
   std::uint64_t seed = 1;
 };

@@ -8,6 +8,7 @@
 //! viewpoint this is the *planned* coverage; over the viewpoints the robot's
 //! trajectory executes, with the rays it uses, the *delivered* coverage.
 
+#include "coverpath/core/nozzle.h"
 #include "coverpath/metrics/coverage.h"
 #include "coverpath/view/ray_caster.h"
 
@@ -27,8 +28,8 @@ struct Shot {
 };
 
 struct DeliveryOptions {
-  double radius_m = 0.005 * 1.4142135623730951;   //!< r_c
-  double max_angle_rad = 1.0471975511965976;      //!< θ0 between a face's normal and the reversed jet
+  double radius_m = Nozzle::kDefaultRadius;   //!< r_c
+  double max_angle_rad = Nozzle::kDefaultMaxAngle;      //!< θ0 between a face's normal and the reversed jet
   //! The segment starts this far off the face along its normal, so it does
   //! not hit the face itself (m).
   double offset_m = 1e-7;

@@ -6,6 +6,7 @@
 //! paper's parameters (α2 = 0.93, α3 = 1/1.9, α4 = 7, r_c = 5·√2 mm, m = A/σe).
 //! Also the data of its Fig. 3 (cluster-area SD) and Fig. 4 (energy per iteration).
 
+#include "coverpath/core/nozzle.h"
 #include "coverpath/io/json.h"
 #include "coverpath/io/read_mesh.h"
 #include "coverpath/metrics/coverage.h"
@@ -28,7 +29,7 @@ struct Table1Row {
 };
 
 struct Table1Options {
-  double nozzle_radius_m = 0.005 * 1.4142135623730951;
+  double nozzle_radius_m = Nozzle::kDefaultRadius;
   std::uint64_t seed = 1;
 };
 

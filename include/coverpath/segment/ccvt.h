@@ -3,6 +3,7 @@
 //! Stage 2: constrained centroidal Voronoi tessellation of the surface into m
 //! connected, nearly equal-area, low-curvature clusters (paper §II-A, eq. 1–8).
 
+#include "coverpath/core/nozzle.h"
 #include "coverpath/core/tri_mesh.h"
 
 #include <cstdint>
@@ -47,7 +48,7 @@ struct CcvtOptions {
   //! Smooth regions smaller than this many nozzle discs (σe) join the
   //! neighbouring region they share the longest boundary with.
   double min_region_discs = 0.25;
-  double nozzle_radius_m = 0.005 * 1.4142135623730951;  //!< r_c = 5·√2 mm
+  double nozzle_radius_m = Nozzle::kDefaultRadius;  //!< r_c = 5·√2 mm
   CcvtMetric metric = CcvtMetric::kL1n;
   double alpha1_m = 0.0;         //!< α1 (eq. 6); 0 means d_dgn / 6, the bounding-box diagonal over 6
   double alpha2 = 0.93;          //!< α2 ∈ [0, 1]: weight of the distance against the normal cost
@@ -57,7 +58,7 @@ struct CcvtOptions {
   std::int32_t max_iterations = 100;
   double tolerance = 1e-4;       //!< stop when |ΔE| / E falls below this
   std::uint64_t seed = 1;
-  double unreach_angle_rad = 1.0471975511965976;  //!< θ0 = π/3 for F_unreach
+  double unreach_angle_rad = Nozzle::kDefaultMaxAngle;  //!< θ0 = π/3 for F_unreach
   //! Called after each Lloyd iteration with the fraction of max_iterations done.
   std::function<void(double)> on_progress = {};
 };

@@ -5,6 +5,7 @@
 //! c_1 at the pole (the original ray), pairwise at least l apart, inside the
 //! cap of elevation angle φ, as close to the pole as they can be.
 
+#include "coverpath/core/nozzle.h"
 #include <Eigen/Core>
 
 #include <cstdint>
@@ -13,8 +14,8 @@
 namespace coverpath {
 
 struct CandidateRayOptions {
-  double standoff_m = 0.05;                         //!< r_s, the sphere's radius (m)
-  double nozzle_radius_m = 0.005 * 1.4142135623730951;  //!< r_c (m)
+  double standoff_m = Nozzle::kDefaultStandoff;                         //!< r_s, the sphere's radius (m)
+  double nozzle_radius_m = Nozzle::kDefaultRadius;  //!< r_c (m)
   double cap_angle_rad = 1.0471975511965976;       //!< φ, eq. 12 (default π/3, the robot's θ_r); < π/2
   std::int32_t count = 0;                           //!< N_c; 0: the largest that fits
 };

@@ -10,6 +10,7 @@
 //! greedy set cover by unblown area picks shots until the target is met.
 //! Rounds place denser candidates on what is left.
 
+#include "coverpath/core/nozzle.h"
 #include "coverpath/core/surface_point.h"
 #include "coverpath/segment/ccvt.h"
 #include "coverpath/view/candidate_rays.h"
@@ -26,9 +27,9 @@ struct FillInOptions {
   //! Stop when the blown area plus the unblowable area reaches this share of
   //! the part's area (%).
   double target_pct = 99.5;
-  double radius_m = 0.005 * 1.4142135623730951;  //!< r_c
-  double max_angle_rad = 1.0471975511965976;     //!< θ0
-  double standoff_m = 0.05;                      //!< r_s
+  double radius_m = Nozzle::kDefaultRadius;  //!< r_c
+  double max_angle_rad = Nozzle::kDefaultMaxAngle;     //!< θ0
+  double standoff_m = Nozzle::kDefaultStandoff;                      //!< r_s
   double offset_m = 1e-7;  //!< segments start this far off a face, along its normal
   //! First round's spacing of candidate aim points, as a share of r_c; each
   //! further round halves it (0: every unblown face is an aim).

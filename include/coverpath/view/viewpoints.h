@@ -4,6 +4,7 @@
 //! proxy normal, aimed at the generator, with the straight ray checked for
 //! self-occlusion and, where it is blocked, the nearest clear candidate ray.
 
+#include "coverpath/core/nozzle.h"
 #include "coverpath/segment/ccvt.h"
 #include "coverpath/view/candidate_rays.h"
 #include "coverpath/view/ray_caster.h"
@@ -16,8 +17,8 @@
 namespace coverpath {
 
 struct ViewOptions {
-  double standoff_m = 0.05;                             //!< r_s (m)
-  double nozzle_radius_m = 0.005 * 1.4142135623730951;  //!< r_c (m)
+  double standoff_m = Nozzle::kDefaultStandoff;                             //!< r_s (m)
+  double nozzle_radius_m = Nozzle::kDefaultRadius;  //!< r_c (m)
   double cap_angle_rad = 1.0471975511965976;           //!< φ of the candidate set
   //! The ray starts this far off the surface, relative to the bounding-box
   //! diagonal, so it does not hit its own face.
