@@ -25,10 +25,28 @@ void check(const FillInOptions& o) {
   if (!(o.spacing_rel >= 0.0) || o.rounds < 1) throw OptionError("fill-in: a non-negative spacing and one round or more");
 }
 
-// Faces at least `spacing` apart (centroids), first come first served in face
-// order: a hash grid of cell `spacing` holds the accepted ones.
-std::vector<std::int32_t> spread_faces(const TriMesh& mesh, std::span<const std::int32_t> faces, double spacing) {
-  if (spacing <= 0.0) return {faces.begin(), faces.end()};
+// Face centroids in a hash grid of a fixed cell: is any within the cell's
+// size of a point?
+class CentroidGrid {
+ public:
+  CentroidGrid(const TriMesh& mesh, double cell) : mesh_(mesh), cell_(cell) {}
+  void add(std::int32_t f) { cells_[key(mesh_.centroid(f))].push_back(f); }
+  //! Any added centroid closer than `radius` (at most the cell) to p.
+  bool any_within(const Eigen::Vector3d& p, double radius) const {
+    const Key k = key(p);
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy)
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find({k.x + dx, k.y + dy, k.z + dz});
+          if (it == cells_.end()) continue;
+          for (const std::int32_t g : it->second) {
+            if ((mesh_.centroid(g) - p).squaredNorm() < radius * radius) return true;
+          }
+        }
+    return false;
+  }
+
+ private:
   struct Key {
     std::int64_t x, y, z;
     bool operator==(const Key&) const = default;
@@ -39,31 +57,46 @@ std::vector<std::int32_t> spread_faces(const TriMesh& mesh, std::span<const std:
              static_cast<std::size_t>(k.z * 83492791);
     }
   };
-  std::unordered_map<Key, std::vector<std::int32_t>, Hash> grid;
-  auto key = [&](const Eigen::Vector3d& p) {
-    return Key{static_cast<std::int64_t>(std::floor(p.x() / spacing)), static_cast<std::int64_t>(std::floor(p.y() / spacing)),
-               static_cast<std::int64_t>(std::floor(p.z() / spacing))};
-  };
+  Key key(const Eigen::Vector3d& p) const {
+    return {static_cast<std::int64_t>(std::floor(p.x() / cell_)), static_cast<std::int64_t>(std::floor(p.y() / cell_)),
+            static_cast<std::int64_t>(std::floor(p.z() / cell_))};
+  }
+  const TriMesh& mesh_;
+  double cell_;
+  std::unordered_map<Key, std::vector<std::int32_t>, Hash> cells_;
+};
+
+// Faces at least `spacing` apart (centroids), first come first served in face order.
+std::vector<std::int32_t> spread_faces(const TriMesh& mesh, std::span<const std::int32_t> faces, double spacing) {
+  if (spacing <= 0.0) return {faces.begin(), faces.end()};
+  CentroidGrid grid(mesh, spacing);
   std::vector<std::int32_t> out;
   for (const std::int32_t f : faces) {
-    const Eigen::Vector3d p = mesh.centroid(f);
-    const Key k = key(p);
-    bool near = false;
-    for (std::int64_t dx = -1; dx <= 1 && !near; ++dx)
-      for (std::int64_t dy = -1; dy <= 1 && !near; ++dy)
-        for (std::int64_t dz = -1; dz <= 1 && !near; ++dz) {
-          const auto it = grid.find({k.x + dx, k.y + dy, k.z + dz});
-          if (it == grid.end()) continue;
-          for (const std::int32_t g : it->second) {
-            if ((mesh.centroid(g) - p).squaredNorm() < spacing * spacing) {
-              near = true;
-              break;
-            }
-          }
-        }
-    if (near) continue;
-    grid[k].push_back(f);
+    if (grid.any_within(mesh.centroid(f), spacing)) continue;
+    grid.add(f);
     out.push_back(f);
+  }
+  return out;
+}
+
+// The faces that may carry an aim: within `reach` of an open face's centroid
+// (an aim between two gaps can blow both), not barred, not zero-area.
+std::vector<std::int32_t> aim_faces(const TriMesh& mesh, std::span<const std::uint8_t> open,
+                                    std::span<const std::uint8_t> no_aim, double reach) {
+  std::vector<std::int32_t> out;
+  if (reach <= 0.0) {
+    for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+      if (open[f] && !no_aim[f]) out.push_back(f);
+    }
+    return out;
+  }
+  CentroidGrid grid(mesh, reach);
+  for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+    if (open[f]) grid.add(f);
+  }
+  for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+    if (no_aim[f] || mesh.face_areas()(f) <= 0.0) continue;
+    if (open[f] || grid.any_within(mesh.centroid(f), reach)) out.push_back(f);
   }
   return out;
 }
@@ -146,10 +179,7 @@ FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const 
   std::vector<std::uint8_t> blown_now(blown_in.begin(), blown_in.end());
   for (std::int32_t round = 0; round < options.rounds && done < goal; ++round) {
     ++out.rounds;
-    std::vector<std::int32_t> open_faces;
-    for (std::int32_t f = 0; f < nf; ++f) {
-      if (open[f] && !no_aim[f]) open_faces.push_back(f);
-    }
+    const std::vector<std::int32_t> open_faces = aim_faces(mesh, open, no_aim, options.aim_reach_rel * options.radius_m);
     // Denser each round; on a dense mesh never more aims than the cap (each
     // costs an exact geodesic disc), so the spacing grows back until they fit.
     double spacing = options.spacing_rel * options.radius_m / std::pow(2.0, round);

@@ -245,3 +245,36 @@ TEST(Nozzle, OneNozzleSizesEveryStage) {
 
 }  // namespace
 }  // namespace coverpath
+
+namespace coverpath {
+namespace {
+
+// Aims near the gaps, not only in them, on a plane half blown already: more
+// candidates, some shots aimed at a blown face, and the target still met.
+// (Greedy set cover is not monotone in its candidates: more of them can take
+// more shots, so the option is off by default.)
+TEST(FillIn, AimsNearTheGapsAreUsed) {
+  const TriMesh plane = test::make_rect_grid(60, 60, 0.08, 0.08);
+  const RayCaster caster(plane);
+  const CandidateRays rays = candidate_rays();
+  // Blown: a checkerboard of 1 cm squares, so the gaps are many and apart.
+  std::vector<std::uint8_t> blown(static_cast<std::size_t>(plane.num_faces()), 0);
+  for (std::int32_t f = 0; f < plane.num_faces(); ++f) {
+    const Eigen::Vector3d c = plane.centroid(f);
+    blown[f] = (static_cast<int>(c.x() / 0.01) + static_cast<int>(c.y() / 0.01)) % 2 == 0;
+  }
+  const FillInResult in_gaps = choose_fill_in(plane, caster, rays, blown, {}, {}, {});
+  const FillInResult near = choose_fill_in(plane, caster, rays, blown, {}, {}, {.aim_reach_rel = 0.5});
+  EXPECT_TRUE(in_gaps.reached);
+  EXPECT_TRUE(near.reached);
+  EXPECT_GT(near.candidates, in_gaps.candidates);
+  std::size_t on_blown = 0;
+  for (const FillInShot& shot : near.shots) on_blown += blown[shot.aim.face];
+  EXPECT_GT(on_blown, 0u);
+  for (const FillInShot& shot : in_gaps.shots) EXPECT_EQ(blown[shot.aim.face], 0);
+  std::printf("[fill-in] checkerboard: %zu shots aiming in the gaps, %zu aiming near them\n", in_gaps.shots.size(),
+              near.shots.size());
+}
+
+}  // namespace
+}  // namespace coverpath

@@ -35,6 +35,13 @@ struct FillInOptions {
   //! further round halves it (0: every unblown face is an aim).
   double spacing_rel = 0.5;
   std::int32_t rounds = 3;
+  //! Aim points may lie on any face within this share of r_c of an unblown
+  //! face, not only on unblown ones: between two gaps, one shot blows both.
+  //! 0: on unblown faces only. On the Bunny 0.3 saves 2 of 58 shots and
+  //! doubles the candidates, 1.0 saves 4 and takes 9 times as long; greedy
+  //! set cover is not monotone in its candidates, and on a checkerboard of
+  //! gaps 0.5 takes 42 shots where 0 takes 38.
+  double aim_reach_rel = 0.0;
   //! At most this many aim points a round: the spacing grows until they fit.
   std::int64_t max_aims_per_round = 5000;
 };
