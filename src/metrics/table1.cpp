@@ -121,4 +121,49 @@ Json table1_json(const std::vector<Table1Row>& rows, const Table1Options& option
   return j;
 }
 
+std::string coverage_target_markdown(const std::vector<CoverageTargetRow>& rows) {
+  std::string out = "\n## Beyond Table I: the coverage target\n\nViewpoints from the segmentation + fill-in, and "
+                    "over the hexagonal covering's bound; coverage and overlap of every aim point (geodesic r_c); "
+                    "planned: blown by the planned viewpoints (r_c, θ0, a clear jet), alone and with the unblowable "
+                    "area; delivered: by the robot's program (with --delivered). In %.\n\n"
+                    "| mesh | method | target | viewpoints | / bound | coverage | overlap | planned | planned + "
+                    "unblowable | unblowable | delivered | F_unreach | time (s) |\n"
+                    "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const CoverageTargetRow& r : rows) {
+    char line[512];
+    std::snprintf(line, sizeof line, "| %s | %s | %.1f | %lld + %lld | %.2f | %s | %s | %s | %s | %s | %s | %s | %.1f |\n",
+                  r.mesh.c_str(), r.method.c_str(), r.target_pct, static_cast<long long>(r.segmented),
+                  static_cast<long long>(r.fill_in),
+                  r.covering_bound > 0 ? double(r.segmented + r.fill_in) / r.covering_bound : 0.0,
+                  cell(r.coverage_pct).c_str(), cell(r.planned_overlap_pct).c_str(), cell(r.planned_pct).c_str(),
+                  cell(r.planned_or_unblowable_pct).c_str(), cell(r.unblowable_pct).c_str(),
+                  cell(r.delivered_pct).c_str(), cell(r.f_unreach_pct).c_str(), r.seconds);
+    out += line;
+  }
+  return out;
+}
+
+Json coverage_target_json(const std::vector<CoverageTargetRow>& rows) {
+  Json list = Json::array();
+  for (const CoverageTargetRow& r : rows) {
+    Json e = {{"mesh", r.mesh},
+              {"method", r.method},
+              {"target_pct", r.target_pct},
+              {"segmented_viewpoints", r.segmented},
+              {"fill_in_viewpoints", r.fill_in},
+              {"covering_bound_viewpoints", r.covering_bound},
+              {"coverage_pct", r.coverage_pct},
+              {"overlap_pct", r.overlap_pct},
+              {"planned_coverage_pct", r.planned_pct},
+              {"planned_overlap_pct", r.planned_overlap_pct},
+              {"planned_or_unblowable_pct", r.planned_or_unblowable_pct},
+              {"unblowable_pct", r.unblowable_pct},
+              {"f_unreach_pct", r.f_unreach_pct},
+              {"seconds", r.seconds}};
+    e["delivered_coverage_pct"] = r.delivered_pct ? Json(*r.delivered_pct) : Json(nullptr);
+    list.push_back(std::move(e));
+  }
+  return list;
+}
+
 }  // namespace coverpath

@@ -312,6 +312,25 @@ TEST_F(Cli, Table1HarnessRunsEveryMethodOnTwoMeshes) {
   EXPECT_NE(md.find("| ball.stl |"), std::string::npos);
   EXPECT_NE(md.find("| box.stl |"), std::string::npos);
   EXPECT_NE(md.find("Coverage l1n"), std::string::npos);
+  // Beyond Table I: each mesh planned to the coverage target.
+  ASSERT_EQ(j["coverage_target"].size(), 2u);
+  for (const auto& row : j["coverage_target"]) {
+    EXPECT_EQ(row["method"], "shape");
+    EXPECT_GE(row["planned_or_unblowable_pct"].get<double>(), 99.5) << row["mesh"];
+    EXPECT_LE(row["planned_coverage_pct"].get<double>(), row["coverage_pct"].get<double>() + 1e-9);
+    EXPECT_TRUE(row["delivered_coverage_pct"].is_null());  // no --delivered
+  }
+  EXPECT_NE(md.find("## Beyond Table I: the coverage target"), std::string::npos);
+  // With 0 the table is the paper's alone, and its rows do not change.
+  const CliRun paper = run("-q bench table1 --coverage-target 0 " + (dir / "ball.stl").string() + " " +
+                               (dir / "box.stl").string() + " -o " + (dir / "t0").string(), dir);
+  ASSERT_EQ(paper.code, 0) << paper.err;
+  const auto j0 = nlohmann::json::parse(test::read_text(dir / "t0" / "table1.json"));
+  EXPECT_FALSE(j0.contains("coverage_target"));
+  for (std::size_t k = 0; k < j0["rows"].size(); ++k) {
+    EXPECT_EQ(j0["rows"][k]["coverage_pct"], j["rows"][k]["coverage_pct"]);
+    EXPECT_EQ(j0["rows"][k]["rsd_pct"], j["rows"][k]["rsd_pct"]);
+  }
 }
 
 TEST_F(Cli, ViewWritesOneViewpointPerClusterWithEveryKey) {

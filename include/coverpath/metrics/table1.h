@@ -36,6 +36,23 @@ struct Table1Options {
 //! All six methods on one mesh (the baselines get l1n's viewpoint count).
 std::vector<Table1Row> table1_rows(const LoadedMesh& mesh, const Table1Options& options = {});
 
+//! Beyond Table I: a part planned to the coverage target (docs/metrics.md),
+//! as `coverpath bench table1 --coverage-target` adds it.
+struct CoverageTargetRow {
+  std::string mesh;
+  std::string method;                  //!< shape or fill-in
+  double target_pct = 0.0;
+  std::int64_t segmented = 0, fill_in = 0;  //!< viewpoints: from the CCVT, and added
+  double covering_bound = 0.0;         //!< 2π/(3√3)·A/σe
+  double coverage_pct = 0.0, overlap_pct = 0.0;   //!< geodesic, of every aim point
+  double planned_pct = 0.0, planned_overlap_pct = 0.0, planned_or_unblowable_pct = 0.0, unblowable_pct = 0.0;
+  std::optional<double> delivered_pct;  //!< with the robot stage
+  double f_unreach_pct = 0.0;          //!< of the CCVT's clusters
+  double seconds = 0.0;
+};
+std::string coverage_target_markdown(const std::vector<CoverageTargetRow>& rows);
+Json coverage_target_json(const std::vector<CoverageTargetRow>& rows);
+
 //! table1.md: the paper's layout, one block of columns per criterion.
 std::string table1_markdown(const std::vector<Table1Row>& rows);
 //! table1.json: every row with every figure, plus the options.
