@@ -416,6 +416,7 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
               {"ccvt_clusters", result.ccvt_clusters},
               {"candidates", f.candidates},
               {"rounds", f.rounds},
+              {"pruned", f.pruned},
               {"before_pct", f.before_pct},
               {"estimated_after_pct", f.after_pct},
               {"seconds", f.seconds}};

@@ -172,6 +172,7 @@ FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const 
     }
     no_aim[f] = !no_aim_in.empty() && no_aim_in[f];
   }
+  const std::vector<std::uint8_t> opened = open;  // what the fill-in set out to blow
   FillInResult out;
   auto share = [&] { return total > 0.0 ? 100.0 * done / total : 100.0; };
   out.before_pct = share();
@@ -236,6 +237,40 @@ FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const 
       shot.faces = std::move(c.faces);
       out.shots.push_back(std::move(shot));
     }
+  }
+  // Greedy cannot take a pick back, and later shots can make an earlier one
+  // redundant: drop, earliest first, every shot whose faces no other shot
+  // blows add up to less than the slack above the target.
+  std::vector<std::int32_t> shots_on(size, 0);
+  for (const FillInShot& shot : out.shots) {
+    for (const std::int32_t f : shot.faces) ++shots_on[f];
+  }
+  std::vector<std::uint8_t> dropped(out.shots.size(), 0);
+  for (std::size_t k = 0; k < out.shots.size(); ++k) {
+    double unique = 0.0;
+    for (const std::int32_t f : out.shots[k].faces) {
+      if (shots_on[f] == 1 && opened[f]) unique += area(f);
+    }
+    if (done - unique < goal) continue;
+    dropped[k] = 1;
+    done -= unique;
+    for (const std::int32_t f : out.shots[k].faces) --shots_on[f];
+    ++out.pruned;
+  }
+  if (out.pruned > 0) {
+    std::vector<FillInShot> kept;
+    std::vector<std::uint8_t> blown_again(blown_in.begin(), blown_in.end());
+    for (std::size_t k = 0; k < out.shots.size(); ++k) {
+      if (dropped[k]) continue;
+      FillInShot& shot = out.shots[k];
+      shot.new_faces.clear();
+      for (const std::int32_t f : shot.faces) {
+        if (!blown_again[f]) shot.new_faces.push_back(f);
+        blown_again[f] = 1;
+      }
+      kept.push_back(std::move(shot));
+    }
+    out.shots = std::move(kept);
   }
   out.after_pct = share();
   out.reached = done >= goal;

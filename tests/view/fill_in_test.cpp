@@ -180,6 +180,12 @@ TEST(FillIn, ShotsBlowWhatTheyClaimAndReachTheTarget) {
       blown[f] = 1;
     }
   }
+  // The kept shots (after dropping redundant ones) still reach the target, and
+  // each new face list is what no earlier kept shot blew.
+  double area = 0.0;
+  for (std::int32_t f = 0; f < plane.num_faces(); ++f) area += blown[f] ? plane.face_areas()(f) : 0.0;
+  EXPECT_GE(100.0 * area / plane.total_area(), options.target_pct);
+  EXPECT_NEAR(100.0 * area / plane.total_area(), r.after_pct, 1e-9);
   // A target of 0 needs nothing; one past 100 is refused.
   EXPECT_TRUE(choose_fill_in(plane, caster, rays, none, {}, {}, {.target_pct = 0.0}).shots.empty());
   EXPECT_THROW(choose_fill_in(plane, caster, rays, none, {}, {}, {.target_pct = 100.5}), OptionError);
@@ -268,12 +274,45 @@ TEST(FillIn, AimsNearTheGapsAreUsed) {
   EXPECT_TRUE(in_gaps.reached);
   EXPECT_TRUE(near.reached);
   EXPECT_GT(near.candidates, in_gaps.candidates);
+  // Redundant shots dropped: what the kept ones blow still reaches the target.
+  for (const FillInResult* result : {&in_gaps, &near}) {
+    std::vector<std::uint8_t> done = blown;
+    for (const FillInShot& shot : result->shots) {
+      for (const std::int32_t f : shot.faces) done[f] = 1;
+    }
+    double area = 0.0;
+    for (std::int32_t f = 0; f < plane.num_faces(); ++f) area += done[f] ? plane.face_areas()(f) : 0.0;
+    EXPECT_GE(100.0 * area / plane.total_area(), 99.5);
+  }
+  std::printf("[fill-in] checkerboard: %lld and %lld shots dropped as redundant\n",
+              static_cast<long long>(in_gaps.pruned), static_cast<long long>(near.pruned));
   std::size_t on_blown = 0;
   for (const FillInShot& shot : near.shots) on_blown += blown[shot.aim.face];
   EXPECT_GT(on_blown, 0u);
   for (const FillInShot& shot : in_gaps.shots) EXPECT_EQ(blown[shot.aim.face], 0);
   std::printf("[fill-in] checkerboard: %zu shots aiming in the gaps, %zu aiming near them\n", in_gaps.shots.size(),
               near.shots.size());
+}
+
+}  // namespace
+}  // namespace coverpath
+
+namespace coverpath {
+namespace {
+
+// On a printed part greedy picks shots that later ones make redundant; they
+// are dropped, and the target still holds, measured again by the pipeline.
+TEST(FillIn, RedundantShotsAreDroppedOnAPrintedPart) {
+  const fs::path dir = test::catalogue_dir();
+  if (dir.empty()) GTEST_SKIP() << test::kNoCatalogue;
+  PlanOptions options;
+  options.stages = {Stage::kMesh, Stage::kSegment, Stage::kView};
+  const PlanResult r = run_plan(dir / "prusa_spool_holder.stl", options);
+  ASSERT_TRUE(r.fill_in.has_value());
+  EXPECT_GT(r.fill_in->pruned, 0);
+  EXPECT_GE(planned_or_unblowable_pct(r), options.coverage_target_pct);
+  std::printf("[fill-in] spool holder: %zu fill-in shots kept, %lld dropped as redundant\n", r.fill_in->shots.size(),
+              static_cast<long long>(r.fill_in->pruned));
 }
 
 }  // namespace

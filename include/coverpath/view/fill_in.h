@@ -7,7 +7,8 @@
 //! where the straight ray is blocked), blows the faces within geodesic r_c
 //! whose normals lie within θ0 of the reversed jet and whose line to the tip
 //! is clear (the three conditions of metrics/delivered_coverage.h). A lazy
-//! greedy set cover by unblown area picks shots until the target is met.
+//! greedy set cover by unblown area picks shots until the target is met;
+//! then the shots that others have made redundant are dropped.
 //! Rounds place denser candidates on what is left.
 
 #include "coverpath/core/nozzle.h"
@@ -60,6 +61,7 @@ struct FillInResult {
   std::vector<FillInShot> shots;  //!< in picking order
   std::int64_t candidates = 0;    //!< candidate shots evaluated, over all rounds
   std::int32_t rounds = 0;        //!< rounds run
+  std::int64_t pruned = 0;        //!< picked, then dropped as redundant (others blow what it did)
   double before_pct = 0.0;        //!< blown + unblowable area share before (%)
   double after_pct = 0.0;         //!< and after
   bool reached = false;           //!< after_pct ≥ target_pct
