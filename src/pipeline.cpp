@@ -240,15 +240,25 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
   // Coverage is measured on each generator's exact geodesic disc of radius
   // r_c, which the view stage needs as much as the tour does.
   const double r_c = options.nozzle.radius_m;
-  auto add_discs = [&](std::size_t from) {
+  // The discs of the clusters from `from` on: measured, or (fill-in shots)
+  // those the fill-in measured already.
+  auto add_discs = [&](std::size_t from, const std::vector<FillInShot>* known) {
     report_progress(progress, "coverage discs", 0.0);
     Stopwatch watch;
-    std::vector<SurfacePoint> points;
-    for (std::size_t c = from; c < result.segmentation->clusters.size(); ++c) {
-      const Cluster& cluster = result.segmentation->clusters[c];
-      points.push_back({cluster.generator_face, cluster.generator_barycentric});
+    GeodesicDiscs more;
+    if (known != nullptr) {
+      for (const FillInShot& shot : *known) {
+        more.faces.push_back(shot.disc->faces);
+        more.distances.push_back(shot.disc->distances);
+      }
+    } else {
+      std::vector<SurfacePoint> points;
+      for (std::size_t c = from; c < result.segmentation->clusters.size(); ++c) {
+        const Cluster& cluster = result.segmentation->clusters[c];
+        points.push_back({cluster.generator_face, cluster.generator_barycentric});
+      }
+      more = geodesic_discs(result.input.mesh, points, r_c);
     }
-    GeodesicDiscs more = geodesic_discs(result.input.mesh, points, r_c);
     if (!result.discs) result.discs.emplace();
     append(*result.discs, std::move(more));
     result.coverage_counts = coverage_counts(result.input.mesh.num_faces(), result.discs->faces,
@@ -278,7 +288,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     }
     add_timing(result, "planned_coverage", planned_watch.seconds());
   };
-  if (tour || view) add_discs(0);
+  if (tour || view) add_discs(0, nullptr);
   if (view) {
     measure_view();
     if (options.coverage_target_pct > 0.0) {
@@ -300,7 +310,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
       if (!result.fill_in->shots.empty()) {
         const std::size_t before = result.segmentation->clusters.size();
         result.segmentation = with_fill_in(mesh, std::move(*result.segmentation), *result.fill_in);
-        add_discs(before);
+        add_discs(before, &result.fill_in->shots);
         measure_view();
       }
     }

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <queue>
 #include <string>
 #include <unordered_map>
@@ -106,6 +107,7 @@ struct Candidate {
   Eigen::Vector3d ray = Eigen::Vector3d::UnitZ();
   ViewStatus status = ViewStatus::kClear;
   std::vector<std::int32_t> faces;  // blown, ascending
+  std::shared_ptr<const GeodesicDisc> disc;  // of its aim point
 };
 
 // The shots a candidate aim face offers: along its normal, and along the mean
@@ -116,7 +118,9 @@ std::vector<Candidate> candidates_at(const TriMesh& mesh, const RayCaster& caste
   const double cos_max = std::cos(o.max_angle_rad);
   const SurfacePoint aim{face, Eigen::Vector3d::Constant(1.0 / 3.0)};
   const Eigen::Vector3d p = mesh.centroid(face), n = mesh.normal(face);
-  const std::vector<std::int32_t> disc = faces_within(mesh, aim, o.radius_m);
+  // Shared by the aim's candidates; the pipeline measures the picked ones on it.
+  const auto disc_ptr = std::make_shared<const GeodesicDisc>(geodesic_disc(mesh, aim, o.radius_m));
+  const std::vector<std::int32_t>& disc = disc_ptr->faces;
   std::vector<Eigen::Vector3d> directions{n};
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const std::int32_t g : disc) {
@@ -129,6 +133,7 @@ std::vector<Candidate> candidates_at(const TriMesh& mesh, const RayCaster& caste
     if (r.status == ViewStatus::kOccluded) continue;
     Candidate c;
     c.face = face;
+    c.disc = disc_ptr;
     c.ray = r.ray;
     c.status = r.status == ViewStatus::kClear ? ViewStatus::kClear : ViewStatus::kCorrected;
     const Eigen::Vector3d tip = p + o.standoff_m * r.ray;
@@ -225,6 +230,7 @@ FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const 
       shot.aim_point = mesh.centroid(c.face);
       shot.ray = c.ray;
       shot.status = c.status;
+      shot.disc = c.disc;
       for (const std::int32_t f : c.faces) {
         if (!blown_now[f]) shot.new_faces.push_back(f);
         blown_now[f] = 1;

@@ -144,6 +144,17 @@ TEST(FillIn, BlownFacesAreWithinTheRadiusOnTheWholeMesh) {
     ++checked;
   }
   EXPECT_GE(checked, 60);
+  // The fill-in clusters' discs are the fill-in's own, as measured afresh.
+  int fill_ins = 0;
+  for (std::size_t c = 0; c < r.segmentation->clusters.size(); ++c) {
+    const Cluster& cl = r.segmentation->clusters[c];
+    if (!cl.fill_in) continue;
+    const GeodesicDisc disc = geodesic_disc(mesh, {cl.generator_face, cl.generator_barycentric}, r_c);
+    EXPECT_EQ(disc.faces, r.discs->faces[c]);
+    EXPECT_EQ(disc.distances, r.discs->distances[c]);
+    ++fill_ins;
+  }
+  EXPECT_GT(fill_ins, 0);
   // And each disc's distances agree with the whole mesh's.
   for (std::size_t c = 0; c < r.segmentation->clusters.size(); c += 17) {
     const Cluster& cl = r.segmentation->clusters[c];

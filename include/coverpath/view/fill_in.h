@@ -13,12 +13,14 @@
 
 #include "coverpath/core/nozzle.h"
 #include "coverpath/core/surface_point.h"
+#include "coverpath/geodesic/exact_geodesic.h"
 #include "coverpath/segment/ccvt.h"
 #include "coverpath/view/candidate_rays.h"
 #include "coverpath/view/ray_caster.h"
 #include "coverpath/view/viewpoints.h"
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -55,6 +57,9 @@ struct FillInShot {
   ViewStatus status = ViewStatus::kClear;            //!< kCorrected when the candidate set moved the ray
   std::vector<std::int32_t> faces;                   //!< every face it blows, ascending
   std::vector<std::int32_t> new_faces;               //!< those no earlier shot blew, ascending
+  //! The aim point's exact geodesic disc of radius r_c (what `faces` was
+  //! chosen from; coverage is measured on it).
+  std::shared_ptr<const GeodesicDisc> disc;
 };
 
 struct FillInResult {
