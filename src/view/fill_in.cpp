@@ -188,7 +188,9 @@ FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const 
     const std::vector<std::int32_t> open_faces = aim_faces(mesh, open, no_aim, options.aim_reach_rel * options.radius_m);
     // Denser each round; on a dense mesh never more aims than the cap (each
     // costs an exact geodesic disc), so the spacing grows back until they fit.
-    double spacing = options.spacing_rel * options.radius_m / std::pow(2.0, round);
+    // On a part smaller than the nozzle the spacing follows the part instead.
+    const double scale = std::min(options.radius_m, mesh.diagonal() / 8.0);
+    double spacing = options.spacing_rel * scale / std::pow(2.0, round);
     std::vector<std::int32_t> aims = spread_faces(mesh, open_faces, spacing);
     while (static_cast<std::int64_t>(aims.size()) > options.max_aims_per_round && spacing > 0.0) {
       spacing *= 1.5;

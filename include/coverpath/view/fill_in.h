@@ -34,7 +34,8 @@ struct FillInOptions {
   double max_angle_rad = Nozzle::kDefaultMaxAngle;     //!< θ0
   double standoff_m = Nozzle::kDefaultStandoff;                      //!< r_s
   double offset_m = 1e-7;  //!< segments start this far off a face, along its normal
-  //! First round's spacing of candidate aim points, as a share of r_c; each
+  //! First round's spacing of candidate aim points, as a share of r_c (or of
+  //! an eighth of the bounding-box diagonal, when that is smaller); each
   //! further round halves it (0: every unblown face is an aim).
   double spacing_rel = 0.5;
   std::int32_t rounds = 3;
