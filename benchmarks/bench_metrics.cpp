@@ -39,8 +39,7 @@ void coverage_target_rows(const std::filesystem::path& path) {
     const double seconds = watch.seconds();
     const double bound = method.options.nozzle.covering_bound(r.input.mesh.total_area());
     const std::size_t fill = r.fill_in ? r.fill_in->shots.size() : 0;
-    const std::vector<std::int32_t> flagged(r.unblowable.begin(), r.unblowable.end());
-    const double unblowable = coverage_metrics(r.input.mesh, flagged, 0).coverage_pct;
+    const double unblowable = unblowable_share(r).coverage_pct;
     std::printf("  %-30s %-8s %5d + %4zu %6.2f %8.1f%% %7.1f%% %8.2f%% %8.2f%% %8.2f%% %8.2f%% %7.2fs\n",
                 path.filename().c_str(), method.name, r.ccvt_clusters, fill,
                 static_cast<double>(r.view->viewpoints.size()) / bound, r.coverage->coverage_pct,

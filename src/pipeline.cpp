@@ -83,16 +83,15 @@ Json summary_metrics(const PlanResult& result, const PlanOptions& options) {
   };
   add("planned", result.planned_coverage);
   if (!result.unblowable.empty()) {
-    // The unblowable faces' share, by area and by count, as any coverage share.
-    const std::vector<std::int32_t> flagged(result.unblowable.begin(), result.unblowable.end());
-    const CoverageMetrics u = coverage_metrics(result.input.mesh, flagged, 0);
+    const CoverageMetrics u = unblowable_share(result);
     m["unblowable_pct"] = u.coverage_pct;
     m["unblowable_faces_pct"] = u.coverage_faces_pct;
-    m["planned_or_unblowable_pct"] = planned_or_unblowable_pct(result);
   }
+  const double done_pct = planned_or_unblowable_pct(result);
+  if (!result.unblowable.empty()) m["planned_or_unblowable_pct"] = done_pct;
   if (result.fill_in) {
     m["coverage_target_pct"] = options.coverage_target_pct;
-    m["coverage_target_met"] = planned_or_unblowable_pct(result) >= options.coverage_target_pct;
+    m["coverage_target_met"] = done_pct >= options.coverage_target_pct;
     m["fill_in_viewpoints"] = result.fill_in->shots.size();
   }
   add("delivered", result.delivered_coverage);
@@ -159,6 +158,12 @@ double planned_or_unblowable_pct(const PlanResult& result) {
   std::vector<std::int32_t> done(result.planned_counts.size());
   for (std::size_t f = 0; f < done.size(); ++f) done[f] = result.planned_counts[f] > 0 || result.unblowable[f];
   return coverage_metrics(result.input.mesh, done, 0).coverage_pct;
+}
+
+CoverageMetrics unblowable_share(const PlanResult& result) {
+  if (result.unblowable.empty()) return {};
+  const std::vector<std::int32_t> flagged(result.unblowable.begin(), result.unblowable.end());
+  return coverage_metrics(result.input.mesh, flagged, 0);
 }
 
 const char* to_string(CoverageMethod method) {
@@ -282,15 +287,16 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
                                              result.discs->distances, shots, delivery);
     result.planned_coverage = coverage_metrics(result.input.mesh, result.planned_counts,
                                                static_cast<std::int64_t>(shots.size()));
-    if (result.unblowable.empty()) {
-      result.unblowable = unblowable_faces(result.input.mesh, *caster, result.view->candidates.directions,
-                                           options.nozzle.standoff_m, delivery.max_angle_rad, delivery.offset_m);
-    }
     add_timing(result, "planned_coverage", planned_watch.seconds());
   };
   if (tour || view) add_discs(0, nullptr);
   if (view) {
     measure_view();
+    // The faces no pose can blow depend on the part alone: found once.
+    Stopwatch unblowable_watch;
+    result.unblowable = unblowable_faces(result.input.mesh, *caster, result.view->candidates.directions,
+                                         options.nozzle.standoff_m, delivery.max_angle_rad, delivery.offset_m);
+    add_timing(result, "planned_coverage", unblowable_watch.seconds());
     if (options.coverage_target_pct > 0.0) {
       report_progress(progress, "fill-in", 0.0);
       Stopwatch watch;

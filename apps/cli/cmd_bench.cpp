@@ -42,8 +42,7 @@ CoverageTargetRow coverage_target_row(const std::string& path, const std::string
   row.planned_pct = r.planned_coverage->coverage_pct;
   row.planned_overlap_pct = r.planned_coverage->overlap_pct;
   row.planned_or_unblowable_pct = planned_or_unblowable_pct(r);
-  const std::vector<std::int32_t> flagged(r.unblowable.begin(), r.unblowable.end());
-  row.unblowable_pct = coverage_metrics(r.input.mesh, flagged, 0).coverage_pct;
+  row.unblowable_pct = unblowable_share(r).coverage_pct;
   if (r.delivered_coverage) row.delivered_pct = r.delivered_coverage->coverage_pct;
   row.f_unreach_pct = r.segmentation->metrics.f_unreach_pct;
   row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

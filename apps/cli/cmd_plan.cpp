@@ -151,10 +151,11 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     if (result.tour) {
       for (const auto& w : result.tour->warnings) spdlog::warn("tour: {}", w);
     }
-    if (result.fill_in && planned_or_unblowable_pct(result) < options.coverage_target_pct) {
+    const double done_pct = planned_or_unblowable_pct(result);  // what the coverage target is measured on
+    if (result.fill_in && done_pct < options.coverage_target_pct) {
       spdlog::warn("fill-in: planned coverage plus unblowable area reaches {:.2f} %, short of --coverage-target {:.1f} "
                    "%: no candidate shot blows what is left (see report.html's layers)",
-                   planned_or_unblowable_pct(result), options.coverage_target_pct);
+                   done_pct, options.coverage_target_pct);
     }
     if (result.robot) {
       for (const auto& w : result.robot->warnings) spdlog::warn("robot: {}", w);
@@ -179,7 +180,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
         const FillInResult& f = *result.fill_in;
         std::printf("  fill-in: %zu more viewpoints for the %.2f %% left (target %.1f %%%s), %lld candidates, %.2f s\n",
                     f.shots.size(), 100.0 - f.before_pct, options.coverage_target_pct,
-                    planned_or_unblowable_pct(result) >= options.coverage_target_pct ? ", met" : ", not met",
+                    done_pct >= options.coverage_target_pct ? ", met" : ", not met",
                     static_cast<long long>(f.candidates), f.seconds);
       }
       if (result.view) {
@@ -201,7 +202,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                     result.coverage->overlap_pct);
         if (result.planned_coverage) {
           std::printf("; planned %.1f %%", result.planned_coverage->coverage_pct);
-          if (!result.unblowable.empty()) std::printf(", with the unblowable %.1f %%", planned_or_unblowable_pct(result));
+          if (!result.unblowable.empty()) std::printf(", with the unblowable %.1f %%", done_pct);
         }
         if (result.delivered_coverage) {
           std::printf("; delivered by the program %.1f %% (overlap %.1f %%)", result.delivered_coverage->coverage_pct,

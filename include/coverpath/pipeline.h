@@ -120,6 +120,10 @@ struct PlanResult {
 //! view stage.
 double planned_or_unblowable_pct(const PlanResult& result);
 
+//! The unblowable faces' share, by area (coverage_pct) and by count
+//! (coverage_faces_pct), as any coverage share. Zero without the view stage.
+CoverageMetrics unblowable_share(const PlanResult& result);
+
 //! Runs the chosen stages on the mesh file (a stage's prerequisites run too).
 //! Throws coverpath::Error.
 PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& options = {},

@@ -568,19 +568,28 @@ Assignment assign_faces(const TriMesh& mesh, std::span<const std::int32_t> face_
   return out;
 }
 
+namespace {
+
+// Per element, its set's number, sets numbered by their smallest element.
+std::vector<std::int32_t> dense_labels(detail::UnionFind& sets, std::int32_t n, std::int32_t* count_out) {
+  std::vector<std::int32_t> label(static_cast<std::size_t>(n));
+  std::vector<std::int32_t> id(static_cast<std::size_t>(n), -1);
+  std::int32_t count = 0;
+  for (std::int32_t x = 0; x < n; ++x) {
+    std::int32_t& l = id[sets.find(x)];
+    if (l < 0) l = count++;
+    label[x] = l;
+  }
+  if (count_out != nullptr) *count_out = count;
+  return label;
+}
+
+}  // namespace
+
 std::vector<std::int32_t> edge_connected_parts(const TriMesh& mesh, std::int32_t* num_parts) {
   detail::UnionFind sets(mesh.num_faces());
   for_each_adjacent_pair(mesh, [&](std::int32_t a, std::int32_t b, std::int32_t) { sets.unite(a, b); });
-  std::vector<std::int32_t> part(static_cast<std::size_t>(mesh.num_faces()));
-  std::vector<std::int32_t> id(static_cast<std::size_t>(mesh.num_faces()), -1);
-  std::int32_t count = 0;
-  for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
-    std::int32_t& p = id[sets.find(f)];
-    if (p < 0) p = count++;
-    part[f] = p;
-  }
-  if (num_parts != nullptr) *num_parts = count;
-  return part;
+  return dense_labels(sets, mesh.num_faces(), num_parts);
 }
 
 void set_cluster_neighbors(const TriMesh& mesh, std::span<const std::int32_t> face_cluster,
@@ -645,16 +654,7 @@ std::vector<std::int32_t> smooth_regions(const TriMesh& mesh, double feature_ang
     }
     if (merged == 0) break;
   }
-  std::vector<std::int32_t> region(static_cast<std::size_t>(nf));
-  std::vector<std::int32_t> id(static_cast<std::size_t>(nf), -1);
-  std::int32_t count = 0;
-  for (std::int32_t f = 0; f < nf; ++f) {
-    std::int32_t& r = id[sets.find(f)];
-    if (r < 0) r = count++;
-    region[f] = r;
-  }
-  if (num_regions != nullptr) *num_regions = count;
-  return region;
+  return dense_labels(sets, nf, num_regions);
 }
 
 std::vector<std::uint8_t> unreached_faces(const TriMesh& mesh, std::span<const std::int32_t> face_cluster,

@@ -182,7 +182,6 @@ FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const 
   auto share = [&] { return total > 0.0 ? 100.0 * done / total : 100.0; };
   out.before_pct = share();
   const double goal = options.target_pct / 100.0 * total;
-  std::vector<std::uint8_t> blown_now(blown_in.begin(), blown_in.end());
   for (std::int32_t round = 0; round < options.rounds && done < goal; ++round) {
     ++out.rounds;
     const std::vector<std::int32_t> open_faces = aim_faces(mesh, open, no_aim, options.aim_reach_rel * options.radius_m);
@@ -234,8 +233,6 @@ FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const 
       shot.status = c.status;
       shot.disc = c.disc;
       for (const std::int32_t f : c.faces) {
-        if (!blown_now[f]) shot.new_faces.push_back(f);
-        blown_now[f] = 1;
         if (open[f]) {
           open[f] = 0;
           done += area(f);
@@ -265,21 +262,19 @@ FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const 
     for (const std::int32_t f : out.shots[k].faces) --shots_on[f];
     ++out.pruned;
   }
-  if (out.pruned > 0) {
-    std::vector<FillInShot> kept;
-    std::vector<std::uint8_t> blown_again(blown_in.begin(), blown_in.end());
-    for (std::size_t k = 0; k < out.shots.size(); ++k) {
-      if (dropped[k]) continue;
-      FillInShot& shot = out.shots[k];
-      shot.new_faces.clear();
-      for (const std::int32_t f : shot.faces) {
-        if (!blown_again[f]) shot.new_faces.push_back(f);
-        blown_again[f] = 1;
-      }
-      kept.push_back(std::move(shot));
+  // The kept shots, and the faces each is the first of them to blow.
+  std::vector<FillInShot> kept;
+  std::vector<std::uint8_t> blown(blown_in.begin(), blown_in.end());
+  for (std::size_t k = 0; k < out.shots.size(); ++k) {
+    if (dropped[k]) continue;
+    FillInShot& shot = out.shots[k];
+    for (const std::int32_t f : shot.faces) {
+      if (!blown[f]) shot.new_faces.push_back(f);
+      blown[f] = 1;
     }
-    out.shots = std::move(kept);
+    kept.push_back(std::move(shot));
   }
+  out.shots = std::move(kept);
   out.after_pct = share();
   out.reached = done >= goal;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
