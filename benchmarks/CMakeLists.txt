@@ -18,7 +18,10 @@ target_link_libraries(bench_view PRIVATE coverpath::coverpath embree TBB::tbb)
 
 add_executable(bench_robot bench_robot.cpp)
 coverpath_target_defaults(bench_robot)
-target_link_libraries(bench_robot PRIVATE coverpath::coverpath)
+# FCL is the old way of the capsule test, printed beside the new one; the
+# tree is an internal of the library (src/robot/detail).
+target_include_directories(bench_robot PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(bench_robot PRIVATE coverpath::coverpath fcl)
 
 add_executable(bench_metrics bench_metrics.cpp)
 coverpath_target_defaults(bench_metrics)

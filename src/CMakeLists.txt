@@ -60,6 +60,7 @@ add_library(coverpath SHARED
   robot/robot_io.cpp
   robot/robot_plan.cpp
   robot/trajectory.cpp
+  robot/detail/capsule_mesh.cpp
   robot/detail/joint_planner.cpp
   robot/detail/layered_graph.cpp
   segment/segmentation_io.cpp

@@ -27,6 +27,7 @@ add_executable(coverpath_tests
   metrics/coverage_test.cpp
   metrics/delivered_coverage_test.cpp
   metrics/html_report_test.cpp
+  robot/capsule_mesh_test.cpp
   robot/kinematics_test.cpp
   robot/robot_test.cpp
   robot/trajectory_recheck_test.cpp

@@ -280,6 +280,7 @@ Cell read_cell(const std::filesystem::path& path) {
   cell.home = r.vector<6>("home", cell.home);
   cell.check_step_rad = r.number("check_step_rad", cell.check_step_rad, 1e-4, 0.2);
   cell.planner_time_s = r.number("planner_time_s", cell.planner_time_s, 0.01, 600.0);
+  cell.planner_range_rad = r.number("planner_range_rad", cell.planner_range_rad, 0.0, 10.0);
   cell.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<int>(cell.seed), 0, 1 << 30));
   r.done();
   for (int j = 0; j < 6; ++j) {

@@ -3,6 +3,7 @@
 
 #include "coverpath/core/exceptions.h"
 #include "coverpath/view/ray_caster.h"
+#include "detail/capsule_mesh.h"
 #include "detail/segment_distance.h"
 
 #include <fcl/fcl.h>
@@ -37,6 +38,7 @@ struct Body {
   int chain = 0;  // position along the arm; bodies less than 3 apart are neighbours
   bool fixed = false;  // the base: mounted on the table, never tested against it
   bool axial = false;  // on the flange axis (frames 5 and 6, x = y = 0): its pose follows the flange alone
+  bool cylinder = false;  // a flat-ended cylinder (the nozzle), not a capsule
 };
 
 // A BVH over a mesh's triangles, in the mesh's frame.
@@ -57,7 +59,7 @@ struct CollisionChecker::Impl {
   double step = 0.0;
   std::vector<Body> bodies;
   std::vector<std::pair<std::string, fcl::CollisionObjectd>> world;  // obstacles and the part
-  std::shared_ptr<fcl::BVHModel<fcl::RSSd>> part;
+  std::optional<detail::CapsuleMesh> part;  // the part's surface, for the exact capsule test
   std::optional<RayCaster> rays;  // the part, for quick certain hits and the inside test
   bool part_closed = false;
   Eigen::AlignedBox3d part_box;
@@ -69,17 +71,22 @@ struct CollisionChecker::Impl {
     return rays->crossings(p, d) % 2 == 1;
   }
 
-  // The part against body i, whose axis runs a → b in the base frame.
-  bool hits_part(const fcl::CollisionObjectd& object, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                 double radius) const {
+  // The part against `body`, whose axis runs a → b in the base frame.
+  bool hits_part(const Body& body, const fcl::CollisionObjectd& object, const Eigen::Vector3d& a,
+                 const Eigen::Vector3d& b) const {
+    const double radius = body.radius;
     // Far from the part's box: free. Cheap, and true for most links.
     const Eigen::AlignedBox3d swept(a.cwiseMin(b).array() - radius, a.cwiseMax(b).array() + radius);
     if (!swept.intersects(part_box)) return false;
-    // The axis itself crosses the surface: certainly a collision (one ray).
+    // A capsule is its axis grown by its radius: the segment–triangle distance decides, exactly.
+    if (!body.cylinder) return part->touches(a, b, radius);
+    // A cylinder lies between two capsules on its axis: the one of the same
+    // length (free there: free) and the one shortened by the radius at each
+    // end (touching there: touching). FCL decides between the two.
+    if (!part->touches(a, b, radius)) return false;
     const Eigen::Vector3d d = b - a;
     const double length = d.norm();
-    if (length > 0.0 && rays->occluded(a, d / length, 0.0, length)) return true;
-    // Otherwise FCL decides, exactly.
+    if (length > 2.0 * radius && part->touches(a + d * (radius / length), b - d * (radius / length), radius)) return true;
     fcl::CollisionResultd result;
     fcl::collide(&object, &world.back().second, request, result);
     return result.isCollision();
@@ -103,7 +110,7 @@ struct CollisionChecker::Impl {
       const Eigen::Vector3d a = flange * (body.a + shift), b = flange * (body.b + shift);
       const fcl::Transform3d pose = flange * along(body.a + shift, body.b + shift);
       const fcl::CollisionObjectd object(body.geometry, pose);
-      if (hit_obstacle(object) != nullptr || hits_part(object, a, b, body.radius)) return true;
+      if (hit_obstacle(object) != nullptr || hits_part(body, object, a, b)) return true;
     }
     return false;
   }
@@ -137,7 +144,7 @@ struct CollisionChecker::Impl {
     }
     for (std::size_t i = 0; i < bodies.size(); ++i) {
       if (bodies[i].fixed) continue;
-      if (hits_part(objects[i], ends[2 * i], ends[2 * i + 1], bodies[i].radius)) return bodies[i].name + " / part";
+      if (hits_part(bodies[i], objects[i], ends[2 * i], ends[2 * i + 1])) return bodies[i].name + " / part";
     }
     if (part_closed) {
       for (std::size_t i = 0; i < bodies.size(); ++i) {
@@ -166,7 +173,7 @@ CollisionChecker::CollisionChecker(const Cell& cell, const TriMesh& part, bool p
   }
   s.bodies.push_back({"nozzle", 6, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, cell.tool.length_m),
                       std::make_shared<fcl::Cylinderd>(cell.tool.radius_m + margin, cell.tool.length_m),
-                      cell.tool.radius_m + margin, chain++, false, true});
+                      cell.tool.radius_m + margin, chain++, false, true, true});
   for (const Obstacle& o : cell.obstacles) {
     Geometry g;
     if (o.shape == Obstacle::Shape::kBox) {
@@ -178,8 +185,9 @@ CollisionChecker::CollisionChecker(const Cell& cell, const TriMesh& part, bool p
     }
     s.world.emplace_back(o.name, fcl::CollisionObjectd(g, fcl::Transform3d(o.pose.matrix())));
   }
-  s.part = mesh_bvh(part, "the part");
-  s.world.emplace_back("part", fcl::CollisionObjectd(s.part, fcl::Transform3d::Identity()));
+  s.part.emplace(part);
+  // FCL's own BVH of the part, for the nozzle's flat ends only (see hits_part).
+  s.world.emplace_back("part", fcl::CollisionObjectd(mesh_bvh(part, "the part"), fcl::Transform3d::Identity()));
   s.rays.emplace(part);
   s.part_closed = part_closed;
   s.part_box = part.bounding_box();

@@ -141,7 +141,8 @@ Transition searched_transition(const CollisionChecker& checker, const Cell& cell
   Transition out;
   out.planned = true;
   out.searched = true;
-  detail::JointPlan p = detail::plan_joint_motion(checker, cell.robot, a, b, cell.check_step_rad, cell.planner_time_s, seed);
+  detail::JointPlan p = detail::plan_joint_motion(checker, cell.robot, a, b, cell.check_step_rad, cell.planner_range_rad,
+                                                  cell.planner_time_s, seed);
   out.found = p.solved;
   out.search_seconds = p.seconds;
   out.time_limited = p.time_limited;
@@ -346,11 +347,17 @@ RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& vi
   tbb::parallel_for(std::size_t{0}, legs_planned.size(), [&](std::size_t k) {
     legs_planned[k] = quick_transition(checker, cell, leg_end(k, true), leg_end(k, false));
   });
-  tbb::parallel_for(std::size_t{0}, legs_planned.size(), [&](std::size_t k) {
-    if (!legs_planned[k].found) {
+  // The searches vary a thousandfold in cost and come in runs (a hard corner
+  // of the part), so they go to the threads one at a time.
+  std::vector<std::size_t> blocked;
+  for (std::size_t k = 0; k < legs_planned.size(); ++k)
+    if (!legs_planned[k].found) blocked.push_back(k);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocked.size(), 1), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const std::size_t k = blocked[i];
       legs_planned[k] = searched_transition(checker, cell, leg_end(k, true), leg_end(k, false), cell.seed + k);
     }
-  });
+  }, tbb::simple_partitioner());
   bool on_plan = true;  // `at` is the planned predecessor (no viewpoint dropped since)
   auto connect = [&](std::size_t k, const Joints& a, const Joints& b, std::vector<Joints>& waypoints) {
     Transition tr;

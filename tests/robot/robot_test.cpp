@@ -97,6 +97,7 @@ TEST(Cell, TheExampleFileIsTheDefault) {
   EXPECT_EQ(example.home, d.home);
   EXPECT_DOUBLE_EQ(example.theta_r_rad, d.theta_r_rad);
   EXPECT_DOUBLE_EQ(example.check_step_rad, d.check_step_rad);
+  EXPECT_DOUBLE_EQ(example.planner_range_rad, d.planner_range_rad);
   EXPECT_EQ(example.rotation_steps, d.rotation_steps);
   ASSERT_EQ(example.obstacles.size(), d.obstacles.size());
   EXPECT_TRUE(example.obstacles[0].pose.isApprox(d.obstacles[0].pose));

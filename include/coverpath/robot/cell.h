@@ -73,6 +73,11 @@ struct Cell {
   //! on a machine so slow or busy that the budget takes longer, and the plan
   //! then warns that it may differ between runs.
   double planner_time_s = 30.0;
+  //! OMPL's RRTConnect range: the longest motion one step of a search tries.
+  //! Its own default (a fifth of the joint space's diagonal, 6 rad for a
+  //! UR) rarely fits between the part and the table; searches that get in
+  //! and out of a tight corner need steps this short. 0: OMPL's default.
+  double planner_range_rad = 1.5;
   std::uint64_t seed = 1;
 
   //! The part's frame → robot base frame: the part rotated by part_rpy_rad,

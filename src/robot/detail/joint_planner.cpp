@@ -50,7 +50,8 @@ std::vector<Joints> shortcut(const CollisionChecker& checker, const std::vector<
 // One RRTConnect run at OMPL resolution `step_rad`; every segment of the
 // shortcut result re-checked with the checker's own step.
 JointPlan search(const CollisionChecker& checker, const UrModel& robot, const Joints& start, const Joints& goal,
-                 double step_rad, double time_s, std::int64_t check_budget, std::uint_fast32_t seed) {
+                 double step_rad, double range_rad, double time_s, std::int64_t check_budget,
+                 std::uint_fast32_t seed) {
   JointPlan plan;
   auto space = std::make_shared<ob::RealVectorStateSpace>(6);
   ob::RealVectorBounds bounds(6);
@@ -76,7 +77,9 @@ JointPlan search(const CollisionChecker& checker, const UrModel& robot, const Jo
     b[j] = goal[j];
   }
   setup.setStartAndGoalStates(a, b);
-  setup.setPlanner(std::make_shared<og::RRTConnect>(setup.getSpaceInformation()));
+  auto planner = std::make_shared<og::RRTConnect>(setup.getSpaceInformation());
+  planner->setRange(range_rad);
+  setup.setPlanner(planner);
   // A budget of checks, not of time, ends the search: the same on any machine.
   // The wall time is only a safety net.
   const auto t0 = std::chrono::steady_clock::now();
@@ -103,7 +106,8 @@ JointPlan search(const CollisionChecker& checker, const UrModel& robot, const Jo
 }  // namespace
 
 JointPlan plan_joint_motion(const CollisionChecker& checker, const UrModel& robot, const Joints& start,
-                            const Joints& goal, double check_step_rad, double time_s, std::uint64_t seed) {
+                            const Joints& goal, double check_step_rad, double range_rad, double time_s,
+                            std::uint64_t seed) {
   static std::once_flag once;
   std::call_once(once, [] { ompl::msg::setLogLevel(ompl::msg::LOG_ERROR); });
   const auto t0 = std::chrono::steady_clock::now();
@@ -118,7 +122,7 @@ JointPlan plan_joint_motion(const CollisionChecker& checker, const UrModel& robo
       time_limited = true;
       break;
     }
-    plan = search(checker, robot, start, goal, coarse * check_step_rad, left, kCheckBudget,
+    plan = search(checker, robot, start, goal, coarse * check_step_rad, range_rad, left, kCheckBudget,
                   static_cast<std::uint_fast32_t>(seed * 2654435761u + (coarse > 1.5 ? 1 : 2)));
     time_limited = time_limited || plan.time_limited;
     if (plan.solved) break;

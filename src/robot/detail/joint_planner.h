@@ -22,8 +22,10 @@ struct JointPlan {
 //! checker's validity test, then greedy shortcutting; every segment of the
 //! result is re-checked with CollisionChecker::motion_free. Reproducible for a
 //! seed (its own sampler; a budget of collision checks ends a failing search),
+//! with RRTConnect steps of at most `range_rad` (L2 in joint space),
 //! so searches may run in parallel; `time_s` is only a safety net.
 JointPlan plan_joint_motion(const CollisionChecker& checker, const UrModel& robot, const Joints& start,
-                            const Joints& goal, double check_step_rad, double time_s, std::uint64_t seed);
+                            const Joints& goal, double check_step_rad, double range_rad, double time_s,
+                            std::uint64_t seed);
 
 }  // namespace coverpath::detail

@@ -1,0 +1,54 @@
+#pragma once
+// Capsules against a triangle mesh, exactly: an AABB tree over the triangles
+// and the segment–triangle distance. The arm's links are capsules, so this is
+// the collision test against the part; FCL answers the same question through
+// GJK on every triangle pair its BVH leaves, several times slower. The tests
+// keep FCL as the oracle.
+
+#include "coverpath/core/tri_mesh.h"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <vector>
+
+namespace coverpath::detail {
+
+//! Squared distance from point p to triangle t0 t1 t2 (any triangle,
+//! degenerate ones included).
+double point_triangle_distance_squared(const Eigen::Vector3d& p, const Eigen::Vector3d& t0, const Eigen::Vector3d& t1,
+                                       const Eigen::Vector3d& t2);
+
+//! Squared distance between segment a–b and triangle t0 t1 t2 (0 when they cross).
+double segment_triangle_distance_squared(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& t0,
+                                         const Eigen::Vector3d& t1, const Eigen::Vector3d& t2);
+
+class CapsuleMesh {
+ public:
+  explicit CapsuleMesh(const TriMesh& mesh);
+
+  //! True when some triangle comes closer than `radius` to the segment a–b:
+  //! the capsule of that axis and radius touches the mesh's surface.
+  bool touches(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) const;
+
+  //! The distance from segment a–b to the surface, or `cap` when it is farther than that.
+  double distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double cap) const;
+
+ private:
+  struct Node {
+    Eigen::AlignedBox3d box;
+    std::int32_t first = 0;  // leaf: first triangle; inner: the right child (the left one follows the node)
+    std::int32_t count = 0;  // triangles in a leaf, 0 for an inner node
+  };
+  std::int32_t build(std::vector<std::int32_t>& order, std::vector<Eigen::Vector3d>& centroids, std::int32_t begin,
+                     std::int32_t end);
+  template <typename Leaf>
+  void visit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const double& reach, Leaf&& leaf) const;
+
+  std::vector<Node> nodes_;
+  std::vector<Eigen::Vector3d> corners_;  // three per triangle, in the tree's leaf order
+  const TriMesh* mesh_ = nullptr;         // for the build only
+};
+
+}  // namespace coverpath::detail

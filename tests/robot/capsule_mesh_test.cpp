@@ -1,0 +1,141 @@
+// The capsule–mesh test of the collision checker (robot/detail/capsule_mesh)
+// against brute force and against FCL, its library oracle.
+#include "robot/detail/capsule_mesh.h"
+#include "support/fixtures.h"
+
+#include <fcl/fcl.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace coverpath {
+namespace {
+using namespace test;
+
+// The least distance between sampled points of the segment and of the
+// triangle (barycentric grid): an upper bound that the exact distance must
+// not exceed, and that it approaches as the grid refines.
+double sampled_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& t0,
+                        const Eigen::Vector3d& t1, const Eigen::Vector3d& t2, int n) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int s = 0; s <= n; ++s) {
+    const Eigen::Vector3d x = a + (b - a) * (static_cast<double>(s) / n);
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j) {
+        const Eigen::Vector3d y = t0 + (t1 - t0) * (static_cast<double>(i) / n) + (t2 - t0) * (static_cast<double>(j) / n);
+        best = std::min(best, (x - y).norm());
+      }
+  }
+  return best;
+}
+
+TEST(CapsuleMesh, SegmentTriangleDistanceIsTheTrueMinimum) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int crossing = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const Eigen::Vector3d t0(u(rng), u(rng), 0.2 * u(rng)), t1(u(rng), u(rng), 0.2 * u(rng)),
+        t2(u(rng), u(rng), 0.2 * u(rng));
+    const Eigen::Vector3d a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng));
+    const double d = std::sqrt(detail::segment_triangle_distance_squared(a, b, t0, t1, t2));
+    const double sampled = sampled_distance(a, b, t0, t1, t2, 40);
+    // Never above a sampled pair, and close to the finest sampling (the
+    // grid's spacing bounds the gap: 2/40 of the longest side, generously).
+    ASSERT_LE(d, sampled + 1e-12) << "trial " << trial;
+    const double side = std::max({(t1 - t0).norm(), (t2 - t1).norm(), (t0 - t2).norm(), (b - a).norm()});
+    ASSERT_GE(d, sampled - side / 20.0) << "trial " << trial;
+    crossing += d == 0.0;
+    // The point version is the segment version with equal ends.
+    ASSERT_NEAR(detail::point_triangle_distance_squared(a, t0, t1, t2),
+                detail::segment_triangle_distance_squared(a, a, t0, t1, t2), 1e-12);
+  }
+  EXPECT_GT(crossing, 20);  // the crossing case is exercised
+}
+
+TEST(CapsuleMesh, DegenerateTrianglesAreTheirEdges) {
+  const Eigen::Vector3d p(0.3, 0.4, 0.5);
+  // Collinear corners, and all three equal.
+  const Eigen::Vector3d t0(0, 0, 0), t1(1, 0, 0), t2(2, 0, 0);
+  EXPECT_NEAR(detail::point_triangle_distance_squared(p, t0, t1, t2), 0.4 * 0.4 + 0.5 * 0.5, 1e-12);
+  EXPECT_NEAR(detail::point_triangle_distance_squared(p, t1, t1, t1), (p - t1).squaredNorm(), 1e-12);
+  EXPECT_NEAR(detail::segment_triangle_distance_squared(Eigen::Vector3d(0.5, -1, 0), Eigen::Vector3d(0.5, 1, 0), t0, t1, t2),
+              0.0, 1e-12);
+  EXPECT_TRUE(std::isfinite(detail::segment_triangle_distance_squared(p, p, t0, t0, t0)));
+}
+
+TEST(CapsuleMesh, TouchesAgreesWithBruteForceAndWithFcl) {
+  // A sphere and a grid with a slot, so capsules meet convex, flat and
+  // concave surface. The tree also gets zero-area faces along existing edges
+  // (as scans have them): they change no distance. FCL gets the clean mesh,
+  // since its GJK reports contacts that are not there with such faces.
+  const TriMesh clean = concatenate(make_icosphere(3, 0.1), make_deep_hole());
+  TriMesh mesh;
+  {
+    Faces f = clean.faces();
+    const auto nf = static_cast<std::int32_t>(f.rows());
+    f.conservativeResize(nf + 6, 3);
+    for (int k = 0; k < 6; ++k) {
+      const auto corner = clean.faces().row(17 * k);
+      f.row(nf + k) << corner(0), corner(0), corner(1);
+    }
+    mesh = TriMesh(clean.vertices(), f);
+  }
+  const detail::CapsuleMesh tree(mesh);
+  auto bvh = std::make_shared<fcl::BVHModel<fcl::RSSd>>();
+  bvh->beginModel();
+  for (std::int32_t f = 0; f < clean.num_faces(); ++f) {
+    bvh->addTriangle(clean.vertex(clean.faces()(f, 0)), clean.vertex(clean.faces()(f, 1)),
+                     clean.vertex(clean.faces()(f, 2)));
+  }
+  bvh->endModel();
+  const fcl::CollisionObjectd surface(bvh, fcl::Transform3d::Identity());
+  fcl::CollisionRequestd request;
+  request.gjk_solver_type = fcl::GST_INDEP;
+
+  const Eigen::AlignedBox3d box = mesh.bounding_box();
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0), radius(0.002, 0.03);
+  auto inside_box = [&] {
+    Eigen::Vector3d p;
+    for (int k = 0; k < 3; ++k) p[k] = box.min()[k] + (box.max()[k] - box.min()[k]) * (1.4 * unit(rng) - 0.2);
+    return p;
+  };
+  int decided = 0, hits = 0;
+  for (int trial = 0; trial < 1500; ++trial) {
+    const Eigen::Vector3d a = inside_box();
+    const Eigen::Vector3d b = a + 0.1 * (inside_box() - a);
+    const double r = radius(rng);
+    double brute = std::numeric_limits<double>::infinity();
+    for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+      brute = std::min(brute, std::sqrt(detail::segment_triangle_distance_squared(
+                                  a, b, mesh.vertex(mesh.faces()(f, 0)), mesh.vertex(mesh.faces()(f, 1)),
+                                  mesh.vertex(mesh.faces()(f, 2)))));
+    }
+    // The tree prunes nothing it should not: the same answer as every triangle.
+    ASSERT_EQ(tree.touches(a, b, r), brute < r) << "trial " << trial;
+    ASSERT_NEAR(tree.distance(a, b, 1.0), std::min(brute, 1.0), 1e-15) << "trial " << trial;
+    if (std::abs(brute - r) < 1e-6) continue;  // grazing: either answer is fine
+    fcl::Transform3d t = fcl::Transform3d::Identity();
+    t.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), b - a).toRotationMatrix();
+    t.translation() = 0.5 * (a + b);
+    const fcl::CollisionObjectd capsule(std::make_shared<fcl::Capsuled>(r, (b - a).norm()), t);
+    fcl::CollisionResultd result;
+    fcl::collide(&capsule, &surface, request, result);
+    EXPECT_EQ(result.isCollision(), brute < r) << "trial " << trial << " distance " << brute << " radius " << r;
+    ++decided;
+    hits += brute < r;
+  }
+  EXPECT_GT(decided, 1450);
+  EXPECT_GT(hits, 150);
+  EXPECT_LT(hits, decided - 150);
+}
+
+TEST(CapsuleMesh, AnEmptyMeshTouchesNothing) {
+  const detail::CapsuleMesh tree{TriMesh{}};
+  EXPECT_FALSE(tree.touches(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), 1.0));
+  EXPECT_EQ(tree.distance(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), 2.0), 2.0);
+}
+
+}  // namespace
+}  // namespace coverpath
