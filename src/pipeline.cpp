@@ -294,8 +294,10 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     measure_view();
     // The faces no pose can blow depend on the part alone: found once.
     Stopwatch unblowable_watch;
-    result.unblowable = unblowable_faces(result.input.mesh, *caster, result.view->candidates.directions,
-                                         options.nozzle.standoff_m, delivery.max_angle_rad, delivery.offset_m);
+    result.unblowable = unblowable_faces(result.input.mesh, *caster,
+                                         cap_directions(delivery.max_angle_rad, kUnblowableDirections),
+                                         options.nozzle.standoff_m, delivery.max_angle_rad, delivery.offset_m,
+                                         &result.clear_jets);
     add_timing(result, "planned_coverage", unblowable_watch.seconds());
     if (options.coverage_target_pct > 0.0) {
       report_progress(progress, "fill-in", 0.0);
@@ -310,7 +312,8 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
       fill.max_angle_rad = delivery.max_angle_rad;
       fill.standoff_m = options.nozzle.standoff_m;
       fill.offset_m = delivery.offset_m;
-      result.fill_in = choose_fill_in(mesh, *caster, result.view->candidates, blown, result.unblowable, no_aim, fill);
+      result.fill_in = choose_fill_in(mesh, *caster, result.view->candidates, blown, result.unblowable, no_aim, fill,
+                                      result.clear_jets);
       add_timing(result, "fill_in", watch.seconds());
       report_progress(progress, "fill-in", 1.0);
       if (!result.fill_in->shots.empty()) {

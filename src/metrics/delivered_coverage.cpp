@@ -53,11 +53,30 @@ std::vector<std::int32_t> delivered_counts(const TriMesh& mesh, const RayCaster&
   return counts;
 }
 
+std::vector<Eigen::Vector3d> cap_directions(double max_angle_rad, std::int32_t count) {
+  // Equal-area spiral: point k at height z_k = 1 - (1 - cos θ0)(k + ½)/n,
+  // turned by the golden angle; the pole itself replaces the first.
+  std::vector<Eigen::Vector3d> out;
+  if (count <= 0) return out;
+  const double drop = 1.0 - std::cos(max_angle_rad);
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  out.push_back(Eigen::Vector3d::UnitZ());
+  for (std::int32_t k = 1; k < count; ++k) {
+    const double z = 1.0 - drop * (static_cast<double>(k) + 0.5) / static_cast<double>(count);
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z)), phi = golden * static_cast<double>(k);
+    out.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
+  }
+  // Already by falling z, so by angle from the pole.
+  return out;
+}
+
 std::vector<std::uint8_t> unblowable_faces(const TriMesh& mesh, const RayCaster& caster,
                                            std::span<const Eigen::Vector3d> directions, double standoff_m,
-                                           double max_angle_rad, double offset_m) {
+                                           double max_angle_rad, double offset_m,
+                                           std::vector<Eigen::Vector3d>* clear_jets) {
   const double cos_max = std::cos(max_angle_rad) - 1e-12;
   std::vector<std::uint8_t> out(static_cast<std::size_t>(mesh.num_faces()), 0);
+  if (clear_jets) clear_jets->assign(static_cast<std::size_t>(mesh.num_faces()), Eigen::Vector3d::Zero());
   tbb::parallel_for(tbb::blocked_range<std::int32_t>(0, mesh.num_faces(), 1024), [&](const auto& range) {
     for (std::int32_t f = range.begin(); f != range.end(); ++f) {
       const Eigen::Vector3d n = mesh.normal(f);
@@ -67,7 +86,9 @@ std::vector<std::uint8_t> unblowable_faces(const TriMesh& mesh, const RayCaster&
       bool clear = false;
       for (std::size_t k = 0; k < directions.size() && !clear; ++k) {
         if (directions[k].z() < cos_max) continue;
-        clear = !caster.occluded(from, frame * directions[k], 0.0, standoff_m);
+        const Eigen::Vector3d d = frame * directions[k];
+        clear = !caster.occluded(from, d, 0.0, standoff_m);
+        if (clear && clear_jets) (*clear_jets)[static_cast<std::size_t>(f)] = d;
       }
       out[static_cast<std::size_t>(f)] = clear ? 0 : 1;
     }

@@ -110,11 +110,13 @@ struct Candidate {
   std::shared_ptr<const GeodesicDisc> disc;  // of its aim point
 };
 
-// The shots a candidate aim face offers: along its normal, and along the mean
-// normal of the still-open faces of its geodesic disc (when that differs).
+// The shots a candidate aim face offers: along its normal, along the mean
+// normal of the still-open faces of its geodesic disc, and along `jet` (a
+// direction known to reach the face; zero: none), each when it differs from
+// those before it.
 std::vector<Candidate> candidates_at(const TriMesh& mesh, const RayCaster& caster, const CandidateRays& rays,
                                      std::int32_t face, std::span<const std::uint8_t> open,
-                                     const FillInOptions& o) {
+                                     const Eigen::Vector3d& jet, const FillInOptions& o) {
   const double cos_max = std::cos(o.max_angle_rad);
   const SurfacePoint aim{face, Eigen::Vector3d::Constant(1.0 / 3.0)};
   const Eigen::Vector3d p = mesh.centroid(face), n = mesh.normal(face);
@@ -126,7 +128,16 @@ std::vector<Candidate> candidates_at(const TriMesh& mesh, const RayCaster& caste
   for (const std::int32_t g : disc) {
     if (open[g] && mesh.normal(g).dot(n) >= cos_max) mean += mesh.face_areas()(g) * mesh.normal(g);
   }
-  if (mean.norm() > 0.0 && mean.normalized().dot(n) < std::cos(5.0 * M_PI / 180.0)) directions.push_back(mean.normalized());
+  const double cos_same = std::cos(5.0 * M_PI / 180.0);
+  auto add = [&](const Eigen::Vector3d& d) {
+    if (d.norm() == 0.0) return;
+    const Eigen::Vector3d u = d.normalized();
+    for (const Eigen::Vector3d& e : directions)
+      if (u.dot(e) >= cos_same) return;
+    directions.push_back(u);
+  };
+  add(mean);
+  add(jet);
   std::vector<Candidate> out;
   for (const Eigen::Vector3d& d : directions) {
     const ViewRay r = check_view(caster, rays, p, n, d, o.standoff_m, o.offset_m);
@@ -154,7 +165,8 @@ std::vector<Candidate> candidates_at(const TriMesh& mesh, const RayCaster& caste
 
 FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const CandidateRays& rays,
                             std::span<const std::uint8_t> blown_in, std::span<const std::uint8_t> unblowable,
-                            std::span<const std::uint8_t> no_aim_in, const FillInOptions& options) {
+                            std::span<const std::uint8_t> no_aim_in, const FillInOptions& options,
+                            std::span<const Eigen::Vector3d> clear_jets) {
   const auto start = std::chrono::steady_clock::now();
   check(options);
   const std::int32_t nf = mesh.num_faces();
@@ -197,7 +209,11 @@ FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const 
     }
     std::vector<std::vector<Candidate>> per_aim(aims.size());
     tbb::parallel_for(std::size_t{0}, aims.size(),
-                      [&](std::size_t i) { per_aim[i] = candidates_at(mesh, caster, rays, aims[i], open, options); });
+                      [&](std::size_t i) {
+                        const Eigen::Vector3d jet = clear_jets.empty() ? Eigen::Vector3d::Zero()
+                                                                       : clear_jets[static_cast<std::size_t>(aims[i])];
+                        per_aim[i] = candidates_at(mesh, caster, rays, aims[i], open, jet, options);
+                      });
     std::vector<Candidate> candidates;
     for (auto& list : per_aim) {
       for (auto& c : list) candidates.push_back(std::move(c));

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <cmath>
 
 namespace coverpath {
@@ -126,6 +128,51 @@ TEST(Unblowable, TheWallsOfADeepNarrowHoleButNotItsBottom) {
   const TriMesh plate = test::make_grid(4, 0.04);
   EXPECT_EQ(unblowable_faces(plate, RayCaster(plate), candidates.directions, 0.05, M_PI / 3, 1e-7),
             std::vector<std::uint8_t>(32, 0));
+}
+
+TEST(Unblowable, CapDirectionsCoverTheCapEvenlyPoleFirst) {
+  const double cap = M_PI / 3;
+  const auto dirs = cap_directions(cap, kUnblowableDirections);
+  ASSERT_EQ(dirs.size(), static_cast<std::size_t>(kUnblowableDirections));
+  EXPECT_EQ(dirs.front(), Eigen::Vector3d::UnitZ());
+  for (std::size_t k = 0; k < dirs.size(); ++k) {
+    EXPECT_NEAR(dirs[k].norm(), 1.0, 1e-12);
+    EXPECT_GE(dirs[k].z(), std::cos(cap) - 1e-12);
+    if (k > 0) EXPECT_LE(dirs[k].z(), dirs[k - 1].z());  // by angle from the pole
+  }
+  // Every direction of the cap has a sample near it: within 1.5 times the
+  // spacing of an even spread (the cap's solid angle shared out).
+  const double spacing = std::sqrt(2.0 * M_PI * (1.0 - std::cos(cap)) / kUnblowableDirections);
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const double z = 1.0 - (1.0 - std::cos(cap)) * u(rng), phi = 2.0 * M_PI * u(rng);
+    const Eigen::Vector3d d(std::sqrt(1.0 - z * z) * std::cos(phi), std::sqrt(1.0 - z * z) * std::sin(phi), z);
+    double nearest = M_PI;
+    for (const Eigen::Vector3d& e : dirs) nearest = std::min(nearest, std::acos(std::clamp(d.dot(e), -1.0, 1.0)));
+    ASSERT_LE(nearest, 1.5 * spacing) << "trial " << trial;
+  }
+  EXPECT_TRUE(cap_directions(cap, 0).empty());
+}
+
+TEST(Unblowable, EachBlowableFaceGetsAJetThatReachesIt) {
+  const TriMesh hole = test::make_deep_hole();
+  const RayCaster caster(hole);
+  std::vector<Eigen::Vector3d> jets;
+  const double standoff = 0.05, theta0 = M_PI / 3;
+  const auto out = unblowable_faces(hole, caster, cap_directions(theta0, kUnblowableDirections), standoff, theta0,
+                                    1e-7, &jets);
+  ASSERT_EQ(jets.size(), out.size());
+  for (std::int32_t f = 0; f < hole.num_faces(); ++f) {
+    if (out[f]) {
+      EXPECT_EQ(jets[f], Eigen::Vector3d::Zero());
+      continue;
+    }
+    EXPECT_NEAR(jets[f].norm(), 1.0, 1e-12);
+    EXPECT_GE(jets[f].dot(hole.normal(f)), std::cos(theta0) - 1e-12);
+    EXPECT_FALSE(caster.occluded(hole.centroid(f) + 1e-7 * hole.normal(f), jets[f], 0.0, standoff));
+  }
+  EXPECT_EQ(out, (std::vector<std::uint8_t>{0, 0, 1, 1, 1, 1, 1, 1, 1, 1}));
 }
 
 // The pipeline on a ball the arm reaches all round: planned ≤ coverage (the

@@ -45,15 +45,30 @@ std::vector<std::int32_t> delivered_counts(const TriMesh& mesh, const RayCaster&
                                            std::span<const std::vector<float>> patch_distances,
                                            std::span<const Shot> shots, const DeliveryOptions& options = {});
 
+//! `count` unit directions spread evenly over the cap within `max_angle_rad`
+//! of +z (a Fibonacci spiral by area), the pole first and then by their
+//! angle from it. Deterministic.
+std::vector<Eigen::Vector3d> cap_directions(double max_angle_rad, std::int32_t count);
+
+//! The directions the unblowable test samples by default: 256 over the
+//! θ0 cap, about 6° apart at θ0 = 60°. The view stage's candidate rays are
+//! too few for it (at r_s = 5 cm and r_c = 5√2 mm, 46 of them, 16° apart):
+//! sampled with those, a face that only a narrow opening lets a jet reach
+//! was called unblowable.
+constexpr std::int32_t kUnblowableDirections = 256;
+
 //! Per face, 1 when no nozzle pose can blow it: every direction of
-//! `directions` (unit, in a frame whose +z is the face normal, as the view
-//! stage's candidate set) that lies within `max_angle_rad` of the normal is
-//! blocked by the part within `standoff_m` of the face's centroid (offset by
-//! `offset_m` along its normal), as at the bottom of a deep slot. Sampled: a
-//! face is called blowable as soon as one sampled direction is clear.
-//! Parallel, deterministic.
+//! `directions` (unit, in a frame whose +z is the face normal) that lies
+//! within `max_angle_rad` of the normal is blocked by the part within
+//! `standoff_m` of the face's centroid (offset by `offset_m` along its
+//! normal), as at the bottom of a deep slot. Sampled: a face is called
+//! blowable as soon as one sampled direction is clear, in the given order.
+//! With `clear_jets`, per face that first clear direction too (world frame;
+//! zero where none is clear or the face has no area): a jet that does reach
+//! it. Parallel, deterministic.
 std::vector<std::uint8_t> unblowable_faces(const TriMesh& mesh, const RayCaster& caster,
                                            std::span<const Eigen::Vector3d> directions, double standoff_m,
-                                           double max_angle_rad, double offset_m);
+                                           double max_angle_rad, double offset_m,
+                                           std::vector<Eigen::Vector3d>* clear_jets = nullptr);
 
 }  // namespace coverpath

@@ -77,11 +77,15 @@ struct FillInResult {
 //! `blown` per face: 1 where the planned viewpoints already blow it;
 //! `unblowable` per face (may be empty); `no_aim` per face: 1 where no
 //! candidate may aim (the existing generators' faces; may be empty).
+//! `clear_jets` per face (may be empty): a jet that reaches it (zero: none),
+//! as unblowable_faces finds them; an aim face's own one is a third jet of
+//! its candidates, for faces that only a narrow opening lets a jet reach.
 //! Parallel over candidates, deterministic. Throws OptionError for a target
 //! outside [0, 100] or non-positive lengths.
 FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const CandidateRays& rays,
                             std::span<const std::uint8_t> blown, std::span<const std::uint8_t> unblowable,
-                            std::span<const std::uint8_t> no_aim, const FillInOptions& options = {});
+                            std::span<const std::uint8_t> no_aim, const FillInOptions& options = {},
+                            std::span<const Eigen::Vector3d> clear_jets = {});
 
 //! The segmentation with one more cluster per fill-in shot, appended in
 //! picking order: a fill-in cluster takes the faces its shot is the first to
