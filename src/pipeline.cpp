@@ -59,8 +59,9 @@ void check_one_nozzle(const PlanOptions& o) {
                       "not in the segment or view options");
   }
   if (!(o.nozzle.radius_m > 0.0) || !(o.nozzle.standoff_m > 0.0) || !(o.nozzle.max_angle_rad > 0.0) ||
-      !(o.nozzle.max_angle_rad < std::numbers::pi / 2)) {
-    throw OptionError("the nozzle needs a positive radius and standoff and an angle in (0, pi/2)");
+      !(o.nozzle.max_angle_rad < std::numbers::pi / 2) || !(o.nozzle.min_standoff_m > 0.0) ||
+      !std::isfinite(o.nozzle.radius_m + o.nozzle.standoff_m + o.nozzle.min_standoff_m)) {
+    throw OptionError("the nozzle needs a positive radius, standoff and shortest standoff, and an angle in (0, pi/2)");
   }
 }
 
@@ -258,11 +259,13 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
       }
     } else {
       std::vector<SurfacePoint> points;
+      std::vector<double> radii;  // r_c, or smaller for a fill-in shot closer than r_s
       for (std::size_t c = from; c < result.segmentation->clusters.size(); ++c) {
         const Cluster& cluster = result.segmentation->clusters[c];
         points.push_back({cluster.generator_face, cluster.generator_barycentric});
+        radii.push_back(cluster.standoff_m > 0.0 ? options.nozzle.radius_at(cluster.standoff_m) : r_c);
       }
-      more = geodesic_discs(result.input.mesh, points, r_c);
+      more = geodesic_discs(result.input.mesh, points, radii);
     }
     if (!result.discs) result.discs.emplace();
     append(*result.discs, std::move(more));
@@ -296,7 +299,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     Stopwatch unblowable_watch;
     result.unblowable = unblowable_faces(result.input.mesh, *caster,
                                          cap_directions(delivery.max_angle_rad, kUnblowableDirections),
-                                         options.nozzle.standoff_m, delivery.max_angle_rad, delivery.offset_m,
+                                         options.nozzle.standoffs(), delivery.max_angle_rad, delivery.offset_m,
                                          &result.clear_jets);
     add_timing(result, "planned_coverage", unblowable_watch.seconds());
     if (options.coverage_target_pct > 0.0) {
@@ -419,6 +422,7 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
     write_file_atomic(out_dir / "viewpoints.json", dump_json(viewpoints));
     write_file_atomic(out_dir / "viewpoints.ply", viewpoints_ply(v));
     report["parameters"]["view"] = {{"standoff_m", view.standoff_m},
+                                    {"min_standoff_m", std::min(options.nozzle.min_standoff_m, view.standoff_m)},
                                     {"nozzle_radius_m", view.nozzle_radius_m},
                                     {"cap_angle_rad", view.cap_angle_rad},
                                     {"candidate_rays", v.candidates.directions.size()}};

@@ -63,6 +63,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     SegmentInput segment;
     TourOptions tour;
     ViewOptions view;
+    double min_standoff_m = Nozzle::kDefaultMinStandoff;
     std::string segmentation_file;
     std::string cell_file;
     std::string start;
@@ -85,6 +86,12 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
   }
   if (view) {
     command->add_option("--standoff", args->view.standoff_m, "Nozzle standoff r_s in metres (default 0.05)")
+        ->check(CLI::PositiveNumber);
+    command
+        ->add_option("--min-standoff", args->min_standoff_m,
+                     "Shortest standoff in metres a fill-in shot may come to where every jet at the standoff is "
+                     "blocked (bores, deep pockets; its footprint shrinks in proportion) (default 0.02; equal to "
+                     "--standoff: never closer)")
         ->check(CLI::PositiveNumber);
     command->add_option("--cap-angle", args->view.cap_angle_rad,
                         "Candidate rays: cap angle phi in rad, in (0, pi/2) (default pi/3)");
@@ -124,6 +131,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     options.view = args->view;
     options.nozzle.radius_m = options.segment.nozzle_radius_m;  // --nozzle-radius
     options.nozzle.standoff_m = options.view.standoff_m;        // --standoff
+    options.nozzle.min_standoff_m = args->min_standoff_m;       // --min-standoff
     if (!view) {
       options.coverage_target_pct = 0.0;  // segment and tour: the paper's clusters, nothing to fill in
     } else if (args->paper) {

@@ -109,11 +109,11 @@ struct PlanResult {
   //! Per face, 1 when no nozzle pose within θ0 of its normal has a clear jet
   //! at the standoff (with the view stage; metrics/delivered_coverage.h).
   std::vector<std::uint8_t> unblowable;
-  //! Per face, a jet direction (unit, from the face out) whose segment to
-  //! the standoff is clear, the nearest to the normal sampled; zero where
-  //! unblowable (with the view stage). Fill-in shots aim along it where the
-  //! normal's jet is blocked.
-  std::vector<Eigen::Vector3d> clear_jets;
+  //! Per face, a jet that reaches it (the longest standoff that is clear,
+  //! then the direction nearest the normal sampled; zero where unblowable;
+  //! with the view stage). Fill-in shots aim along it where the normal's jet
+  //! is blocked.
+  std::vector<ClearJet> clear_jets;
   //! Delivered coverage (with the robot): the executed viewpoints, the rays used.
   std::optional<CoverageMetrics> delivered_coverage;
   std::vector<std::int32_t> delivered_counts;

@@ -1,9 +1,12 @@
 #include "coverpath/geodesic/exact_geodesic.h"
 
+#include "coverpath/core/exceptions.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <string>
 #include <vector>
 
 namespace coverpath {
@@ -49,12 +52,21 @@ std::vector<std::int32_t> faces_within(const TriMesh& mesh, const SurfacePoint& 
 }
 
 GeodesicDiscs geodesic_discs(const TriMesh& mesh, std::span<const SurfacePoint> points, double radius_m) {
+  const std::vector<double> radii(points.size(), radius_m);
+  return geodesic_discs(mesh, points, radii);
+}
+
+GeodesicDiscs geodesic_discs(const TriMesh& mesh, std::span<const SurfacePoint> points, std::span<const double> radii_m) {
+  if (radii_m.size() != points.size()) {
+    throw Error(ErrorKind::kInternal, "geodesic_discs: " + std::to_string(radii_m.size()) + " radii for " +
+                                          std::to_string(points.size()) + " points");
+  }
   GeodesicDiscs out;
   out.faces.resize(points.size());
   out.distances.resize(points.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 4), [&](const auto& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      GeodesicDisc disc = geodesic_disc(mesh, points[i], radius_m);
+      GeodesicDisc disc = geodesic_disc(mesh, points[i], radii_m[i]);
       out.faces[i] = std::move(disc.faces);
       out.distances[i] = std::move(disc.distances);
     }

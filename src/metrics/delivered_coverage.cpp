@@ -71,12 +71,12 @@ std::vector<Eigen::Vector3d> cap_directions(double max_angle_rad, std::int32_t c
 }
 
 std::vector<std::uint8_t> unblowable_faces(const TriMesh& mesh, const RayCaster& caster,
-                                           std::span<const Eigen::Vector3d> directions, double standoff_m,
-                                           double max_angle_rad, double offset_m,
-                                           std::vector<Eigen::Vector3d>* clear_jets) {
+                                           std::span<const Eigen::Vector3d> directions,
+                                           const std::vector<double>& standoffs_m, double max_angle_rad,
+                                           double offset_m, std::vector<ClearJet>* clear_jets) {
   const double cos_max = std::cos(max_angle_rad) - 1e-12;
   std::vector<std::uint8_t> out(static_cast<std::size_t>(mesh.num_faces()), 0);
-  if (clear_jets) clear_jets->assign(static_cast<std::size_t>(mesh.num_faces()), Eigen::Vector3d::Zero());
+  if (clear_jets) clear_jets->assign(static_cast<std::size_t>(mesh.num_faces()), ClearJet{});
   tbb::parallel_for(tbb::blocked_range<std::int32_t>(0, mesh.num_faces(), 1024), [&](const auto& range) {
     for (std::int32_t f = range.begin(); f != range.end(); ++f) {
       const Eigen::Vector3d n = mesh.normal(f);
@@ -84,11 +84,13 @@ std::vector<std::uint8_t> unblowable_faces(const TriMesh& mesh, const RayCaster&
       const Eigen::Matrix3d frame = frame_with_z(n);
       const Eigen::Vector3d from = mesh.centroid(f) + offset_m * n;
       bool clear = false;
-      for (std::size_t k = 0; k < directions.size() && !clear; ++k) {
-        if (directions[k].z() < cos_max) continue;
-        const Eigen::Vector3d d = frame * directions[k];
-        clear = !caster.occluded(from, d, 0.0, standoff_m);
-        if (clear && clear_jets) (*clear_jets)[static_cast<std::size_t>(f)] = d;
+      for (std::size_t s = 0; s < standoffs_m.size() && !clear; ++s) {
+        for (std::size_t k = 0; k < directions.size() && !clear; ++k) {
+          if (directions[k].z() < cos_max) continue;
+          const Eigen::Vector3d d = frame * directions[k];
+          clear = !caster.occluded(from, d, 0.0, standoffs_m[s]);
+          if (clear && clear_jets) (*clear_jets)[static_cast<std::size_t>(f)] = {d, standoffs_m[s]};
+        }
       }
       out[static_cast<std::size_t>(f)] = clear ? 0 : 1;
     }

@@ -209,7 +209,6 @@ RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& vi
   check_home(checker, cell, part);
   const RayCaster caster(part);  // self-occlusion of candidate rays, in the part frame
   const double offset = 1e-6 * part.diagonal();
-  const double standoff = view.viewpoints.empty() ? 0.0 : (view.viewpoints[0].position - view.viewpoints[0].surface_point).norm();
 
   // Algorithm 2, lines 1–7: per viewpoint the first valid ray in the
   // candidates' order, with all its valid (θ, IK) configurations.
@@ -224,6 +223,7 @@ RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& vi
       RobotViewpoint& r = plan.viewpoints[i];
       r.cluster = v.cluster;
       const Eigen::Vector3d face_normal = v.face >= 0 ? part.normal(v.face) : v.normal;
+      const double standoff = (v.position - v.surface_point).norm();  // r_s, or a fill-in shot's shorter one
       const Eigen::Vector3d from = v.surface_point + offset * face_normal;
       const Eigen::Matrix3d align = frame_with_z(v.normal);  // AlignCR about the proxy normal
       bool any_clear = false, any_ik = false, any_tool_hit = false;

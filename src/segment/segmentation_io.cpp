@@ -3,6 +3,7 @@
 #include "coverpath/core/exceptions.h"
 #include "../io/detail/binary_out.h"
 
+#include <cmath>
 #include <algorithm>
 #include <cstring>
 #include <fstream>
@@ -66,6 +67,7 @@ Json segmentation_to_json(const Segmentation& seg, const CcvtOptions& options, s
                         {"part", c.part},
                         {"neighbors", c.neighbors}});
     if (c.fill_in) clusters.back()["fill_in"] = true;
+    if (c.standoff_m > 0.0) clusters.back()["standoff_m"] = c.standoff_m;
   }
   j["clusters"] = std::move(clusters);
   if (original_face.empty()) {
@@ -128,6 +130,10 @@ Segmentation segmentation_from_json(const std::filesystem::path& path, const Tri
       if (file_face < 0 || file_face >= file_faces || to_mesh[file_face] < 0) fail("cluster " + std::to_string(c) + " has an invalid generator_face");
       cl.generator_face = to_mesh[file_face];
       cl.fill_in = jc.value("fill_in", false);
+      cl.standoff_m = jc.value("standoff_m", 0.0);
+      if (!(cl.standoff_m >= 0.0) || !std::isfinite(cl.standoff_m)) {
+        fail("cluster " + std::to_string(c) + " has a standoff_m that is not a length (0 or more metres)");
+      }
       if (seg.face_cluster[cl.generator_face] != c) fail("the generator of cluster " + std::to_string(c) + " lies on a face of another cluster");
     }
     seg.iterations = j.value("iterations", 0);

@@ -105,50 +105,68 @@ std::vector<std::int32_t> aim_faces(const TriMesh& mesh, std::span<const std::ui
 struct Candidate {
   std::int32_t face = -1;
   Eigen::Vector3d ray = Eigen::Vector3d::UnitZ();
+  double standoff_m = 0.0;
   ViewStatus status = ViewStatus::kClear;
   std::vector<std::int32_t> faces;  // blown, ascending
   std::shared_ptr<const GeodesicDisc> disc;  // of its aim point
 };
 
 // The shots a candidate aim face offers: along its normal, along the mean
-// normal of the still-open faces of its geodesic disc, and along `jet` (a
-// direction known to reach the face; zero: none), each when it differs from
-// those before it.
+// normal of the still-open faces of its geodesic disc, and along `jet` (one
+// known to reach the face), each when it differs from those before it. All
+// at r_s, but `jet` at its own standoff where r_s is blocked for it, with
+// the footprint shrunk to match.
 std::vector<Candidate> candidates_at(const TriMesh& mesh, const RayCaster& caster, const CandidateRays& rays,
-                                     std::int32_t face, std::span<const std::uint8_t> open,
-                                     const Eigen::Vector3d& jet, const FillInOptions& o) {
+                                     std::int32_t face, std::span<const std::uint8_t> open, const ClearJet& jet,
+                                     const FillInOptions& o) {
   const double cos_max = std::cos(o.max_angle_rad);
   const SurfacePoint aim{face, Eigen::Vector3d::Constant(1.0 / 3.0)};
   const Eigen::Vector3d p = mesh.centroid(face), n = mesh.normal(face);
   // Shared by the aim's candidates; the pipeline measures the picked ones on it.
   const auto disc_ptr = std::make_shared<const GeodesicDisc>(geodesic_disc(mesh, aim, o.radius_m));
-  const std::vector<std::int32_t>& disc = disc_ptr->faces;
-  std::vector<Eigen::Vector3d> directions{n};
+  struct Jet {
+    Eigen::Vector3d direction;
+    double standoff;
+  };
+  std::vector<Jet> jets{{n, o.standoff_m}};
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const std::int32_t g : disc) {
+  for (const std::int32_t g : disc_ptr->faces) {
     if (open[g] && mesh.normal(g).dot(n) >= cos_max) mean += mesh.face_areas()(g) * mesh.normal(g);
   }
   const double cos_same = std::cos(5.0 * M_PI / 180.0);
-  auto add = [&](const Eigen::Vector3d& d) {
+  auto add = [&](const Eigen::Vector3d& d, double standoff) {
     if (d.norm() == 0.0) return;
     const Eigen::Vector3d u = d.normalized();
-    for (const Eigen::Vector3d& e : directions)
-      if (u.dot(e) >= cos_same) return;
-    directions.push_back(u);
+    for (const Jet& e : jets)
+      if (u.dot(e.direction) >= cos_same && standoff == e.standoff) return;
+    jets.push_back({u, standoff});
   };
-  add(mean);
-  add(jet);
+  add(mean, o.standoff_m);
+  const bool near = jet.standoff_m > 0.0 && jet.standoff_m < o.standoff_m;
+  add(jet.direction, near ? jet.standoff_m : o.standoff_m);
   std::vector<Candidate> out;
-  for (const Eigen::Vector3d& d : directions) {
-    const ViewRay r = check_view(caster, rays, p, n, d, o.standoff_m, o.offset_m);
+  for (const Jet& j : jets) {
+    const ViewRay r = check_view(caster, rays, p, n, j.direction, j.standoff, o.offset_m);
     if (r.status == ViewStatus::kOccluded) continue;
     Candidate c;
     c.face = face;
+    c.standoff_m = j.standoff;
     c.disc = disc_ptr;
+    if (j.standoff < o.standoff_m) {  // the smaller footprint: the disc's inner part
+      const double radius = o.radius_m * j.standoff / o.standoff_m;
+      GeodesicDisc inner;
+      for (std::size_t k = 0; k < disc_ptr->faces.size(); ++k) {
+        if (disc_ptr->distances[k] <= radius) {
+          inner.faces.push_back(disc_ptr->faces[k]);
+          inner.distances.push_back(disc_ptr->distances[k]);
+        }
+      }
+      c.disc = std::make_shared<const GeodesicDisc>(std::move(inner));
+    }
     c.ray = r.ray;
     c.status = r.status == ViewStatus::kClear ? ViewStatus::kClear : ViewStatus::kCorrected;
-    const Eigen::Vector3d tip = p + o.standoff_m * r.ray;
-    for (const std::int32_t g : disc) {
+    const Eigen::Vector3d tip = p + j.standoff * r.ray;
+    for (const std::int32_t g : c.disc->faces) {
       const Eigen::Vector3d ng = mesh.normal(g);
       if (ng.dot(r.ray) < cos_max) continue;
       const Eigen::Vector3d from = mesh.centroid(g) + o.offset_m * ng;
@@ -166,7 +184,7 @@ std::vector<Candidate> candidates_at(const TriMesh& mesh, const RayCaster& caste
 FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const CandidateRays& rays,
                             std::span<const std::uint8_t> blown_in, std::span<const std::uint8_t> unblowable,
                             std::span<const std::uint8_t> no_aim_in, const FillInOptions& options,
-                            std::span<const Eigen::Vector3d> clear_jets) {
+                            std::span<const ClearJet> clear_jets) {
   const auto start = std::chrono::steady_clock::now();
   check(options);
   const std::int32_t nf = mesh.num_faces();
@@ -210,8 +228,8 @@ FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const 
     std::vector<std::vector<Candidate>> per_aim(aims.size());
     tbb::parallel_for(std::size_t{0}, aims.size(),
                       [&](std::size_t i) {
-                        const Eigen::Vector3d jet = clear_jets.empty() ? Eigen::Vector3d::Zero()
-                                                                       : clear_jets[static_cast<std::size_t>(aims[i])];
+                        const ClearJet jet = clear_jets.empty() ? ClearJet{}
+                                                                : clear_jets[static_cast<std::size_t>(aims[i])];
                         per_aim[i] = candidates_at(mesh, caster, rays, aims[i], open, jet, options);
                       });
     std::vector<Candidate> candidates;
@@ -246,6 +264,7 @@ FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const 
       shot.aim = {c.face, Eigen::Vector3d::Constant(1.0 / 3.0)};
       shot.aim_point = mesh.centroid(c.face);
       shot.ray = c.ray;
+      shot.standoff_m = c.standoff_m < options.standoff_m ? c.standoff_m : 0.0;
       shot.status = c.status;
       shot.disc = c.disc;
       for (const std::int32_t f : c.faces) {
@@ -312,6 +331,7 @@ Segmentation with_fill_in(const TriMesh& mesh, Segmentation seg, const FillInRes
     c.normal = shot.ray;
     c.part = seg.clusters[seg.face_cluster[shot.aim.face]].part;
     c.fill_in = true;
+    c.standoff_m = shot.standoff_m;
     if (generator_face[shot.aim.face]) {
       throw Error(ErrorKind::kInternal, "fill-in shot " + std::to_string(k) + " aims at another cluster's generator face");
     }

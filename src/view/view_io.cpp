@@ -40,6 +40,10 @@ Json viewpoints_to_json(const ViewResult& view, const ViewOptions& options) {
     e["surface_point"] = json_vec3(v.surface_point);
     e["normal"] = json_vec3(v.normal);
     e["position"] = json_vec3(v.position);
+    // A fill-in shot closer than r_s says so; every other one is at r_s.
+    if (const double s = (v.position - v.surface_point).norm(); std::abs(s - options.standoff_m) > 1e-9 * options.standoff_m) {
+      e["standoff_m"] = s;
+    }
     e["direction"] = json_vec3(v.direction);
     e["quaternion_xyzw"] = quaternion_xyzw(v.orientation);
     e["status"] = to_string(v.status);

@@ -126,11 +126,13 @@ ViewResult plan_viewpoints(const TriMesh& mesh, const Segmentation& seg, const V
       v.normal = c.normal;
       Eigen::Vector3d face_normal = mesh.normal(c.generator_face);
       if (face_normal.squaredNorm() == 0.0) face_normal = c.normal;
-      const ViewRay r = check_view(caster, result.candidates, c.generator, face_normal, c.normal, options.standoff_m, offset);
+      // A fill-in shot may come closer than r_s (Cluster::standoff_m).
+      const double standoff = c.standoff_m > 0.0 ? c.standoff_m : options.standoff_m;
+      const ViewRay r = check_view(caster, result.candidates, c.generator, face_normal, c.normal, standoff, offset);
       v.status = r.status;
       v.candidate = r.candidate;
       v.ray_angle_rad = r.angle_rad;
-      v.position = c.generator + options.standoff_m * r.ray;
+      v.position = c.generator + standoff * r.ray;
       v.direction = -r.ray;
       v.orientation = Eigen::Quaterniond(frame_with_z(v.direction)).normalized();
       rays[i] = r.status == ViewStatus::kOccluded ? static_cast<std::int32_t>(result.candidates.directions.size())

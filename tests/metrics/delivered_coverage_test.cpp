@@ -119,14 +119,14 @@ TEST(Unblowable, TheWallsOfADeepNarrowHoleButNotItsBottom) {
   const TriMesh hole = test::make_deep_hole();
   const RayCaster caster(hole);
   const CandidateRays candidates = candidate_rays();
-  const auto out = unblowable_faces(hole, caster, candidates.directions, 0.05, M_PI / 3, 1e-7);
+  const auto out = unblowable_faces(hole, caster, candidates.directions, {0.05}, M_PI / 3, 1e-7);
   EXPECT_EQ(out, (std::vector<std::uint8_t>{0, 0, 1, 1, 1, 1, 1, 1, 1, 1}));
   // A standoff short enough to fit across the hole frees the walls too.
-  const auto near = unblowable_faces(hole, caster, candidates.directions, 0.005, M_PI / 3, 1e-7);
+  const auto near = unblowable_faces(hole, caster, candidates.directions, {0.005}, M_PI / 3, 1e-7);
   EXPECT_EQ(near, std::vector<std::uint8_t>(10, 0));
   // An open plate has nothing unblowable.
   const TriMesh plate = test::make_grid(4, 0.04);
-  EXPECT_EQ(unblowable_faces(plate, RayCaster(plate), candidates.directions, 0.05, M_PI / 3, 1e-7),
+  EXPECT_EQ(unblowable_faces(plate, RayCaster(plate), candidates.directions, {0.05}, M_PI / 3, 1e-7),
             std::vector<std::uint8_t>(32, 0));
 }
 
@@ -158,21 +158,41 @@ TEST(Unblowable, CapDirectionsCoverTheCapEvenlyPoleFirst) {
 TEST(Unblowable, EachBlowableFaceGetsAJetThatReachesIt) {
   const TriMesh hole = test::make_deep_hole();
   const RayCaster caster(hole);
-  std::vector<Eigen::Vector3d> jets;
-  const double standoff = 0.05, theta0 = M_PI / 3;
-  const auto out = unblowable_faces(hole, caster, cap_directions(theta0, kUnblowableDirections), standoff, theta0,
-                                    1e-7, &jets);
-  ASSERT_EQ(jets.size(), out.size());
-  for (std::int32_t f = 0; f < hole.num_faces(); ++f) {
-    if (out[f]) {
-      EXPECT_EQ(jets[f], Eigen::Vector3d::Zero());
-      continue;
+  const double theta0 = M_PI / 3;
+  // At 5 cm alone the walls of the 1 cm hole are unblowable; a nozzle that
+  // may come down to 5 mm reaches them, at a standoff that fits across.
+  Nozzle nozzle;
+  nozzle.min_standoff_m = 0.005;
+  const std::vector<double> ladder = nozzle.standoffs();
+  ASSERT_EQ(ladder.size(), static_cast<std::size_t>(Nozzle::kStandoffSteps + 1));
+  EXPECT_EQ(ladder.front(), nozzle.standoff_m);
+  EXPECT_EQ(ladder.back(), nozzle.min_standoff_m);
+  for (const auto& [standoffs, walls_blowable] :
+       {std::pair{std::vector<double>{0.05}, false}, std::pair{ladder, true}}) {
+    std::vector<ClearJet> jets;
+    const auto out = unblowable_faces(hole, caster, cap_directions(theta0, kUnblowableDirections), standoffs, theta0,
+                                      1e-7, &jets);
+    ASSERT_EQ(jets.size(), out.size());
+    for (std::int32_t f = 0; f < hole.num_faces(); ++f) {
+      const bool wall = f >= 2;
+      EXPECT_EQ(out[f], wall && !walls_blowable ? 1 : 0) << "face " << f;
+      if (out[f]) {
+        EXPECT_EQ(jets[f].direction, Eigen::Vector3d::Zero());
+        continue;
+      }
+      EXPECT_NEAR(jets[f].direction.norm(), 1.0, 1e-12);
+      EXPECT_GE(jets[f].direction.dot(hole.normal(f)), std::cos(theta0) - 1e-12);
+      EXPECT_FALSE(caster.occluded(hole.centroid(f) + 1e-7 * hole.normal(f), jets[f].direction, 0.0,
+                                   jets[f].standoff_m));
+      // The longest standoff that is clear: the bottom keeps r_s, a wall
+      // comes closer than the hole is wide.
+      if (wall) {
+        EXPECT_LT(jets[f].standoff_m, 0.02);
+      } else {
+        EXPECT_EQ(jets[f].standoff_m, 0.05);
+      }
     }
-    EXPECT_NEAR(jets[f].norm(), 1.0, 1e-12);
-    EXPECT_GE(jets[f].dot(hole.normal(f)), std::cos(theta0) - 1e-12);
-    EXPECT_FALSE(caster.occluded(hole.centroid(f) + 1e-7 * hole.normal(f), jets[f], 0.0, standoff));
   }
-  EXPECT_EQ(out, (std::vector<std::uint8_t>{0, 0, 1, 1, 1, 1, 1, 1, 1, 1}));
 }
 
 // The pipeline on a ball the arm reaches all round: planned ≤ coverage (the

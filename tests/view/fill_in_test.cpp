@@ -5,6 +5,7 @@
 
 #include "coverpath/core/exceptions.h"
 #include "coverpath/geodesic/exact_geodesic.h"
+#include "coverpath/io/artifacts.h"
 #include "coverpath/pipeline.h"
 #include "support/fixtures.h"
 
@@ -324,6 +325,52 @@ TEST(FillIn, RedundantShotsAreDroppedOnAPrintedPart) {
   EXPECT_GE(planned_or_unblowable_pct(r), options.coverage_target_pct);
   std::printf("[fill-in] spool holder: %zu fill-in shots kept, %lld dropped as redundant\n", r.fill_in->shots.size(),
               static_cast<long long>(r.fill_in->pruned));
+}
+
+// The walls of a blind hole 1 cm wide and 8 cm deep: no jet within 60° of
+// their normals is clear at the 5 cm standoff, but one tilted into the hole
+// is at about a centimetre. With a shortest standoff of 5 mm the fill-in
+// blows them from closer, with the footprint shrunk to match, and the plan
+// reads back from its segmentation.json to the same viewpoints.
+TEST(FillIn, ShotsCloserThanTheStandoffBlowTheWallsOfANarrowHole) {
+  test::TempDir dir;
+  test::write_stl_binary(dir / "hole.stl", test::make_deep_hole());
+  PlanOptions options;
+  options.read.units = Units::kMetres;
+  options.stages = {Stage::kMesh, Stage::kSegment, Stage::kView};
+  options.nozzle.radius_m = options.segment.nozzle_radius_m = 0.05;  // so that a shot's disc holds a wall face
+  options.nozzle.min_standoff_m = options.nozzle.standoff_m;          // one standoff: the walls are lost
+  const PlanResult far = run_plan(dir / "hole.stl", options);
+  EXPECT_GT(unblowable_share(far).coverage_faces_pct, 75.0);
+  options.nozzle.min_standoff_m = 0.005;
+  const PlanResult near = run_plan(dir / "hole.stl", options);
+  EXPECT_EQ(unblowable_share(near).coverage_pct, 0.0);
+  EXPECT_GE(planned_or_unblowable_pct(near), options.coverage_target_pct);
+  std::int32_t closer = 0;
+  for (const Cluster& c : near.segmentation->clusters) {
+    if (c.standoff_m == 0.0) continue;
+    ++closer;
+    EXPECT_TRUE(c.fill_in);
+    EXPECT_LT(c.standoff_m, options.nozzle.standoff_m);
+    EXPECT_GE(c.standoff_m, options.nozzle.min_standoff_m);
+    const Viewpoint& v = near.view->viewpoints[static_cast<std::size_t>(c.id)];
+    EXPECT_NEAR((v.position - v.surface_point).norm(), c.standoff_m, 1e-12);
+    // Its disc is the footprint at that standoff.
+    for (const float d : near.discs->distances[static_cast<std::size_t>(c.id)]) {
+      EXPECT_LE(d, options.nozzle.radius_at(c.standoff_m) + 1e-7);
+    }
+  }
+  EXPECT_GE(closer, 1);
+  prepare_output_dir(dir / "out", false);
+  write_plan_artifacts(near, options, dir / "out");
+  PlanOptions again = options;
+  again.segmentation_file = dir / "out" / "segmentation.json";
+  const PlanResult back = run_plan(dir / "hole.stl", again);
+  ASSERT_EQ(back.view->viewpoints.size(), near.view->viewpoints.size());
+  for (std::size_t k = 0; k < back.view->viewpoints.size(); ++k) {
+    EXPECT_LT((back.view->viewpoints[k].position - near.view->viewpoints[k].position).norm(), 1e-9) << k;
+  }
+  EXPECT_EQ(back.planned_counts, near.planned_counts);
 }
 
 }  // namespace

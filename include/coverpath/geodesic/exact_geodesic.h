@@ -82,6 +82,8 @@ struct GeodesicDiscs {
   std::vector<std::vector<float>> distances;
 };
 GeodesicDiscs geodesic_discs(const TriMesh& mesh, std::span<const SurfacePoint> points, double radius_m);
+//! The same with a radius per point (radii.size() == points.size()).
+GeodesicDiscs geodesic_discs(const TriMesh& mesh, std::span<const SurfacePoint> points, std::span<const double> radii_m);
 //! Appends `more`'s discs after `to`'s.
 void append(GeodesicDiscs& to, GeodesicDiscs&& more);
 

@@ -57,18 +57,25 @@ std::vector<Eigen::Vector3d> cap_directions(double max_angle_rad, std::int32_t c
 //! was called unblowable.
 constexpr std::int32_t kUnblowableDirections = 256;
 
-//! Per face, 1 when no nozzle pose can blow it: every direction of
+//! A jet that reaches a face: its direction (unit, world frame, from the
+//! face out; zero: none does) and the standoff it is clear for.
+struct ClearJet {
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();
+  double standoff_m = 0.0;
+};
+
+//! Per face, 1 when no nozzle pose can blow it: at every standoff of
+//! `standoffs_m` (longest first, as Nozzle::standoffs), every direction of
 //! `directions` (unit, in a frame whose +z is the face normal) that lies
-//! within `max_angle_rad` of the normal is blocked by the part within
-//! `standoff_m` of the face's centroid (offset by `offset_m` along its
-//! normal), as at the bottom of a deep slot. Sampled: a face is called
-//! blowable as soon as one sampled direction is clear, in the given order.
-//! With `clear_jets`, per face that first clear direction too (world frame;
-//! zero where none is clear or the face has no area): a jet that does reach
-//! it. Parallel, deterministic.
+//! within `max_angle_rad` of the normal is blocked by the part within that
+//! standoff of the face's centroid (offset by `offset_m` along its normal),
+//! as at the bottom of a deep slot. Sampled: a face is called blowable as
+//! soon as one sampled direction is clear, longest standoff first and then
+//! in the given order. With `clear_jets`, per face that first clear jet too
+//! (zero where none is, or the face has no area). Parallel, deterministic.
 std::vector<std::uint8_t> unblowable_faces(const TriMesh& mesh, const RayCaster& caster,
-                                           std::span<const Eigen::Vector3d> directions, double standoff_m,
-                                           double max_angle_rad, double offset_m,
-                                           std::vector<Eigen::Vector3d>* clear_jets = nullptr);
+                                           std::span<const Eigen::Vector3d> directions,
+                                           const std::vector<double>& standoffs_m, double max_angle_rad,
+                                           double offset_m, std::vector<ClearJet>* clear_jets = nullptr);
 
 }  // namespace coverpath

@@ -78,6 +78,9 @@ struct Cluster {
   //! A fill-in viewpoint's cluster (view/fill_in.h): the faces its shot is
   //! first to blow; `normal` is that shot's ray, not a mean of its faces.
   bool fill_in = false;
+  //! A fill-in shot closer than the nozzle's standoff r_s (where r_s is
+  //! blocked); its footprint is then Nozzle::radius_at this. 0: at r_s.
+  double standoff_m = 0.0;
 };
 
 //! Quality figures of a segmentation (also reported by the metrics stage).

@@ -14,6 +14,7 @@
 #include "coverpath/core/nozzle.h"
 #include "coverpath/core/surface_point.h"
 #include "coverpath/geodesic/exact_geodesic.h"
+#include "coverpath/metrics/delivered_coverage.h"
 #include "coverpath/segment/ccvt.h"
 #include "coverpath/view/candidate_rays.h"
 #include "coverpath/view/ray_caster.h"
@@ -55,6 +56,9 @@ struct FillInShot {
   SurfacePoint aim;                                  //!< the face centroid it aims at
   Eigen::Vector3d aim_point = Eigen::Vector3d::Zero();  //!< (m)
   Eigen::Vector3d ray = Eigen::Vector3d::UnitZ();    //!< unit, from the surface out to the nozzle tip
+  //! Closer than r_s, where r_s is blocked for every jet (its footprint
+  //! then Nozzle::radius_at this); 0: at r_s.
+  double standoff_m = 0.0;
   ViewStatus status = ViewStatus::kClear;            //!< kCorrected when the candidate set moved the ray
   std::vector<std::int32_t> faces;                   //!< every face it blows, ascending
   std::vector<std::int32_t> new_faces;               //!< those no earlier shot blew, ascending
@@ -79,18 +83,21 @@ struct FillInResult {
 //! candidate may aim (the existing generators' faces; may be empty).
 //! `clear_jets` per face (may be empty): a jet that reaches it (zero: none),
 //! as unblowable_faces finds them; an aim face's own one is a third jet of
-//! its candidates, for faces that only a narrow opening lets a jet reach.
+//! its candidates, for faces that only a narrow opening lets a jet reach,
+//! at its own standoff when r_s is blocked (then with the footprint radius
+//! scaled to it: Nozzle::radius_at).
 //! Parallel over candidates, deterministic. Throws OptionError for a target
 //! outside [0, 100] or non-positive lengths.
 FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const CandidateRays& rays,
                             std::span<const std::uint8_t> blown, std::span<const std::uint8_t> unblowable,
                             std::span<const std::uint8_t> no_aim, const FillInOptions& options = {},
-                            std::span<const Eigen::Vector3d> clear_jets = {});
+                            std::span<const ClearJet> clear_jets = {});
 
 //! The segmentation with one more cluster per fill-in shot, appended in
 //! picking order: a fill-in cluster takes the faces its shot is the first to
 //! blow and its aim face, its generator is the aim point and its normal the
-//! shot's ray, so the view stage gives it exactly that shot. The other
+//! shot's ray and its standoff the shot's, so the view stage gives it exactly
+//! that shot. The other
 //! clusters keep their generators and normals (their shots are unchanged);
 //! their areas, face counts and neighbours are updated. The segmentation's
 //! metrics are left as the CCVT computed them.
