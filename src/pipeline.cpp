@@ -307,14 +307,23 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
       Stopwatch watch;
       const TriMesh& mesh = result.input.mesh;
       std::vector<std::uint8_t> blown(result.planned_counts.size()), no_aim(blown.size(), 0);
-      for (std::size_t f = 0; f < blown.size(); ++f) blown[f] = result.planned_counts[f] > 0 ? 1 : 0;
-      for (const Cluster& c : result.segmentation->clusters) no_aim[static_cast<std::size_t>(c.generator_face)] = 1;
       FillInOptions fill = options.fill_in;
       fill.target_pct = options.coverage_target_pct;
       fill.radius_m = delivery.radius_m;
       fill.max_angle_rad = delivery.max_angle_rad;
       fill.standoff_m = options.nozzle.standoff_m;
       fill.offset_m = delivery.offset_m;
+      // First the clusters' own aims, moved into the gaps they leave.
+      result.aim_moves = move_aims_into_gaps(mesh, *caster, *result.segmentation, result.view->viewpoints,
+                                             *result.discs, result.unblowable, fill);
+      if (result.aim_moves->moved > 0) {
+        result.coverage_counts = coverage_counts(mesh.num_faces(), result.discs->faces, result.discs->distances, r_c);
+        result.coverage = coverage_metrics(mesh, result.coverage_counts,
+                                           static_cast<std::int64_t>(result.segmentation->clusters.size()));
+        measure_view();
+      }
+      for (std::size_t f = 0; f < blown.size(); ++f) blown[f] = result.planned_counts[f] > 0 ? 1 : 0;
+      for (const Cluster& c : result.segmentation->clusters) no_aim[static_cast<std::size_t>(c.generator_face)] = 1;
       result.fill_in = choose_fill_in(mesh, *caster, result.view->candidates, blown, result.unblowable, no_aim, fill,
                                       result.clear_jets);
       add_timing(result, "fill_in", watch.seconds());
@@ -443,6 +452,11 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
               {"before_pct", f.before_pct},
               {"estimated_after_pct", f.after_pct},
               {"seconds", f.seconds}};
+      if (result.aim_moves) {
+        const AimMoves& a = *result.aim_moves;
+        fill["moved_aims"] = {{"gaps", a.gaps},          {"moved", a.moved},         {"passes", a.passes},
+                              {"before_pct", a.before_pct}, {"after_pct", a.after_pct}, {"seconds", a.seconds}};
+      }
     }
     report["view"] = {{"viewpoints", v.viewpoints.size()},
                       {"fill_in", fill},

@@ -184,6 +184,11 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
         std::printf("  tour: %s over %zu generators, %.4f m, %.2f %% above the Held-Karp bound; geodesics %.2f s\n",
                     t.closed ? "closed" : "open", t.order.size(), t.length_m, t.gap_pct, result.geodesics->seconds);
       }
+      if (result.aim_moves && result.aim_moves->gaps > 0) {
+        const AimMoves& a = *result.aim_moves;
+        std::printf("  gaps: %d left by the clusters' shots; %d aims moved into them, %.2f -> %.2f %%, %.2f s\n", a.gaps,
+                    a.moved, a.before_pct, a.after_pct, a.seconds);
+      }
       if (result.fill_in) {
         const FillInResult& f = *result.fill_in;
         std::printf("  fill-in: %zu more viewpoints for the %.2f %% left (target %.1f %%%s), %lld candidates, %.2f s\n",

@@ -90,6 +90,9 @@ struct PlanResult {
   MeshReport repaired_report;  //!< of the mesh the stages used (equals input.report without --repair)
   //! The clusters the stages used: the CCVT's, then one per fill-in shot.
   std::optional<Segmentation> segmentation;
+  //! The clusters' aims moved into the gaps before the fill-in (with a
+  //! coverage target and the view stage).
+  std::optional<AimMoves> aim_moves;
   //! The fill-in viewpoints (with a coverage target and the view stage).
   std::optional<FillInResult> fill_in;
   std::int32_t ccvt_clusters = 0;  //!< clusters before the fill-in

@@ -6,12 +6,15 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
+#include <limits>
 #include <chrono>
 #include <cmath>
 #include <memory>
 #include <queue>
 #include <string>
 #include <unordered_map>
+#include <utility>
 
 namespace coverpath {
 namespace {
@@ -102,6 +105,45 @@ std::vector<std::int32_t> aim_faces(const TriMesh& mesh, std::span<const std::ui
   return out;
 }
 
+// The faces of `disc` a shot with its tip at `tip` and its jet along -ray
+// blows: within θ0 of the reversed jet, with a clear line to the tip (the
+// disc already holds only faces within the footprint), ascending.
+std::vector<std::int32_t> blown_by(const TriMesh& mesh, const RayCaster& caster, const GeodesicDisc& disc,
+                                   const Eigen::Vector3d& tip, const Eigen::Vector3d& ray, const FillInOptions& o) {
+  const double cos_max = std::cos(o.max_angle_rad);
+  std::vector<std::int32_t> out;
+  for (const std::int32_t g : disc.faces) {
+    const Eigen::Vector3d ng = mesh.normal(g);
+    if (ng.dot(ray) < cos_max) continue;
+    const Eigen::Vector3d from = mesh.centroid(g) + o.offset_m * ng;
+    const double length = (tip - from).norm();
+    if (length > 0.0 && caster.occluded(from, (tip - from) / length, 0.0, length)) continue;
+    out.push_back(g);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Areas, face counts, mass centroids and neighbours of every cluster, from
+// the face labels.
+void refresh_clusters(const TriMesh& mesh, Segmentation& seg) {
+  for (Cluster& c : seg.clusters) {
+    c.area_m2 = 0.0;
+    c.num_faces = 0;
+    c.mass_centroid.setZero();
+  }
+  for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+    Cluster& c = seg.clusters[seg.face_cluster[f]];
+    c.area_m2 += mesh.face_areas()(f);
+    c.mass_centroid += mesh.face_areas()(f) * mesh.centroid(f);
+    ++c.num_faces;
+  }
+  for (Cluster& c : seg.clusters) {
+    if (c.area_m2 > 0.0) c.mass_centroid /= c.area_m2;
+  }
+  set_cluster_neighbors(mesh, seg.face_cluster, seg.clusters);
+}
+
 struct Candidate {
   std::int32_t face = -1;
   Eigen::Vector3d ray = Eigen::Vector3d::UnitZ();
@@ -165,15 +207,7 @@ std::vector<Candidate> candidates_at(const TriMesh& mesh, const RayCaster& caste
     }
     c.ray = r.ray;
     c.status = r.status == ViewStatus::kClear ? ViewStatus::kClear : ViewStatus::kCorrected;
-    const Eigen::Vector3d tip = p + j.standoff * r.ray;
-    for (const std::int32_t g : c.disc->faces) {
-      const Eigen::Vector3d ng = mesh.normal(g);
-      if (ng.dot(r.ray) < cos_max) continue;
-      const Eigen::Vector3d from = mesh.centroid(g) + o.offset_m * ng;
-      const double length = (tip - from).norm();
-      if (length > 0.0 && caster.occluded(from, (tip - from) / length, 0.0, length)) continue;
-      c.faces.push_back(g);
-    }
+    c.faces = blown_by(mesh, caster, *c.disc, p + j.standoff * r.ray, r.ray, o);
     out.push_back(std::move(c));
   }
   return out;
@@ -343,22 +377,211 @@ Segmentation with_fill_in(const TriMesh& mesh, Segmentation seg, const FillInRes
     generator_face[shot.aim.face] = 1;
     seg.clusters.push_back(std::move(c));
   }
-  for (Cluster& c : seg.clusters) {
-    c.area_m2 = 0.0;
-    c.num_faces = 0;
-    c.mass_centroid.setZero();
-  }
-  for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
-    Cluster& c = seg.clusters[seg.face_cluster[f]];
-    c.area_m2 += mesh.face_areas()(f);
-    c.mass_centroid += mesh.face_areas()(f) * mesh.centroid(f);
-    ++c.num_faces;
-  }
-  for (Cluster& c : seg.clusters) {
-    if (c.area_m2 > 0.0) c.mass_centroid /= c.area_m2;
-  }
-  set_cluster_neighbors(mesh, seg.face_cluster, seg.clusters);
+  refresh_clusters(mesh, seg);
   return seg;
+}
+
+AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segmentation& seg,
+                             std::span<const Viewpoint> viewpoints, GeodesicDiscs& discs,
+                             std::span<const std::uint8_t> unblowable, const FillInOptions& o, std::int32_t passes) {
+  const auto start = std::chrono::steady_clock::now();
+  check(o);
+  AimMoves out;
+  const std::size_t m = seg.clusters.size(), nf = static_cast<std::size_t>(mesh.num_faces());
+  if (viewpoints.size() != m || discs.faces.size() != m) {
+    throw Error(ErrorKind::kInternal, "move_aims_into_gaps: " + std::to_string(viewpoints.size()) + " viewpoints and " +
+                                          std::to_string(discs.faces.size()) + " discs for " + std::to_string(m) +
+                                          " clusters");
+  }
+  const Eigen::VectorXd& area = mesh.face_areas();
+  const double total = mesh.total_area();
+  // What each shot blows now, and how many shots blow each face.
+  std::vector<std::vector<std::int32_t>> blown(m);
+  tbb::parallel_for(std::size_t{0}, m, [&](std::size_t i) {
+    const Viewpoint& v = viewpoints[i];
+    if (v.status == ViewStatus::kOccluded) return;
+    blown[i] = blown_by(mesh, caster, GeodesicDisc{discs.faces[i], discs.distances[i]}, v.position, -v.direction, o);
+  });
+  std::vector<std::int32_t> counts(nf, 0);
+  for (const auto& list : blown)
+    for (const std::int32_t f : list) ++counts[f];
+  auto lost = [&](std::size_t f) { return !unblowable.empty() && unblowable[f]; };
+  auto share = [&] {
+    double done = 0.0;
+    for (std::size_t f = 0; f < nf; ++f) done += counts[f] > 0 || lost(f) || area(f) <= 0.0 ? area(f) : 0.0;
+    return total > 0.0 ? 100.0 * done / total : 100.0;
+  };
+  out.before_pct = share();
+  std::vector<std::uint8_t> generator_face(nf, 0);
+  for (const Cluster& c : seg.clusters) generator_face[c.generator_face] = 1;
+  // A cluster moves only along its own normal's clear ray.
+  std::vector<std::uint8_t> movable(m, 0);
+  for (std::size_t i = 0; i < m; ++i) {
+    movable[i] = !seg.clusters[i].fill_in && seg.clusters[i].standoff_m == 0.0 &&
+                 viewpoints[i].status == ViewStatus::kClear &&
+                 (-viewpoints[i].direction - seg.clusters[i].normal.normalized()).norm() < 1e-9;
+  }
+  struct Move {
+    double gain = 0.0;
+    std::size_t cluster = 0;
+    std::int32_t face = -1;
+    GeodesicDisc disc;
+    std::vector<std::int32_t> faces;  // blown, ascending
+  };
+  // Open area a move gains, less the area only the moved shot blew.
+  auto net = [&](std::size_t i, const std::vector<std::int32_t>& after) {
+    double g = 0.0;
+    std::size_t a = 0, b = 0;
+    const std::vector<std::int32_t>& before = blown[i];
+    while (a < before.size() || b < after.size()) {
+      if (b == after.size() || (a < before.size() && before[a] < after[b])) {
+        if (counts[before[a]] == 1) g -= area(before[a]);  // only this shot blew it
+        ++a;
+      } else if (a == before.size() || after[b] < before[a]) {
+        if (counts[after[b]] == 0 && !lost(after[b])) g += area(after[b]);
+        ++b;
+      } else {
+        ++a;
+        ++b;
+      }
+    }
+    return g;
+  };
+  // Per gap, the six nearest aims, each tried at nine points a tenth to nine
+  // tenths of the way (on the Bunny: four points gave 507 viewpoints, nine
+  // 496, nineteen 495 in half as long again).
+  constexpr std::size_t kNearest = 6;
+  constexpr std::array<double, 9> kSteps{0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
+  for (std::int32_t pass = 0; pass < passes; ++pass) {
+    // The gaps: edge-connected patches of open faces.
+    std::vector<std::int32_t> gap_of(nf, -1);
+    std::vector<std::vector<std::int32_t>> gaps;
+    for (std::size_t f = 0; f < nf; ++f) {
+      if (gap_of[f] >= 0 || counts[f] > 0 || lost(f) || area(f) <= 0.0) continue;
+      const auto id = static_cast<std::int32_t>(gaps.size());
+      gaps.emplace_back();
+      std::vector<std::int32_t> stack{static_cast<std::int32_t>(f)};
+      gap_of[f] = id;
+      while (!stack.empty()) {
+        const std::int32_t g = stack.back();
+        stack.pop_back();
+        gaps.back().push_back(g);
+        for (int k = 0; k < 3; ++k) {
+          const std::int32_t h = mesh.face_neighbors()(g, k);
+          if (h < 0 || gap_of[h] >= 0 || counts[h] > 0 || lost(h) || area(h) <= 0.0) continue;
+          gap_of[h] = id;
+          stack.push_back(h);
+        }
+      }
+    }
+    if (pass == 0) out.gaps = static_cast<std::int32_t>(gaps.size());
+    if (gaps.empty()) break;
+    ++out.passes;
+    // Per gap, the best move of one of its nearest aims (against this pass's start).
+    std::vector<Move> best(gaps.size());
+    tbb::parallel_for(std::size_t{0}, gaps.size(), [&](std::size_t k) {
+      const auto& gap = gaps[k];
+      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+      double a = 0.0;
+      for (const std::int32_t f : gap) {
+        centre += area(f) * mesh.centroid(f);
+        a += area(f);
+      }
+      centre /= a;
+      std::vector<std::pair<double, std::size_t>> near;
+      for (std::size_t i = 0; i < m; ++i) {
+        if (!movable[i]) continue;
+        const double d = (seg.clusters[i].generator - centre).norm();
+        if (d < 2.0 * o.radius_m) near.emplace_back(d, i);
+      }
+      std::sort(near.begin(), near.end());
+      if (near.size() > kNearest) near.resize(kNearest);
+      // Each try priced first on the Euclidean ball (the faces of the aim's
+      // disc and of the gap within r_c of the new aim: a superset of the
+      // geodesic disc's, so an optimistic price); the best few then on their
+      // exact geodesic discs.
+      struct Try {
+        double price;
+        std::size_t cluster;
+        std::int32_t face;
+      };
+      std::vector<Try> tries;
+      for (const auto& [d, i] : near) {
+        const Cluster& c = seg.clusters[i];
+        const Eigen::Vector3d ray = c.normal.normalized();
+        for (const double t : kSteps) {
+          const Eigen::Vector3d target = c.generator + t * (centre - c.generator);
+          // The aim face: the nearest centroid among the disc's and the gap's faces.
+          std::int32_t face = -1;
+          double nearest = std::numeric_limits<double>::infinity();
+          auto consider = [&](std::int32_t f) {
+            if (generator_face[f] || area(f) <= 0.0) return;
+            const double e = (mesh.centroid(f) - target).squaredNorm();
+            if (e < nearest) {
+              nearest = e;
+              face = f;
+            }
+          };
+          for (const std::int32_t f : discs.faces[i]) consider(f);
+          for (const std::int32_t f : gap) consider(f);
+          if (face < 0) continue;
+          const Eigen::Vector3d p = mesh.centroid(face);
+          if (caster.occluded(p + o.offset_m * mesh.normal(face), ray, 0.0, o.standoff_m)) continue;
+          GeodesicDisc ball;
+          for (const std::vector<std::int32_t>* list : {&std::as_const(discs.faces[i]), &gap}) {
+            for (const std::int32_t f : *list) {
+              if ((mesh.centroid(f) - p).squaredNorm() <= o.radius_m * o.radius_m) ball.faces.push_back(f);
+            }
+          }
+          std::sort(ball.faces.begin(), ball.faces.end());
+          ball.faces.erase(std::unique(ball.faces.begin(), ball.faces.end()), ball.faces.end());
+          const double price = net(i, blown_by(mesh, caster, ball, p + o.standoff_m * ray, ray, o));
+          if (price > 0.0) tries.push_back({price, i, face});
+        }
+      }
+      std::stable_sort(tries.begin(), tries.end(), [](const Try& x, const Try& y) { return x.price > y.price; });
+      constexpr std::size_t kExact = 2;
+      for (std::size_t j = 0; j < std::min(kExact, tries.size()); ++j) {
+        const auto [price, i, face] = tries[j];
+        const Eigen::Vector3d p = mesh.centroid(face), ray = seg.clusters[i].normal.normalized();
+        GeodesicDisc disc = geodesic_disc(mesh, {face, Eigen::Vector3d::Constant(1.0 / 3.0)}, o.radius_m);
+        std::vector<std::int32_t> faces = blown_by(mesh, caster, disc, p + o.standoff_m * ray, ray, o);
+        const double g = net(i, faces);
+        if (g > best[k].gain) best[k] = {g, i, face, std::move(disc), std::move(faces)};
+      }
+    });
+    // Biggest gains first; each re-priced against the moves already made.
+    std::vector<std::size_t> by_gain;
+    for (std::size_t k = 0; k < best.size(); ++k)
+      if (best[k].face >= 0) by_gain.push_back(k);
+    std::stable_sort(by_gain.begin(), by_gain.end(), [&](std::size_t x, std::size_t y) { return best[x].gain > best[y].gain; });
+    std::vector<std::uint8_t> moved(m, 0);
+    std::int32_t made = 0;
+    for (const std::size_t k : by_gain) {
+      Move& mv = best[k];
+      if (moved[mv.cluster] || generator_face[mv.face] || !(net(mv.cluster, mv.faces) > 1e-9 * total)) continue;
+      for (const std::int32_t f : blown[mv.cluster]) --counts[f];
+      for (const std::int32_t f : mv.faces) ++counts[f];
+      blown[mv.cluster] = std::move(mv.faces);
+      Cluster& c = seg.clusters[mv.cluster];
+      generator_face[c.generator_face] = 0;
+      generator_face[mv.face] = 1;
+      c.generator_face = mv.face;
+      c.generator_barycentric = Eigen::Vector3d::Constant(1.0 / 3.0);
+      c.generator = mesh.centroid(mv.face);
+      seg.face_cluster[mv.face] = c.id;  // its generator face stays its own
+      discs.faces[mv.cluster] = std::move(mv.disc.faces);
+      discs.distances[mv.cluster] = std::move(mv.disc.distances);
+      moved[mv.cluster] = 1;
+      ++made;
+    }
+    out.moved += made;
+    if (made == 0) break;
+  }
+  if (out.moved > 0) refresh_clusters(mesh, seg);
+  out.after_pct = share();
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
 }
 
 }  // namespace coverpath

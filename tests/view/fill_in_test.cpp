@@ -51,10 +51,10 @@ void expect_near_the_covering_bound(const TriMesh& mesh, const std::string& name
 }
 
 TEST(FillIn, FlatSquareReachesTheTargetNearTheCoveringBound) {
-  // 30 cm a side: the boundary's share of the discs stays small. The goal is
-  // 15 % (issue 12); the CCVT's cells on a plane leave more gaps than on the
-  // sphere, and the fill-in takes 1.166 x today.
-  expect_near_the_covering_bound(test::make_rect_grid(160, 160, 0.3, 0.3), "square", 1.20);
+  // 30 cm a side: the boundary's share of the discs stays small. Within 15 %
+  // of the bound (issue 12): 1.088 with the aims moved into the gaps, 1.166
+  // without.
+  expect_near_the_covering_bound(test::make_rect_grid(160, 160, 0.3, 0.3), "square", 1.15);
 }
 
 TEST(FillIn, SphereReachesTheTargetNearTheCoveringBound) {
@@ -371,6 +371,52 @@ TEST(FillIn, ShotsCloserThanTheStandoffBlowTheWallsOfANarrowHole) {
     EXPECT_LT((back.view->viewpoints[k].position - near.view->viewpoints[k].position).norm(), 1e-9) << k;
   }
   EXPECT_EQ(back.planned_counts, near.planned_counts);
+}
+
+// Moving the clusters' aims into the gaps: the blown share never falls, it
+// rises on a plan with gaps, every moved generator sits on a face of its own
+// cluster with its exact disc, and the counts match a fresh measurement.
+TEST(FillIn, AimsMovedIntoTheGapsBlowMoreAndStayConsistent) {
+  test::TempDir dir;
+  test::write_stl_binary(dir / "plate.stl", test::make_rect_grid(60, 60, 0.12, 0.12));
+  PlanOptions options;
+  options.read.units = Units::kMetres;
+  options.stages = {Stage::kMesh, Stage::kSegment, Stage::kView};
+  options.coverage_target_pct = 0.0;  // the clusters' own shots, gaps and all
+  const PlanResult r = run_plan(dir / "plate.stl", options);
+  const TriMesh& mesh = r.input.mesh;
+  Segmentation seg = *r.segmentation;
+  GeodesicDiscs discs = *r.discs;
+  const RayCaster caster(mesh);
+  FillInOptions fill;
+  fill.offset_m = 1e-6 * mesh.diagonal();
+  const AimMoves moves = move_aims_into_gaps(mesh, caster, seg, r.view->viewpoints, discs, {}, fill);
+  std::printf("[fill-in] plate: %d gaps, %d moves in %d passes, %.2f -> %.2f %%\n", moves.gaps, moves.moved,
+              moves.passes, moves.before_pct, moves.after_pct);
+  EXPECT_NEAR(moves.before_pct, r.planned_coverage->coverage_pct, 1e-6);
+  EXPECT_GT(moves.gaps, 5);
+  EXPECT_GT(moves.moved, 0);
+  EXPECT_GT(moves.after_pct, moves.before_pct + 0.1);  // a seventh of the gaps closed
+  for (const Cluster& c : seg.clusters) {
+    EXPECT_EQ(seg.face_cluster[c.generator_face], c.id);
+    const Cluster& was = r.segmentation->clusters[static_cast<std::size_t>(c.id)];
+    if (c.generator_face == was.generator_face) continue;
+    const GeodesicDisc exact = geodesic_disc(mesh, {c.generator_face, c.generator_barycentric}, fill.radius_m);
+    EXPECT_EQ(discs.faces[static_cast<std::size_t>(c.id)], exact.faces);
+  }
+  // The view stage on the moved clusters blows what the moves counted.
+  ViewOptions view;
+  const ViewResult after = plan_viewpoints(mesh, seg, view);
+  std::vector<Shot> shots;
+  for (const Viewpoint& v : after.viewpoints) shots.push_back({v.cluster, v.position, v.direction});
+  const DeliveryOptions delivery{.radius_m = fill.radius_m, .offset_m = fill.offset_m};
+  const auto counts = delivered_counts(mesh, caster, discs.faces, discs.distances, shots, delivery);
+  EXPECT_NEAR(coverage_metrics(mesh, counts, static_cast<std::int64_t>(shots.size())).coverage_pct, moves.after_pct, 1e-6);
+  // Nothing to move where nothing is open.
+  const std::vector<std::uint8_t> all(static_cast<std::size_t>(mesh.num_faces()), 1);
+  Segmentation again = *r.segmentation;
+  GeodesicDiscs same = *r.discs;
+  EXPECT_EQ(move_aims_into_gaps(mesh, caster, again, r.view->viewpoints, same, all, fill).moved, 0);
 }
 
 }  // namespace

@@ -93,6 +93,34 @@ FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const 
                             std::span<const std::uint8_t> no_aim, const FillInOptions& options = {},
                             std::span<const ClearJet> clear_jets = {});
 
+//! What move_aims_into_gaps did.
+struct AimMoves {
+  std::int32_t moved = 0;   //!< moves made (a cluster moves at most once a pass)
+  std::int32_t passes = 0;  //!< passes run
+  std::int32_t gaps = 0;    //!< unblown patches (edge-connected open faces) before the first pass
+  double before_pct = 0.0;  //!< blown + unblowable area share before (%)
+  double after_pct = 0.0;   //!< and after
+  double seconds = 0.0;
+};
+
+//! Before the fill-in: the clusters' own shots leave gaps (mostly where three
+//! footprints nearly meet), and a shot moved a little towards a gap often
+//! closes it without opening another. Per gap, the six nearest aims are
+//! tried a tenth to nine tenths of the way towards its centre, with their own
+//! jets (the cluster's normal, kept): each try priced on the Euclidean ball
+//! of radius r_c, the best two on their exact geodesic discs; a move is made
+//! only when it blows more open area than it leaves, counted on what every
+//! shot blows, biggest gains first. Passes repeat while moves are made. A
+//! moved cluster's generator goes to the new aim face (the face joins the
+//! cluster), and its disc in `discs` is replaced. Only clusters whose
+//! viewpoint is clear on its normal's ray are moved. `viewpoints` by cluster
+//! id, as the view stage gives them; `options` gives the nozzle. Parallel,
+//! deterministic.
+AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segmentation& seg,
+                             std::span<const Viewpoint> viewpoints, GeodesicDiscs& discs,
+                             std::span<const std::uint8_t> unblowable, const FillInOptions& options,
+                             std::int32_t passes = 6);
+
 //! The segmentation with one more cluster per fill-in shot, appended in
 //! picking order: a fill-in cluster takes the faces its shot is the first to
 //! blow and its aim face, its generator is the aim point and its normal the
