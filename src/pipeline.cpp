@@ -315,7 +315,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
       fill.offset_m = delivery.offset_m;
       // First the clusters' own aims, moved into the gaps they leave.
       result.aim_moves = move_aims_into_gaps(mesh, *caster, *result.segmentation, result.view->viewpoints,
-                                             *result.discs, result.unblowable, fill);
+                                             *result.discs, result.unblowable, fill, fill.move_passes);
       if (result.aim_moves->moved > 0) {
         result.coverage_counts = coverage_counts(mesh.num_faces(), result.discs->faces, result.discs->distances, r_c);
         result.coverage = coverage_metrics(mesh, result.coverage_counts,

@@ -450,6 +450,7 @@ AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segme
   // Per gap, the six nearest aims, each tried at nine points a tenth to nine
   // tenths of the way (on the Bunny: four points gave 507 viewpoints, nine
   // 496, nineteen 495 in half as long again).
+  const double cos_max = std::cos(o.max_angle_rad);
   constexpr std::size_t kNearest = 6;
   constexpr std::array<double, 9> kSteps{0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
   for (std::int32_t pass = 0; pass < passes; ++pass) {
@@ -527,15 +528,18 @@ AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segme
           if (face < 0) continue;
           const Eigen::Vector3d p = mesh.centroid(face);
           if (caster.occluded(p + o.offset_m * mesh.normal(face), ray, 0.0, o.standoff_m)) continue;
-          GeodesicDisc ball;
+          std::vector<std::int32_t> ball;  // within r_c and θ0 (no line of sight: optimistic too)
           for (const std::vector<std::int32_t>* list : {&std::as_const(discs.faces[i]), &gap}) {
             for (const std::int32_t f : *list) {
-              if ((mesh.centroid(f) - p).squaredNorm() <= o.radius_m * o.radius_m) ball.faces.push_back(f);
+              if ((mesh.centroid(f) - p).squaredNorm() <= o.radius_m * o.radius_m &&
+                  mesh.normal(f).dot(ray) >= cos_max) {
+                ball.push_back(f);
+              }
             }
           }
-          std::sort(ball.faces.begin(), ball.faces.end());
-          ball.faces.erase(std::unique(ball.faces.begin(), ball.faces.end()), ball.faces.end());
-          const double price = net(i, blown_by(mesh, caster, ball, p + o.standoff_m * ray, ray, o));
+          std::sort(ball.begin(), ball.end());
+          ball.erase(std::unique(ball.begin(), ball.end()), ball.end());
+          const double price = net(i, ball);
           if (price > 0.0) tries.push_back({price, i, face});
         }
       }

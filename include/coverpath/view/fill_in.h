@@ -49,6 +49,9 @@ struct FillInOptions {
   double aim_reach_rel = 0.0;
   //! At most this many aim points a round: the spacing grows until they fit.
   std::int64_t max_aims_per_round = 5000;
+  //! Passes of move_aims_into_gaps before the fill-in, in the pipeline (0:
+  //! the clusters' aims stay where the segmentation put them).
+  std::int32_t move_passes = 4;
 };
 
 //! One fill-in shot.
@@ -108,7 +111,8 @@ struct AimMoves {
 //! closes it without opening another. Per gap, the six nearest aims are
 //! tried a tenth to nine tenths of the way towards its centre, with their own
 //! jets (the cluster's normal, kept): each try priced on the Euclidean ball
-//! of radius r_c, the best two on their exact geodesic discs; a move is made
+//! of radius r_c without lines of sight (optimistic), the best two on their
+//! exact geodesic discs with them; a move is made
 //! only when it blows more open area than it leaves, counted on what every
 //! shot blows, biggest gains first. Passes repeat while moves are made. A
 //! moved cluster's generator goes to the new aim face (the face joins the
@@ -119,7 +123,7 @@ struct AimMoves {
 AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segmentation& seg,
                              std::span<const Viewpoint> viewpoints, GeodesicDiscs& discs,
                              std::span<const std::uint8_t> unblowable, const FillInOptions& options,
-                             std::int32_t passes = 6);
+                             std::int32_t passes = FillInOptions{}.move_passes);
 
 //! The segmentation with one more cluster per fill-in shot, appended in
 //! picking order: a fill-in cluster takes the faces its shot is the first to
