@@ -313,7 +313,24 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
       fill.max_angle_rad = delivery.max_angle_rad;
       fill.standoff_m = options.nozzle.standoff_m;
       fill.offset_m = delivery.offset_m;
-      // First the clusters' own aims, moved into the gaps they leave.
+      auto fill_in = [&] {
+        for (std::size_t f = 0; f < blown.size(); ++f) blown[f] = result.planned_counts[f] > 0 ? 1 : 0;
+        std::fill(no_aim.begin(), no_aim.end(), 0);
+        for (const Cluster& c : result.segmentation->clusters) no_aim[static_cast<std::size_t>(c.generator_face)] = 1;
+        return choose_fill_in(mesh, *caster, result.view->candidates, blown, result.unblowable, no_aim, fill,
+                              result.clear_jets);
+      };
+      // First the clusters' own aims, moved into the gaps they leave; kept
+      // when the fill-in then takes fewer shots than without the moves.
+      struct State {
+        Segmentation segmentation;
+        GeodesicDiscs discs;
+        ViewResult view;
+        std::vector<std::int32_t> coverage_counts, planned_counts;
+        CoverageMetrics coverage, planned_coverage;
+      };
+      State fixed{*result.segmentation, *result.discs, *result.view, result.coverage_counts, result.planned_counts,
+                  *result.coverage, *result.planned_coverage};
       result.aim_moves = move_aims_into_gaps(mesh, *caster, *result.segmentation, result.view->viewpoints,
                                              *result.discs, result.unblowable, fill, fill.move_passes);
       if (result.aim_moves->moved > 0) {
@@ -321,11 +338,31 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
         result.coverage = coverage_metrics(mesh, result.coverage_counts,
                                            static_cast<std::int64_t>(result.segmentation->clusters.size()));
         measure_view();
+        FillInResult moved = fill_in();
+        State after{std::move(*result.segmentation), std::move(*result.discs), std::move(*result.view),
+                    std::move(result.coverage_counts), std::move(result.planned_counts), *result.coverage,
+                    *result.planned_coverage};
+        auto restore = [&](State& s) {
+          result.segmentation = std::move(s.segmentation);
+          result.discs = std::move(s.discs);
+          result.view = std::move(s.view);
+          result.coverage_counts = std::move(s.coverage_counts);
+          result.planned_counts = std::move(s.planned_counts);
+          result.coverage = s.coverage;
+          result.planned_coverage = s.planned_coverage;
+        };
+        restore(fixed);
+        FillInResult without = fill_in();
+        if (without.shots.size() < moved.shots.size()) {
+          result.aim_moves->kept = false;
+          result.fill_in = std::move(without);
+        } else {
+          restore(after);
+          result.fill_in = std::move(moved);
+        }
+      } else {
+        result.fill_in = fill_in();
       }
-      for (std::size_t f = 0; f < blown.size(); ++f) blown[f] = result.planned_counts[f] > 0 ? 1 : 0;
-      for (const Cluster& c : result.segmentation->clusters) no_aim[static_cast<std::size_t>(c.generator_face)] = 1;
-      result.fill_in = choose_fill_in(mesh, *caster, result.view->candidates, blown, result.unblowable, no_aim, fill,
-                                      result.clear_jets);
       add_timing(result, "fill_in", watch.seconds());
       report_progress(progress, "fill-in", 1.0);
       if (!result.fill_in->shots.empty()) {
@@ -455,7 +492,8 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
       if (result.aim_moves) {
         const AimMoves& a = *result.aim_moves;
         fill["moved_aims"] = {{"gaps", a.gaps},          {"moved", a.moved},         {"passes", a.passes},
-                              {"before_pct", a.before_pct}, {"after_pct", a.after_pct}, {"seconds", a.seconds}};
+                              {"before_pct", a.before_pct}, {"after_pct", a.after_pct}, {"seconds", a.seconds},
+                              {"kept", a.kept}};
       }
     }
     report["view"] = {{"viewpoints", v.viewpoints.size()},

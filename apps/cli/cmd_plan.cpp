@@ -186,8 +186,9 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
       }
       if (result.aim_moves && result.aim_moves->gaps > 0) {
         const AimMoves& a = *result.aim_moves;
-        std::printf("  gaps: %d left by the clusters' shots; %d aims moved into them, %.2f -> %.2f %%, %.2f s\n", a.gaps,
-                    a.moved, a.before_pct, a.after_pct, a.seconds);
+        std::printf("  gaps: %d left by the clusters' shots; %d aims moved into them, %.2f -> %.2f %%, %.2f s%s\n",
+                    a.gaps, a.moved, a.before_pct, a.after_pct, a.seconds,
+                    a.kept ? "" : " (not kept: the fill-in needs fewer shots without)");
       }
       if (result.fill_in) {
         const FillInResult& f = *result.fill_in;

@@ -412,6 +412,7 @@ AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segme
     return total > 0.0 ? 100.0 * done / total : 100.0;
   };
   out.before_pct = share();
+  if (out.before_pct < o.move_min_pct) passes = 0;
   std::vector<std::uint8_t> generator_face(nf, 0);
   for (const Cluster& c : seg.clusters) generator_face[c.generator_face] = 1;
   // A cluster moves only along its own normal's clear ray.
@@ -489,6 +490,8 @@ AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segme
         a += area(f);
       }
       centre /= a;
+      // A gap larger than a footprint is no sliver between shots: the fill-in's.
+      if (a > M_PI * o.radius_m * o.radius_m) return;
       std::vector<std::pair<double, std::size_t>> near;
       for (std::size_t i = 0; i < m; ++i) {
         if (!movable[i]) continue;

@@ -52,6 +52,12 @@ struct FillInOptions {
   //! Passes of move_aims_into_gaps before the fill-in, in the pipeline (0:
   //! the clusters' aims stay where the segmentation put them).
   std::int32_t move_passes = 4;
+  //! ... and only when the clusters' shots already blow this share of the
+  //! area (%, unblowable counted as done). Below it the open area is whole
+  //! walls and features, not slivers between footprints, and moving aims
+  //! costs more than it saves: on the extruder body (72 % before) 9 s for 2
+  //! shots of 515; on the spool holder (85 %) 0.25 s for 28 of 430.
+  double move_min_pct = 80.0;
 };
 
 //! One fill-in shot.
@@ -104,6 +110,10 @@ struct AimMoves {
   double before_pct = 0.0;  //!< blown + unblowable area share before (%)
   double after_pct = 0.0;   //!< and after
   double seconds = 0.0;
+  //! The pipeline keeps the moves only when the fill-in then needs fewer
+  //! shots than from the aims where they were (greedy set cover is not
+  //! monotone: on a thin-walled part moved aims can cost shots).
+  bool kept = true;
 };
 
 //! Before the fill-in: the clusters' own shots leave gaps (mostly where three
@@ -117,7 +127,8 @@ struct AimMoves {
 //! shot blows, biggest gains first. Passes repeat while moves are made. A
 //! moved cluster's generator goes to the new aim face (the face joins the
 //! cluster), and its disc in `discs` is replaced. Only clusters whose
-//! viewpoint is clear on its normal's ray are moved. `viewpoints` by cluster
+//! viewpoint is clear on its normal's ray are moved, and nothing moves when
+//! less than options.move_min_pct is blown to begin with. `viewpoints` by cluster
 //! id, as the view stage gives them; `options` gives the nozzle. Parallel,
 //! deterministic.
 AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segmentation& seg,
