@@ -304,7 +304,6 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     add_timing(result, "planned_coverage", unblowable_watch.seconds());
     if (options.coverage_target_pct > 0.0) {
       report_progress(progress, "fill-in", 0.0);
-      Stopwatch watch;
       const TriMesh& mesh = result.input.mesh;
       std::vector<std::uint8_t> blown(result.planned_counts.size()), no_aim(blown.size(), 0);
       FillInOptions fill = options.fill_in;
@@ -313,12 +312,15 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
       fill.max_angle_rad = delivery.max_angle_rad;
       fill.standoff_m = options.nozzle.standoff_m;
       fill.offset_m = delivery.offset_m;
+      double fill_seconds = 0.0;  // the moves and the fill-in runs, not the view re-runs between them
       auto fill_in = [&] {
         for (std::size_t f = 0; f < blown.size(); ++f) blown[f] = result.planned_counts[f] > 0 ? 1 : 0;
         std::fill(no_aim.begin(), no_aim.end(), 0);
         for (const Cluster& c : result.segmentation->clusters) no_aim[static_cast<std::size_t>(c.generator_face)] = 1;
-        return choose_fill_in(mesh, *caster, result.view->candidates, blown, result.unblowable, no_aim, fill,
-                              result.clear_jets);
+        FillInResult r = choose_fill_in(mesh, *caster, result.view->candidates, blown, result.unblowable, no_aim, fill,
+                                        result.clear_jets);
+        fill_seconds += r.seconds;
+        return r;
       };
       // First the clusters' own aims, moved into the gaps they leave; kept
       // when the fill-in then takes fewer shots than without the moves.
@@ -333,6 +335,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
                   *result.coverage, *result.planned_coverage};
       result.aim_moves = move_aims_into_gaps(mesh, *caster, *result.segmentation, result.view->viewpoints,
                                              *result.discs, result.unblowable, fill, fill.move_passes);
+      fill_seconds += result.aim_moves->seconds;
       if (result.aim_moves->moved > 0) {
         result.coverage_counts = coverage_counts(mesh.num_faces(), result.discs->faces, result.discs->distances, r_c);
         result.coverage = coverage_metrics(mesh, result.coverage_counts,
@@ -363,7 +366,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
       } else {
         result.fill_in = fill_in();
       }
-      add_timing(result, "fill_in", watch.seconds());
+      add_timing(result, "fill_in", fill_seconds);
       report_progress(progress, "fill-in", 1.0);
       if (!result.fill_in->shots.empty()) {
         const std::size_t before = result.segmentation->clusters.size();
