@@ -381,47 +381,12 @@ Segmentation with_fill_in(const TriMesh& mesh, Segmentation seg, const FillInRes
   return seg;
 }
 
-AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segmentation& seg,
-                             std::span<const Viewpoint> viewpoints, GeodesicDiscs& discs,
-                             std::span<const std::uint8_t> unblowable, const FillInOptions& o, std::int32_t passes) {
-  const auto start = std::chrono::steady_clock::now();
-  check(o);
-  AimMoves out;
-  const std::size_t m = seg.clusters.size(), nf = static_cast<std::size_t>(mesh.num_faces());
-  if (viewpoints.size() != m || discs.faces.size() != m) {
-    throw Error(ErrorKind::kInternal, "move_aims_into_gaps: " + std::to_string(viewpoints.size()) + " viewpoints and " +
-                                          std::to_string(discs.faces.size()) + " discs for " + std::to_string(m) +
-                                          " clusters");
-  }
-  const Eigen::VectorXd& area = mesh.face_areas();
-  const double total = mesh.total_area();
-  // What each shot blows now, and how many shots blow each face.
-  std::vector<std::vector<std::int32_t>> blown(m);
-  tbb::parallel_for(std::size_t{0}, m, [&](std::size_t i) {
-    const Viewpoint& v = viewpoints[i];
-    if (v.status == ViewStatus::kOccluded) return;
-    blown[i] = blown_by(mesh, caster, GeodesicDisc{discs.faces[i], discs.distances[i]}, v.position, -v.direction, o);
-  });
-  std::vector<std::int32_t> counts(nf, 0);
-  for (const auto& list : blown)
-    for (const std::int32_t f : list) ++counts[f];
-  auto lost = [&](std::size_t f) { return !unblowable.empty() && unblowable[f]; };
-  auto share = [&] {
-    double done = 0.0;
-    for (std::size_t f = 0; f < nf; ++f) done += counts[f] > 0 || lost(f) || area(f) <= 0.0 ? area(f) : 0.0;
-    return total > 0.0 ? 100.0 * done / total : 100.0;
-  };
-  out.before_pct = share();
-  if (out.before_pct < o.move_min_pct) passes = 0;
-  std::vector<std::uint8_t> generator_face(nf, 0);
-  for (const Cluster& c : seg.clusters) generator_face[c.generator_face] = 1;
-  // A cluster moves only along its own normal's clear ray.
-  std::vector<std::uint8_t> movable(m, 0);
-  for (std::size_t i = 0; i < m; ++i) {
-    movable[i] = !seg.clusters[i].fill_in && seg.clusters[i].standoff_m == 0.0 &&
-                 viewpoints[i].status == ViewStatus::kClear &&
-                 (-viewpoints[i].direction - seg.clusters[i].normal.normalized()).norm() < 1e-9;
-  }
+namespace {
+
+// The state of move_aims_into_gaps: what each cluster's shot blows, how many
+// shots blow each face, and the moves that change them.
+class GapMover {
+ public:
   struct Move {
     double gain = 0.0;
     std::size_t cluster = 0;
@@ -429,17 +394,135 @@ AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segme
     GeodesicDisc disc;
     std::vector<std::int32_t> faces;  // blown, ascending
   };
+
+  GapMover(const TriMesh& mesh, const RayCaster& caster, Segmentation& seg, std::span<const Viewpoint> viewpoints,
+           GeodesicDiscs& discs, std::span<const std::uint8_t> unblowable, const FillInOptions& o)
+      : mesh_(mesh), caster_(caster), seg_(seg), discs_(discs), unblowable_(unblowable), o_(o),
+        area_(mesh.face_areas()), cos_max_(std::cos(o.max_angle_rad)) {
+    const std::size_t m = seg.clusters.size(), nf = static_cast<std::size_t>(mesh.num_faces());
+    blown_.resize(m);
+    tbb::parallel_for(std::size_t{0}, m, [&](std::size_t i) {
+      const Viewpoint& v = viewpoints[i];
+      if (v.status == ViewStatus::kOccluded) return;
+      blown_[i] = blown_by(mesh, caster, GeodesicDisc{discs.faces[i], discs.distances[i]}, v.position, -v.direction, o);
+    });
+    counts_.assign(nf, 0);
+    for (const auto& list : blown_)
+      for (const std::int32_t f : list) ++counts_[f];
+    generator_face_.assign(nf, 0);
+    for (const Cluster& c : seg.clusters) generator_face_[c.generator_face] = 1;
+    // A cluster moves only along its own normal's clear ray.
+    movable_.assign(m, 0);
+    for (std::size_t i = 0; i < m; ++i) {
+      const Cluster& c = seg.clusters[i];
+      movable_[i] = !c.fill_in && c.standoff_m == 0.0 && viewpoints[i].status == ViewStatus::kClear &&
+                    (-viewpoints[i].direction - c.normal.normalized()).norm() < 1e-9;
+    }
+  }
+
+  //! Blown, unblowable or without area, as a share of the area (%).
+  double done_pct() const {
+    double done = 0.0;
+    for (std::size_t f = 0; f < counts_.size(); ++f) done += open(f) ? 0.0 : area_(f);
+    return mesh_.total_area() > 0.0 ? 100.0 * done / mesh_.total_area() : 100.0;
+  }
+
+  //! The gaps: edge-connected patches of open faces.
+  std::vector<std::vector<std::int32_t>> gaps() const {
+    std::vector<std::uint8_t> seen(counts_.size(), 0);
+    std::vector<std::vector<std::int32_t>> out;
+    for (std::size_t f = 0; f < counts_.size(); ++f) {
+      if (seen[f] || !open(f)) continue;
+      out.emplace_back();
+      std::vector<std::int32_t> stack{static_cast<std::int32_t>(f)};
+      seen[f] = 1;
+      while (!stack.empty()) {
+        const std::int32_t g = stack.back();
+        stack.pop_back();
+        out.back().push_back(g);
+        for (int k = 0; k < 3; ++k) {
+          const std::int32_t h = mesh_.face_neighbors()(g, k);
+          if (h < 0 || seen[h] || !open(h)) continue;
+          seen[h] = 1;
+          stack.push_back(h);
+        }
+      }
+    }
+    return out;
+  }
+
+  //! The best move of one of the gap's nearest aims, against the current
+  //! state; face -1 when none gains. Thread-safe (reads only).
+  Move best_move(const std::vector<std::int32_t>& gap) const {
+    Move best;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    double a = 0.0;
+    for (const std::int32_t f : gap) {
+      centre += area_(f) * mesh_.centroid(f);
+      a += area_(f);
+    }
+    centre /= a;
+    // A gap larger than a footprint is no sliver between shots: the fill-in's.
+    if (a > M_PI * o_.radius_m * o_.radius_m) return best;
+    std::vector<Try> tries;
+    for (const std::size_t i : nearest_aims(centre)) price_tries(i, centre, gap, tries);
+    std::stable_sort(tries.begin(), tries.end(), [](const Try& x, const Try& y) { return x.price > y.price; });
+    constexpr std::size_t kExact = 2;
+    for (std::size_t j = 0; j < std::min(kExact, tries.size()); ++j) {
+      const Try& t = tries[j];
+      const Eigen::Vector3d p = mesh_.centroid(t.face), ray = seg_.clusters[t.cluster].normal.normalized();
+      GeodesicDisc disc = geodesic_disc(mesh_, {t.face, Eigen::Vector3d::Constant(1.0 / 3.0)}, o_.radius_m);
+      std::vector<std::int32_t> faces = blown_by(mesh_, caster_, disc, p + o_.standoff_m * ray, ray, o_);
+      const double g = gain(t.cluster, faces);
+      if (g > best.gain) best = {g, t.cluster, t.face, std::move(disc), std::move(faces)};
+    }
+    return best;
+  }
+
+  //! Makes the move when it still gains (after the moves made since it was
+  //! priced) and neither its cluster nor its face is taken.
+  bool apply(Move& mv, std::vector<std::uint8_t>& moved) {
+    if (moved[mv.cluster] || generator_face_[mv.face] || !(gain(mv.cluster, mv.faces) > 1e-9 * mesh_.total_area())) {
+      return false;
+    }
+    for (const std::int32_t f : blown_[mv.cluster]) --counts_[f];
+    for (const std::int32_t f : mv.faces) ++counts_[f];
+    blown_[mv.cluster] = std::move(mv.faces);
+    Cluster& c = seg_.clusters[mv.cluster];
+    generator_face_[c.generator_face] = 0;
+    generator_face_[mv.face] = 1;
+    c.generator_face = mv.face;
+    c.generator_barycentric = Eigen::Vector3d::Constant(1.0 / 3.0);
+    c.generator = mesh_.centroid(mv.face);
+    seg_.face_cluster[mv.face] = c.id;  // its generator face stays its own
+    discs_.faces[mv.cluster] = std::move(mv.disc.faces);
+    discs_.distances[mv.cluster] = std::move(mv.disc.distances);
+    moved[mv.cluster] = 1;
+    return true;
+  }
+
+ private:
+  struct Try {
+    double price;
+    std::size_t cluster;
+    std::int32_t face;
+  };
+
+  bool open(std::size_t f) const {
+    return counts_[f] == 0 && area_(f) > 0.0 && (unblowable_.empty() || !unblowable_[f]);
+  }
+
   // Open area a move gains, less the area only the moved shot blew.
-  auto net = [&](std::size_t i, const std::vector<std::int32_t>& after) {
+  double gain(std::size_t i, const std::vector<std::int32_t>& after) const {
     double g = 0.0;
     std::size_t a = 0, b = 0;
-    const std::vector<std::int32_t>& before = blown[i];
+    const std::vector<std::int32_t>& before = blown_[i];
     while (a < before.size() || b < after.size()) {
       if (b == after.size() || (a < before.size() && before[a] < after[b])) {
-        if (counts[before[a]] == 1) g -= area(before[a]);  // only this shot blew it
+        if (counts_[before[a]] == 1) g -= area_(before[a]);  // only this shot blew it
         ++a;
       } else if (a == before.size() || after[b] < before[a]) {
-        if (counts[after[b]] == 0 && !lost(after[b])) g += area(after[b]);
+        if (open(after[b])) g += area_(after[b]);
         ++b;
       } else {
         ++a;
@@ -447,146 +530,117 @@ AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segme
       }
     }
     return g;
-  };
-  // Per gap, the six nearest aims, each tried at nine points a tenth to nine
-  // tenths of the way (on the Bunny: four points gave 507 viewpoints, nine
-  // 496, nineteen 495 in half as long again).
-  const double cos_max = std::cos(o.max_angle_rad);
-  constexpr std::size_t kNearest = 6;
-  constexpr std::array<double, 9> kSteps{0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
-  for (std::int32_t pass = 0; pass < passes; ++pass) {
-    // The gaps: edge-connected patches of open faces.
-    std::vector<std::int32_t> gap_of(nf, -1);
-    std::vector<std::vector<std::int32_t>> gaps;
-    for (std::size_t f = 0; f < nf; ++f) {
-      if (gap_of[f] >= 0 || counts[f] > 0 || lost(f) || area(f) <= 0.0) continue;
-      const auto id = static_cast<std::int32_t>(gaps.size());
-      gaps.emplace_back();
-      std::vector<std::int32_t> stack{static_cast<std::int32_t>(f)};
-      gap_of[f] = id;
-      while (!stack.empty()) {
-        const std::int32_t g = stack.back();
-        stack.pop_back();
-        gaps.back().push_back(g);
-        for (int k = 0; k < 3; ++k) {
-          const std::int32_t h = mesh.face_neighbors()(g, k);
-          if (h < 0 || gap_of[h] >= 0 || counts[h] > 0 || lost(h) || area(h) <= 0.0) continue;
-          gap_of[h] = id;
-          stack.push_back(h);
+  }
+
+  // The six movable aims nearest the point, within two footprint radii.
+  std::vector<std::size_t> nearest_aims(const Eigen::Vector3d& centre) const {
+    constexpr std::size_t kNearest = 6;
+    std::vector<std::pair<double, std::size_t>> near;
+    for (std::size_t i = 0; i < seg_.clusters.size(); ++i) {
+      if (!movable_[i]) continue;
+      const double d = (seg_.clusters[i].generator - centre).norm();
+      if (d < 2.0 * o_.radius_m) near.emplace_back(d, i);
+    }
+    std::sort(near.begin(), near.end());
+    if (near.size() > kNearest) near.resize(kNearest);
+    std::vector<std::size_t> out;
+    for (const auto& entry : near) out.push_back(entry.second);
+    return out;
+  }
+
+  // Aim i tried at nine points a tenth to nine tenths of the way to the
+  // centre (on the Bunny four points gave 507 viewpoints, nine 496, nineteen
+  // 495), each priced on the Euclidean ball of radius r_c within θ0 of its
+  // jet, without lines of sight: a superset of what it blows, so optimistic.
+  void price_tries(std::size_t i, const Eigen::Vector3d& centre, const std::vector<std::int32_t>& gap,
+                   std::vector<Try>& tries) const {
+    constexpr std::array<double, 9> kSteps{0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
+    const Cluster& c = seg_.clusters[i];
+    const Eigen::Vector3d ray = c.normal.normalized();
+    const std::array<const std::vector<std::int32_t>*, 2> around{&discs_.faces[i], &gap};
+    for (const double t : kSteps) {
+      // The aim face: the nearest centroid among the disc's and the gap's faces.
+      const Eigen::Vector3d target = c.generator + t * (centre - c.generator);
+      std::int32_t face = -1;
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const auto* list : around) {
+        for (const std::int32_t f : *list) {
+          const double e = (mesh_.centroid(f) - target).squaredNorm();
+          if (!generator_face_[f] && area_(f) > 0.0 && e < nearest) {
+            nearest = e;
+            face = f;
+          }
         }
       }
+      if (face < 0) continue;
+      const Eigen::Vector3d p = mesh_.centroid(face);
+      if (caster_.occluded(p + o_.offset_m * mesh_.normal(face), ray, 0.0, o_.standoff_m)) continue;
+      std::vector<std::int32_t> ball;
+      for (const auto* list : around) {
+        for (const std::int32_t f : *list) {
+          if ((mesh_.centroid(f) - p).squaredNorm() <= o_.radius_m * o_.radius_m &&
+              mesh_.normal(f).dot(ray) >= cos_max_) {
+            ball.push_back(f);
+          }
+        }
+      }
+      std::sort(ball.begin(), ball.end());
+      ball.erase(std::unique(ball.begin(), ball.end()), ball.end());
+      if (const double price = gain(i, ball); price > 0.0) tries.push_back({price, i, face});
     }
+  }
+
+  const TriMesh& mesh_;
+  const RayCaster& caster_;
+  Segmentation& seg_;
+  GeodesicDiscs& discs_;
+  std::span<const std::uint8_t> unblowable_;
+  const FillInOptions& o_;
+  const Eigen::VectorXd& area_;
+  double cos_max_;
+  std::vector<std::vector<std::int32_t>> blown_;  // per cluster, ascending
+  std::vector<std::int32_t> counts_;              // per face, shots blowing it
+  std::vector<std::uint8_t> generator_face_, movable_;
+};
+
+}  // namespace
+
+AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segmentation& seg,
+                             std::span<const Viewpoint> viewpoints, GeodesicDiscs& discs,
+                             std::span<const std::uint8_t> unblowable, const FillInOptions& o, std::int32_t passes) {
+  const auto start = std::chrono::steady_clock::now();
+  check(o);
+  const std::size_t m = seg.clusters.size();
+  if (viewpoints.size() != m || discs.faces.size() != m) {
+    throw Error(ErrorKind::kInternal, "move_aims_into_gaps: " + std::to_string(viewpoints.size()) + " viewpoints and " +
+                                          std::to_string(discs.faces.size()) + " discs for " + std::to_string(m) +
+                                          " clusters");
+  }
+  GapMover mover(mesh, caster, seg, viewpoints, discs, unblowable, o);
+  AimMoves out;
+  out.before_pct = mover.done_pct();
+  if (out.before_pct < o.move_min_pct) passes = 0;
+  for (std::int32_t pass = 0; pass < passes; ++pass) {
+    const std::vector<std::vector<std::int32_t>> gaps = mover.gaps();
     if (pass == 0) out.gaps = static_cast<std::int32_t>(gaps.size());
     if (gaps.empty()) break;
     ++out.passes;
-    // Per gap, the best move of one of its nearest aims (against this pass's start).
-    std::vector<Move> best(gaps.size());
-    tbb::parallel_for(std::size_t{0}, gaps.size(), [&](std::size_t k) {
-      const auto& gap = gaps[k];
-      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-      double a = 0.0;
-      for (const std::int32_t f : gap) {
-        centre += area(f) * mesh.centroid(f);
-        a += area(f);
-      }
-      centre /= a;
-      // A gap larger than a footprint is no sliver between shots: the fill-in's.
-      if (a > M_PI * o.radius_m * o.radius_m) return;
-      std::vector<std::pair<double, std::size_t>> near;
-      for (std::size_t i = 0; i < m; ++i) {
-        if (!movable[i]) continue;
-        const double d = (seg.clusters[i].generator - centre).norm();
-        if (d < 2.0 * o.radius_m) near.emplace_back(d, i);
-      }
-      std::sort(near.begin(), near.end());
-      if (near.size() > kNearest) near.resize(kNearest);
-      // Each try priced first on the Euclidean ball (the faces of the aim's
-      // disc and of the gap within r_c of the new aim: a superset of the
-      // geodesic disc's, so an optimistic price); the best few then on their
-      // exact geodesic discs.
-      struct Try {
-        double price;
-        std::size_t cluster;
-        std::int32_t face;
-      };
-      std::vector<Try> tries;
-      for (const auto& [d, i] : near) {
-        const Cluster& c = seg.clusters[i];
-        const Eigen::Vector3d ray = c.normal.normalized();
-        for (const double t : kSteps) {
-          const Eigen::Vector3d target = c.generator + t * (centre - c.generator);
-          // The aim face: the nearest centroid among the disc's and the gap's faces.
-          std::int32_t face = -1;
-          double nearest = std::numeric_limits<double>::infinity();
-          auto consider = [&](std::int32_t f) {
-            if (generator_face[f] || area(f) <= 0.0) return;
-            const double e = (mesh.centroid(f) - target).squaredNorm();
-            if (e < nearest) {
-              nearest = e;
-              face = f;
-            }
-          };
-          for (const std::int32_t f : discs.faces[i]) consider(f);
-          for (const std::int32_t f : gap) consider(f);
-          if (face < 0) continue;
-          const Eigen::Vector3d p = mesh.centroid(face);
-          if (caster.occluded(p + o.offset_m * mesh.normal(face), ray, 0.0, o.standoff_m)) continue;
-          std::vector<std::int32_t> ball;  // within r_c and θ0 (no line of sight: optimistic too)
-          for (const std::vector<std::int32_t>* list : {&std::as_const(discs.faces[i]), &gap}) {
-            for (const std::int32_t f : *list) {
-              if ((mesh.centroid(f) - p).squaredNorm() <= o.radius_m * o.radius_m &&
-                  mesh.normal(f).dot(ray) >= cos_max) {
-                ball.push_back(f);
-              }
-            }
-          }
-          std::sort(ball.begin(), ball.end());
-          ball.erase(std::unique(ball.begin(), ball.end()), ball.end());
-          const double price = net(i, ball);
-          if (price > 0.0) tries.push_back({price, i, face});
-        }
-      }
-      std::stable_sort(tries.begin(), tries.end(), [](const Try& x, const Try& y) { return x.price > y.price; });
-      constexpr std::size_t kExact = 2;
-      for (std::size_t j = 0; j < std::min(kExact, tries.size()); ++j) {
-        const auto [price, i, face] = tries[j];
-        const Eigen::Vector3d p = mesh.centroid(face), ray = seg.clusters[i].normal.normalized();
-        GeodesicDisc disc = geodesic_disc(mesh, {face, Eigen::Vector3d::Constant(1.0 / 3.0)}, o.radius_m);
-        std::vector<std::int32_t> faces = blown_by(mesh, caster, disc, p + o.standoff_m * ray, ray, o);
-        const double g = net(i, faces);
-        if (g > best[k].gain) best[k] = {g, i, face, std::move(disc), std::move(faces)};
-      }
-    });
-    // Biggest gains first; each re-priced against the moves already made.
+    // Per gap the best move against this pass's start, in parallel; then the
+    // biggest gains first, each re-priced against the moves already made.
+    std::vector<GapMover::Move> best(gaps.size());
+    tbb::parallel_for(std::size_t{0}, gaps.size(), [&](std::size_t k) { best[k] = mover.best_move(gaps[k]); });
     std::vector<std::size_t> by_gain;
     for (std::size_t k = 0; k < best.size(); ++k)
       if (best[k].face >= 0) by_gain.push_back(k);
     std::stable_sort(by_gain.begin(), by_gain.end(), [&](std::size_t x, std::size_t y) { return best[x].gain > best[y].gain; });
     std::vector<std::uint8_t> moved(m, 0);
     std::int32_t made = 0;
-    for (const std::size_t k : by_gain) {
-      Move& mv = best[k];
-      if (moved[mv.cluster] || generator_face[mv.face] || !(net(mv.cluster, mv.faces) > 1e-9 * total)) continue;
-      for (const std::int32_t f : blown[mv.cluster]) --counts[f];
-      for (const std::int32_t f : mv.faces) ++counts[f];
-      blown[mv.cluster] = std::move(mv.faces);
-      Cluster& c = seg.clusters[mv.cluster];
-      generator_face[c.generator_face] = 0;
-      generator_face[mv.face] = 1;
-      c.generator_face = mv.face;
-      c.generator_barycentric = Eigen::Vector3d::Constant(1.0 / 3.0);
-      c.generator = mesh.centroid(mv.face);
-      seg.face_cluster[mv.face] = c.id;  // its generator face stays its own
-      discs.faces[mv.cluster] = std::move(mv.disc.faces);
-      discs.distances[mv.cluster] = std::move(mv.disc.distances);
-      moved[mv.cluster] = 1;
-      ++made;
-    }
+    for (const std::size_t k : by_gain) made += mover.apply(best[k], moved) ? 1 : 0;
     out.moved += made;
     if (made == 0) break;
   }
   if (out.moved > 0) refresh_clusters(mesh, seg);
-  out.after_pct = share();
+  out.after_pct = mover.done_pct();
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
