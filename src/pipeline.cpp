@@ -248,6 +248,13 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
   const double r_c = options.nozzle.radius_m;
   // The discs of the clusters from `from` on: measured, or (fill-in shots)
   // those the fill-in measured already.
+  // Coverage (within r_c of a generator) on the discs as they are now.
+  auto measure_coverage = [&] {
+    result.coverage_counts = coverage_counts(result.input.mesh.num_faces(), result.discs->faces,
+                                             result.discs->distances, r_c);
+    result.coverage = coverage_metrics(result.input.mesh, result.coverage_counts,
+                                       static_cast<std::int64_t>(result.segmentation->clusters.size()));
+  };
   auto add_discs = [&](std::size_t from, const std::vector<FillInShot>* known) {
     report_progress(progress, "coverage discs", 0.0);
     Stopwatch watch;
@@ -269,10 +276,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     }
     if (!result.discs) result.discs.emplace();
     append(*result.discs, std::move(more));
-    result.coverage_counts = coverage_counts(result.input.mesh.num_faces(), result.discs->faces,
-                                             result.discs->distances, r_c);
-    result.coverage = coverage_metrics(result.input.mesh, result.coverage_counts,
-                                       static_cast<std::int64_t>(result.segmentation->clusters.size()));
+    measure_coverage();
     add_timing(result, "coverage_discs", watch.seconds());
     report_progress(progress, "coverage discs", 1.0);
   };
@@ -337,9 +341,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
                                              *result.discs, result.unblowable, fill, fill.move_passes);
       fill_seconds += result.aim_moves->seconds;
       if (result.aim_moves->moved > 0) {
-        result.coverage_counts = coverage_counts(mesh.num_faces(), result.discs->faces, result.discs->distances, r_c);
-        result.coverage = coverage_metrics(mesh, result.coverage_counts,
-                                           static_cast<std::int64_t>(result.segmentation->clusters.size()));
+        measure_coverage();
         measure_view();
         FillInResult moved = fill_in();
         State after{std::move(*result.segmentation), std::move(*result.discs), std::move(*result.view),

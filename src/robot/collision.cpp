@@ -60,7 +60,7 @@ struct CollisionChecker::Impl {
   std::vector<Body> bodies;
   std::vector<std::pair<std::string, fcl::CollisionObjectd>> world;  // obstacles and the part
   std::optional<detail::CapsuleMesh> part;  // the part's surface, for the exact capsule test
-  std::optional<RayCaster> rays;  // the part, for quick certain hits and the inside test
+  std::optional<RayCaster> rays;  // the part, for the inside test
   bool part_closed = false;
   Eigen::AlignedBox3d part_box;
   fcl::CollisionRequestd request;

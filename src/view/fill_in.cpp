@@ -7,9 +7,9 @@
 
 #include <algorithm>
 #include <array>
-#include <limits>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <queue>
 #include <string>
@@ -195,7 +195,7 @@ std::vector<Candidate> candidates_at(const TriMesh& mesh, const RayCaster& caste
     c.standoff_m = j.standoff;
     c.disc = disc_ptr;
     if (j.standoff < o.standoff_m) {  // the smaller footprint: the disc's inner part
-      const double radius = o.radius_m * j.standoff / o.standoff_m;
+      const double radius = Nozzle{.radius_m = o.radius_m, .standoff_m = o.standoff_m}.radius_at(j.standoff);
       GeodesicDisc inner;
       for (std::size_t k = 0; k < disc_ptr->faces.size(); ++k) {
         if (disc_ptr->distances[k] <= radius) {

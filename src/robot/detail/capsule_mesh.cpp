@@ -89,29 +89,24 @@ double segment_triangle_distance_squared(const Eigen::Vector3d& a, const Eigen::
                    segment_distance_squared(a, b, t2, t0)});
 }
 
-CapsuleMesh::CapsuleMesh(const TriMesh& mesh) : mesh_(&mesh) {
+CapsuleMesh::CapsuleMesh(const TriMesh& mesh) {
   const std::int32_t n = mesh.num_faces();
   std::vector<std::int32_t> order(static_cast<std::size_t>(n));
-  std::vector<Eigen::Vector3d> centroids(static_cast<std::size_t>(n));
-  for (std::int32_t f = 0; f < n; ++f) {
-    order[static_cast<std::size_t>(f)] = f;
-    centroids[static_cast<std::size_t>(f)] = mesh.centroid(f);
-  }
+  for (std::int32_t f = 0; f < n; ++f) order[static_cast<std::size_t>(f)] = f;
   nodes_.reserve(static_cast<std::size_t>(2 * n / kLeafSize + 2));
   corners_.reserve(static_cast<std::size_t>(3 * n));
-  if (n > 0) build(order, centroids, 0, n);
-  mesh_ = nullptr;
+  if (n > 0) build(mesh, order, 0, n);
 }
 
-std::int32_t CapsuleMesh::build(std::vector<std::int32_t>& order, std::vector<Eigen::Vector3d>& centroids,
-                                std::int32_t begin, std::int32_t end) {
+std::int32_t CapsuleMesh::build(const TriMesh& mesh, std::vector<std::int32_t>& order, std::int32_t begin,
+                                std::int32_t end) {
   const auto index = static_cast<std::int32_t>(nodes_.size());
   nodes_.emplace_back();
   Eigen::AlignedBox3d box, centres;
   for (std::int32_t k = begin; k < end; ++k) {
     const std::int32_t f = order[static_cast<std::size_t>(k)];
-    for (int c = 0; c < 3; ++c) box.extend(mesh_->vertex(mesh_->faces()(f, c)));
-    centres.extend(centroids[static_cast<std::size_t>(f)]);
+    for (int c = 0; c < 3; ++c) box.extend(mesh.vertex(mesh.faces()(f, c)));
+    centres.extend(mesh.centroid(f));
   }
   nodes_[static_cast<std::size_t>(index)].box = box;
   if (end - begin <= kLeafSize) {
@@ -119,7 +114,7 @@ std::int32_t CapsuleMesh::build(std::vector<std::int32_t>& order, std::vector<Ei
     nodes_[static_cast<std::size_t>(index)].count = end - begin;
     for (std::int32_t k = begin; k < end; ++k) {
       const std::int32_t f = order[static_cast<std::size_t>(k)];
-      for (int c = 0; c < 3; ++c) corners_.push_back(mesh_->vertex(mesh_->faces()(f, c)));
+      for (int c = 0; c < 3; ++c) corners_.push_back(mesh.vertex(mesh.faces()(f, c)));
     }
     return index;
   }
@@ -129,11 +124,11 @@ std::int32_t CapsuleMesh::build(std::vector<std::int32_t>& order, std::vector<Ei
   centres.sizes().maxCoeff(&axis);
   const std::int32_t mid = begin + (end - begin) / 2;
   std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end, [&](std::int32_t x, std::int32_t y) {
-    const double cx = centroids[static_cast<std::size_t>(x)][axis], cy = centroids[static_cast<std::size_t>(y)][axis];
+    const double cx = mesh.centroid(x)[axis], cy = mesh.centroid(y)[axis];
     return cx < cy || (cx == cy && x < y);
   });
-  build(order, centroids, begin, mid);
-  const std::int32_t right = build(order, centroids, mid, end);
+  build(mesh, order, begin, mid);
+  const std::int32_t right = build(mesh, order, mid, end);
   nodes_[static_cast<std::size_t>(index)].first = right;
   return index;
 }

@@ -41,14 +41,12 @@ class CapsuleMesh {
     std::int32_t first = 0;  // leaf: first triangle; inner: the right child (the left one follows the node)
     std::int32_t count = 0;  // triangles in a leaf, 0 for an inner node
   };
-  std::int32_t build(std::vector<std::int32_t>& order, std::vector<Eigen::Vector3d>& centroids, std::int32_t begin,
-                     std::int32_t end);
+  std::int32_t build(const TriMesh& mesh, std::vector<std::int32_t>& order, std::int32_t begin, std::int32_t end);
   template <typename Leaf>
   void visit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const double& reach, Leaf&& leaf) const;
 
   std::vector<Node> nodes_;
   std::vector<Eigen::Vector3d> corners_;  // three per triangle, in the tree's leaf order
-  const TriMesh* mesh_ = nullptr;         // for the build only
 };
 
 }  // namespace coverpath::detail
