@@ -5,11 +5,11 @@
 // Side by side in one run:
 // - the capsule-against-part test: FCL (GJK per triangle pair, the old way)
 //   against our segment-triangle tree, on the same random capsules;
-// - the whole stage with OMPL's default RRTConnect range (the old way) and
-//   with the cell's default planner_range_rad.
-// Targets: the whole stage <= 10 s on the Bunny (issue 6); the Bunny's whole
-// plan with the coverage target at most 25 % slower than the paper's (issue
-// 12). Needs COVERPATH_TEST_MESHES.
+// - the whole stage with one setup, as the cell places the part (the old
+//   way), and with `setups: auto` (the planner turns the part over).
+// Targets: the whole stage <= 10 s on the Bunny (issue 6); with `auto`,
+// every viewpoint kept in at most 2 setups on the Bunny, and the whole plan
+// at most 3x as long as with one setup (issue 13). Needs COVERPATH_TEST_MESHES.
 #include "coverpath/pipeline.h"
 #include "bench_support.h"
 #include "robot/detail/capsule_mesh.h"
@@ -101,10 +101,17 @@ void print_stage(const char* label, const coverpath::RobotPlan& p) {
               static_cast<long long>(p.unrecoverable), p.order.size());
   std::printf("    execution %.1f s (sequence lower bound %.1f s); transitions %d straight, %d detours (%d OMPL "
               "runs, %.2f s), %d failed\n",
-              p.execution_s, p.dp_cost_s, p.transitions_straight, p.transitions_planned, p.transitions_searched,
-              p.seconds_search, p.transitions_failed);
-  std::printf("    planning %.2f s = configurations %.2f + sequence %.2f + transitions %.2f\n", p.seconds,
-              p.seconds_configurations, p.seconds_sequence, p.seconds_transitions);
+              p.execution_s, p.dp_cost_s, p.transitions.straight, p.transitions.planned, p.transitions.searched,
+              p.transitions.search_seconds, p.transitions.failed);
+  std::printf("    planning %.2f s = setups %.2f + configurations %.2f + sequence %.2f + transitions %.2f\n", p.seconds,
+              p.seconds_setups, p.seconds_configurations, p.seconds_sequence, p.seconds_transitions);
+  if (p.choice) {
+    std::printf("    %zu setups of %zu candidates, reaching %d of the %d viewpoints any candidate reaches\n",
+                p.setups.size(), p.choice->candidates.size(), p.choice->reached, p.choice->reachable_by_any);
+    for (const coverpath::SetupPlan& s : p.setups) {
+      std::printf("      %s: %zu kept, execution %.1f s\n", s.setup.label.c_str(), s.order.size(), s.execution_s);
+    }
+  }
   std::printf("    %lld collision checks, %.0f checks/s per thread, %.0f %% of the stage's thread time checking\n",
               static_cast<long long>(p.collision_checks), p.collision_checks / p.collision_seconds,
               100.0 * p.collision_seconds / (std::max(1u, std::thread::hardware_concurrency()) * p.seconds));
@@ -116,13 +123,22 @@ int main() {
   const auto dir = coverpath::bench::mesh_dir_or_exit("bench_robot");
   for (const char* name : {"bun_zipper.ply", "prusa_fan_shroud.stl"}) {
     coverpath::PlanOptions options;  // every stage, the default cell
-    const coverpath::PlanResult r = coverpath::run_plan(dir / name, options);
-    compare_capsule_tests(coverpath::place_part(r.input.mesh, options.cell).part_in_base, name);
-    coverpath::PlanOptions before = options;
-    before.cell.planner_range_rad = 0.0;  // OMPL's own default
-    const coverpath::PlanResult b = coverpath::run_plan(dir / name, before);
-    print_stage("OMPL's default range", *b.robot);
-    print_stage("planner_range_rad 1.5", *r.robot);
+    auto start = Clock::now();
+    const coverpath::PlanResult one = coverpath::run_plan(dir / name, options);
+    const double one_s = since(start);
+    compare_capsule_tests(coverpath::place_part(one.input.mesh, options.cell).part_in_base, name);
+    coverpath::PlanOptions automatic = options;
+    automatic.cell.setup_search.enabled = true;
+    start = Clock::now();
+    const coverpath::PlanResult many = coverpath::run_plan(dir / name, automatic);
+    const double many_s = since(start);
+    print_stage("one setup", *one.robot);
+    print_stage("setups: auto", *many.robot);
+    std::printf("%s: one setup keeps %zu of %zu viewpoints, delivered %.1f %%, plan %.2f s; auto keeps %zu in %zu "
+                "setups, delivered %.1f %%, plan %.2f s (%.2fx)\n",
+                name, one.robot->order.size(), one.robot->viewpoints.size(), one.delivered_coverage->coverage_pct,
+                one_s, many.robot->order.size(), many.robot->setups.size(), many.delivered_coverage->coverage_pct,
+                many_s, many_s / one_s);
   }
   return 0;
 }

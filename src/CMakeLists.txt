@@ -56,11 +56,16 @@ add_library(coverpath SHARED
   metrics/table1.cpp
   robot/cell.cpp
   robot/collision.cpp
+  robot/configurations.cpp
   robot/kinematics.cpp
   robot/robot_io.cpp
   robot/robot_plan.cpp
+  robot/sequence.cpp
+  robot/setups.cpp
   robot/trajectory.cpp
+  robot/transitions.cpp
   robot/detail/capsule_mesh.cpp
+  robot/detail/convex_hull.cpp
   robot/detail/joint_planner.cpp
   robot/detail/layered_graph.cpp
   segment/segmentation_io.cpp

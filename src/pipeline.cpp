@@ -220,7 +220,9 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
   }
   result.repaired_report = options.read.repair ? analyze_mesh(result.input.mesh) : result.input.report;
   // A cell the part does not fit is refused before the expensive stages.
-  if (options.runs(Stage::kRobot)) check_cell(result.input.mesh, result.repaired_report.closed, options.cell);
+  RobotOptions robot_options = options.robot;
+  robot_options.part_closed = result.repaired_report.closed;
+  if (options.runs(Stage::kRobot)) check_cell(result.input.mesh, options.cell, robot_options);
   const bool robot = options.runs(Stage::kRobot);
   const bool tour = robot || options.runs(Stage::kTour), view = robot || options.runs(Stage::kView);
   std::optional<RayCaster> caster;  // the part, for the coverage that the jets deliver
@@ -398,8 +400,9 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
   if (robot) {
     report_progress(progress, "robot", 0.0);
     Stopwatch watch;
-    result.robot = plan_robot(result.input.mesh, result.repaired_report.closed, *result.view, *result.tour, options.cell,
-                              [&](double f) { report_progress(progress, "robot", f); });
+    if (!caster) caster.emplace(result.input.mesh);
+    result.robot = plan_robot(result.input.mesh, *result.view, *result.tour, options.cell, robot_options,
+                              [&](double f) { report_progress(progress, "robot", f); }, &*caster);
     result.timings.push_back({"robot", watch.seconds()});
     report_progress(progress, "robot", 1.0);
     // What the program really blows: the executed viewpoints, with the rays
@@ -469,7 +472,7 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
     const ViewResult& v = *result.view;
     const ViewOptions view = view_options(options);
     Json viewpoints = viewpoints_to_json(v, view);
-    if (result.robot) add_robot_to_viewpoints(viewpoints, *result.robot);
+    if (result.robot) add_robot_to_viewpoints(viewpoints, *result.robot, options.cell);
     write_file_atomic(out_dir / "viewpoints.json", dump_json(viewpoints));
     write_file_atomic(out_dir / "viewpoints.ply", viewpoints_ply(v));
     report["parameters"]["view"] = {{"standoff_m", view.standoff_m},
@@ -518,16 +521,16 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
   if (result.robot) {
     const RobotPlan& r = *result.robot;
     write_file_atomic(out_dir / "trajectory.json", dump_json(trajectory_to_json(r, options.cell)));
-    write_file_atomic(out_dir / "trajectory.csv", trajectory_csv(r));
-    write_file_atomic(out_dir / "toolpath.yaml", toolpath_yaml(r));
+    write_file_atomic(out_dir / "trajectory.csv", trajectory_csv(r, options.cell));
+    write_file_atomic(out_dir / "toolpath.yaml", toolpath_yaml(r, options.cell));
     report["parameters"]["robot"] = {{"cell", options.cell.source.empty() ? std::string("default") : options.cell.source.string()},
                                      {"robot", options.cell.robot.name},
-                                     {"theta_r_rad", options.cell.theta_r_rad},
-                                     {"rotation_steps", options.cell.rotation_steps},
+                                     {"theta_r_rad", options.robot.theta_r_rad},
+                                     {"rotation_steps", options.robot.rotation_steps},
                                      {"dwell_s", options.cell.dwell_s},
                                      {"speed_scale", options.cell.speed_scale},
                                      {"collision_margin_m", options.cell.collision_margin_m},
-                                     {"check_step_rad", options.cell.check_step_rad}};
+                                     {"check_step_rad", options.robot.check_step_rad}};
     report["robot"] = robot_report(r, options.cell);
   }
   report["metrics"] = summary_metrics(result, options);

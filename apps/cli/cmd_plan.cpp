@@ -6,6 +6,7 @@
 #include "coverpath/core/exceptions.h"
 #include "coverpath/io/artifacts.h"
 #include "coverpath/pipeline.h"
+#include "coverpath/robot/robot_io.h"
 
 #include <spdlog/spdlog.h>
 
@@ -141,7 +142,11 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
       use_coverage_method(options, parse_coverage_method(args->coverage_method));
     }
     if (command->count("--metric") > 0) options.segment.metric = parse_metric(args->segment.metric);
-    if (robot && !args->cell_file.empty()) options.cell = read_cell(args->cell_file);
+    if (robot && !args->cell_file.empty()) {
+      CellFile file = read_cell_file(args->cell_file);
+      options.cell = std::move(file.cell);
+      options.robot = file.robot;
+    }
     options.segmentation_file = args->segmentation_file;
     options.tour.closed = !args->open;
     if (!args->start.empty()) {
@@ -210,6 +215,17 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                     options.cell.robot.name.c_str(), static_cast<long long>(r.reachable),
                     static_cast<long long>(r.corrected), static_cast<long long>(r.unrecoverable), r.execution_s,
                     r.seconds, static_cast<long long>(r.collision_checks));
+        if (uses_setups(options.cell)) {
+          std::printf("  setups: %zu", r.setups.size());
+          if (r.choice) {
+            std::printf(" of %zu weighed (%.2f s), reaching %d of the %d viewpoints any of them reaches",
+                        r.choice->candidates.size(), r.choice->seconds, r.choice->reached, r.choice->reachable_by_any);
+          }
+          std::printf("\n");
+          for (const SetupPlan& s : r.setups) {
+            std::printf("    %s %zu viewpoints, %.1f s.\n", s.instruction.c_str(), s.order.size(), s.execution_s);
+          }
+        }
       }
       if (result.coverage) {
         std::printf("  coverage: %.1f %% within r_c of a generator (overlap %.1f %%)", result.coverage->coverage_pct,

@@ -68,7 +68,8 @@ struct PlanOptions {
   std::filesystem::path segmentation_file;
   TourOptions tour;
   ViewOptions view;  //!< the cap angle and jet visibility; r_c and r_s come from `nozzle`
-  Cell cell = default_cell();  //!< the robot cell (read_cell for --cell)
+  Cell cell = default_cell();  //!< the robot cell (read_cell_file for --cell)
+  RobotOptions robot;          //!< the robot stage's planner settings (a cell file may set them); part_closed comes from the mesh
   std::set<Stage> stages = {Stage::kMesh, Stage::kSegment, Stage::kTour, Stage::kView, Stage::kRobot};
   bool runs(Stage stage) const { return stages.contains(stage); }
 };

@@ -179,27 +179,41 @@ Json robot_data(const RobotPlan& plan, const Cell& given_cell) {
   }
   Json obstacles = Json::array();
   for (const Obstacle& o : cell.obstacles) obstacles.push_back(obstacle_data(o));
-  std::vector<double> times, positions;
-  for (const auto& [t, s] : trajectory_points(plan)) {
-    times.push_back(t);
-    positions.insert(positions.end(), s.position.data(), s.position.data() + 6);
+  // One trajectory per setup, each with the part's pose in it; the page
+  // starts with the first.
+  Json setups = Json::array();
+  for (const SetupPlan& sp : plan.setups) {
+    std::vector<double> times, positions;
+    for (const auto& [t, s] : trajectory_points(sp)) {
+      times.push_back(t);
+      positions.insert(positions.end(), s.position.data(), s.position.data() + 6);
+    }
+    Json dwells = Json::array();
+    for (const TimedMove& m : sp.moves) {
+      if (m.viewpoint < 0) continue;
+      dwells.push_back({{"cluster", m.viewpoint},
+                        {"start_s", m.start_s},
+                        {"duration_s", m.duration_s},
+                        {"tcp", json_vec3(plan.viewpoints[m.viewpoint].tcp_in_base.translation())}});
+    }
+    setups.push_back({{"label", sp.setup.label},
+                      {"instruction", sp.instruction},
+                      {"part_pose", column_major(sp.part_pose)},
+                      {"execution_s", sp.execution_s},
+                      {"trajectory", {{"times", blob(times)}, {"positions", blob(positions)}}},
+                      {"dwells", std::move(dwells)}});
   }
-  Json dwells = Json::array();
-  for (const TimedMove& m : plan.moves) {
-    if (m.viewpoint < 0) continue;
-    dwells.push_back({{"cluster", m.viewpoint},
-                      {"start_s", m.start_s},
-                      {"duration_s", m.duration_s},
-                      {"tcp", json_vec3(plan.viewpoints[m.viewpoint].tcp_in_base.translation())}});
-  }
-  return {{"name", cell.robot.name},
-          {"dh", dh},
-          {"capsules", capsules},
-          {"tool", {{"length", cell.tool.length_m}, {"radius", cell.tool.radius_m}}},
-          {"obstacles", obstacles},
-          {"execution_s", plan.execution_s},
-          {"trajectory", {{"times", blob(times)}, {"positions", blob(positions)}}},
-          {"dwells", dwells}};
+  Json first = setups.front();
+  Json j = {{"name", cell.robot.name},
+            {"dh", dh},
+            {"capsules", capsules},
+            {"tool", {{"length", cell.tool.length_m}, {"radius", cell.tool.radius_m}}},
+            {"obstacles", obstacles},
+            {"execution_s", first["execution_s"]},
+            {"trajectory", first["trajectory"]},
+            {"dwells", first["dwells"]}};
+  if (uses_setups(given_cell)) j["setups"] = std::move(setups);
+  return j;
 }
 
 Json plot_data(const Segmentation& seg, CcvtMetric metric) {
@@ -257,7 +271,7 @@ Json plan_report_data(const PlanResult& result, const PlanOptions& options, cons
     return data;
   }
   data["mesh"] = mesh_data(mesh);
-  if (result.robot) data["part_pose"] = column_major(result.robot->part_pose);
+  if (result.robot) data["part_pose"] = column_major(result.robot->setups.front().part_pose);
   if (result.segmentation) {
     data["clusters"] = cluster_data(*result.segmentation);
     data["face_flags"] = blob(face_flags(result, options));

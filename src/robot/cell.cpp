@@ -218,7 +218,51 @@ Cell default_cell() {
   return cell;
 }
 
-Cell read_cell(const std::filesystem::path& path) {
+Cell Cell::in_setup(const Setup& setup) const {
+  Cell cell = *this;
+  cell.part_rpy_rad = setup.rpy_rad;
+  cell.part_position_m += setup.offset_m;
+  cell.setups.clear();
+  cell.setup_search.enabled = false;
+  return cell;
+}
+
+namespace {
+
+void read_setups(const std::filesystem::path& path, Reader& r, Cell& cell) {
+  if (r.has("setup_search")) {
+    Reader s(path, r.node("setup_search"), "setup_search.");
+    cell.setup_search.resting_poses = s.integer("resting_poses", cell.setup_search.resting_poses, 1, 64);
+    cell.setup_search.turns = s.integer("turns", cell.setup_search.turns, 1, 36);
+    cell.setup_search.max_setups = s.integer("max_setups", cell.setup_search.max_setups, 1, 16);
+    s.done();
+  }
+  if (!r.has("setups")) return;
+  const YAML::Node node = r.node("setups");
+  if (node.IsScalar() && node.as<std::string>() == "auto") {
+    cell.setup_search.enabled = true;
+    return;
+  }
+  if (!node.IsSequence() || node.size() == 0) {
+    r.fail("setups", "must be 'auto' or a non-empty list of {rpy: [r, p, y], offset: [x, y, z]}");
+  }
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const std::string prefix = "setups[" + std::to_string(i) + "].";
+    Reader s(path, node[i], prefix);
+    Setup setup;
+    setup.rpy_rad = s.vector<3>("rpy", cell.part_rpy_rad);
+    setup.offset_m = s.vector<3>("offset", Eigen::Vector3d::Zero());
+    setup.label = s.text("name", "setup " + std::to_string(i + 1) + " of the cell file");
+    s.done();
+    cell.setups.push_back(setup);
+  }
+}
+
+}  // namespace
+
+Cell read_cell(const std::filesystem::path& path) { return read_cell_file(path).cell; }
+
+CellFile read_cell_file(const std::filesystem::path& path) {
   YAML::Node root;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
@@ -229,9 +273,11 @@ Cell read_cell(const std::filesystem::path& path) {
   } catch (const YAML::Exception& e) {
     throw CellError(path.string() + ": not valid YAML (" + e.what() + "); see docs/robot.md for the cell format");
   }
-  Cell cell = default_cell();
+  CellFile file{default_cell(), RobotOptions{}};
+  Cell& cell = file.cell;
+  RobotOptions& robot = file.robot;
   cell.source = path;
-  if (root.IsNull()) return cell;  // an empty file: the defaults
+  if (root.IsNull()) return file;  // an empty file: the defaults
   Reader r(path, root, "");
   try {
     cell.robot = ur_model(r.text("robot", cell.robot.name));
@@ -273,22 +319,23 @@ Cell read_cell(const std::filesystem::path& path) {
   } else {
     for (Obstacle& o : cell.obstacles) o.pose = base.inverse() * o.pose;
   }
-  cell.theta_r_rad = r.number("theta_r", cell.theta_r_rad, 0.0, M_PI / 2, true);
-  cell.rotation_steps = r.integer("rotation_steps", cell.rotation_steps, 1, 360);
+  read_setups(path, r, cell);
+  robot.theta_r_rad = r.number("theta_r", robot.theta_r_rad, 0.0, M_PI / 2, true);
+  robot.rotation_steps = r.integer("rotation_steps", robot.rotation_steps, 1, 360);
   cell.dwell_s = r.number("dwell_s", cell.dwell_s, 0.0, 3600.0);
   cell.speed_scale = r.number("speed_scale", cell.speed_scale, 0.0, 1.0, true);
   cell.home = r.vector<6>("home", cell.home);
-  cell.check_step_rad = r.number("check_step_rad", cell.check_step_rad, 1e-4, 0.2);
-  cell.planner_time_s = r.number("planner_time_s", cell.planner_time_s, 0.01, 600.0);
-  cell.planner_range_rad = r.number("planner_range_rad", cell.planner_range_rad, 0.0, 10.0);
-  cell.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<int>(cell.seed), 0, 1 << 30));
+  robot.check_step_rad = r.number("check_step_rad", robot.check_step_rad, 1e-4, 0.2);
+  robot.planner_time_s = r.number("planner_time_s", robot.planner_time_s, 0.01, 600.0);
+  robot.planner_range_rad = r.number("planner_range_rad", robot.planner_range_rad, 0.0, 10.0);
+  robot.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<int>(robot.seed), 0, 1 << 30));
   r.done();
   for (int j = 0; j < 6; ++j) {
     if (cell.home[j] < cell.robot.lower[j] || cell.home[j] > cell.robot.upper[j]) {
       r.fail("home", "joint " + std::to_string(j + 1) + " is outside the arm's limits");
     }
   }
-  return cell;
+  return file;
 }
 
 }  // namespace coverpath

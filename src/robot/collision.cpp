@@ -157,11 +157,11 @@ struct CollisionChecker::Impl {
   }
 };
 
-CollisionChecker::CollisionChecker(const Cell& cell, const TriMesh& part, bool part_closed)
+CollisionChecker::CollisionChecker(const Cell& cell, const TriMesh& part, const RobotOptions& options)
     : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.robot = cell.robot;
-  s.step = cell.check_step_rad;
+  s.step = options.check_step_rad;
   s.request.gjk_solver_type = fcl::GST_INDEP;  // libccd's GJK has known hangs
   const double margin = cell.collision_margin_m;
   int chain = 0;
@@ -189,7 +189,7 @@ CollisionChecker::CollisionChecker(const Cell& cell, const TriMesh& part, bool p
   // FCL's own BVH of the part, for the nozzle's flat ends only (see hits_part).
   s.world.emplace_back("part", fcl::CollisionObjectd(mesh_bvh(part, "the part"), fcl::Transform3d::Identity()));
   s.rays.emplace(part);
-  s.part_closed = part_closed;
+  s.part_closed = options.part_closed;
   s.part_box = part.bounding_box();
 }
 

@@ -1,5 +1,7 @@
 #include "coverpath/robot/robot_io.h"
 
+#include "coverpath/robot/setups.h"
+
 #include <cstdio>
 
 namespace coverpath {
@@ -12,6 +14,53 @@ Json pose_json(const Eigen::Isometry3d& t) {
   return {{"position", json_vec3(t.translation())}, {"quaternion_xyzw", Json::array({q.x(), q.y(), q.z(), q.w()})}};
 }
 
+Json transitions_json(const TransitionCounts& t) {
+  return {{"straight", t.straight}, {"detour", t.planned},           {"failed", t.failed},
+          {"ompl_runs", t.searched}, {"ompl_time_limited", t.time_limited}, {"ompl_seconds", t.search_seconds}};
+}
+
+// One setup's trajectory_msgs/JointTrajectory, with its dwells.
+Json trajectory_json(const SetupPlan& setup, const Cell& cell) {
+  Json j;
+  j["header"] = {{"frame_id", "base"}};
+  j["joint_names"] = ur_joint_names();
+  Json points = Json::array();
+  for (const auto& [t, s] : trajectory_points(setup)) {
+    points.push_back({{"positions", joints_json(s.position)},
+                      {"velocities", joints_json(s.velocity)},
+                      {"accelerations", joints_json(s.acceleration)},
+                      {"time_from_start", t}});
+  }
+  j["points"] = std::move(points);
+  j["robot"] = cell.robot.name;
+  j["duration_s"] = setup.execution_s;
+  Json dwells = Json::array();
+  for (const TimedMove& m : setup.moves) {
+    if (m.viewpoint >= 0) dwells.push_back({{"cluster", m.viewpoint}, {"start_s", m.start_s}, {"duration_s", m.duration_s}});
+  }
+  j["dwells"] = std::move(dwells);
+  return j;
+}
+
+std::string toolpath_poses(const SetupPlan& setup, const RobotPlan& plan, const char* indent) {
+  std::string out;
+  char buffer[256];
+  for (const std::int32_t c : setup.order) {
+    const Eigen::Isometry3d& t = plan.viewpoints[static_cast<std::size_t>(c)].tcp_in_base;
+    const Eigen::Quaterniond q(t.linear());
+    std::snprintf(buffer, sizeof buffer, "%s- {cluster: %d, pose: [%.9f, %.9f, %.9f, %.9f, %.9f, %.9f, %.9f]}\n", indent,
+                  c, t.translation().x(), t.translation().y(), t.translation().z(), q.w(), q.x(), q.y(), q.z());
+    out += buffer;
+  }
+  return out;
+}
+
+std::string yaml_quoted(const std::string& text) {
+  std::string out = "\"";
+  for (const char ch : text) out += ch == '"' ? std::string("\\\"") : ch == '\\' ? std::string("\\\\") : std::string(1, ch);
+  return out + "\"";
+}
+
 }  // namespace
 
 const std::array<const char*, 6>& ur_joint_names() {
@@ -20,74 +69,88 @@ const std::array<const char*, 6>& ur_joint_names() {
   return names;
 }
 
-std::vector<TrajectoryPoint> trajectory_points(const RobotPlan& plan) {
+bool uses_setups(const Cell& cell) { return !cell.setups.empty() || cell.setup_search.enabled; }
+
+std::vector<TrajectoryPoint> trajectory_points(const SetupPlan& setup) {
   std::vector<TrajectoryPoint> points;
-  for (const double t : sample_times(plan.moves, kTrajectoryPointGapS)) points.push_back({t, sample(plan.moves, t)});
+  for (const double t : sample_times(setup.moves, kTrajectoryPointGapS)) points.push_back({t, sample(setup.moves, t)});
   return points;
 }
 
 Json trajectory_to_json(const RobotPlan& plan, const Cell& cell) {
+  if (!uses_setups(cell)) return trajectory_json(plan.setups.front(), cell);
   Json j;
-  j["header"] = {{"frame_id", "base"}};
-  j["joint_names"] = ur_joint_names();
-  Json points = Json::array();
-  for (const auto& [t, s] : trajectory_points(plan)) {
-    points.push_back({{"positions", joints_json(s.position)},
-                      {"velocities", joints_json(s.velocity)},
-                      {"accelerations", joints_json(s.acceleration)},
-                      {"time_from_start", t}});
-  }
-  j["points"] = std::move(points);
   j["robot"] = cell.robot.name;
   j["duration_s"] = plan.execution_s;
-  Json dwells = Json::array();
-  for (const TimedMove& m : plan.moves) {
-    if (m.viewpoint >= 0) dwells.push_back({{"cluster", m.viewpoint}, {"start_s", m.start_s}, {"duration_s", m.duration_s}});
+  Json setups = Json::array();
+  for (std::size_t s = 0; s < plan.setups.size(); ++s) {
+    const SetupPlan& sp = plan.setups[s];
+    setups.push_back({{"setup", s},
+                      {"label", sp.setup.label},
+                      {"instruction", sp.instruction},
+                      {"part_pose_in_base", pose_json(sp.part_pose)},
+                      {"trajectory", trajectory_json(sp, cell)}});
   }
-  j["dwells"] = std::move(dwells);
+  j["setups"] = std::move(setups);
   return j;
 }
 
-std::string trajectory_csv(const RobotPlan& plan) {
-  std::string out = "time_s";
+std::string trajectory_csv(const RobotPlan& plan, const Cell& cell) {
+  const bool several = uses_setups(cell);
+  std::string out = several ? "setup,time_s" : "time_s";
   for (const char* name : ur_joint_names()) out += std::string(",") + name;
   out += "\n";
   char buffer[64];
-  for (const auto& [t, s] : trajectory_points(plan)) {
-    std::snprintf(buffer, sizeof buffer, "%.6f", t);
-    out += buffer;
-    for (int k = 0; k < 6; ++k) {
-      std::snprintf(buffer, sizeof buffer, ",%.9f", s.position[k]);
+  for (std::size_t setup = 0; setup < plan.setups.size(); ++setup) {
+    for (const auto& [t, s] : trajectory_points(plan.setups[setup])) {
+      if (several) out += std::to_string(setup) + ",";
+      std::snprintf(buffer, sizeof buffer, "%.6f", t);
       out += buffer;
+      for (int k = 0; k < 6; ++k) {
+        std::snprintf(buffer, sizeof buffer, ",%.9f", s.position[k]);
+        out += buffer;
+      }
+      out += "\n";
     }
-    out += "\n";
   }
   return out;
 }
 
-std::string toolpath_yaml(const RobotPlan& plan) {
+std::string toolpath_yaml(const RobotPlan& plan, const Cell& cell) {
+  if (!uses_setups(cell)) {
+    return "# coverpath toolpath.yaml: TCP poses at the viewpoints in execution order,\n"
+           "# in the robot base frame: x y z (m) qw qx qy qz.\n"
+           "frame_id: base\nposes:\n" +
+           toolpath_poses(plan.setups.front(), plan, "  ");
+  }
   std::string out =
-      "# coverpath toolpath.yaml: TCP poses at the viewpoints in execution order,\n"
-      "# in the robot base frame: x y z (m) qw qx qy qz.\n"
-      "frame_id: base\nposes:\n";
+      "# coverpath toolpath.yaml: per setup, the operator's instruction, the part's\n"
+      "# pose and the TCP poses at its viewpoints in execution order, in the robot\n"
+      "# base frame: x y z (m) qw qx qy qz.\n"
+      "frame_id: base\nsetups:\n";
   char buffer[256];
-  for (const std::int32_t c : plan.order) {
-    const Eigen::Isometry3d& t = plan.viewpoints[c].tcp_in_base;
-    const Eigen::Quaterniond q(t.linear());
-    std::snprintf(buffer, sizeof buffer, "  - {cluster: %d, pose: [%.9f, %.9f, %.9f, %.9f, %.9f, %.9f, %.9f]}\n", c,
-                  t.translation().x(), t.translation().y(), t.translation().z(), q.w(), q.x(), q.y(), q.z());
+  for (std::size_t s = 0; s < plan.setups.size(); ++s) {
+    const SetupPlan& sp = plan.setups[s];
+    const Eigen::Quaterniond q(sp.part_pose.linear());
+    const Eigen::Vector3d& p = sp.part_pose.translation();
+    out += "  - setup: " + std::to_string(s) + "\n    instruction: " + yaml_quoted(sp.instruction) + "\n";
+    std::snprintf(buffer, sizeof buffer, "    part_pose: [%.9f, %.9f, %.9f, %.9f, %.9f, %.9f, %.9f]\n", p.x(), p.y(), p.z(),
+                  q.w(), q.x(), q.y(), q.z());
     out += buffer;
+    out += sp.order.empty() ? "    poses: []\n" : "    poses:\n" + toolpath_poses(sp, plan, "      ");
   }
   return out;
 }
 
-void add_robot_to_viewpoints(Json& viewpoints, const RobotPlan& plan) {
+void add_robot_to_viewpoints(Json& viewpoints, const RobotPlan& plan, const Cell& cell) {
+  const bool several = uses_setups(cell);
   for (auto& v : viewpoints["viewpoints"]) {
     const RobotViewpoint& r = plan.viewpoints[v["cluster"].get<std::size_t>()];
     // The robot's verdict replaces the view stage's, which stays as view_status.
     v["view_status"] = v["status"];
     v["status"] = to_string(r.status);
     if (r.status != RobotStatus::kUnrecoverable) {
+      if (several) v["setup"] = r.setup;
       v["chosen_direction"] = json_vec3(r.chosen_direction);
       v["chosen_position"] = json_vec3(r.chosen_position);
       v["chosen_candidate"] = r.candidate;
@@ -103,25 +166,69 @@ void add_robot_to_viewpoints(Json& viewpoints, const RobotPlan& plan) {
 }
 
 Json robot_report(const RobotPlan& plan, const Cell& cell) {
-  return {{"robot", cell.robot.name},
-          {"cell", cell.source.empty() ? std::string("default") : cell.source.string()},
-          {"part_pose_in_base", pose_json(plan.part_pose)},
-          {"reachable", plan.reachable},
-          {"corrected", plan.corrected},
-          {"unrecoverable", plan.unrecoverable},
-          {"kept_viewpoints", plan.order.size()},
-          {"transitions", {{"straight", plan.transitions_straight}, {"detour", plan.transitions_planned},
-                           {"failed", plan.transitions_failed}, {"ompl_runs", plan.transitions_searched},
-                           {"ompl_time_limited", plan.searches_time_limited},
-                           {"ompl_seconds", plan.seconds_search}}},
-          {"sequence_cost_s", plan.dp_cost_s},
-          {"execution_s", plan.execution_s},
-          {"collision_checks", plan.collision_checks},
-          {"collision_seconds", plan.collision_seconds},
-          {"checks_per_second", plan.collision_seconds > 0 ? plan.collision_checks / plan.collision_seconds : 0.0},
-          {"planning_seconds", {{"configurations", plan.seconds_configurations}, {"sequence", plan.seconds_sequence},
-                                {"transitions", plan.seconds_transitions}, {"total", plan.seconds}}},
-          {"warnings", plan.warnings}};
+  Json j = {{"robot", cell.robot.name},
+            {"cell", cell.source.empty() ? std::string("default") : cell.source.string()},
+            {"part_pose_in_base", pose_json(plan.setups.front().part_pose)},
+            {"reachable", plan.reachable},
+            {"corrected", plan.corrected},
+            {"unrecoverable", plan.unrecoverable},
+            {"kept_viewpoints", plan.order.size()},
+            {"transitions", transitions_json(plan.transitions)},
+            {"sequence_cost_s", plan.dp_cost_s},
+            {"execution_s", plan.execution_s},
+            {"collision_checks", plan.collision_checks},
+            {"collision_seconds", plan.collision_seconds},
+            {"checks_per_second", plan.collision_seconds > 0 ? plan.collision_checks / plan.collision_seconds : 0.0},
+            {"planning_seconds", {{"configurations", plan.seconds_configurations}, {"sequence", plan.seconds_sequence},
+                                  {"transitions", plan.seconds_transitions}, {"total", plan.seconds}}},
+            {"warnings", plan.warnings}};
+  if (!uses_setups(cell)) return j;
+  j["planning_seconds"]["setups"] = plan.seconds_setups;
+  Json setups = Json::array();
+  for (std::size_t s = 0; s < plan.setups.size(); ++s) {
+    const SetupPlan& sp = plan.setups[s];
+    std::int64_t reachable = 0, corrected = 0;
+    for (const RobotViewpoint& r : plan.viewpoints) {
+      if (r.setup != static_cast<std::int32_t>(s)) continue;
+      reachable += r.status == RobotStatus::kReachable;
+      corrected += r.status == RobotStatus::kCorrected;
+    }
+    setups.push_back({{"setup", s},
+                      {"label", sp.setup.label},
+                      {"rpy_rad", json_vec3(sp.setup.rpy_rad)},
+                      {"offset_m", json_vec3(sp.setup.offset_m)},
+                      {"tipping_angle_rad", sp.setup.tipping_angle_rad},
+                      {"instruction", sp.instruction},
+                      {"part_pose_in_base", pose_json(sp.part_pose)},
+                      {"rotation_from_previous_rpy_rad", json_vec3(rpy_of(sp.relative_rotation))},
+                      {"reachable", reachable},
+                      {"corrected", corrected},
+                      {"kept_viewpoints", sp.order.size()},
+                      {"transitions", transitions_json(sp.transitions)},
+                      {"sequence_cost_s", sp.dp_cost_s},
+                      {"execution_s", sp.execution_s},
+                      {"planning_seconds", {{"configurations", sp.seconds_configurations},
+                                            {"sequence", sp.seconds_sequence},
+                                            {"transitions", sp.seconds_transitions}}}});
+  }
+  j["setups"] = std::move(setups);
+  if (plan.choice) {
+    Json candidates = Json::array();
+    for (const SetupCandidate& c : plan.choice->candidates) {
+      candidates.push_back({{"label", c.setup.label},
+                            {"rpy_rad", json_vec3(c.setup.rpy_rad)},
+                            {"reached", c.reached},
+                            {"correction_rad", c.correction_rad},
+                            {"chosen", c.chosen},
+                            {"rejected", c.rejected}});
+    }
+    j["setup_choice"] = {{"auto", cell.setup_search.enabled},
+                         {"candidates", std::move(candidates)},
+                         {"reachable_by_any", plan.choice->reachable_by_any},
+                         {"reached", plan.choice->reached},
+                         {"seconds", plan.choice->seconds}};
+  }
+  return j;
 }
 
 }  // namespace coverpath

@@ -102,4 +102,28 @@ std::vector<double> sample_times(const std::vector<TimedMove>& moves, double max
   return times;
 }
 
+std::vector<TimedMove> time_program(const std::vector<std::vector<Joints>>& legs,
+                                    const std::vector<std::int32_t>& viewpoints, const Joints& max_velocity,
+                                    const Joints& max_acceleration, double dwell_s) {
+  std::vector<TimedMove> moves;
+  double t = 0.0;
+  for (std::size_t leg = 0; leg < legs.size(); ++leg) {
+    for (std::size_t w = 1; w < legs[leg].size(); ++w) {
+      TimedMove move = time_move(legs[leg][w - 1], legs[leg][w], max_velocity, max_acceleration, t);
+      t += move.duration_s;
+      moves.push_back(move);
+    }
+    if (leg < viewpoints.size()) {
+      TimedMove dwell;
+      dwell.from = dwell.to = legs[leg].back();
+      dwell.start_s = t;
+      dwell.duration_s = dwell_s;
+      dwell.viewpoint = viewpoints[leg];
+      t += dwell_s;
+      moves.push_back(dwell);
+    }
+  }
+  return moves;
+}
+
 }  // namespace coverpath

@@ -35,28 +35,44 @@ Eigen::Matrix3d frame_with_z(const Eigen::Vector3d& z) {
   return r;
 }
 
-ViewRay check_view(const RayCaster& caster, const CandidateRays& candidates, const Eigen::Vector3d& point,
-                   const Eigen::Vector3d& face_normal, const Eigen::Vector3d& ray, double standoff_m,
-                   double offset_m) {
+bool visit_clear_rays(const RayCaster& caster, const CandidateRays& candidates, const Eigen::Vector3d& point,
+                      const Eigen::Vector3d& face_normal, const Eigen::Vector3d& ray, double standoff_m,
+                      double offset_m, double max_angle_rad, const std::function<bool(const ViewRay&)>& visit) {
   const Eigen::Vector3d from = point + offset_m * face_normal;
   const Eigen::Vector3d original = ray.normalized();
   ViewRay out;
   out.ray = original;
-  if (!caster.occluded(from, original, 0.0, standoff_m)) return out;
-  // AlignCR: the candidate set rotated so that c_1 lies along the blocked ray.
-  const Eigen::Matrix3d frame = frame_with_z(original);
+  if (!caster.occluded(from, original, 0.0, standoff_m) && visit(out)) return true;
+  // AlignCR: the candidate set rotated so that c_1 lies along the original ray.
+  const Eigen::Matrix3d frame = frame_with_z(ray);
   for (std::size_t k = 1; k < candidates.directions.size(); ++k) {
     const Eigen::Vector3d d = frame * candidates.directions[k];
-    if (!caster.occluded(from, d, 0.0, standoff_m)) {
-      out.status = ViewStatus::kCorrected;
-      out.ray = d;
-      out.candidate = static_cast<std::int32_t>(k);
-      out.angle_rad = std::acos(std::clamp(d.dot(original), -1.0, 1.0));
-      return out;
-    }
+    const double angle = std::acos(std::clamp(d.dot(original), -1.0, 1.0));
+    if (angle > max_angle_rad + 1e-12 || caster.occluded(from, d, 0.0, standoff_m)) continue;
+    out.status = ViewStatus::kCorrected;
+    out.ray = d;
+    out.candidate = static_cast<std::int32_t>(k);
+    out.angle_rad = angle;
+    if (visit(out)) return true;
   }
-  out.status = ViewStatus::kOccluded;
-  return out;
+  return false;
+}
+
+ViewRay check_view(const RayCaster& caster, const CandidateRays& candidates, const Eigen::Vector3d& point,
+                   const Eigen::Vector3d& face_normal, const Eigen::Vector3d& ray, double standoff_m,
+                   double offset_m) {
+  ViewRay first;
+  const bool clear = visit_clear_rays(caster, candidates, point, face_normal, ray, standoff_m, offset_m, M_PI,
+                                      [&](const ViewRay& r) {
+                                        first = r;
+                                        return true;
+                                      });
+  if (!clear) {
+    first = ViewRay{};
+    first.ray = ray.normalized();
+    first.status = ViewStatus::kOccluded;
+  }
+  return first;
 }
 
 void check_view_options(const ViewOptions& o) {

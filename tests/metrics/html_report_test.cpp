@@ -152,7 +152,7 @@ TEST_F(HtmlReport, RaysAndStatusesFollowTheRobotStage) {
   EXPECT_EQ(counts[2] + counts[3], robot.unrecoverable);
   // Every dwell of the trajectory is listed with the TCP the planner chose.
   std::size_t dwells = 0;
-  for (const TimedMove& m : robot.moves) dwells += m.viewpoint >= 0 ? 1 : 0;
+  for (const TimedMove& m : robot.setups.front().moves) dwells += m.viewpoint >= 0 ? 1 : 0;
   ASSERT_EQ(data["robot"]["dwells"].size(), dwells);
   EXPECT_EQ(data["robot"]["trajectory"]["positions"]["count"].get<std::size_t>(),
             6 * data["robot"]["trajectory"]["times"]["count"].get<std::size_t>());

@@ -18,6 +18,10 @@ namespace {
 
 // ---- cell file ---------------------------------------------------------
 
+// Planner settings for a watertight part and for an open one.
+const RobotOptions kClosed{.part_closed = true};
+const RobotOptions kOpen{};
+
 TEST(Cell, DefaultIsThePapersSetUp) {
   const Cell cell = default_cell();
   EXPECT_EQ(cell.robot.name, "ur3e");
@@ -25,7 +29,9 @@ TEST(Cell, DefaultIsThePapersSetUp) {
   ASSERT_EQ(cell.obstacles.size(), 1u);
   EXPECT_EQ(cell.obstacles[0].name, "table");
   EXPECT_NEAR(cell.obstacles[0].pose.translation().z() + 0.5 * cell.obstacles[0].size.z(), 0.0, 1e-15);
-  EXPECT_EQ(cell.rotation_steps, 12);
+  EXPECT_EQ(RobotOptions{}.rotation_steps, 12);
+  EXPECT_TRUE(cell.setups.empty());
+  EXPECT_FALSE(cell.setup_search.enabled);
   // The part's bounding-box bottom centre lands where the cell says.
   const TriMesh box = test::make_cube(2.0);
   const TriMesh moved(box.vertices().rowwise() + Eigen::RowVector3d(-1, -2, -3), box.faces());
@@ -56,7 +62,8 @@ TEST(Cell, ReadsEveryKeyAndNamesBadOnes) {
                    "obstacles:\n  - {name: wall, box: [0.02, 1, 1], xyz: [-0.4, 0, 0.5]}\n"
                    "  - {name: post, cylinder: {radius: 0.05, length: 0.3}, xyz: [0.3, -0.3, 0.15]}\n"
                    "theta_r: 0.9\nrotation_steps: 8\ndwell_s: 1.5\nspeed_scale: 0.5\nseed: 7\n");
-  const Cell cell = read_cell(dir / "cell.yaml");
+  const CellFile file = read_cell_file(dir / "cell.yaml");
+  const Cell& cell = file.cell;
   EXPECT_EQ(cell.robot.name, "ur5e");
   EXPECT_DOUBLE_EQ(cell.collision_margin_m, 0.01);
   EXPECT_FALSE(cell.holder);
@@ -65,7 +72,9 @@ TEST(Cell, ReadsEveryKeyAndNamesBadOnes) {
   // Obstacles are given in the world and kept in the base frame (base 0.1 m up).
   EXPECT_NEAR(cell.obstacles[0].pose.translation().z(), 0.4, 1e-15);
   EXPECT_EQ(cell.obstacles[1].shape, Obstacle::Shape::kCylinder);
-  EXPECT_EQ(cell.rotation_steps, 8);
+  EXPECT_EQ(file.robot.rotation_steps, 8);
+  EXPECT_DOUBLE_EQ(file.robot.theta_r_rad, 0.9);
+  EXPECT_EQ(file.robot.seed, 7u);
   EXPECT_DOUBLE_EQ(cell.speed_scale, 0.5);
 
   auto expect_error = [&](const std::string& text, const std::string& key) {
@@ -90,15 +99,21 @@ TEST(Cell, ReadsEveryKeyAndNamesBadOnes) {
 }
 
 TEST(Cell, TheExampleFileIsTheDefault) {
-  const Cell example = read_cell(std::filesystem::path(COVERPATH_SOURCE_DIR) / "examples" / "cell.yaml");
+  const CellFile file = read_cell_file(std::filesystem::path(COVERPATH_SOURCE_DIR) / "examples" / "cell.yaml");
+  const Cell& example = file.cell;
   const Cell d = default_cell();
+  const RobotOptions o;
   EXPECT_EQ(example.robot.name, d.robot.name);
   EXPECT_EQ(example.part_position_m, d.part_position_m);
   EXPECT_EQ(example.home, d.home);
-  EXPECT_DOUBLE_EQ(example.theta_r_rad, d.theta_r_rad);
-  EXPECT_DOUBLE_EQ(example.check_step_rad, d.check_step_rad);
-  EXPECT_DOUBLE_EQ(example.planner_range_rad, d.planner_range_rad);
-  EXPECT_EQ(example.rotation_steps, d.rotation_steps);
+  EXPECT_DOUBLE_EQ(file.robot.theta_r_rad, o.theta_r_rad);
+  EXPECT_DOUBLE_EQ(file.robot.check_step_rad, o.check_step_rad);
+  EXPECT_DOUBLE_EQ(file.robot.planner_range_rad, o.planner_range_rad);
+  EXPECT_DOUBLE_EQ(file.robot.planner_time_s, o.planner_time_s);
+  EXPECT_EQ(file.robot.rotation_steps, o.rotation_steps);
+  EXPECT_EQ(file.robot.seed, o.seed);
+  EXPECT_EQ(example.setups.size(), d.setups.size());
+  EXPECT_EQ(example.setup_search.enabled, d.setup_search.enabled);
   ASSERT_EQ(example.obstacles.size(), d.obstacles.size());
   EXPECT_TRUE(example.obstacles[0].pose.isApprox(d.obstacles[0].pose));
   EXPECT_EQ(example.obstacles[0].size, d.obstacles[0].size);
@@ -153,7 +168,7 @@ TEST(Collision, TableBoxPartAndInsideTests) {
   const TriMesh far = test::make_icosphere(1, 0.01);
   const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
   const Cell table = default_cell();
-  const CollisionChecker with_table(table, away, true);
+  const CollisionChecker with_table(table, away, kClosed);
   EXPECT_FALSE(with_table.in_collision(table.home)) << with_table.explain(table.home);
   // Shoulder lifted down through the table top.
   Joints down = table.home;
@@ -170,10 +185,10 @@ TEST(Collision, TableBoxPartAndInsideTests) {
   const TriMesh big = test::make_cube(4.0);
   const TriMesh around(big.vertices().rowwise() - Eigen::RowVector3d(2, 2, 2), big.faces());
   const Cell bare = bare_cell();
-  const CollisionChecker inside(bare, around, true);
+  const CollisionChecker inside(bare, around, kClosed);
   EXPECT_TRUE(inside.in_collision(bare.home));
   EXPECT_NE(inside.explain(bare.home).find("inside part"), std::string::npos) << inside.explain(bare.home);
-  const CollisionChecker open(bare, around, false);  // an open part has no inside
+  const CollisionChecker open(bare, around, kOpen);  // an open part has no inside
   EXPECT_FALSE(open.in_collision(bare.home));
   EXPECT_GT(inside.checks(), 0);
 }
@@ -206,7 +221,7 @@ TEST(Collision, TheMarginPadsEveryLinkAgainstObstacles) {
       probe.size = Eigen::Vector3d::Constant(0.004);
       probe.pose.translation() = mid + (link.radius + gap + 0.002) * out;
       cell.obstacles.push_back(probe);
-      const CollisionChecker checker(cell, away, true);
+      const CollisionChecker checker(cell, away, kClosed);
       const std::string hit = checker.explain(cell.home);
       if (gap < margin) {
         EXPECT_NE(hit.find("probe"), std::string::npos) << "gap " << gap << ": " << hit;
@@ -224,7 +239,7 @@ TEST(Collision, TheToolPretestNeverRejectsAFreeConfiguration) {
   const TriMesh ball = test::make_icosphere(3, 0.05);
   const TriMesh part(ball.vertices().rowwise() + Eigen::RowVector3d(0.25, 0.15, 0.10), ball.faces());
   const Cell cell = default_cell();
-  const CollisionChecker checker(cell, part, true);
+  const CollisionChecker checker(cell, part, kClosed);
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> u(-1, 1);
   int pretest_hits = 0, solutions = 0;
@@ -313,10 +328,10 @@ SmallRun small_run(double radius, int clusters) {
 }
 
 // Every move of the trajectory, re-checked 10× finer than the planner's step.
-void expect_dense_free(const RobotPlan& plan, const Cell& cell, const CollisionChecker& checker) {
-  for (const TimedMove& m : plan.moves) {
+void expect_dense_free(const std::vector<TimedMove>& moves, const Cell& cell, const CollisionChecker& checker) {
+  for (const TimedMove& m : moves) {
     const double span = (m.to - m.from).cwiseAbs().maxCoeff();
-    const int steps = std::max(1, static_cast<int>(std::ceil(span / (0.1 * cell.check_step_rad))));
+    const int steps = std::max(1, static_cast<int>(std::ceil(span / (0.1 * RobotOptions{}.check_step_rad))));
     for (int k = 0; k <= steps; ++k) {
       const Joints q = m.from + (m.to - m.from) * (static_cast<double>(k) / steps);
       ASSERT_FALSE(checker.in_collision(q)) << checker.explain(q) << " at t " << m.start_s;
@@ -331,41 +346,45 @@ void expect_dense_free(const RobotPlan& plan, const Cell& cell, const CollisionC
 TEST(RobotPlan, SmallBallEndToEndPassesTheDenseRecheck) {
   const SmallRun run = small_run(0.03, 24);
   const Cell cell = default_cell();
-  const RobotPlan plan = plan_robot(run.part, true, run.view, run.tour, cell);
+  const RobotPlan plan = plan_robot(run.part, run.view, run.tour, cell, kClosed);
   ASSERT_EQ(plan.viewpoints.size(), 24u);
+  ASSERT_EQ(plan.setups.size(), 1u);
+  const std::vector<TimedMove>& moves = plan.setups.front().moves;
+  const Eigen::Isometry3d& part_pose = plan.setups.front().part_pose;
   EXPECT_EQ(plan.reachable + plan.corrected + plan.unrecoverable, 24);
   EXPECT_GT(plan.reachable + plan.corrected, 12);  // a small ball in front of the arm
   EXPECT_EQ(static_cast<std::int64_t>(plan.order.size()), plan.reachable + plan.corrected);
   // A collision world of its own, to re-check independently of the planner.
   const PlacedPart placed = place_part(run.part, cell);
-  EXPECT_TRUE(placed.part_pose.isApprox(plan.part_pose));
+  EXPECT_TRUE(placed.part_pose.isApprox(part_pose));
   EXPECT_EQ(placed.cell.obstacles.size(), cell.obstacles.size() + 1);  // the holder
-  const CollisionChecker checker(placed.cell, placed.part_in_base, true);
-  expect_dense_free(plan, cell, checker);
+  const CollisionChecker checker(placed.cell, placed.part_in_base, kClosed);
+  expect_dense_free(moves, cell, checker);
   // Starts and ends at home; the dwell configuration reaches the planned pose.
-  EXPECT_NEAR((plan.moves.front().from - cell.home).norm(), 0.0, 1e-12);
-  EXPECT_NEAR((plan.moves.back().to - cell.home).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((moves.front().from - cell.home).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((moves.back().to - cell.home).norm(), 0.0, 1e-12);
   int dwells = 0;
-  for (const TimedMove& m : plan.moves) {
+  for (const TimedMove& m : moves) {
     if (m.viewpoint < 0) continue;
     ++dwells;
     const RobotViewpoint& r = plan.viewpoints[m.viewpoint];
     ASSERT_NE(r.status, RobotStatus::kUnrecoverable);
-    const JointState s = sample(plan.moves, m.start_s + 0.5 * m.duration_s);
+    const JointState s = sample(moves, m.start_s + 0.5 * m.duration_s);
     EXPECT_NEAR((s.position - r.configuration).norm(), 0.0, 1e-12);
     EXPECT_NEAR(s.velocity.norm(), 0.0, 1e-12);
     const Eigen::Isometry3d tcp = forward_kinematics(cell.robot, s.position) * Eigen::Translation3d(0, 0, cell.tool.length_m);
-    EXPECT_NEAR((tcp.translation() - plan.part_pose * r.chosen_position).norm(), 0.0, 1e-6);
-    EXPECT_NEAR((tcp.linear().col(2) - plan.part_pose.linear() * r.chosen_direction).norm(), 0.0, 1e-6);
-    EXPECT_LE(r.ray_angle_rad, cell.theta_r_rad + 1e-12);
+    EXPECT_NEAR((tcp.translation() - part_pose * r.chosen_position).norm(), 0.0, 1e-6);
+    EXPECT_NEAR((tcp.linear().col(2) - part_pose.linear() * r.chosen_direction).norm(), 0.0, 1e-6);
+    EXPECT_LE(r.ray_angle_rad, RobotOptions{}.theta_r_rad + 1e-12);
+    EXPECT_EQ(r.setup, 0);
     const Viewpoint& v = run.view.viewpoints[m.viewpoint];
     EXPECT_NEAR((r.chosen_position - v.surface_point).norm(), 0.05, 1e-9);  // r_s from the generator
   }
   EXPECT_EQ(dwells, static_cast<int>(plan.order.size()));
   // Speed and acceleration limits hold along the whole timed trajectory.
-  const double end = plan.moves.back().start_s + plan.moves.back().duration_s;
+  const double end = moves.back().start_s + moves.back().duration_s;
   for (double t = 0.0; t <= end; t += 0.002) {
-    const JointState s = sample(plan.moves, t);
+    const JointState s = sample(moves, t);
     for (int j = 0; j < 6; ++j) {
       ASSERT_LE(std::abs(s.velocity[j]), cell.robot.max_velocity[j] * cell.speed_scale * (1 + 1e-9)) << t;
       ASSERT_LE(std::abs(s.acceleration[j]), cell.robot.max_acceleration[j] * cell.speed_scale * (1 + 1e-9)) << t;
@@ -379,20 +398,20 @@ TEST(RobotPlan, SmallBallEndToEndPassesTheDenseRecheck) {
 TEST(RobotPlan, APartTheArmCannotClearIsRefusedUpFront) {
   const TriMesh huge = test::make_icosphere(2, 0.6);  // 1.2 m across, through the arm
   try {
-    check_cell(huge, true, default_cell());
+    check_cell(huge, default_cell(), kClosed);
     ADD_FAILURE() << "accepted";
   } catch (const CellError& e) {
     EXPECT_NE(std::string(e.what()).find("home"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("--units"), std::string::npos) << e.what();
   }
-  EXPECT_NO_THROW(check_cell(test::make_icosphere(2, 0.03), true, default_cell()));
+  EXPECT_NO_THROW(check_cell(test::make_icosphere(2, 0.03), default_cell(), kClosed));
 }
 
 TEST(RobotPlan, OutOfReachViewpointsAreUnrecoverableNotACrash) {
   const SmallRun run = small_run(0.03, 12);
   Cell cell = default_cell();
   cell.part_position_m = Eigen::Vector3d(-1.5, 0.0, 0.1);  // behind the arm, far beyond its reach
-  const RobotPlan plan = plan_robot(run.part, true, run.view, run.tour, cell);
+  const RobotPlan plan = plan_robot(run.part, run.view, run.tour, cell, kClosed);
   EXPECT_EQ(plan.unrecoverable, 12);
   EXPECT_TRUE(plan.order.empty());
   for (const RobotViewpoint& r : plan.viewpoints) EXPECT_NE(r.reason.find("reach"), std::string::npos) << r.reason;
@@ -412,7 +431,7 @@ TEST(RobotPlan, TheRetractDetourBacksTheToolOffAlongItsAxis) {
   wall.size = Eigen::Vector3d(0.01, 0.30, 0.15);
   wall.pose.translation() = Eigen::Vector3d(0.25, 0.10, 0.075);
   cell.obstacles.push_back(wall);
-  const CollisionChecker checker(cell, away, false);
+  const CollisionChecker checker(cell, away, kOpen);
   // The configuration closest to home whose tip is at `tip`, jet straight down.
   auto pointing_down_at = [&](const Eigen::Vector3d& tip) {
     Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
@@ -429,7 +448,7 @@ TEST(RobotPlan, TheRetractDetourBacksTheToolOffAlongItsAxis) {
   const std::optional<Joints> a = pointing_down_at({0.15, 0.10, 0.10}), b = pointing_down_at({0.35, 0.10, 0.10});
   ASSERT_TRUE(a && b);
   ASSERT_FALSE(checker.motion_free(*a, *b)) << "the wall should block the straight move";
-  const Transition t = plan_transition(checker, cell, *a, *b);
+  const Transition t = plan_transition(checker, cell, kOpen, *a, *b);
   ASSERT_TRUE(t.found);
   EXPECT_FALSE(t.searched) << "the retract detour should do without a search";
   ASSERT_EQ(t.waypoints.size(), 4u);  // a, a backed off, b backed off, b
@@ -457,38 +476,38 @@ TEST(RobotPlan, AnObstacleInTheWayForcesADetourThatPassesTheRecheck) {
   box.size = Eigen::Vector3d(0.08, 0.08, 0.08);
   box.pose.translation() = joint_frames(cell.robot, mid)[4].translation();
   cell.obstacles.push_back(box);
-  const CollisionChecker checker(cell, away, false);
+  const CollisionChecker checker(cell, away, kOpen);
   ASSERT_FALSE(checker.in_collision(a)) << checker.explain(a);
   ASSERT_FALSE(checker.in_collision(b)) << checker.explain(b);
   ASSERT_TRUE(checker.in_collision(mid));
   EXPECT_FALSE(checker.motion_free(a, b));
-  const Transition t = plan_transition(checker, cell, a, b);
+  const Transition t = plan_transition(checker, cell, kOpen, a, b);
   ASSERT_TRUE(t.found);
   EXPECT_TRUE(t.planned);
   ASSERT_GE(t.waypoints.size(), 3u);
   EXPECT_NEAR((t.waypoints.front() - a).norm(), 0.0, 1e-12);
   EXPECT_NEAR((t.waypoints.back() - b).norm(), 0.0, 1e-12);
   auto recheck = [&](const Transition& tr) {
-    RobotPlan plan;
+    std::vector<TimedMove> moves;
     double at = 0.0;
     for (std::size_t k = 1; k < tr.waypoints.size(); ++k) {
-      plan.moves.push_back(time_move(tr.waypoints[k - 1], tr.waypoints[k], cell.robot.max_velocity,
-                                     cell.robot.max_acceleration, at));
-      at += plan.moves.back().duration_s;
+      moves.push_back(time_move(tr.waypoints[k - 1], tr.waypoints[k], cell.robot.max_velocity,
+                                cell.robot.max_acceleration, at));
+      at += moves.back().duration_s;
     }
-    expect_dense_free(plan, cell, checker);
+    expect_dense_free(moves, cell, checker);
   };
   recheck(t);
   // OMPL itself, on the same blocked move: found, reproducible for a seed,
   // and clear when re-checked 10× finer.
-  const Transition searched = searched_transition(checker, cell, a, b, 11);
+  const Transition searched = searched_transition(checker, cell, kOpen, a, b, 11);
   ASSERT_TRUE(searched.found);
   EXPECT_TRUE(searched.searched);
   ASSERT_GE(searched.waypoints.size(), 3u);
   EXPECT_NEAR((searched.waypoints.front() - a).norm(), 0.0, 1e-12);
   EXPECT_NEAR((searched.waypoints.back() - b).norm(), 0.0, 1e-12);
   recheck(searched);
-  const Transition again = searched_transition(checker, cell, a, b, 11);
+  const Transition again = searched_transition(checker, cell, kOpen, a, b, 11);
   ASSERT_EQ(again.waypoints.size(), searched.waypoints.size());
   for (std::size_t k = 0; k < again.waypoints.size(); ++k) EXPECT_EQ(again.waypoints[k], searched.waypoints[k]);
 }

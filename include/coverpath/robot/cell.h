@@ -8,6 +8,7 @@
 
 #include "coverpath/core/tri_mesh.h"
 #include "coverpath/robot/kinematics.h"
+#include "coverpath/robot/robot_options.h"
 
 #include <Eigen/Geometry>
 
@@ -46,6 +47,27 @@ struct Tool {
   double radius_m = 0.01;
 };
 
+//! One pose of the part on its holder.
+struct Setup {
+  Eigen::Vector3d rpy_rad = Eigen::Vector3d::Zero();   //!< the part's rotation (in place of part.rpy)
+  Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();  //!< added to part.position
+  //! How it came about, for the operator: "as the cell places it", or the
+  //! resting side and the turn about the vertical that `auto` chose.
+  std::string label;
+  double tipping_angle_rad = 0.0;  //!< `auto`: how far the part tilts before it tips over (0: not a resting pose)
+};
+
+//! `setups: auto`: the candidates are the cell's own placement and the
+//! part's most stable resting poses, each turned about the vertical; the
+//! planner keeps the fewest that together reach every viewpoint any of them
+//! reaches (docs/robot.md).
+struct SetupSearch {
+  bool enabled = false;
+  int resting_poses = 6;  //!< the most stable resting poses tried
+  int turns = 4;          //!< turns about the vertical per resting pose (360°/turns apart)
+  int max_setups = 3;     //!< at most this many are kept
+};
+
 struct Cell {
   std::filesystem::path source;  //!< the file it was read from (empty: the default)
   UrModel robot = ur_model("ur3e");
@@ -61,36 +83,37 @@ struct Cell {
   Eigen::Vector2d holder_size_m{0.04, 0.04};
   Tool tool;
   std::vector<Obstacle> obstacles;  //!< default: a table top whose surface is z = 0
-  double theta_r_rad = 1.0471975511965976;  //!< largest angle between a used ray and the proxy normal
-  int rotation_steps = 12;                  //!< I in eq. 9
   double dwell_s = 0.5;
   double speed_scale = 1.0;  //!< (0, 1]: scales the velocity and acceleration limits
   Joints home = (Joints() << 0.0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966,
                  -1.5707963267948966, 0.0).finished();
-  double check_step_rad = 0.0174532925199433;  //!< collision checks along motions: at most 1° per joint
-  //! Wall-time safety net per OMPL search. A search ends by its budget of
-  //! collision checks, the same on every machine; this net only stops one
-  //! on a machine so slow or busy that the budget takes longer, and the plan
-  //! then warns that it may differ between runs.
-  double planner_time_s = 30.0;
-  //! OMPL's RRTConnect range: the longest motion one step of a search tries.
-  //! Its own default (a fifth of the joint space's diagonal, 6 rad for a
-  //! UR) rarely fits between the part and the table; searches that get in
-  //! and out of a tight corner need steps this short. 0: OMPL's default.
-  double planner_range_rad = 1.5;
-  std::uint64_t seed = 1;
+  //! The poses of the part on its holder, one after another: the operator
+  //! turns the part between them, and each gets its own trajectory. Empty:
+  //! one setup, as `part_rpy_rad` and `part_position_m` say.
+  std::vector<Setup> setups;
+  SetupSearch setup_search;  //!< `setups: auto`: the planner chooses them
 
   //! The part's frame → robot base frame: the part rotated by part_rpy_rad,
   //! the bounding box of the rotated part's bottom centre at part_position_m.
   Eigen::Isometry3d part_pose(const TriMesh& part) const;
+  //! This cell with the part as `setup` places it (and no setups of its own).
+  Cell in_setup(const Setup& setup) const;
 };
 
 //! The cell of §III-B with a table (a 1.2 × 1.2 × 0.05 m slab under z = 0).
 Cell default_cell();
 
+//! A cell file: the physical cell and the planner's settings it may carry.
+struct CellFile {
+  Cell cell;
+  RobotOptions robot;
+};
+
 //! Reads a YAML cell file over the defaults (every key optional). Throws
 //! CellError naming the file and key for a missing file, bad YAML, an unknown
 //! key or a bad value. Mesh obstacles are read with read_mesh.
+CellFile read_cell_file(const std::filesystem::path& path);
+//! read_cell_file's cell alone.
 Cell read_cell(const std::filesystem::path& path);
 
 }  // namespace coverpath

@@ -18,9 +18,10 @@ namespace coverpath {
 
 class CollisionChecker {
  public:
-  //! `part` is in the robot base frame. `part_closed`: the part is
-  //! watertight, so the inside test applies. Throws Error on FCL failure.
-  CollisionChecker(const Cell& cell, const TriMesh& part, bool part_closed);
+  //! `part` is in the robot base frame. The options' `part_closed` turns
+  //! the inside test on, and `check_step_rad` spaces the checks along a
+  //! motion. Throws Error on FCL failure.
+  CollisionChecker(const Cell& cell, const TriMesh& part, const RobotOptions& options);
   ~CollisionChecker();
   CollisionChecker(const CollisionChecker&) = delete;
   CollisionChecker& operator=(const CollisionChecker&) = delete;
@@ -36,7 +37,7 @@ class CollisionChecker {
   //! The first colliding pair at q as "link / thing", or "" when free.
   std::string explain(const Joints& q) const;
   //! True when the straight joint-space motion a → b is free, checked at
-  //! steps of at most `cell.check_step_rad` on every joint, both ends included.
+  //! steps of at most the options' `check_step_rad` on every joint, both ends included.
   bool motion_free(const Joints& a, const Joints& b) const;
 
   std::int64_t checks() const { return checks_.load(); }

@@ -7,11 +7,13 @@
 
 #include "coverpath/robot/cell.h"
 #include "coverpath/robot/collision.h"
+#include "coverpath/robot/robot_options.h"
 #include "coverpath/robot/trajectory.h"
 #include "coverpath/tour/coverage_tour.h"
 #include "coverpath/view/viewpoints.h"
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,7 @@ const char* to_string(RobotStatus status);
 struct RobotViewpoint {
   std::int32_t cluster = 0;
   RobotStatus status = RobotStatus::kUnrecoverable;
+  std::int32_t setup = -1;         //!< index into RobotPlan::setups of the setup that blows it (-1: none)
   std::int32_t candidate = -1;     //!< index in the candidate set of the ray used (0: the proxy normal)
   double ray_angle_rad = 0.0;      //!< between the used ray and the proxy normal
   Eigen::Vector3d chosen_direction = Eigen::Vector3d::Zero();  //!< jet direction, part frame
@@ -34,20 +37,61 @@ struct RobotViewpoint {
   std::string reason;                     //!< why it is unrecoverable
 };
 
-struct RobotPlan {
+//! How the legs between viewpoints were found.
+struct TransitionCounts {
+  std::int32_t straight = 0, planned = 0, failed = 0;
+  std::int32_t searched = 0;      //!< OMPL runs (successful or not)
+  std::int32_t time_limited = 0;  //!< of those, ended by the wall-time safety net (then not reproducible)
+  double search_seconds = 0.0;    //!< in OMPL
+  TransitionCounts& operator+=(const TransitionCounts& o);
+};
+
+//! One pose of the part on its holder and the program that runs in it.
+struct SetupPlan {
+  Setup setup;
   Eigen::Isometry3d part_pose = Eigen::Isometry3d::Identity();  //!< part frame → robot base frame
+  //! What the operator does before this setup's program, in words (the
+  //! transform is part_pose, and relative_rotation from the previous setup).
+  std::string instruction;
+  Eigen::Matrix3d relative_rotation = Eigen::Matrix3d::Identity();  //!< base frame: this pose's rotation · the previous one's⁻¹
+  std::vector<std::int32_t> order;  //!< its kept clusters in execution order
+  std::vector<TimedMove> moves;     //!< home → viewpoints (with dwells) → home, from t = 0
+  TransitionCounts transitions;
+  double execution_s = 0.0;  //!< the trajectory's duration, dwells included
+  double dp_cost_s = 0.0;    //!< the layered graph's optimum (synchronised transition times)
+  double seconds_configurations = 0.0, seconds_sequence = 0.0, seconds_transitions = 0.0;
+};
+
+//! One pose `setups: auto` weighed.
+struct SetupCandidate {
+  Setup setup;
+  std::int32_t reached = 0;     //!< viewpoints it reaches on its own
+  double correction_rad = 0.0;  //!< the rays' summed correction over those
+  bool chosen = false;
+  std::string rejected;         //!< why it was left out before any viewpoint was tried ("" if it was not)
+};
+
+//! The choice of setups (with `setups: auto` or more than one setup).
+struct SetupChoice {
+  std::vector<SetupCandidate> candidates;
+  std::int32_t reachable_by_any = 0;  //!< viewpoints some candidate reaches
+  std::int32_t reached = 0;           //!< of those, by the chosen setups
+  double seconds = 0.0;
+};
+
+struct RobotPlan {
   std::vector<RobotViewpoint> viewpoints;  //!< by cluster id
-  std::vector<std::int32_t> order;         //!< kept clusters in execution order
-  std::vector<TimedMove> moves;            //!< home → viewpoints (with dwells) → home
+  //! One per setup, in execution order; exactly one without `setups` in the cell.
+  std::vector<SetupPlan> setups;
+  std::optional<SetupChoice> choice;       //!< how the setups were chosen, when there was a choice
+  std::vector<std::int32_t> order;         //!< every setup's kept clusters, one setup after another
   std::int64_t reachable = 0, corrected = 0, unrecoverable = 0;
-  std::int32_t transitions_straight = 0, transitions_planned = 0, transitions_failed = 0;
-  std::int32_t transitions_searched = 0;  //!< OMPL runs (successful or not)
-  std::int32_t searches_time_limited = 0;  //!< of those, ended by the wall-time safety net (then not reproducible)
-  double seconds_search = 0.0;            //!< in OMPL
-  double execution_s = 0.0;     //!< the trajectory's duration, dwells included
-  double dp_cost_s = 0.0;       //!< the layered graph's optimum (synchronised transition times)
+  TransitionCounts transitions;            //!< over all setups
+  double execution_s = 0.0;  //!< all setups' trajectories, dwells included (not the operator's turns)
+  double dp_cost_s = 0.0;    //!< summed over the setups
   std::int64_t collision_checks = 0;
   double collision_seconds = 0.0;  //!< summed over threads
+  double seconds_setups = 0.0;     //!< choosing the setups
   double seconds_configurations = 0.0, seconds_sequence = 0.0, seconds_transitions = 0.0, seconds = 0.0;
   std::vector<std::string> warnings;
 };
@@ -68,14 +112,18 @@ PlacedPart place_part(const TriMesh& part, const Cell& cell);
 Cell with_holder(const Cell& cell);
 
 //! Throws CellError when the arm at home collides with the placed part or the
-//! cell (cheap; run it before the expensive stages).
-void check_cell(const TriMesh& part, bool part_closed, const Cell& cell);
+//! cell, in the cell's placement and in every setup it lists (cheap; run it
+//! before the expensive stages).
+void check_cell(const TriMesh& part, const Cell& cell, const RobotOptions& options);
 
-//! Runs the stage. `part` in the part's frame (metres) with its report's
-//! `closed`; `view` and `tour` from the earlier stages. Parallel over
-//! viewpoints; deterministic except where an OMPL search hits its time limit.
-RobotPlan plan_robot(const TriMesh& part, bool part_closed, const ViewResult& view, const CoverageTour& tour,
-                     const Cell& cell, const RobotProgress& progress = {});
+//! Runs the stage. `part` in the part's frame (metres); `view` and `tour`
+//! from the earlier stages; `caster`, the view stage's ray caster of `part`
+//! (built here when null). With `setups` in the cell, one program per setup
+//! (docs/robot.md). Parallel over viewpoints; deterministic except where an
+//! OMPL search hits its time limit.
+RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const CoverageTour& tour, const Cell& cell,
+                     const RobotOptions& options, const RobotProgress& progress = {},
+                     const RayCaster* caster = nullptr);
 
 //! A collision-free joint-space motion between two configurations.
 struct Transition {
@@ -90,12 +138,13 @@ struct Transition {
 //! The straight joint-space move when motion_free; else back off 8 cm along
 //! the tool axis at both ends and cross over; else by way of home; else OMPL
 //! RRTConnect with the same checker, simplified and re-checked
-//! (cell.planner_time_s, cell.seed).
-Transition plan_transition(const CollisionChecker& checker, const Cell& cell, const Joints& a, const Joints& b);
+//! (options.planner_time_s, options.seed).
+Transition plan_transition(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
+                           const Joints& a, const Joints& b);
 
 //! The OMPL search alone (RRTConnect, greedy shortcutting, re-check), seeded.
-Transition searched_transition(const CollisionChecker& checker, const Cell& cell, const Joints& a, const Joints& b,
-                               std::uint64_t seed);
+Transition searched_transition(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
+                               const Joints& a, const Joints& b, std::uint64_t seed);
 
 //! The TCP pose (z along the jet) → flange pose, for the cell's tool.
 Eigen::Isometry3d flange_for_tcp(const Cell& cell, const Eigen::Isometry3d& tcp);

@@ -29,6 +29,12 @@ struct JointState {
 TimedMove time_move(const Joints& from, const Joints& to, const Joints& max_velocity, const Joints& max_acceleration,
                     double start_s);
 
+//! A program timed from t = 0: each leg's waypoints one move apart, and after
+//! leg k (for k < viewpoints.size()) a dwell of `dwell_s` at viewpoints[k].
+std::vector<TimedMove> time_program(const std::vector<std::vector<Joints>>& legs,
+                                    const std::vector<std::int32_t>& viewpoints, const Joints& max_velocity,
+                                    const Joints& max_acceleration, double dwell_s);
+
 //! The state at time t of a sequence of back-to-back moves (clamped to its span).
 JointState sample(const std::vector<TimedMove>& moves, double t);
 

@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -44,6 +45,15 @@ struct ViewRay {
 ViewRay check_view(const RayCaster& caster, const CandidateRays& candidates, const Eigen::Vector3d& point,
                    const Eigen::Vector3d& face_normal, const Eigen::Vector3d& ray, double standoff_m,
                    double offset_m);
+
+//! The rays check_view tries, in its order (the original, then the
+//! candidate set aligned with it), that lie within `max_angle_rad` of the
+//! original and are clear for `standoff_m`: each is handed to `visit` until
+//! one call returns true. Returns whether one did. The robot stage walks them
+//! to find the first ray the arm can use.
+bool visit_clear_rays(const RayCaster& caster, const CandidateRays& candidates, const Eigen::Vector3d& point,
+                      const Eigen::Vector3d& face_normal, const Eigen::Vector3d& ray, double standoff_m,
+                      double offset_m, double max_angle_rad, const std::function<bool(const ViewRay&)>& visit);
 
 //! An orthonormal frame whose third column is `z` (deterministic choice of x).
 Eigen::Matrix3d frame_with_z(const Eigen::Vector3d& z);

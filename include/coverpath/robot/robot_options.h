@@ -1,0 +1,32 @@
+#pragma once
+//! \file robot_options.h
+//! How the robot stage plans, apart from the physical cell it plans for
+//! (cell.h): the ray-correction cap, the rotations tried, how finely motions
+//! are checked, the motion search's settings and its seed. A cell file may
+//! set them too (read_cell_file); every angle in radians.
+
+#include <cstdint>
+
+namespace coverpath {
+
+struct RobotOptions {
+  double theta_r_rad = 1.0471975511965976;  //!< largest angle between a used ray and the proxy normal
+  int rotation_steps = 12;                  //!< I in eq. 9: rotations tried about each ray
+  double check_step_rad = 0.0174532925199433;  //!< collision checks along motions: at most 1° per joint
+  //! Wall-time safety net per OMPL search. A search ends by its budget of
+  //! collision checks, the same on every machine; this net only stops one
+  //! on a machine so slow or busy that the budget takes longer, and the plan
+  //! then warns that it may differ between runs.
+  double planner_time_s = 30.0;
+  //! OMPL's RRTConnect range: the longest motion one step of a search tries.
+  //! Its own default (a fifth of the joint space's diagonal, 6 rad for a
+  //! UR) rarely fits between the part and the table; searches that get in
+  //! and out of a tight corner need steps this short. 0: OMPL's default.
+  double planner_range_rad = 1.5;
+  std::uint64_t seed = 1;
+  //! The part is watertight, so a body wholly inside it collides too (the
+  //! inside test needs a closed surface). run_plan sets it from the mesh report.
+  bool part_closed = false;
+};
+
+}  // namespace coverpath

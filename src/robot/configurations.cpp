@@ -1,0 +1,61 @@
+#include "detail/configurations.h"
+
+#include <cmath>
+
+namespace coverpath::detail {
+
+ViewpointRays usable_rays(const TriMesh& part, const RayCaster& caster, const CandidateRays& candidates,
+                          const Viewpoint& v, double theta_r_rad) {
+  ViewpointRays out;
+  out.standoff_m = (v.position - v.surface_point).norm();
+  const Eigen::Vector3d face_normal = v.face >= 0 ? part.normal(v.face) : v.normal;
+  visit_clear_rays(caster, candidates, v.surface_point, face_normal, v.normal, out.standoff_m, 1e-6 * part.diagonal(),
+                   theta_r_rad, [&](const ViewRay& r) {
+                     out.rays.push_back(r);
+                     return false;
+                   });
+  return out;
+}
+
+Reach reach(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
+            const Eigen::Isometry3d& part_pose, const Viewpoint& v, const ViewpointRays& rays, Search search) {
+  Reach out;
+  bool any_ik = false, any_tool_hit = false;
+  for (std::size_t k = 0; k < rays.rays.size() && out.nodes.empty(); ++k) {
+    const Eigen::Vector3d& ray = rays.rays[k].ray;
+    const Eigen::Vector3d tip = v.surface_point + rays.standoff_m * ray;
+    const Eigen::Matrix3d base_frame = frame_with_z(-ray);
+    // The flange, in the robot base frame, for the TCP at the tip rotated by θ about the jet.
+    auto flange_at = [&](double theta) {
+      Eigen::Isometry3d tcp = Eigen::Isometry3d::Identity();
+      tcp.linear() = base_frame * Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      tcp.translation() = tip;
+      return flange_for_tcp(cell, part_pose * tcp);
+    };
+    // The nozzle's own position decides for every θ and branch at once.
+    if (checker.tool_in_collision(flange_at(0.0))) {
+      any_tool_hit = true;
+      continue;
+    }
+    for (int step = 0; step < options.rotation_steps; ++step) {
+      const double theta = 2.0 * M_PI * step / options.rotation_steps;
+      for (const Joints& q : inverse_kinematics(cell.robot, flange_at(theta))) {
+        any_ik = true;
+        if (checker.in_collision(q)) continue;
+        out.nodes.push_back({q, theta});
+        if (search == Search::kFirst) break;
+      }
+      if (search == Search::kFirst && !out.nodes.empty()) break;
+    }
+    if (!out.nodes.empty()) out.ray = static_cast<std::int32_t>(k);
+  }
+  if (out.nodes.empty()) {
+    out.reason = rays.rays.empty()           ? "every candidate ray within theta_r is occluded by the part"
+                 : !any_ik && any_tool_hit ? "the nozzle collides on every clear ray that it does not leave out of reach"
+                 : !any_ik                 ? "no clear ray has an inverse-kinematics solution (out of reach)"
+                                           : "every inverse-kinematics solution of every clear ray collides";
+  }
+  return out;
+}
+
+}  // namespace coverpath::detail

@@ -1,0 +1,41 @@
+#pragma once
+// ComputeOptCfg (Algorithm 2): one configuration per kept viewpoint, chosen
+// over the layered graph in tour order, then unwrapped to the 2π-equivalents
+// nearest to each predecessor.
+
+#include "coverpath/robot/cell.h"
+#include "configurations.h"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace coverpath::detail {
+
+// The time metric of the layered graph: the longest single-joint trapezoid
+// (rest to rest under the speed and acceleration limits), a tight lower
+// bound on the synchronised move's duration. Joints whose range spans more
+// than a turn are compared by the shorter way round; unwrapping the chosen
+// sequence afterwards picks the matching 2π-equivalents.
+struct Metric {
+  Joints speed, accel;
+  std::array<bool, 6> wraps{};
+  explicit Metric(const Cell& cell);
+  double joint_time(int j, double d) const;
+  double operator()(const Joints& a, const Joints& b) const;  // the shorter way round
+  double exact(const Joints& a, const Joints& b) const;       // as the joints really move
+};
+
+struct Sequence {
+  std::vector<std::int32_t> order;  // cluster ids in execution order
+  std::vector<Joints> configs;      // their configurations, unwrapped
+  std::vector<double> thetas;       // their rotations about the ray
+  double cost = 0.0;                // the graph's optimum (s)
+};
+
+// `kept`: clusters with configurations, in tour order; `nodes` by cluster id.
+// `closed`: the tour is a cycle (home goes in wherever it is cheapest).
+Sequence sequence_configurations(const Cell& cell, const std::vector<std::int32_t>& kept,
+                                 const std::vector<std::vector<Node>>& nodes, bool closed);
+
+}  // namespace coverpath::detail

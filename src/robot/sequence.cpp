@@ -1,0 +1,93 @@
+#include "detail/sequence.h"
+
+#include "detail/layered_graph.h"
+
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <limits>
+
+namespace coverpath::detail {
+
+Metric::Metric(const Cell& cell) {
+  for (int j = 0; j < 6; ++j) {
+    speed[j] = cell.robot.max_velocity[j] * cell.speed_scale;
+    accel[j] = cell.robot.max_acceleration[j] * cell.speed_scale;
+    wraps[j] = cell.robot.upper[j] - cell.robot.lower[j] > 2.0 * M_PI + 1e-9;
+  }
+}
+
+double Metric::joint_time(int j, double d) const {
+  const double v = speed[j], a = accel[j];
+  return d >= v * v / a ? d / v + v / a : 2.0 * std::sqrt(d / a);
+}
+
+double Metric::operator()(const Joints& a, const Joints& b) const {
+  double worst = 0.0;
+  for (int j = 0; j < 6; ++j) {
+    double d = std::abs(b[j] - a[j]);
+    if (wraps[j]) d = std::min(d, 2.0 * M_PI - std::fmod(d, 2.0 * M_PI));
+    worst = std::max(worst, joint_time(j, d));
+  }
+  return worst;
+}
+
+double Metric::exact(const Joints& a, const Joints& b) const {
+  double worst = 0.0;
+  for (int j = 0; j < 6; ++j) worst = std::max(worst, joint_time(j, std::abs(b[j] - a[j])));
+  return worst;
+}
+
+namespace {
+
+// The 2π-equivalent of q inside the limits that is quickest to reach from `from`.
+Joints nearest_equivalent(const UrModel& robot, const Metric& metric, const Joints& from, const Joints& q) {
+  Joints best = q;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (const Joints& e : limit_equivalents(robot, q)) {
+    const double c = metric.exact(from, e);
+    if (c < best_cost) {
+      best_cost = c;
+      best = e;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+Sequence sequence_configurations(const Cell& cell, const std::vector<std::int32_t>& kept,
+                                 const std::vector<std::vector<Node>>& nodes, bool closed) {
+  const Metric metric(cell);
+  const std::size_t n = kept.size();
+  LayeredGraph graph;
+  graph.sizes.resize(n);
+  graph.home.resize(n);
+  graph.step.resize(n);
+  tbb::parallel_for(std::size_t{0}, n, [&](std::size_t k) {
+    const auto& here = nodes[static_cast<std::size_t>(kept[k])];
+    const auto& next = nodes[static_cast<std::size_t>(kept[(k + 1) % n])];
+    graph.sizes[k] = static_cast<std::int32_t>(here.size());
+    for (const Node& a : here) graph.home[k].push_back(metric(cell.home, a.q));
+    graph.step[k].reserve(here.size() * next.size());
+    for (const Node& a : here)
+      for (const Node& b : next) graph.step[k].push_back(metric(a.q, b.q));
+  });
+  const Route route = n == 0 ? Route{} : closed ? best_cycle(graph) : best_path(graph);
+  Sequence out;
+  out.cost = route.cost;
+  Joints previous = cell.home;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t layer = (static_cast<std::size_t>(route.first_layer) + k) % n;
+    const std::int32_t c = kept[layer];
+    const Node& chosen = nodes[static_cast<std::size_t>(c)][static_cast<std::size_t>(route.node[layer])];
+    const Joints q = nearest_equivalent(cell.robot, metric, previous, chosen.q);
+    out.order.push_back(c);
+    out.configs.push_back(q);
+    out.thetas.push_back(chosen.theta);
+    previous = q;
+  }
+  return out;
+}
+
+}  // namespace coverpath::detail

@@ -1,0 +1,159 @@
+#include "coverpath/robot/robot_plan.h"
+
+#include "detail/joint_planner.h"
+#include "detail/transitions.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+
+#include <algorithm>
+#include <optional>
+
+namespace coverpath {
+namespace {
+
+// The configuration of the same IK branch with the TCP backed off along the
+// tool axis by 8 cm (none when that pose is out of reach).
+std::optional<Joints> retract(const Cell& cell, const Joints& q) {
+  constexpr double kRetractM = 0.08;
+  const Eigen::Isometry3d flange = forward_kinematics(cell.robot, q) * Eigen::Translation3d(0.0, 0.0, -kRetractM);
+  std::optional<Joints> best;
+  double best_d = 0.5;  // radians on the worst joint: more is another branch
+  for (const Joints& s : inverse_kinematics(cell.robot, flange, q[5])) {
+    for (const Joints& e : limit_equivalents(cell.robot, s)) {
+      const double d = (e - q).cwiseAbs().maxCoeff();
+      if (d < best_d) {
+        best_d = d;
+        best = e;
+      }
+    }
+  }
+  return best;
+}
+
+// The transitions that need no search: straight, retract-cross-approach, or
+// by way of home. Deterministic and thread-safe; found = false when all are blocked.
+Transition quick_transition(const CollisionChecker& checker, const Cell& cell, const Joints& a, const Joints& b) {
+  Transition out;
+  auto chain_free = [&](const std::vector<Joints>& w) {
+    for (std::size_t k = 1; k < w.size(); ++k)
+      if (!checker.motion_free(w[k - 1], w[k])) return false;
+    return true;
+  };
+  if (checker.motion_free(a, b)) {
+    out.found = true;
+    out.waypoints = {a, b};
+    return out;
+  }
+  // The standoff is relaxed between viewpoints: back off along the tool
+  // axis, cross over, and approach again; or pass by home. Cheap to test,
+  // and what an operator would program; OMPL only when both are blocked.
+  const std::optional<Joints> ra = retract(cell, a), rb = retract(cell, b);
+  std::vector<std::vector<Joints>> tries;
+  if (ra && rb) tries.push_back({a, *ra, *rb, b});
+  tries.push_back({a, ra.value_or(a), cell.home, rb.value_or(b), b});
+  for (auto& w : tries) {
+    w.erase(std::unique(w.begin(), w.end(), [](const Joints& x, const Joints& y) { return (x - y).cwiseAbs().maxCoeff() < 1e-12; }),
+            w.end());
+    if (chain_free(w)) {
+      out.found = true;
+      out.planned = true;
+      out.waypoints = std::move(w);
+      return out;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Transition searched_transition(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
+                               const Joints& a, const Joints& b, std::uint64_t seed) {
+  Transition out;
+  out.planned = true;
+  out.searched = true;
+  detail::JointPlan p = detail::plan_joint_motion(checker, cell.robot, a, b, options.check_step_rad,
+                                                  options.planner_range_rad, options.planner_time_s, seed);
+  out.found = p.solved;
+  out.search_seconds = p.seconds;
+  out.time_limited = p.time_limited;
+  out.waypoints = std::move(p.waypoints);
+  return out;
+}
+
+Transition plan_transition(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
+                           const Joints& a, const Joints& b) {
+  Transition out = quick_transition(checker, cell, a, b);
+  return out.found ? out : searched_transition(checker, cell, options, a, b, options.seed);
+}
+
+namespace detail {
+
+Legs connect_legs(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
+                  const std::vector<std::int32_t>& order, const std::vector<Joints>& configs,
+                  const std::function<void(double)>& progress) {
+  Legs out;
+  // The legs of the planned order, in parallel: the quick transitions, then
+  // OMPL for the blocked ones (each search seeded by its leg, so the result
+  // does not depend on the threads). A viewpoint dropped later changes the
+  // legs around it; those are planned on the spot.
+  std::vector<Transition> planned(order.size() + 1);
+  auto leg_end = [&](std::size_t k, bool from) -> const Joints& {
+    if (from) return k == 0 ? cell.home : configs[k - 1];
+    return k == order.size() ? cell.home : configs[k];
+  };
+  tbb::parallel_for(std::size_t{0}, planned.size(), [&](std::size_t k) {
+    planned[k] = quick_transition(checker, cell, leg_end(k, true), leg_end(k, false));
+  });
+  // The searches vary a thousandfold in cost and come in runs (a hard corner
+  // of the part), so they go to the threads one at a time.
+  std::vector<std::size_t> blocked;
+  for (std::size_t k = 0; k < planned.size(); ++k)
+    if (!planned[k].found) blocked.push_back(k);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocked.size(), 1), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const std::size_t k = blocked[i];
+      planned[k] = searched_transition(checker, cell, options, leg_end(k, true), leg_end(k, false), options.seed + k);
+    }
+  }, tbb::simple_partitioner());
+  bool on_plan = true;  // `at` is the planned predecessor (no viewpoint dropped since)
+  auto connect = [&](std::size_t k, const Joints& a, const Joints& b) {
+    Transition tr;
+    if (on_plan) {
+      tr = std::move(planned[k]);
+    } else {
+      tr = quick_transition(checker, cell, a, b);
+      if (!tr.found) tr = searched_transition(checker, cell, options, a, b, options.seed + 1000003 * (k + 1));
+    }
+    if (tr.searched) {
+      ++out.counts.searched;
+      out.counts.time_limited += tr.time_limited;
+      out.counts.search_seconds += tr.search_seconds;
+    }
+    if (!tr.found) {
+      ++out.counts.failed;
+      return false;
+    }
+    ++(tr.planned ? out.counts.planned : out.counts.straight);
+    out.waypoints.push_back(std::move(tr.waypoints));
+    return true;
+  };
+  Joints at = cell.home;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    if (connect(k, at, configs[k])) {
+      out.order.push_back(order[k]);
+      at = configs[k];
+      on_plan = true;
+    } else {
+      on_plan = false;
+      out.dropped.push_back(order[k]);
+    }
+    if (progress) progress(static_cast<double>(k + 1) / static_cast<double>(order.size() + 1));
+  }
+  out.back_home = connect(order.size(), at, cell.home);
+  if (progress) progress(1.0);
+  return out;
+}
+
+}  // namespace detail
+}  // namespace coverpath
