@@ -54,39 +54,63 @@ std::shared_ptr<fcl::BVHModel<fcl::RSSd>> mesh_bvh(const TriMesh& mesh, const st
 
 }  // namespace
 
+struct PartModel::Impl {
+  std::shared_ptr<fcl::BVHModel<fcl::RSSd>> bvh;  // FCL's, for the nozzle's flat ends only (see hits_part)
+  std::optional<detail::CapsuleMesh> surface;      // for the exact capsule test
+  std::optional<RayCaster> rays;                   // for the inside test
+  bool closed = false;
+  Eigen::AlignedBox3d box;
+};
+
+PartModel::PartModel(const TriMesh& part, bool closed) : impl_(std::make_unique<Impl>()) {
+  impl_->bvh = mesh_bvh(part, "the part");
+  impl_->surface.emplace(part);
+  impl_->rays.emplace(part);
+  impl_->closed = closed;
+  impl_->box = part.bounding_box();
+}
+
+PartModel::~PartModel() = default;
+
 struct CollisionChecker::Impl {
   UrModel robot;
   double step = 0.0;
   std::vector<Body> bodies;
   std::vector<std::pair<std::string, fcl::CollisionObjectd>> world;  // obstacles and the part
-  std::optional<detail::CapsuleMesh> part;  // the part's surface, for the exact capsule test
-  std::optional<RayCaster> rays;  // the part, for the inside test
-  bool part_closed = false;
-  Eigen::AlignedBox3d part_box;
+  std::shared_ptr<const PartModel> model;
+  const PartModel::Impl* part = nullptr;
+  // Robot base frame → the part's frame; `identity` when the model was built
+  // in the base frame (then nothing is transformed, to the last bit).
+  Eigen::Isometry3d to_part = Eigen::Isometry3d::Identity();
+  bool identity = true;
   fcl::CollisionRequestd request;
+
+  Eigen::Vector3d in_part(const Eigen::Vector3d& p) const { return identity ? p : Eigen::Vector3d(to_part * p); }
 
   bool point_inside_part(const Eigen::Vector3d& p) const {
     // Parity of crossings along a direction no axis-aligned face is parallel to.
     const Eigen::Vector3d d = Eigen::Vector3d(0.5773, 0.5774, 0.5776).normalized();
-    return rays->crossings(p, d) % 2 == 1;
+    return part->rays->crossings(in_part(p), identity ? d : Eigen::Vector3d(to_part.linear() * d)) % 2 == 1;
   }
 
   // The part against `body`, whose axis runs a → b in the base frame.
-  bool hits_part(const Body& body, const fcl::CollisionObjectd& object, const Eigen::Vector3d& a,
-                 const Eigen::Vector3d& b) const {
+  bool hits_part(const Body& body, const fcl::CollisionObjectd& object, const Eigen::Vector3d& base_a,
+                 const Eigen::Vector3d& base_b) const {
     const double radius = body.radius;
+    const Eigen::Vector3d a = in_part(base_a), b = in_part(base_b);
     // Far from the part's box: free. Cheap, and true for most links.
     const Eigen::AlignedBox3d swept(a.cwiseMin(b).array() - radius, a.cwiseMax(b).array() + radius);
-    if (!swept.intersects(part_box)) return false;
+    if (!swept.intersects(part->box)) return false;
     // A capsule is its axis grown by its radius: the segment–triangle distance decides, exactly.
-    if (!body.cylinder) return part->touches(a, b, radius);
+    const detail::CapsuleMesh& surface = *part->surface;
+    if (!body.cylinder) return surface.touches(a, b, radius);
     // A cylinder lies between two capsules on its axis: the one of the same
     // length (free there: free) and the one shortened by the radius at each
     // end (touching there: touching). FCL decides between the two.
-    if (!part->touches(a, b, radius)) return false;
+    if (!surface.touches(a, b, radius)) return false;
     const Eigen::Vector3d d = b - a;
     const double length = d.norm();
-    if (length > 2.0 * radius && part->touches(a + d * (radius / length), b - d * (radius / length), radius)) return true;
+    if (length > 2.0 * radius && surface.touches(a + d * (radius / length), b - d * (radius / length), radius)) return true;
     fcl::CollisionResultd result;
     fcl::collide(&object, &world.back().second, request, result);
     return result.isCollision();
@@ -146,7 +170,7 @@ struct CollisionChecker::Impl {
       if (bodies[i].fixed) continue;
       if (hits_part(bodies[i], objects[i], ends[2 * i], ends[2 * i + 1])) return bodies[i].name + " / part";
     }
-    if (part_closed) {
+    if (part->closed) {
       for (std::size_t i = 0; i < bodies.size(); ++i) {
         if (!bodies[i].fixed && point_inside_part(0.5 * (ends[2 * i] + ends[2 * i + 1]))) {
           return bodies[i].name + " / inside part";
@@ -158,6 +182,11 @@ struct CollisionChecker::Impl {
 };
 
 CollisionChecker::CollisionChecker(const Cell& cell, const TriMesh& part, const RobotOptions& options)
+    : CollisionChecker(cell, std::make_shared<const PartModel>(part, options.part_closed), Eigen::Isometry3d::Identity(),
+                       options) {}
+
+CollisionChecker::CollisionChecker(const Cell& cell, std::shared_ptr<const PartModel> model,
+                                   const Eigen::Isometry3d& part_pose, const RobotOptions& options)
     : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.robot = cell.robot;
@@ -185,12 +214,11 @@ CollisionChecker::CollisionChecker(const Cell& cell, const TriMesh& part, const 
     }
     s.world.emplace_back(o.name, fcl::CollisionObjectd(g, fcl::Transform3d(o.pose.matrix())));
   }
-  s.part.emplace(part);
-  // FCL's own BVH of the part, for the nozzle's flat ends only (see hits_part).
-  s.world.emplace_back("part", fcl::CollisionObjectd(mesh_bvh(part, "the part"), fcl::Transform3d::Identity()));
-  s.rays.emplace(part);
-  s.part_closed = options.part_closed;
-  s.part_box = part.bounding_box();
+  s.model = std::move(model);
+  s.part = &s.model->impl();
+  s.identity = part_pose.matrix() == Eigen::Matrix4d::Identity();
+  s.to_part = part_pose.inverse();
+  s.world.emplace_back("part", fcl::CollisionObjectd(s.part->bvh, fcl::Transform3d(part_pose.matrix())));
 }
 
 CollisionChecker::~CollisionChecker() = default;

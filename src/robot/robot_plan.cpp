@@ -42,6 +42,17 @@ void check_home(const CollisionChecker& checker, const Cell& cell, const TriMesh
   }
 }
 
+// The cell with its holder and the part's pose in it, without moving the part.
+struct Placement {
+  Cell cell;
+  Eigen::Isometry3d part_pose;
+};
+Placement placement(const TriMesh& part, const Cell& cell) {
+  Placement p{with_holder(cell), Eigen::Isometry3d::Identity()};
+  p.part_pose = p.cell.part_pose(part);
+  return p;
+}
+
 // The setups the cell asks for without a choice: its own placement, or the
 // one it lists.
 Setup single_setup(const Cell& cell) {
@@ -138,11 +149,13 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
   std::vector<std::int32_t> setup_of(m, 0);  // per viewpoint, the setup that plans it (-1: none reaches it)
   std::vector<std::string> reasons(m);      // for those no setup reaches
   double share = 0.0;                       // of the progress, taken by the choice
+  std::shared_ptr<const PartModel> model;   // with several setups: the part's structures, built once
   if (!choosing) {
     setups.push_back(single_setup(given_cell));
   } else {
     const auto t_choice = Clock::now();
     share = 0.4;
+    model = std::make_shared<const PartModel>(part, options.part_closed);
     SetupChoice choice;
     const std::vector<Setup> candidates = given_cell.setup_search.enabled
                                               ? setup_candidates(part, options.part_closed, given_cell)
@@ -152,8 +165,8 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     for (std::size_t c = 0; c < candidates.size(); ++c) {
       SetupCandidate record;
       record.setup = candidates[c];
-      const PlacedPart placed = place_part(part, given_cell.in_setup(candidates[c]));
-      const CollisionChecker checker(placed.cell, placed.part_in_base, options);
+      const Placement placed = placement(part, given_cell.in_setup(candidates[c]));
+      const CollisionChecker checker(placed.cell, model, placed.part_pose, options);
       if (const std::string hit = checker.explain(placed.cell.home); !hit.empty()) {
         record.rejected = "the arm at its home configuration collides (" + hit + ")";
         choice.candidates.push_back(record);
@@ -224,10 +237,16 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     const double base = share + per_setup * static_cast<double>(s);
     SetupPlan sp;
     sp.setup = setups[s];
-    const PlacedPart placed = place_part(part, given_cell.in_setup(setups[s]));
+    // One setup: the part moved into the base frame, as it always was; with
+    // several, the one model of the part, placed in each.
+    const Cell setup_cell = given_cell.in_setup(setups[s]);
+    std::optional<PlacedPart> moved;
+    if (!model) moved = place_part(part, setup_cell);
+    const Placement placed = moved ? Placement{moved->cell, moved->part_pose} : placement(part, setup_cell);
     const Cell& cell = placed.cell;
     sp.part_pose = placed.part_pose;
-    const CollisionChecker checker(cell, placed.part_in_base, options);
+    const CollisionChecker checker = model ? CollisionChecker(cell, model, sp.part_pose, options)
+                                           : CollisionChecker(cell, moved->part_in_base, options);
     check_home(checker, cell, part, choosing || !given_cell.setups.empty() ? "'" + setups[s].label + "'" : "");
 
     // Algorithm 2, lines 1–7: per viewpoint the first valid ray in the

@@ -16,12 +16,34 @@
 
 namespace coverpath {
 
+//! The part's collision structures, built once in the part's own frame and
+//! shared by the checkers of every pose it is placed in (the setups).
+class PartModel {
+ public:
+  //! `closed`: the part is watertight, so the inside test applies.
+  PartModel(const TriMesh& part, bool closed);
+  ~PartModel();
+  PartModel(const PartModel&) = delete;
+  PartModel& operator=(const PartModel&) = delete;
+
+  struct Impl;
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
 class CollisionChecker {
  public:
   //! `part` is in the robot base frame. The options' `part_closed` turns
   //! the inside test on, and `check_step_rad` spaces the checks along a
   //! motion. Throws Error on FCL failure.
   CollisionChecker(const Cell& cell, const TriMesh& part, const RobotOptions& options);
+  //! The part as `model` holds it, placed by `part_pose` (part frame → robot
+  //! base frame): the queries move into the part's frame, so nothing of the
+  //! part is built again.
+  CollisionChecker(const Cell& cell, std::shared_ptr<const PartModel> model, const Eigen::Isometry3d& part_pose,
+                   const RobotOptions& options);
   ~CollisionChecker();
   CollisionChecker(const CollisionChecker&) = delete;
   CollisionChecker& operator=(const CollisionChecker&) = delete;

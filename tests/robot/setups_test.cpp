@@ -1,0 +1,286 @@
+// Several setups of the part: resting poses against hand answers, the
+// choice of the fewest setups, and whole plans whose far side only a second
+// setup reaches.
+#include "coverpath/core/exceptions.h"
+#include "coverpath/geodesic/cluster_geodesics.h"
+#include "coverpath/robot/robot_io.h"
+#include "coverpath/robot/robot_plan.h"
+#include "coverpath/robot/setups.h"
+#include "support/fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+namespace coverpath {
+namespace {
+
+TriMesh scaled(const TriMesh& mesh, const Eigen::Vector3d& scale) {
+  Vertices v = mesh.vertices();
+  for (Eigen::Index i = 0; i < v.rows(); ++i) v.row(i) = v.row(i).cwiseProduct(scale.transpose());
+  return TriMesh(v, mesh.faces());
+}
+
+// A closed cylinder about z: n sides, radius r, height h, caps fanned from their centres.
+TriMesh make_cylinder(int n, double r, double h) {
+  Vertices v(2 * n + 2, 3);
+  Faces f(4 * n, 3);
+  for (int k = 0; k < n; ++k) {
+    const double a = 2.0 * M_PI * k / n;
+    v.row(k) << r * std::cos(a), r * std::sin(a), 0.0;
+    v.row(n + k) << r * std::cos(a), r * std::sin(a), h;
+  }
+  v.row(2 * n) << 0, 0, 0;
+  v.row(2 * n + 1) << 0, 0, h;
+  for (int k = 0; k < n; ++k) {
+    const int k1 = (k + 1) % n;
+    f.row(4 * k) << k, k1, n + k1;
+    f.row(4 * k + 1) << k, n + k1, n + k;
+    f.row(4 * k + 2) << 2 * n, k1, k;
+    f.row(4 * k + 3) << 2 * n + 1, n + k, n + k1;
+  }
+  return TriMesh(v, f);
+}
+
+void expect_rests_on(const RestingPose& pose, const Eigen::Vector3d& normal, double tipping_rad) {
+  EXPECT_NEAR((pose.down_normal - normal.normalized()).norm(), 0.0, 1e-9) << pose.down_normal.transpose();
+  EXPECT_NEAR(pose.tipping_angle_rad, tipping_rad, 1e-9);
+  EXPECT_NEAR((pose.rotation * pose.down_normal + Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(pose.rotation.determinant(), 1.0, 1e-12);
+}
+
+TEST(RestingPoses, ABoxRestsOnItsSixFacesTheBroadestMostStably) {
+  // 1 x 2 x 3: on a 2 x 3 face the centre of mass is 0.5 up and 1 from the
+  // nearest edge; on a 1 x 3 face, 1 up and 0.5; on a 1 x 2 face, 1.5 up and 0.5.
+  const TriMesh box = scaled(test::make_cube(1.0), {1.0, 2.0, 3.0});
+  const auto poses = resting_poses(box, true);
+  ASSERT_EQ(poses.size(), 6u);
+  const double x = std::atan2(1.0, 0.5), y = std::atan2(0.5, 1.0), z = std::atan2(0.5, 1.5);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_NEAR(std::abs(poses[k].down_normal.x()), 1.0, 1e-12);
+    expect_rests_on(poses[k], poses[k].down_normal, x);
+    EXPECT_NEAR(std::abs(poses[2 + k].down_normal.y()), 1.0, 1e-12);
+    expect_rests_on(poses[2 + k], poses[2 + k].down_normal, y);
+    EXPECT_NEAR(std::abs(poses[4 + k].down_normal.z()), 1.0, 1e-12);
+    expect_rests_on(poses[4 + k], poses[4 + k].down_normal, z);
+    EXPECT_NEAR(poses[k].support_area_m2, 6.0, 1e-12);
+  }
+}
+
+TEST(RestingPoses, ACylinderRestsOnItsCapsAndRollsOnItsSides) {
+  // Radius 1, height 4, 24 sides: on a cap the centre of mass is 2 up and
+  // cos(pi/24) from the nearest edge; on a side, cos(pi/24) up and sin(pi/24)
+  // from the edges along it, so it tips (rolls) at pi/24.
+  const int n = 24;
+  const auto poses = resting_poses(make_cylinder(n, 1.0, 4.0), true);
+  ASSERT_EQ(poses.size(), static_cast<std::size_t>(n + 2));
+  const double cap = std::atan2(std::cos(M_PI / n), 2.0);
+  expect_rests_on(poses[0], poses[0].down_normal, cap);
+  expect_rests_on(poses[1], poses[1].down_normal, cap);
+  EXPECT_NEAR(poses[0].down_normal.z() * poses[1].down_normal.z(), -1.0, 1e-12);
+  for (int k = 2; k < n + 2; ++k) {
+    EXPECT_NEAR(poses[k].down_normal.z(), 0.0, 1e-12);
+    EXPECT_NEAR(poses[k].tipping_angle_rad, M_PI / n, 1e-9);
+  }
+}
+
+TEST(RestingPoses, ATetrahedronRestsOnTheFacesItsCentreOfMassLiesOver) {
+  // Corner tetrahedron (0,0,0), (4,0,0), (0,4,0), (0,0,1); centre of mass (1, 1, 0.25).
+  Vertices v(4, 3);
+  v << 0, 0, 0, 4, 0, 0, 0, 4, 0, 0, 0, 1;
+  Faces f(4, 3);
+  f << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;
+  const TriMesh tet(v, f);
+  EXPECT_NEAR((centre_of_mass(tet, true) - Eigen::Vector3d(1, 1, 0.25)).norm(), 0.0, 1e-12);
+  const auto poses = resting_poses(tet, true);
+  ASSERT_EQ(poses.size(), 4u);
+  // The slanted face: 1/sqrt(18) below the centre of mass, whose foot lies
+  // 1.0861577 from its nearest edge (by hand); the base: 0.25 below, 1 from
+  // two edges; each upright side: 1 away, 0.25 from the base edge.
+  expect_rests_on(poses[0], {1, 1, 4}, std::atan2(1.086157705902556, 1.0 / std::sqrt(18.0)));
+  expect_rests_on(poses[1], {0, 0, -1}, std::atan(4.0));
+  expect_rests_on(poses[2], poses[2].down_normal, std::atan(0.25));
+  expect_rests_on(poses[3], poses[3].down_normal, std::atan(0.25));
+  // A sliver whose apex leans far out: its base does not hold it.
+  v.row(3) << 3, 3, 0.2;
+  const auto leaning = resting_poses(TriMesh(v, f), true);
+  for (const RestingPose& p : leaning) EXPECT_LT(p.down_normal.z(), 1.0 - 1e-9) << "rests on the base";
+  EXPECT_LT(leaning.size(), 4u);
+}
+
+TEST(RestingPoses, AFlatPartHasNone) {
+  EXPECT_TRUE(resting_poses(test::make_grid(4), false).empty());
+}
+
+TEST(ChooseSetups, FindsTheSmallestCoverWhereGreedyWouldTakeThree) {
+  // A reaches 4 of 6, B and C three each but together all six.
+  const double x = -1.0;
+  const std::vector<std::vector<double>> angle = {
+      {0.1, 0.1, 0.1, 0.1, x, x},
+      {0.2, x, 0.2, x, 0.2, x},
+      {x, 0.2, x, 0.2, x, 0.2},
+  };
+  EXPECT_EQ(choose_setups(angle, 3), (std::vector<std::int32_t>{1, 2}));
+  // With room for one only, the one that reaches the most.
+  EXPECT_EQ(choose_setups(angle, 1), (std::vector<std::int32_t>{0}));
+  // Equal reach: the smaller summed correction wins, then the earlier.
+  EXPECT_EQ(choose_setups({{0.3, 0.3}, {0.1, 0.1}, {0.1, 0.1}}, 2), (std::vector<std::int32_t>{1}));
+  // Nothing reachable: the cell's own placement stays.
+  EXPECT_EQ(choose_setups({{x, x}, {x, x}}, 2), (std::vector<std::int32_t>{0}));
+}
+
+TEST(Cell, ReadsSetupsAsAListOrAuto) {
+  const test::TempDir dir;
+  test::write_text(dir / "list.yaml",
+                   "setups:\n  - {rpy: [0, 0, 0]}\n  - {rpy: [3.141592653589793, 0, 0], offset: [0, 0, 0.01], name: flipped}\n");
+  const Cell list = read_cell(dir / "list.yaml");
+  ASSERT_EQ(list.setups.size(), 2u);
+  EXPECT_FALSE(list.setup_search.enabled);
+  EXPECT_DOUBLE_EQ(list.setups[1].rpy_rad.x(), M_PI);
+  EXPECT_DOUBLE_EQ(list.setups[1].offset_m.z(), 0.01);
+  EXPECT_EQ(list.setups[1].label, "flipped");
+  test::write_text(dir / "auto.yaml", "setups: auto\nsetup_search: {resting_poses: 3, turns: 2, max_setups: 2}\n");
+  const Cell automatic = read_cell(dir / "auto.yaml");
+  EXPECT_TRUE(automatic.setup_search.enabled);
+  EXPECT_EQ(automatic.setup_search.resting_poses, 3);
+  EXPECT_EQ(automatic.setup_search.turns, 2);
+  EXPECT_EQ(automatic.setup_search.max_setups, 2);
+  for (const char* bad : {"setups: many\n", "setups: []\n", "setups:\n  - {rpy: [0, 0]}\n", "setups:\n  - {spin: 1}\n",
+                          "setup_search: {turns: 0}\n"}) {
+    test::write_text(dir / "bad.yaml", bad);
+    try {
+      read_cell(dir / "bad.yaml");
+      ADD_FAILURE() << "accepted: " << bad;
+    } catch (const CellError& e) {
+      EXPECT_NE(std::string(e.what()).find("setup"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// ---- whole plans --------------------------------------------------------------
+
+struct SmallRun {
+  TriMesh part;
+  Segmentation seg;
+  ViewResult view;
+  CoverageTour tour;
+};
+
+SmallRun small_run(double radius, int clusters) {
+  SmallRun r;
+  r.part = test::make_icosphere(3, radius);
+  r.seg = segment_ccvt(r.part, {.num_clusters = clusters});
+  r.view = plan_viewpoints(r.part, r.seg);
+  r.tour = coverage_tour(r.part, r.seg, cluster_geodesics(r.part, r.seg));
+  return r;
+}
+
+// A ball far enough out that the arm reaches its near side only.
+Cell far_cell() {
+  Cell cell = default_cell();
+  cell.part_position_m = Eigen::Vector3d(0.36, 0.0, 0.08);
+  return cell;
+}
+
+const RobotOptions kClosed{.part_closed = true};
+
+// Every kept viewpoint is blown in the setup it is given to: the dwell's
+// TCP is that setup's pose of its planned tip and jet, and every move of that
+// setup's trajectory is free when re-checked 10x finer, in that setup's cell.
+void expect_each_setup_holds(const RobotPlan& plan, const TriMesh& part, const Cell& cell) {
+  std::size_t kept = 0;
+  for (std::size_t s = 0; s < plan.setups.size(); ++s) {
+    const SetupPlan& sp = plan.setups[s];
+    const PlacedPart placed = place_part(part, cell.in_setup(sp.setup));
+    EXPECT_TRUE(placed.part_pose.isApprox(sp.part_pose));
+    const CollisionChecker checker(placed.cell, placed.part_in_base, kClosed);
+    ASSERT_FALSE(sp.moves.empty());
+    EXPECT_NEAR((sp.moves.front().from - cell.home).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((sp.moves.back().to - cell.home).norm(), 0.0, 1e-12);
+    for (const TimedMove& m : sp.moves) {
+      const int steps = std::max(1, static_cast<int>(std::ceil((m.to - m.from).cwiseAbs().maxCoeff() / (0.1 * kClosed.check_step_rad))));
+      for (int k = 0; k <= steps; ++k) {
+        const Joints q = m.from + (m.to - m.from) * (static_cast<double>(k) / steps);
+        ASSERT_FALSE(checker.in_collision(q)) << "setup " << s << ": " << checker.explain(q);
+      }
+      if (m.viewpoint < 0) continue;
+      ++kept;
+      const RobotViewpoint& r = plan.viewpoints[static_cast<std::size_t>(m.viewpoint)];
+      EXPECT_EQ(r.setup, static_cast<std::int32_t>(s));
+      const Eigen::Isometry3d tcp = forward_kinematics(cell.robot, m.from) * Eigen::Translation3d(0, 0, cell.tool.length_m);
+      EXPECT_NEAR((tcp.translation() - sp.part_pose * r.chosen_position).norm(), 0.0, 1e-6);
+      EXPECT_NEAR((tcp.linear().col(2) - sp.part_pose.linear() * r.chosen_direction).norm(), 0.0, 1e-6);
+    }
+  }
+  EXPECT_EQ(kept, plan.order.size());
+}
+
+TEST(Setups, TheFarSideIsKeptWithASecondSetupTurnedAbout) {
+  const SmallRun run = small_run(0.03, 24);
+  const Cell one = far_cell();
+  const RobotPlan single = plan_robot(run.part, run.view, run.tour, one, kClosed);
+  ASSERT_EQ(single.setups.size(), 1u);
+  ASSERT_GT(single.unrecoverable, 0) << "the far side should be out of reach in one setup";
+  ASSERT_LT(single.unrecoverable, 24);
+
+  Cell two = one;
+  two.setups = {coverpath::Setup{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), "as placed", 0.0},
+                coverpath::Setup{Eigen::Vector3d(0, 0, M_PI), Eigen::Vector3d::Zero(), "turned", 0.0}};
+  const RobotPlan listed = plan_robot(run.part, run.view, run.tour, two, kClosed);
+  ASSERT_EQ(listed.setups.size(), 2u);
+  ASSERT_TRUE(listed.choice.has_value());
+  // Everything either setup reaches is kept; turning about the vertical
+  // cannot bring the underside, over the holder, into reach.
+  EXPECT_EQ(listed.choice->reached, listed.choice->reachable_by_any);
+  EXPECT_EQ(static_cast<std::int32_t>(listed.order.size()), listed.choice->reached);
+  EXPECT_LT(listed.unrecoverable, single.unrecoverable / 2) << single.unrecoverable;
+  for (const RobotViewpoint& r : listed.viewpoints) {
+    if (r.status == RobotStatus::kUnrecoverable) EXPECT_NE(r.reason.find("every setup"), std::string::npos) << r.reason;
+  }
+  expect_each_setup_holds(listed, run.part, two);
+  EXPECT_NE(listed.setups[1].instruction.find("180.0 deg"), std::string::npos) << listed.setups[1].instruction;
+
+  Cell automatic = one;
+  automatic.setup_search.enabled = true;
+  const RobotPlan chosen = plan_robot(run.part, run.view, run.tour, automatic, kClosed);
+  ASSERT_TRUE(chosen.choice.has_value());
+  EXPECT_LE(chosen.setups.size(), 2u);
+  EXPECT_EQ(chosen.choice->reached, chosen.choice->reachable_by_any);
+  EXPECT_EQ(chosen.unrecoverable, 0);
+  EXPECT_GE(chosen.setups.size(), 2u);  // one pose of a ball cannot reach both sides
+  expect_each_setup_holds(chosen, run.part, automatic);
+  // Deterministic: the same choice, order and trajectory again.
+  const RobotPlan again = plan_robot(run.part, run.view, run.tour, automatic, kClosed);
+  ASSERT_EQ(again.setups.size(), chosen.setups.size());
+  EXPECT_EQ(again.order, chosen.order);
+  for (std::size_t s = 0; s < chosen.setups.size(); ++s) {
+    EXPECT_EQ(again.setups[s].setup.rpy_rad, chosen.setups[s].setup.rpy_rad);
+    EXPECT_EQ(again.setups[s].execution_s, chosen.setups[s].execution_s);
+  }
+  // The artifacts say which setup each part belongs to.
+  const Json trajectory = trajectory_to_json(chosen, automatic);
+  ASSERT_EQ(trajectory["setups"].size(), chosen.setups.size());
+  EXPECT_FALSE(trajectory["setups"][1]["instruction"].get<std::string>().empty());
+  const Json report = robot_report(chosen, automatic);
+  EXPECT_EQ(report["setups"].size(), chosen.setups.size());
+  EXPECT_EQ(report["setup_choice"]["candidates"].size(), chosen.choice->candidates.size());
+  const std::string toolpath = toolpath_yaml(chosen, automatic);
+  EXPECT_NE(toolpath.find("setups:"), std::string::npos);
+  EXPECT_NE(toolpath.find("instruction:"), std::string::npos);
+}
+
+TEST(Setups, WithoutTheKeyTheArtifactsKeepTheirOneSetupForm) {
+  const SmallRun run = small_run(0.03, 12);
+  const Cell cell = default_cell();
+  const RobotPlan plan = plan_robot(run.part, run.view, run.tour, cell, kClosed);
+  const Json trajectory = trajectory_to_json(plan, cell);
+  EXPECT_FALSE(trajectory.contains("setups"));
+  EXPECT_TRUE(trajectory.contains("points"));
+  EXPECT_FALSE(robot_report(plan, cell).contains("setups"));
+  EXPECT_EQ(toolpath_yaml(plan, cell).find("setups:"), std::string::npos);
+  EXPECT_EQ(trajectory_csv(plan, cell).rfind("time_s,", 0), 0u);
+}
+
+}  // namespace
+}  // namespace coverpath
