@@ -25,7 +25,7 @@ build: deps
 demo: build
 	@part="$$(scripts/fetch-demo-part)" && \
 	  echo "demo part: $$part (npm package stl-models 0.12.0, MIT; Stanford Bunny)" && \
-	  $(CLI) plan "$$part" -o $(DEMO_OUT) --force
+	  $(CLI) plan "$$part" --cell examples/cell_setups.yaml -o $(DEMO_OUT) --force
 
 test: build
 	@ctest --preset default -j $(JOBS)

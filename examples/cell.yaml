@@ -14,6 +14,11 @@ part:
   holder: true                   # a box from z = 0 up to the part's bottom, under its centre
   holder_size: [0.04, 0.04]
 
+# setups: auto              # turn the part over between passes (see cell_setups.yaml); or a list:
+# setups:                    #   the part's rotation (in place of part.rpy) and shift per setup
+#   - {rpy: [0, 0, 0]}
+#   - {rpy: [3.141592653589793, 0, 0], offset: [0, 0, 0], name: upside down}
+
 tool:                        # the nozzle: a cylinder on the flange axis; the TCP is its tip
   length: 0.15
   radius: 0.01

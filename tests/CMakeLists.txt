@@ -1,6 +1,6 @@
 include(GoogleTest)
 
-add_library(coverpath_test_support STATIC support/fixtures.cpp support/trajectory_recheck.cpp)
+add_library(coverpath_test_support STATIC support/fixtures.cpp support/small_run.cpp support/trajectory_recheck.cpp)
 coverpath_target_defaults(coverpath_test_support)
 target_include_directories(coverpath_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(coverpath_test_support PUBLIC coverpath::coverpath GTest::gtest PRIVATE embree TBB::tbb)

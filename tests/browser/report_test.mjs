@@ -7,6 +7,7 @@
 //   - the robot, posed by the viewer's own forward kinematics along the
 //     trajectory, puts the nozzle tip where the planner put it at every dwell;
 //   - play / pause and the time slider drive the animation;
+//   - with two setups, the chooser shows each one's part pose and trajectory;
 // and does the same load / error / chart checks on a `bench table1` report.
 //
 //   node report_test.mjs --coverpath BIN --work DIR
@@ -86,6 +87,9 @@ const ball = join(work, 'ball.obj'), egg = join(work, 'egg.obj');
 writeFileSync(ball, icosphereObj(0.03, 3));
 writeFileSync(egg, icosphereObj(0.025, 3, 1.6));
 coverpath('plan', ball, '--units', 'm', '-o', join(work, 'plan'), '-q');
+// Two setups: as placed, and turned upside down.
+writeFileSync(join(work, 'two_setups.yaml'), 'setups:\n  - {rpy: [0, 0, 0]}\n  - {rpy: [3.141592653589793, 0, 0]}\n');
+coverpath('plan', ball, '--units', 'm', '--cell', join(work, 'two_setups.yaml'), '-o', join(work, 'setups'), '-q');
 coverpath('segment', ball, '--units', 'm', '-o', join(work, 'segment'), '-q');
 coverpath('view', ball, '--units', 'm', '--no-jet-visibility', '-o', join(work, 'view'), '-q');
 coverpath('bench', 'table1', ball, egg, '--units', 'm', '-o', join(work, 'table1'), '-q');
@@ -194,6 +198,34 @@ try {
   await page.locator('#scene').screenshot({ path: join(work, 'plan', 'report.png') });
   check(requests.every((r) => r === url), `the page fetched nothing but itself (${requests.length} request(s))`);
   check(errors.length === 0, `no errors logged${errors.length ? ': ' + errors.join(' | ') : ''}`);
+
+  // Several setups: a chooser, the part drawn in each pose, and each setup's
+  // trajectory putting the tip where the planner put it with the part in that pose.
+  {
+    const r = await open(join(work, 'setups', 'report.html'));
+    check(await r.page.evaluate(() => window.coverpath.setups()) === 2, 'the setups page knows its two setups');
+    check(await r.page.locator('#setup option').count() === 2, 'the setup chooser lists both');
+    const pose0 = await r.page.evaluate(() => window.coverpath.partPose());
+    for (const k of [0, 1]) {
+      await r.page.selectOption('#setup', String(k));
+      check(await r.page.evaluate(() => window.coverpath.setup()) === k, `setup ${k + 1} is shown when chosen`);
+      const ds = await r.page.evaluate(() => window.coverpath.dwells());
+      let worstTip = 0, worstPart = 0;
+      for (const d of ds) {
+        const tcp = await r.page.evaluate((t) => window.coverpath.tcpAt(t), d.start_s + d.duration_s / 2);
+        worstTip = Math.max(worstTip, Math.hypot(tcp[0] - d.tcp[0], tcp[1] - d.tcp[1], tcp[2] - d.tcp[2]));
+        const tip = await r.page.evaluate((c) => window.coverpath.tipInWorld(c), d.cluster);
+        worstPart = Math.max(worstPart, Math.hypot(tip[0] - d.tcp[0], tip[1] - d.tcp[1], tip[2] - d.tcp[2]));
+      }
+      check(ds.length > 0 && worstTip < 1e-6 && worstPart < 1e-5,
+        `setup ${k + 1}: ${ds.length} dwells, tip and part where the planner put them (${worstTip.toExponential(2)}, ${worstPart.toExponential(2)} m)`);
+      check((await r.page.locator('#setup-instruction').textContent()).startsWith(`Setup ${k + 1}:`), `setup ${k + 1}'s instruction is shown`);
+    }
+    const pose1 = await r.page.evaluate(() => window.coverpath.partPose());
+    check(pose0.some((x, i) => Math.abs(x - pose1[i]) > 1e-6), 'the part is drawn turned in the second setup');
+    check(r.errors.length === 0, `setups page: no errors logged${r.errors.length ? ': ' + r.errors.join(' | ') : ''}`);
+    await r.page.close();
+  }
 
   // Pages of runs without some stages: they load, clean, with the layers they can have.
   for (const [run, layers, absent] of [['segment', ['part', 'clusters', 'unreached', 'generators'], ['path', 'robot', 'uncovered']],

@@ -6,6 +6,7 @@
 #include "robot/detail/layered_graph.h"
 #include "robot/detail/segment_distance.h"
 #include "support/fixtures.h"
+#include "support/small_run.h"
 
 #include <fcl/fcl.h>
 #include <gtest/gtest.h>
@@ -310,22 +311,8 @@ TEST(Trajectory, TrapezoidsKeepEveryLimitAndMeetTheEnds) {
 
 // ---- the plan ---------------------------------------------------------------
 
-struct SmallRun {
-  TriMesh part;
-  Segmentation seg;
-  ViewResult view;
-  CoverageTour tour;
-};
-
-SmallRun small_run(double radius, int clusters) {
-  SmallRun r;
-  r.part = test::make_icosphere(3, radius);
-  r.seg = segment_ccvt(r.part, {.num_clusters = clusters});
-  r.view = plan_viewpoints(r.part, r.seg);
-  const ClusterGeodesics g = cluster_geodesics(r.part, r.seg);
-  r.tour = coverage_tour(r.part, r.seg, g);
-  return r;
-}
+using test::small_run;
+using test::SmallRun;
 
 // Every move of the trajectory, re-checked 10× finer than the planner's step.
 void expect_dense_free(const std::vector<TimedMove>& moves, const Cell& cell, const CollisionChecker& checker) {

@@ -7,6 +7,7 @@
 #include "coverpath/robot/robot_plan.h"
 #include "coverpath/robot/setups.h"
 #include "support/fixtures.h"
+#include "support/small_run.h"
 
 #include <gtest/gtest.h>
 
@@ -146,6 +147,9 @@ TEST(Cell, ReadsSetupsAsAListOrAuto) {
   EXPECT_EQ(automatic.setup_search.resting_poses, 3);
   EXPECT_EQ(automatic.setup_search.turns, 2);
   EXPECT_EQ(automatic.setup_search.max_setups, 2);
+  const Cell example = read_cell(std::filesystem::path(COVERPATH_SOURCE_DIR) / "examples" / "cell_setups.yaml");
+  EXPECT_TRUE(example.setup_search.enabled);
+  EXPECT_EQ(example.setup_search.max_setups, 3);
   for (const char* bad : {"setups: many\n", "setups: []\n", "setups:\n  - {rpy: [0, 0]}\n", "setups:\n  - {spin: 1}\n",
                           "setup_search: {turns: 0}\n"}) {
     test::write_text(dir / "bad.yaml", bad);
@@ -160,21 +164,8 @@ TEST(Cell, ReadsSetupsAsAListOrAuto) {
 
 // ---- whole plans --------------------------------------------------------------
 
-struct SmallRun {
-  TriMesh part;
-  Segmentation seg;
-  ViewResult view;
-  CoverageTour tour;
-};
-
-SmallRun small_run(double radius, int clusters) {
-  SmallRun r;
-  r.part = test::make_icosphere(3, radius);
-  r.seg = segment_ccvt(r.part, {.num_clusters = clusters});
-  r.view = plan_viewpoints(r.part, r.seg);
-  r.tour = coverage_tour(r.part, r.seg, cluster_geodesics(r.part, r.seg));
-  return r;
-}
+using test::small_run;
+using test::SmallRun;
 
 // A ball far enough out that the arm reaches its near side only.
 Cell far_cell() {

@@ -64,7 +64,12 @@ function metricsSection(report) {
   if (report.robot) {
     const r = report.robot;
     rows.push(['Robot reachable / corrected / unrecoverable', `${m.robot_reachable} / ${m.robot_corrected} / ${m.robot_unrecoverable}`, 'Algorithm 2']);
-    add('Execution time', m.execution_s, ' s', 'the trajectory, dwells included');
+    add('Execution time', m.execution_s, ' s', r.setups ? 'every setup\u2019s trajectory, dwells included' : 'the trajectory, dwells included');
+    if (r.setups) {
+      const choice = r.setup_choice;
+      rows.push(['Setups', String(r.setups.length), choice ? `of ${choice.candidates.length} weighed; they reach ${choice.reached} of the ${choice.reachable_by_any} viewpoints any pose reaches` : 'as the cell lists them']);
+      r.setups.forEach((s, k) => rows.push([`Setup ${k + 1}`, `${s.kept_viewpoints} viewpoints, ${fmt(s.execution_s)} s`, s.instruction]));
+    }
     if (r.planning_seconds) add('Robot planning time', r.planning_seconds.total, ' s');
   }
   return section('metrics', 'Metrics', table(['', 'value', ''], rows, 'metrics'));
@@ -191,7 +196,23 @@ function animationControls(viewer, state) {
   slider.addEventListener('input', () => { state.pause(); setTime(Number(slider.value)); });
   state.setTime = setTime;
   show();
-  return h('fieldset', { id: 'animation' }, h('legend', { text: 'Robot trajectory' }),
+  // Several setups: one trajectory each, with the part turned as the operator turns it.
+  const setups = viewer.setups();
+  let chooser = null, instruction = null;
+  if (setups.length > 0) {
+    chooser = h('select', { id: 'setup' }, ...setups.map((s, k) => h('option', { value: String(k), text: `Setup ${k + 1} of ${setups.length} (${s.execution_s.toFixed(1)} s)` })));
+    instruction = h('p', { id: 'setup-instruction', class: 'note', text: setups[0].instruction });
+    state.setSetup = (k) => {
+      state.pause();
+      viewer.setSetup(k);
+      chooser.value = String(k);
+      instruction.textContent = setups[k].instruction;
+      slider.max = String(robot.duration);
+      setTime(0);
+    };
+    chooser.addEventListener('change', () => state.setSetup(Number(chooser.value)));
+  }
+  return h('fieldset', { id: 'animation' }, h('legend', { text: 'Robot trajectory' }), chooser, instruction,
     h('div', { class: 'row' }, play, speed), slider, label);
 }
 
@@ -287,7 +308,11 @@ function main() {
     play: () => state.play(),
     pause: () => state.pause(),
     tcpAt: (t) => viewer.robot.tcpAt(t),
-    dwells: () => (viewer && viewer.robot ? viewer.robot.spec.dwells : []),
+    dwells: () => (viewer && viewer.robot ? viewer.robot.dwells : []),
+    setups: () => (viewer ? viewer.setups().length : 0),
+    setSetup: (k) => state.setSetup(k),
+    setup: () => (viewer && viewer.robot ? viewer.robot.setup : 0),
+    partPose: () => (viewer ? Array.from(viewer.partGroup.matrix.elements) : []),
     pixelStats: () => viewer.pixelStats(),
     tipInWorld: (cluster) => viewer.tipInWorld(cluster),
     select: (face) => { viewer.select(face); showPick(document.getElementById('pick'), data, viewer.selection); },

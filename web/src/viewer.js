@@ -170,6 +170,18 @@ class Robot {
     nozzle.name = 'nozzle';
     this.frames[6].add(nozzle);
     this.duration = spec.execution_s;
+    this.dwells = spec.dwells;
+    this.setup = 0;
+    this.setTime(0);
+  }
+
+  // With several setups: the k-th one's trajectory (the part's pose is the viewer's).
+  useSetup(k) {
+    const setup = this.spec.setups[k];
+    this.setup = k;
+    this.trajectory = { times: decode(setup.trajectory.times), positions: decode(setup.trajectory.positions) };
+    this.duration = setup.execution_s;
+    this.dwells = setup.dwells;
     this.setTime(0);
   }
 
@@ -187,7 +199,7 @@ class Robot {
 
   // The dwell at time t, if any.
   dwellAt(t) {
-    return this.spec.dwells.find((d) => t >= d.start_s && t <= d.start_s + d.duration_s) || null;
+    return this.dwells.find((d) => t >= d.start_s && t <= d.start_s + d.duration_s) || null;
   }
 }
 
@@ -320,6 +332,29 @@ export class Viewer {
     }
   }
 
+  // Where the nozzle tip goes over the whole trajectory.
+  tcpPathGeometry() {
+    const { times } = this.robot.trajectory;
+    const tcp = new Float32Array(3 * times.length);
+    for (let i = 0; i < times.length; ++i) tcp.set(this.robot.tcpAt(times[i]), 3 * i);
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(tcp, 3));
+    return g;
+  }
+
+  // Several setups: the part drawn in the k-th pose, with that setup's trajectory.
+  setups() { return (this.robot && this.robot.spec.setups) || []; }
+  setSetup(k) {
+    const setup = this.setups()[k];
+    if (!setup) return;
+    this.partGroup.matrix.copy(matrixFromColumnMajor(setup.part_pose));
+    this.partGroup.matrixWorldNeedsUpdate = true;
+    this.robot.useSetup(k);
+    this.tcpPath.geometry.dispose();
+    this.tcpPath.geometry = this.tcpPathGeometry();
+    this.render();
+  }
+
   buildCell() {
     const d = this.data;
     if (!d.robot) return;
@@ -333,14 +368,9 @@ export class Viewer {
     this.robot.group.name = 'robot';
     this.scene.add(this.robot.group);
     this.addLayer('robot', 'Robot and nozzle', this.robot.group, true);
-    // Where the nozzle tip goes over the whole trajectory.
-    const { times } = this.robot.trajectory;
-    const tcp = new Float32Array(3 * times.length);
-    for (let i = 0; i < times.length; ++i) tcp.set(this.robot.tcpAt(times[i]), 3 * i);
-    const g = new THREE.BufferGeometry();
-    g.setAttribute('position', new THREE.BufferAttribute(tcp, 3));
-    const tcpPath = new THREE.Line(g, new THREE.LineBasicMaterial({ color: '#0b7a75' }));
+    const tcpPath = new THREE.Line(this.tcpPathGeometry(), new THREE.LineBasicMaterial({ color: '#0b7a75' }));
     tcpPath.name = 'tcp-path';
+    this.tcpPath = tcpPath;
     this.scene.add(tcpPath);
     this.addLayer('tcp-path', 'Nozzle tip path (trajectory)', tcpPath, false, '#0b7a75');
   }
