@@ -229,6 +229,24 @@ Cell Cell::in_setup(const Setup& setup) const {
 
 namespace {
 
+void read_placement(const std::filesystem::path& path, Reader& r, Cell& cell) {
+  if (!r.has("placement")) return;
+  Reader s(path, r.node("placement"), "placement.");
+  PlacementSearch& p = cell.placement;
+  p.radius_m = s.vector<2>("radius", p.radius_m);
+  if (p.radius_m.x() < 0.0 || p.radius_m.y() < 0.0 || (p.radius_m.y() != 0.0 && p.radius_m.y() <= p.radius_m.x())) {
+    s.fail("radius", "must be [inner, outer] metres with 0 <= inner < outer (outer 0: most of the arm's reach)");
+  }
+  p.azimuth_rad = s.vector<2>("azimuth", p.azimuth_rad);
+  if (!(p.azimuth_rad.y() > p.azimuth_rad.x()) || p.azimuth_rad.y() - p.azimuth_rad.x() > 2.0 * M_PI + 1e-9) {
+    s.fail("azimuth", "must be [from, to] radians with from < to, at most a turn apart");
+  }
+  p.radii = s.integer("radii", p.radii, 1, 50);
+  p.azimuths = s.integer("azimuths", p.azimuths, 1, 100);
+  p.refine_evaluations = s.integer("refine_evaluations", p.refine_evaluations, 0, 1000);
+  s.done();
+}
+
 void read_setups(const std::filesystem::path& path, Reader& r, Cell& cell) {
   if (r.has("setup_search")) {
     Reader s(path, r.node("setup_search"), "setup_search.");
@@ -294,7 +312,12 @@ CellFile read_cell_file(const std::filesystem::path& path) {
   }
   if (r.has("part")) {
     Reader p(path, r.node("part"), "part.");
-    cell.part_position_m = p.vector<3>("position", cell.part_position_m);
+    if (p.has("position") && p.node("position").IsScalar()) {
+      if (p.node("position").as<std::string>() != "auto") p.fail("position", "must be [x, y, z] or auto");
+      cell.placement.enabled = true;
+    } else {
+      cell.part_position_m = p.vector<3>("position", cell.part_position_m);
+    }
     cell.part_rpy_rad = p.vector<3>("rpy", cell.part_rpy_rad);
     cell.holder = p.boolean("holder", cell.holder);
     cell.holder_size_m = p.vector<2>("holder_size", cell.holder_size_m);
@@ -320,6 +343,7 @@ CellFile read_cell_file(const std::filesystem::path& path) {
     for (Obstacle& o : cell.obstacles) o.pose = base.inverse() * o.pose;
   }
   read_setups(path, r, cell);
+  read_placement(path, r, cell);
   robot.theta_r_rad = r.number("theta_r", robot.theta_r_rad, 0.0, M_PI / 2, true);
   robot.rotation_steps = r.integer("rotation_steps", robot.rotation_steps, 1, 360);
   cell.dwell_s = r.number("dwell_s", cell.dwell_s, 0.0, 3600.0);

@@ -239,6 +239,23 @@ bool CollisionChecker::tool_in_collision(const Eigen::Isometry3d& flange) const 
   return impl_->tool_collides(flange);
 }
 
+std::string CollisionChecker::part_contact() const {
+  const auto& world = impl_->world;
+  // The arm's base stands still (frame 0 is the base frame): the part must keep clear of it.
+  for (const Body& body : impl_->bodies) {
+    if (!body.fixed || body.frame != 0) continue;
+    const fcl::CollisionObjectd object(body.geometry, along(body.a, body.b));
+    if (impl_->hits_part(body, object, body.a, body.b)) return "the arm's " + body.name;
+  }
+  for (std::size_t o = 0; o + 1 < world.size(); ++o) {
+    if (world[o].first == "holder") continue;
+    fcl::CollisionResultd result;
+    fcl::collide(&world.back().second, &world[o].second, impl_->request, result);
+    if (result.isCollision()) return "obstacle '" + world[o].first + "'";
+  }
+  return "";
+}
+
 std::string CollisionChecker::explain(const Joints& q) const { return impl_->first_collision(q).value_or(""); }
 
 bool CollisionChecker::motion_free(const Joints& a, const Joints& b) const {

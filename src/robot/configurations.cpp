@@ -1,5 +1,9 @@
 #include "detail/configurations.h"
+#include "detail/sequence.h"
 
+#include <tbb/parallel_for.h>
+
+#include <atomic>
 #include <cmath>
 
 namespace coverpath::detail {
@@ -54,6 +58,49 @@ Reach reach(const CollisionChecker& checker, const Cell& cell, const RobotOption
                  : !any_ik && any_tool_hit ? "the nozzle collides on every clear ray that it does not leave out of reach"
                  : !any_ik                 ? "no clear ray has an inverse-kinematics solution (out of reach)"
                                            : "every inverse-kinematics solution of every clear ray collides";
+  }
+  return out;
+}
+
+PoseReach reach_in_pose(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
+                        const Eigen::Isometry3d& part_pose, const ViewResult& view,
+                        const std::vector<ViewpointRays>& rays, const std::vector<std::uint8_t>& asked,
+                        std::int32_t at_least) {
+  const std::size_t m = view.viewpoints.size();
+  PoseReach out;
+  out.angle.assign(m, -1.0);
+  out.reasons.assign(m, std::string());
+  if (const std::string hit = checker.explain(cell.home); !hit.empty()) {
+    out.rejected = "the arm at its home configuration collides (" + hit + ")";
+    return out;
+  }
+  if (const std::string hit = checker.part_contact(); !hit.empty()) {
+    out.rejected = "the part touches " + hit;
+    return out;
+  }
+  std::int32_t wanted = 0;
+  for (std::size_t i = 0; i < m; ++i) wanted += asked.empty() || asked[i];
+  const Metric metric(cell);
+  std::vector<double> swing(m, 0.0);
+  std::atomic<std::int32_t> missed{0};
+  std::atomic<bool> stop{false};
+  tbb::parallel_for(std::size_t{0}, m, [&](std::size_t i) {
+    if ((!asked.empty() && !asked[i]) || stop.load(std::memory_order_relaxed)) return;
+    const Reach r = reach(checker, cell, options, part_pose, view.viewpoints[i], rays[i], Search::kFirst);
+    if (r.ray < 0) {
+      out.reasons[i] = r.reason;
+      if (at_least > 0 && wanted - (missed.fetch_add(1) + 1) < at_least) stop = true;
+      return;
+    }
+    out.angle[i] = rays[i].rays[static_cast<std::size_t>(r.ray)].angle_rad;
+    swing[i] = metric(cell.home, r.nodes.front().q);
+  });
+  out.gave_up = stop.load();
+  for (std::size_t i = 0; i < m; ++i) {
+    if (out.angle[i] < 0.0) continue;
+    ++out.reached;
+    out.correction_rad += out.angle[i];
+    out.swing_s += swing[i];
   }
   return out;
 }

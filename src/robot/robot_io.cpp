@@ -69,7 +69,9 @@ const std::array<const char*, 6>& ur_joint_names() {
   return names;
 }
 
-bool uses_setups(const Cell& cell) { return !cell.setups.empty() || cell.setup_search.enabled; }
+bool uses_setups(const Cell& cell) {
+  return !cell.setups.empty() || cell.setup_search.enabled || cell.placement.enabled;
+}
 
 std::vector<TrajectoryPoint> trajectory_points(const SetupPlan& setup) {
   std::vector<TrajectoryPoint> points;
@@ -184,6 +186,7 @@ Json robot_report(const RobotPlan& plan, const Cell& cell) {
             {"warnings", plan.warnings}};
   if (!uses_setups(cell)) return j;
   j["planning_seconds"]["setups"] = plan.seconds_setups;
+  j["planning_seconds"]["placement"] = plan.seconds_placement;
   Json setups = Json::array();
   for (std::size_t s = 0; s < plan.setups.size(); ++s) {
     const SetupPlan& sp = plan.setups[s];
@@ -210,6 +213,15 @@ Json robot_report(const RobotPlan& plan, const Cell& cell) {
                       {"planning_seconds", {{"configurations", sp.seconds_configurations},
                                             {"sequence", sp.seconds_sequence},
                                             {"transitions", sp.seconds_transitions}}}});
+    if (sp.placement.searched) {
+      const PlacementResult& p = sp.placement;
+      setups.back()["placement"] = {{"position_m", json_vec3(p.position_m)},
+                                    {"cell_position_m", json_vec3(p.start_m)},
+                                    {"reached", p.reached},
+                                    {"reached_at_cell_position", p.start_reached},
+                                    {"evaluations", p.evaluations},
+                                    {"seconds", p.seconds}};
+    }
   }
   j["setups"] = std::move(setups);
   if (plan.choice) {

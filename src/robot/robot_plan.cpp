@@ -8,6 +8,7 @@
 #include "coverpath/core/exceptions.h"
 #include "coverpath/robot/setups.h"
 #include "detail/configurations.h"
+#include "detail/placement.h"
 #include "detail/sequence.h"
 #include "detail/transitions.h"
 
@@ -149,13 +150,14 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
   std::vector<std::int32_t> setup_of(m, 0);  // per viewpoint, the setup that plans it (-1: none reaches it)
   std::vector<std::string> reasons(m);      // for those no setup reaches
   double share = 0.0;                       // of the progress, taken by the choice
-  std::shared_ptr<const PartModel> model;   // with several setups: the part's structures, built once
+  // With several setups or a placement search: the part's structures, built once.
+  std::shared_ptr<const PartModel> model;
+  if (choosing || given_cell.placement.enabled) model = std::make_shared<const PartModel>(part, options.part_closed);
   if (!choosing) {
     setups.push_back(single_setup(given_cell));
   } else {
     const auto t_choice = Clock::now();
     share = 0.4;
-    model = std::make_shared<const PartModel>(part, options.part_closed);
     SetupChoice choice;
     const std::vector<Setup> candidates = given_cell.setup_search.enabled
                                               ? setup_candidates(part, options.part_closed, given_cell)
@@ -167,27 +169,14 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
       record.setup = candidates[c];
       const Placement placed = placement(part, given_cell.in_setup(candidates[c]));
       const CollisionChecker checker(placed.cell, model, placed.part_pose, options);
-      if (const std::string hit = checker.explain(placed.cell.home); !hit.empty()) {
-        record.rejected = "the arm at its home configuration collides (" + hit + ")";
-        choice.candidates.push_back(record);
-        continue;
-      }
-      std::vector<std::string> why(m);
-      tbb::parallel_for(std::size_t{0}, m, [&](std::size_t i) {
-        const detail::Reach r = detail::reach(checker, placed.cell, options, placed.part_pose, view.viewpoints[i], rays[i],
-                                              detail::Search::kFirst);
-        if (r.ray >= 0) {
-          angle[c][i] = rays[i].rays[static_cast<std::size_t>(r.ray)].angle_rad;
-        } else {
-          why[i] = r.reason;
-        }
-      });
-      if (!have_reasons) reasons = std::move(why);
-      have_reasons = true;
-      for (std::size_t i = 0; i < m; ++i) {
-        if (angle[c][i] < 0.0) continue;
-        ++record.reached;
-        record.correction_rad += angle[c][i];
+      detail::PoseReach r = detail::reach_in_pose(checker, placed.cell, options, placed.part_pose, view, rays, {});
+      record.rejected = r.rejected;
+      if (r.rejected.empty()) {
+        angle[c] = r.angle;
+        record.reached = r.reached;
+        record.correction_rad = r.correction_rad;
+        if (!have_reasons) reasons = std::move(r.reasons);
+        have_reasons = true;
       }
       plan.collision_checks += checker.checks();
       plan.collision_seconds += checker.seconds();
@@ -230,6 +219,19 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     plan.choice = std::move(choice);
   }
 
+  // `part.position: auto`: each setup's part where the arm reaches its viewpoints best.
+  std::vector<PlacementResult> placements(setups.size());
+  if (given_cell.placement.enabled) {
+    const auto t_place = Clock::now();
+    for (std::size_t s = 0; s < setups.size(); ++s) {
+      std::vector<std::uint8_t> asked(m, 0);
+      for (std::size_t i = 0; i < m; ++i) asked[i] = setup_of[i] == static_cast<std::int32_t>(s);
+      placements[s] = detail::search_placement(part, model, given_cell.in_setup(setups[s]), options, view, rays, asked);
+      setups[s].offset_m += placements[s].position_m - placements[s].start_m;
+    }
+    plan.seconds_placement = since(t_place);
+  }
+
   // Per setup: configurations, sequence, transitions, timing.
   const double per_setup = (1.0 - share) / static_cast<double>(setups.size());
   const Eigen::Isometry3d* previous_pose = nullptr;
@@ -237,6 +239,7 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     const double base = share + per_setup * static_cast<double>(s);
     SetupPlan sp;
     sp.setup = setups[s];
+    sp.placement = placements[s];
     // One setup: the part moved into the base frame, as it always was; with
     // several, the one model of the part, placed in each.
     const Cell setup_cell = given_cell.in_setup(setups[s]);
@@ -305,6 +308,11 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
       r.reason = "no collision-free transition to it was found";
       r.configuration.setZero();
     }
+    if (legs.gave_up_searching) {
+      plan.warnings.push_back(std::string(setups.size() > 1 ? "setup " + std::to_string(s + 1) + ": " : "") +
+                              "motion searches failed 8 times in a row after a viewpoint was dropped; the rest of "
+                              "the sequence was connected without searching, and what that could not reach is left out");
+    }
     if (!legs.back_home) {
       plan.warnings.push_back(std::string(setups.size() > 1 ? "setup " + std::to_string(s + 1) + ": " : "") +
                               "no collision-free way back to the home configuration was found; the trajectory ends "
@@ -317,6 +325,12 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
                             cell.robot.max_acceleration * cell.speed_scale, cell.dwell_s);
     sp.execution_s = sp.moves.empty() ? 0.0 : sp.moves.back().start_s + sp.moves.back().duration_s;
     sp.instruction = setup_instruction(s, sp.setup, sp.part_pose, previous_pose);
+    if (sp.placement.searched) {
+      char where[160];
+      std::snprintf(where, sizeof where, " Stand the holder with the part's bounding-box bottom centre at (%.3f, %.3f, %.3f) m "
+                    "in the robot base frame.", cell.part_position_m.x(), cell.part_position_m.y(), cell.part_position_m.z());
+      sp.instruction += where;
+    }
     if (previous_pose) sp.relative_rotation = sp.part_pose.linear() * previous_pose->linear().transpose();
     plan.collision_checks += checker.checks();
     plan.collision_seconds += checker.seconds();

@@ -117,14 +117,24 @@ Legs connect_legs(const CollisionChecker& checker, const Cell& cell, const Robot
     }
   }, tbb::simple_partitioner());
   bool on_plan = true;  // `at` is the planned predecessor (no viewpoint dropped since)
+  // Searches that fail in a row after a drop mean the arm is stuck where it
+  // is (or the rest lies in a pocket of its own): past this many, the rest
+  // gets the quick transitions only, and the plan says so.
+  constexpr int kFailedSearchesInARow = 8;
+  int failed_in_a_row = 0;
   auto connect = [&](std::size_t k, const Joints& a, const Joints& b) {
     Transition tr;
     if (on_plan) {
       tr = std::move(planned[k]);
     } else {
       tr = quick_transition(checker, cell, a, b);
-      if (!tr.found) tr = searched_transition(checker, cell, options, a, b, options.seed + 1000003 * (k + 1));
+      if (!tr.found && failed_in_a_row < kFailedSearchesInARow) {
+        tr = searched_transition(checker, cell, options, a, b, options.seed + 1000003 * (k + 1));
+        failed_in_a_row = tr.found ? 0 : failed_in_a_row + 1;
+        out.gave_up_searching = failed_in_a_row == kFailedSearchesInARow;
+      }
     }
+    if (tr.found) failed_in_a_row = 0;
     if (tr.searched) {
       ++out.counts.searched;
       out.counts.time_limited += tr.time_limited;

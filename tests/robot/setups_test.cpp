@@ -147,6 +147,17 @@ TEST(Cell, ReadsSetupsAsAListOrAuto) {
   EXPECT_EQ(automatic.setup_search.resting_poses, 3);
   EXPECT_EQ(automatic.setup_search.turns, 2);
   EXPECT_EQ(automatic.setup_search.max_setups, 2);
+  test::write_text(dir / "placed.yaml", "part: {position: auto}\nplacement: {radius: [0.2, 0.4], azimuth: [0, 1.5], radii: 3}\n");
+  const Cell placed = read_cell(dir / "placed.yaml");
+  EXPECT_TRUE(placed.placement.enabled);
+  EXPECT_EQ(placed.placement.radius_m, Eigen::Vector2d(0.2, 0.4));
+  EXPECT_EQ(placed.placement.azimuth_rad, Eigen::Vector2d(0.0, 1.5));
+  EXPECT_EQ(placed.placement.radii, 3);
+  for (const char* bad : {"part: {position: somewhere}\n", "placement: {radius: [0.4, 0.2]}\n",
+                          "placement: {azimuth: [1, 0]}\n", "placement: {grid: 3}\n"}) {
+    test::write_text(dir / "bad.yaml", bad);
+    EXPECT_THROW(read_cell(dir / "bad.yaml"), CellError) << bad;
+  }
   const Cell example = read_cell(std::filesystem::path(COVERPATH_SOURCE_DIR) / "examples" / "cell_setups.yaml");
   EXPECT_TRUE(example.setup_search.enabled);
   EXPECT_EQ(example.setup_search.max_setups, 3);
@@ -259,6 +270,46 @@ TEST(Setups, TheFarSideIsKeptWithASecondSetupTurnedAbout) {
   const std::string toolpath = toolpath_yaml(chosen, automatic);
   EXPECT_NE(toolpath.find("setups:"), std::string::npos);
   EXPECT_NE(toolpath.find("instruction:"), std::string::npos);
+}
+
+TEST(Placement, BringsAPartOutOfReachBackAndNeverIntoAnything) {
+  const SmallRun run = small_run(0.03, 16);
+  Cell cell = default_cell();
+  cell.part_position_m = Eigen::Vector3d(0.9, 0.0, 0.08);  // beyond the UR3e's reach
+  cell.placement.enabled = true;
+  // A crate on half of the search region: the part must not be put into it.
+  Obstacle crate;
+  crate.name = "crate";
+  crate.size = Eigen::Vector3d(0.2, 0.2, 0.1);
+  crate.pose.translation() = Eigen::Vector3d(0.25, 0.25, 0.05);
+  cell.obstacles.push_back(crate);
+  const RobotPlan plan = plan_robot(run.part, run.view, run.tour, cell, kClosed);
+  ASSERT_EQ(plan.setups.size(), 1u);
+  const PlacementResult& p = plan.setups[0].placement;
+  ASSERT_TRUE(p.searched);
+  EXPECT_EQ(p.start_reached, 0);
+  EXPECT_GT(p.reached, 8);
+  EXPECT_GT(p.evaluations, 1 + cell.placement.radii * cell.placement.azimuths);
+  EXPECT_EQ(static_cast<std::int32_t>(plan.order.size()) + plan.transitions.failed, p.reached);
+  // Where it stands: inside the ring sector, at the cell's height, clear of
+  // the crate, the table, the holder and the arm at home.
+  const Eigen::Vector3d at = p.position_m;
+  const double arm = std::abs(cell.robot.a2) + std::abs(cell.robot.a3);
+  EXPECT_GE(at.head<2>().norm(), 0.5 * arm - 1e-9);
+  EXPECT_LE(at.head<2>().norm(), 0.9 * arm + 1e-9);
+  EXPECT_LE(std::abs(std::atan2(at.y(), at.x())), M_PI / 2 + 1e-9);
+  EXPECT_DOUBLE_EQ(at.z(), 0.08);
+  Cell placed = cell.in_setup(plan.setups[0].setup);
+  EXPECT_NEAR((placed.part_position_m - at).norm(), 0.0, 1e-12);
+  const PlacedPart part = place_part(run.part, placed);
+  const CollisionChecker checker(part.cell, part.part_in_base, kClosed);
+  EXPECT_EQ(checker.part_contact(), "");
+  EXPECT_EQ(checker.explain(cell.home), "");
+  EXPECT_NE(plan.setups[0].instruction.find("bottom centre at"), std::string::npos);
+  // A part placed into the crate is seen to touch it.
+  placed.part_position_m = Eigen::Vector3d(0.25, 0.25, 0.08);
+  const PlacedPart inside = place_part(run.part, placed);
+  EXPECT_NE(CollisionChecker(inside.cell, inside.part_in_base, kClosed).part_contact().find("crate"), std::string::npos);
 }
 
 TEST(Setups, WithoutTheKeyTheArtifactsKeepTheirOneSetupForm) {

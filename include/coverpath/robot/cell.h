@@ -68,6 +68,21 @@ struct SetupSearch {
   int max_setups = 3;     //!< at most this many are kept
 };
 
+//! `part.position: auto`: the planner searches where on the table the part
+//! stands, per setup, inside a ring sector about the base's z axis at the
+//! cell's part height: the most viewpoints reached first, then the least
+//! arm swing from home (docs/robot.md).
+struct PlacementSearch {
+  bool enabled = false;
+  //! Distance of the part's bottom centre from the base axis (m); 0 stands
+  //! for 0.5·(|a2| + |a3|) inside (closer in, the arm folds on itself and
+  //! its moves get slow and blocked) and 0.9·(|a2| + |a3|) outside.
+  Eigen::Vector2d radius_m{0.0, 0.0};
+  Eigen::Vector2d azimuth_rad{-1.5707963267948966, 1.5707963267948966};  //!< about z, from the base's x axis
+  int radii = 4, azimuths = 7;  //!< the coarse grid
+  int refine_evaluations = 16;  //!< then a Nelder–Mead refinement (NLopt) from the grid's best
+};
+
 struct Cell {
   std::filesystem::path source;  //!< the file it was read from (empty: the default)
   UrModel robot = ur_model("ur3e");
@@ -78,6 +93,7 @@ struct Cell {
   //! yaw about fixed x, y, z).
   Eigen::Vector3d part_position_m{0.24, 0.20, 0.08};
   Eigen::Vector3d part_rpy_rad = Eigen::Vector3d::Zero();
+  PlacementSearch placement;  //!< `part.position: auto`
   //! A box holder from the table up to 1 mm below the part's lowest point, under its centre.
   bool holder = true;
   Eigen::Vector2d holder_size_m{0.04, 0.04};

@@ -56,6 +56,9 @@ class CollisionChecker {
   //! flange position and axis collides, whatever the IK branch or the
   //! rotation about the axis. A cheap exact pre-test for Algorithm 2.
   bool tool_in_collision(const Eigen::Isometry3d& flange) const;
+  //! What the part itself touches: an obstacle (its holder aside) or the
+  //! arm's base, or "" when it stands clear.
+  std::string part_contact() const;
   //! The first colliding pair at q as "link / thing", or "" when free.
   std::string explain(const Joints& q) const;
   //! True when the straight joint-space motion a → b is free, checked at

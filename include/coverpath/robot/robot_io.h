@@ -29,7 +29,7 @@ struct TrajectoryPoint {
 std::vector<TrajectoryPoint> trajectory_points(const SetupPlan& setup);
 
 //! True when the artifacts take the several-setups form: the cell lists
-//! `setups` or says `setups: auto`.
+//! `setups`, or says `setups: auto` or `part.position: auto`.
 bool uses_setups(const Cell& cell);
 
 Json trajectory_to_json(const RobotPlan& plan, const Cell& cell);

@@ -46,6 +46,17 @@ struct TransitionCounts {
   TransitionCounts& operator+=(const TransitionCounts& o);
 };
 
+//! Where `part.position: auto` put one setup's part.
+struct PlacementResult {
+  bool searched = false;
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  //!< the part's bottom centre, robot base frame
+  Eigen::Vector3d start_m = Eigen::Vector3d::Zero();     //!< the cell's own position, for comparison
+  std::int32_t reached = 0;        //!< the setup's viewpoints reached there
+  std::int32_t start_reached = 0;  //!< and at the cell's own position
+  std::int32_t evaluations = 0;
+  double seconds = 0.0;
+};
+
 //! One pose of the part on its holder and the program that runs in it.
 struct SetupPlan {
   Setup setup;
@@ -54,6 +65,7 @@ struct SetupPlan {
   //! transform is part_pose, and relative_rotation from the previous setup).
   std::string instruction;
   Eigen::Matrix3d relative_rotation = Eigen::Matrix3d::Identity();  //!< base frame: this pose's rotation · the previous one's⁻¹
+  PlacementResult placement;        //!< with `part.position: auto` (setup.offset_m then moves the part there)
   std::vector<std::int32_t> order;  //!< its kept clusters in execution order
   std::vector<TimedMove> moves;     //!< home → viewpoints (with dwells) → home, from t = 0
   TransitionCounts transitions;
@@ -92,6 +104,7 @@ struct RobotPlan {
   std::int64_t collision_checks = 0;
   double collision_seconds = 0.0;  //!< summed over threads
   double seconds_setups = 0.0;     //!< choosing the setups
+  double seconds_placement = 0.0;  //!< searching where the part stands (`part.position: auto`)
   double seconds_configurations = 0.0, seconds_sequence = 0.0, seconds_transitions = 0.0, seconds = 0.0;
   std::vector<std::string> warnings;
 };

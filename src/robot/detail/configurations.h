@@ -48,4 +48,26 @@ struct Reach {
 Reach reach(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
             const Eigen::Isometry3d& part_pose, const Viewpoint& v, const ViewpointRays& rays, Search search);
 
+// One placement of the part weighed for many viewpoints at once: which it
+// reaches (the first valid configuration of each), how much their rays are
+// corrected, and how far the arm swings from home to reach them.
+struct PoseReach {
+  std::vector<double> angle;         // per viewpoint, the ray's correction; < 0: not reached (or not asked)
+  std::vector<std::string> reasons;  // per viewpoint not reached
+  std::string rejected;              // the arm at home, or the part, collides: nothing was tried
+  std::int32_t reached = 0;
+  double correction_rad = 0.0;       // summed over those reached
+  double swing_s = 0.0;              // summed time metric from home to each first configuration
+  bool gave_up = false;              // stopped once it could no longer reach `at_least`
+};
+
+// `cell`: the cell in this pose (its holder included); `asked`: the
+// viewpoints to weigh (empty: all). With `at_least` > 0, stops as soon as
+// fewer than that could still be reached (then only `gave_up` is
+// meaningful). Parallel over viewpoints; the same answer for any thread count.
+PoseReach reach_in_pose(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
+                        const Eigen::Isometry3d& part_pose, const ViewResult& view,
+                        const std::vector<ViewpointRays>& rays, const std::vector<std::uint8_t>& asked,
+                        std::int32_t at_least = 0);
+
 }  // namespace coverpath::detail

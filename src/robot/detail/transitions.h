@@ -17,6 +17,7 @@ struct Legs {
   std::vector<std::int32_t> dropped;            // the viewpoints no transition reached
   TransitionCounts counts;
   bool back_home = true;                        // the last leg returns home
+  bool gave_up_searching = false;               // after drops, searches failed so often in a row that the rest got quick transitions only
 };
 
 // `order` and `configs`: the sequence (cluster ids, configurations).
