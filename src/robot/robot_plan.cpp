@@ -64,6 +64,96 @@ Setup single_setup(const Cell& cell) {
   return s;
 }
 
+// The setups to plan when there is a choice (a list, or `auto`), and which
+// viewpoint each one blows: the one that corrects its ray the least.
+struct SetupAssignment {
+  std::vector<Setup> setups;
+  std::vector<std::int32_t> setup_of;  // per viewpoint, index into setups (-1: none reaches it)
+  std::vector<std::string> reasons;    // per viewpoint none reaches
+  std::optional<SetupChoice> choice;
+  std::int64_t checks = 0;
+  double check_seconds = 0.0;
+};
+
+SetupAssignment assign_setups(const TriMesh& part, const std::shared_ptr<const PartModel>& model, const Cell& given_cell,
+                         const RobotOptions& options, const ViewResult& view,
+                         const std::vector<detail::ViewpointRays>& rays, const RobotProgress& progress) {
+  const std::size_t m = view.viewpoints.size();
+  SetupAssignment out;
+  out.setup_of.assign(m, -1);
+  out.reasons.assign(m, std::string());
+  std::vector<std::string> reasons(m);  // from the first candidate weighed
+  const auto t_choice = Clock::now();
+  SetupChoice choice;
+  const std::vector<Setup> candidates = given_cell.setup_search.enabled
+                                            ? setup_candidates(part, options.part_closed, given_cell)
+                                            : given_cell.setups;
+  std::vector<std::vector<double>> angle(candidates.size(), std::vector<double>(m, -1.0));
+  bool have_reasons = false;
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    SetupCandidate record;
+    record.setup = candidates[c];
+    const Placement placed = placement(part, given_cell.in_setup(candidates[c]));
+    const CollisionChecker checker(placed.cell, model, placed.part_pose, options);
+    detail::PoseReach r = detail::reach_in_pose(checker, placed.cell, options, placed.part_pose, view, rays, {});
+    record.rejected = r.rejected;
+    if (r.rejected.empty()) {
+      angle[c] = r.angle;
+      record.reached = r.reached;
+      record.correction_rad = r.correction_rad;
+      if (!have_reasons) reasons = r.reasons;
+      have_reasons = true;
+    }
+    out.checks += checker.checks();
+    out.check_seconds += checker.seconds();
+    choice.candidates.push_back(record);
+    if (progress) progress(static_cast<double>(c + 1) / static_cast<double>(candidates.size()));
+  }
+  std::vector<std::int32_t> chosen;
+  if (given_cell.setup_search.enabled) {
+    chosen = choose_setups(angle, given_cell.setup_search.max_setups);
+    // Nothing reached anywhere: keep a pose the arm can at least stand in.
+    if (chosen.size() == 1 && !choice.candidates[static_cast<std::size_t>(chosen[0])].rejected.empty()) {
+      for (std::size_t c = 0; c < candidates.size(); ++c) {
+        if (choice.candidates[c].rejected.empty()) {
+          chosen = {static_cast<std::int32_t>(c)};
+          break;
+        }
+      }
+    }
+  } else {
+    for (std::size_t c = 0; c < candidates.size(); ++c) chosen.push_back(static_cast<std::int32_t>(c));
+  }
+  for (const std::int32_t c : chosen) {
+    choice.candidates[static_cast<std::size_t>(c)].chosen = true;
+    out.setups.push_back(candidates[static_cast<std::size_t>(c)]);
+  }
+  // Each viewpoint to the chosen setup that corrects its ray the least.
+  for (std::size_t i = 0; i < m; ++i) {
+    out.setup_of[i] = -1;
+    double best = 0.0;
+    bool anywhere = false;
+    for (std::size_t s = 0; s < chosen.size(); ++s) {
+      const double a = angle[static_cast<std::size_t>(chosen[s])][i];
+      if (a >= 0.0 && (out.setup_of[i] < 0 || a < best)) {
+        out.setup_of[i] = static_cast<std::int32_t>(s);
+        best = a;
+      }
+    }
+    for (std::size_t c = 0; c < candidates.size(); ++c) anywhere = anywhere || angle[c][i] >= 0.0;
+    choice.reachable_by_any += anywhere;
+    choice.reached += out.setup_of[i] >= 0;
+    if (out.setup_of[i] < 0) {
+      out.reasons[i] =
+          (reasons[i].empty() ? std::string("no setup reaches it") : reasons[i]) +
+          (anywhere ? " (the setups kept do not reach it)" : " (in every setup weighed)");
+    }
+  }
+  choice.seconds = since(t_choice);
+  out.choice = std::move(choice);
+  return out;
+}
+
 }  // namespace
 
 const char* to_string(RobotStatus status) {
@@ -148,7 +238,6 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
   const bool choosing = given_cell.setup_search.enabled || given_cell.setups.size() > 1;
   std::vector<Setup> setups;
   std::vector<std::int32_t> setup_of(m, 0);  // per viewpoint, the setup that plans it (-1: none reaches it)
-  std::vector<std::string> reasons(m);      // for those no setup reaches
   double share = 0.0;                       // of the progress, taken by the choice
   // With several setups or a placement search: the part's structures, built once.
   std::shared_ptr<const PartModel> model;
@@ -156,67 +245,16 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
   if (!choosing) {
     setups.push_back(single_setup(given_cell));
   } else {
-    const auto t_choice = Clock::now();
     share = 0.4;
-    SetupChoice choice;
-    const std::vector<Setup> candidates = given_cell.setup_search.enabled
-                                              ? setup_candidates(part, options.part_closed, given_cell)
-                                              : given_cell.setups;
-    std::vector<std::vector<double>> angle(candidates.size(), std::vector<double>(m, -1.0));
-    bool have_reasons = false;
-    for (std::size_t c = 0; c < candidates.size(); ++c) {
-      SetupCandidate record;
-      record.setup = candidates[c];
-      const Placement placed = placement(part, given_cell.in_setup(candidates[c]));
-      const CollisionChecker checker(placed.cell, model, placed.part_pose, options);
-      detail::PoseReach r = detail::reach_in_pose(checker, placed.cell, options, placed.part_pose, view, rays, {});
-      record.rejected = r.rejected;
-      if (r.rejected.empty()) {
-        angle[c] = r.angle;
-        record.reached = r.reached;
-        record.correction_rad = r.correction_rad;
-        if (!have_reasons) reasons = std::move(r.reasons);
-        have_reasons = true;
-      }
-      plan.collision_checks += checker.checks();
-      plan.collision_seconds += checker.seconds();
-      choice.candidates.push_back(record);
-      report(share * static_cast<double>(c + 1) / static_cast<double>(candidates.size()));
-    }
-    std::vector<std::int32_t> chosen;
-    if (given_cell.setup_search.enabled) {
-      chosen = choose_setups(angle, given_cell.setup_search.max_setups);
-    } else {
-      for (std::size_t c = 0; c < candidates.size(); ++c) chosen.push_back(static_cast<std::int32_t>(c));
-    }
-    for (const std::int32_t c : chosen) {
-      choice.candidates[static_cast<std::size_t>(c)].chosen = true;
-      setups.push_back(candidates[static_cast<std::size_t>(c)]);
-    }
-    // Each viewpoint to the chosen setup that corrects its ray the least.
-    for (std::size_t i = 0; i < m; ++i) {
-      setup_of[i] = -1;
-      double best = 0.0;
-      bool anywhere = false;
-      for (std::size_t s = 0; s < chosen.size(); ++s) {
-        const double a = angle[static_cast<std::size_t>(chosen[s])][i];
-        if (a >= 0.0 && (setup_of[i] < 0 || a < best)) {
-          setup_of[i] = static_cast<std::int32_t>(s);
-          best = a;
-        }
-      }
-      for (std::size_t c = 0; c < candidates.size(); ++c) anywhere = anywhere || angle[c][i] >= 0.0;
-      choice.reachable_by_any += anywhere;
-      choice.reached += setup_of[i] >= 0;
-      if (setup_of[i] < 0) {
-        plan.viewpoints[i].reason =
-            (reasons[i].empty() ? std::string("no setup reaches it") : reasons[i]) +
-            (anywhere ? " (the setups kept do not reach it)" : " (in every setup weighed)");
-      }
-    }
-    choice.seconds = since(t_choice);
-    plan.seconds_setups = choice.seconds;
-    plan.choice = std::move(choice);
+    SetupAssignment a = assign_setups(part, model, given_cell, options, view, rays, [&](double f) { report(share * f); });
+    setups = std::move(a.setups);
+    setup_of = std::move(a.setup_of);
+    for (std::size_t i = 0; i < m; ++i)
+      if (setup_of[i] < 0) plan.viewpoints[i].reason = std::move(a.reasons[i]);
+    plan.collision_checks += a.checks;
+    plan.collision_seconds += a.check_seconds;
+    plan.seconds_setups = a.choice->seconds;
+    plan.choice = std::move(a.choice);
   }
 
   // `part.position: auto`: each setup's part where the arm reaches its viewpoints best.
