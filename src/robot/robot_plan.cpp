@@ -202,10 +202,26 @@ PlacedPart place_part(const TriMesh& part, const Cell& given_cell) {
 }
 
 void check_cell(const TriMesh& part, const Cell& cell, const RobotOptions& options) {
-  // `auto` weighs its candidates itself and leaves out those whose home collides.
+  if (cell.setup_search.enabled) {
+    // `auto` leaves out the candidates whose arm at home collides; it needs one that does not.
+    const auto model = std::make_shared<const PartModel>(part, options.part_closed);
+    std::string first_hit;
+    for (const Setup& s : setup_candidates(part, options.part_closed, cell)) {
+      const Placement placed = placement(part, cell.in_setup(s));
+      const std::string hit = CollisionChecker(placed.cell, model, placed.part_pose, options).explain(placed.cell.home);
+      if (hit.empty()) return;
+      if (first_hit.empty()) first_hit = hit;
+    }
+    const Eigen::Vector3d size = part.bounding_box().sizes();
+    char dims[96];
+    std::snprintf(dims, sizeof dims, "%.3g x %.3g x %.3g m", size.x(), size.y(), size.z());
+    throw CellError(cell_name(cell) + ": with 'setups: auto', the arm at its home configuration collides with the part "
+                    "in every pose weighed (first: " + first_hit + "; the part is " + dims +
+                    "; check --units); set 'home' or 'part.position' in the cell file");
+  }
   const bool several = cell.setups.size() > 1;
-  std::vector<Setup> setups = cell.setup_search.enabled ? std::vector<Setup>{} : cell.setups;
-  if (setups.empty() && !cell.setup_search.enabled) setups.push_back(single_setup(cell));
+  std::vector<Setup> setups = cell.setups;
+  if (setups.empty()) setups.push_back(single_setup(cell));
   for (const Setup& s : setups) {
     const PlacedPart placed = place_part(part, cell.in_setup(s));
     const CollisionChecker checker(placed.cell, placed.part_in_base, options);

@@ -312,6 +312,18 @@ TEST(Placement, BringsAPartOutOfReachBackAndNeverIntoAnything) {
   EXPECT_NE(CollisionChecker(inside.cell, inside.part_in_base, kClosed).part_contact().find("crate"), std::string::npos);
 }
 
+TEST(Setups, APartTheArmCannotClearInAnyPoseIsRefusedUpFront) {
+  Cell cell = default_cell();
+  cell.setup_search.enabled = true;
+  try {
+    check_cell(test::make_icosphere(2, 0.6), cell, kClosed);  // 1.2 m across, through the arm
+    ADD_FAILURE() << "accepted";
+  } catch (const CellError& e) {
+    EXPECT_NE(std::string(e.what()).find("every pose weighed"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(check_cell(test::make_icosphere(2, 0.03), cell, kClosed));
+}
+
 TEST(Setups, WithoutTheKeyTheArtifactsKeepTheirOneSetupForm) {
   const SmallRun run = small_run(0.03, 12);
   const Cell cell = default_cell();
