@@ -224,6 +224,8 @@ TEST_F(Cli, PlanWritesReportAndRefusesNonEmptyOut) {
   EXPECT_EQ(keys_of(metrics), documented_keys("metrics"));
   std::set<std::string> robot_keys = documented_keys("robot");
   robot_keys.erase("total");  // the timings table's row that follows
+  // The several-setups keys (documented in the table after) are absent from a one-setup plan.
+  EXPECT_EQ(robot_keys.erase("setups") + robot_keys.erase("setup_choice"), 2u);
   EXPECT_EQ(keys_of(report["robot"]), robot_keys);
   for (const char* file : {"trajectory.json", "trajectory.csv", "toolpath.yaml"}) {
     EXPECT_TRUE(fs::exists(dir / "out" / file)) << file;
