@@ -202,23 +202,10 @@ PlacedPart place_part(const TriMesh& part, const Cell& given_cell) {
 }
 
 void check_cell(const TriMesh& part, const Cell& cell, const RobotOptions& options) {
-  if (cell.setup_search.enabled) {
-    // `auto` leaves out the candidates whose arm at home collides; it needs one that does not.
-    const auto model = std::make_shared<const PartModel>(part, options.part_closed);
-    std::string first_hit;
-    for (const Setup& s : setup_candidates(part, options.part_closed, cell)) {
-      const Placement placed = placement(part, cell.in_setup(s));
-      const std::string hit = CollisionChecker(placed.cell, model, placed.part_pose, options).explain(placed.cell.home);
-      if (hit.empty()) return;
-      if (first_hit.empty()) first_hit = hit;
-    }
-    const Eigen::Vector3d size = part.bounding_box().sizes();
-    char dims[96];
-    std::snprintf(dims, sizeof dims, "%.3g x %.3g x %.3g m", size.x(), size.y(), size.z());
-    throw CellError(cell_name(cell) + ": with 'setups: auto', the arm at its home configuration collides with the part "
-                    "in every pose weighed (first: " + first_hit + "; the part is " + dims +
-                    "; check --units); set 'home' or 'part.position' in the cell file");
-  }
+  // `auto` starts from the cell's own placement, which must be free too: a
+  // part the arm cannot clear where the cell puts it is refused before any
+  // work (most often a part in the wrong units), not planned in some pose
+  // the arm stands clear of but hardly reaches.
   const bool several = cell.setups.size() > 1;
   std::vector<Setup> setups = cell.setups;
   if (setups.empty()) setups.push_back(single_setup(cell));

@@ -319,7 +319,8 @@ TEST(Setups, APartTheArmCannotClearInAnyPoseIsRefusedUpFront) {
     check_cell(test::make_icosphere(2, 0.6), cell, kClosed);  // 1.2 m across, through the arm
     ADD_FAILURE() << "accepted";
   } catch (const CellError& e) {
-    EXPECT_NE(std::string(e.what()).find("every pose weighed"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("home"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--units"), std::string::npos) << e.what();
   }
   EXPECT_NO_THROW(check_cell(test::make_icosphere(2, 0.03), cell, kClosed));
 }
