@@ -41,15 +41,17 @@ Reach reach(const CollisionChecker& checker, const Cell& cell, const RobotOption
       any_tool_hit = true;
       continue;
     }
-    for (int step = 0; step < options.rotation_steps; ++step) {
+    const bool first = search != Search::kAll;
+    const int stride = search == Search::kCoarse ? 3 : 1;
+    for (int step = 0; step < options.rotation_steps; step += stride) {
       const double theta = 2.0 * M_PI * step / options.rotation_steps;
       for (const Joints& q : inverse_kinematics(cell.robot, flange_at(theta))) {
         any_ik = true;
         if (checker.in_collision(q)) continue;
         out.nodes.push_back({q, theta});
-        if (search == Search::kFirst) break;
+        if (first) break;
       }
-      if (search == Search::kFirst && !out.nodes.empty()) break;
+      if (first && !out.nodes.empty()) break;
     }
     if (!out.nodes.empty()) out.ray = static_cast<std::int32_t>(k);
   }
@@ -65,7 +67,7 @@ Reach reach(const CollisionChecker& checker, const Cell& cell, const RobotOption
 PoseReach reach_in_pose(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
                         const Eigen::Isometry3d& part_pose, const ViewResult& view,
                         const std::vector<ViewpointRays>& rays, const std::vector<std::uint8_t>& asked,
-                        std::int32_t at_least) {
+                        std::int32_t at_least, Search search) {
   const std::size_t m = view.viewpoints.size();
   PoseReach out;
   out.angle.assign(m, -1.0);
@@ -86,7 +88,7 @@ PoseReach reach_in_pose(const CollisionChecker& checker, const Cell& cell, const
   std::atomic<bool> stop{false};
   tbb::parallel_for(std::size_t{0}, m, [&](std::size_t i) {
     if ((!asked.empty() && !asked[i]) || stop.load(std::memory_order_relaxed)) return;
-    const Reach r = reach(checker, cell, options, part_pose, view.viewpoints[i], rays[i], Search::kFirst);
+    const Reach r = reach(checker, cell, options, part_pose, view.viewpoints[i], rays[i], search);
     if (r.ray < 0) {
       out.reasons[i] = r.reason;
       if (at_least > 0 && wanted - (missed.fetch_add(1) + 1) < at_least) stop = true;

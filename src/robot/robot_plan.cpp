@@ -89,25 +89,52 @@ SetupAssignment assign_setups(const TriMesh& part, const std::shared_ptr<const P
                                             ? setup_candidates(part, options.part_closed, given_cell)
                                             : given_cell.setups;
   std::vector<std::vector<double>> angle(candidates.size(), std::vector<double>(m, -1.0));
+  // Two passes: every candidate with a third of the rotations (what is found
+  // then is reachable), then the full search in every candidate for what
+  // the first pass found nowhere.
   bool have_reasons = false;
-  for (std::size_t c = 0; c < candidates.size(); ++c) {
-    SetupCandidate record;
-    record.setup = candidates[c];
-    const Placement placed = placement(part, given_cell.in_setup(candidates[c]));
-    const CollisionChecker checker(placed.cell, model, placed.part_pose, options);
-    detail::PoseReach r = detail::reach_in_pose(checker, placed.cell, options, placed.part_pose, view, rays, {});
-    record.rejected = r.rejected;
-    if (r.rejected.empty()) {
-      angle[c] = r.angle;
-      record.reached = r.reached;
-      record.correction_rad = r.correction_rad;
-      if (!have_reasons) reasons = r.reasons;
-      have_reasons = true;
+  std::vector<std::uint8_t> nowhere;
+  for (const detail::Search pass : {detail::Search::kCoarse, detail::Search::kFirst}) {
+    if (pass == detail::Search::kFirst) {
+      nowhere.assign(m, 1);
+      for (std::size_t i = 0; i < m; ++i)
+        for (std::size_t c = 0; c < candidates.size(); ++c) nowhere[i] = nowhere[i] && angle[c][i] < 0.0;
+      if (std::find(nowhere.begin(), nowhere.end(), 1) == nowhere.end()) break;
     }
-    out.checks += checker.checks();
-    out.check_seconds += checker.seconds();
-    choice.candidates.push_back(record);
-    if (progress) progress(static_cast<double>(c + 1) / static_cast<double>(candidates.size()));
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      if (pass == detail::Search::kCoarse) {
+        choice.candidates.emplace_back();
+        choice.candidates.back().setup = candidates[c];
+      }
+      SetupCandidate& record = choice.candidates[c];
+      if (!record.rejected.empty()) continue;
+      const Placement placed = placement(part, given_cell.in_setup(candidates[c]));
+      const CollisionChecker checker(placed.cell, model, placed.part_pose, options);
+      const detail::PoseReach r = detail::reach_in_pose(checker, placed.cell, options, placed.part_pose, view, rays,
+                                                        pass == detail::Search::kCoarse ? std::vector<std::uint8_t>{}
+                                                                                        : nowhere,
+                                                        0, pass);
+      record.rejected = r.rejected;
+      if (r.rejected.empty()) {
+        for (std::size_t i = 0; i < m; ++i) {
+          if (r.angle[i] < 0.0) continue;
+          angle[c][i] = r.angle[i];
+          ++record.reached;
+          record.correction_rad += r.angle[i];
+        }
+        if (pass == detail::Search::kFirst || !have_reasons) {
+          for (std::size_t i = 0; i < m; ++i)
+            if (!r.reasons[i].empty() && (pass == detail::Search::kCoarse || reasons[i].empty())) reasons[i] = r.reasons[i];
+        }
+        have_reasons = true;
+      }
+      out.checks += checker.checks();
+      out.check_seconds += checker.seconds();
+      if (progress) {
+        progress((pass == detail::Search::kCoarse ? 0.8 : 0.2) * static_cast<double>(c + 1) /
+                     static_cast<double>(candidates.size()) + (pass == detail::Search::kCoarse ? 0.0 : 0.8));
+      }
+    }
   }
   std::vector<std::int32_t> chosen;
   if (given_cell.setup_search.enabled) {

@@ -34,6 +34,8 @@ ViewpointRays usable_rays(const TriMesh& part, const RayCaster& caster, const Ca
 
 enum class Search {
   kFirst,  // stop at the first valid configuration (is the viewpoint reachable, and how much corrected?)
+  kCoarse, // kFirst on every third rotation only: a third of the work where nothing is valid, and
+           // what it finds the full search finds too (on the same ray or an earlier one)
   kAll,    // every valid (θ, IK) configuration of the first ray that has one (for the layered graph)
 };
 
@@ -68,6 +70,6 @@ struct PoseReach {
 PoseReach reach_in_pose(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
                         const Eigen::Isometry3d& part_pose, const ViewResult& view,
                         const std::vector<ViewpointRays>& rays, const std::vector<std::uint8_t>& asked,
-                        std::int32_t at_least = 0);
+                        std::int32_t at_least = 0, Search search = Search::kFirst);
 
 }  // namespace coverpath::detail
