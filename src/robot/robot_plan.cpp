@@ -239,7 +239,16 @@ void check_cell(const TriMesh& part, const Cell& cell, const RobotOptions& optio
   for (const Setup& s : setups) {
     const PlacedPart placed = place_part(part, cell.in_setup(s));
     const CollisionChecker checker(placed.cell, placed.part_in_base, options);
-    check_home(checker, placed.cell, part, several || !cell.setups.empty() ? "'" + s.label + "'" : "");
+    const std::string setup = several || !cell.setups.empty() ? "'" + s.label + "'" : "";
+    check_home(checker, placed.cell, part, setup);
+    if (const std::string hit = checker.part_contact(); !hit.empty()) {
+      const Eigen::Vector3d size = part.bounding_box().sizes();
+      char dims[96];
+      std::snprintf(dims, sizeof dims, "%.3g x %.3g x %.3g m", size.x(), size.y(), size.z());
+      throw CellError(cell_name(placed.cell) + ": the part placed as " + (setup.empty() ? "the cell" : setup) +
+                      " says touches " + hit + " (the part is " + dims +
+                      "; check --units); move it with 'part.position' in a cell file");
+    }
   }
 }
 

@@ -323,6 +323,21 @@ TEST(Setups, APartTheArmCannotClearInAnyPoseIsRefusedUpFront) {
     EXPECT_NE(std::string(e.what()).find("--units"), std::string::npos) << e.what();
   }
   EXPECT_NO_THROW(check_cell(test::make_icosphere(2, 0.03), cell, kClosed));
+  // A part standing in an obstacle is refused as well, whatever the setups.
+  Obstacle post;
+  post.name = "post";
+  post.size = Eigen::Vector3d(0.05, 0.05, 0.5);
+  post.pose.translation() = cell.part_position_m + Eigen::Vector3d(0.02, 0, 0);
+  cell.obstacles.push_back(post);
+  for (const bool automatic : {false, true}) {
+    cell.setup_search.enabled = automatic;
+    try {
+      check_cell(test::make_icosphere(2, 0.03), cell, kClosed);
+      ADD_FAILURE() << "a part inside a post was accepted";
+    } catch (const CellError& e) {
+      EXPECT_NE(std::string(e.what()).find("touches obstacle 'post'"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(Setups, WithoutTheKeyTheArtifactsKeepTheirOneSetupForm) {
