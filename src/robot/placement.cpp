@@ -20,6 +20,12 @@ struct Score {
 
 }  // namespace
 
+Placement placement(const TriMesh& part, const Cell& cell) {
+  Placement p{with_holder(cell), Eigen::Isometry3d::Identity()};
+  p.part_pose = p.cell.part_pose(part);
+  return p;
+}
+
 PlacementResult search_placement(const TriMesh& part, const std::shared_ptr<const PartModel>& model, const Cell& cell,
                                  const RobotOptions& options, const ViewResult& view,
                                  const std::vector<ViewpointRays>& rays, const std::vector<std::uint8_t>& asked) {
@@ -41,10 +47,9 @@ PlacementResult search_placement(const TriMesh& part, const std::shared_ptr<cons
     ++out.evaluations;
     Cell here = cell;
     here.part_position_m = position;
-    const Cell placed = with_holder(here);
-    const Eigen::Isometry3d pose = placed.part_pose(part);
-    const CollisionChecker checker(placed, model, pose, options);
-    const PoseReach r = reach_in_pose(checker, placed, options, pose, view, rays, asked, best_reached);
+    const Placement placed = placement(part, here);
+    const CollisionChecker checker(placed.cell, model, placed.part_pose, options);
+    const PoseReach r = reach_in_pose(checker, placed.cell, options, placed.part_pose, view, rays, asked, best_reached);
     Score s;
     if (!r.rejected.empty() || r.gave_up || r.reached == 0) return s;
     s.valid = true;

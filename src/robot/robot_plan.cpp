@@ -30,28 +30,25 @@ std::string cell_name(const Cell& cell) {
   return cell.source.empty() ? std::string("the default cell") : cell.source.string();
 }
 
+using detail::placement;
+using detail::Placement;
+
+// "(the part is X x Y x Z m; check --units)", for errors about where it stands.
+std::string part_size_hint(const TriMesh& part) {
+  const Eigen::Vector3d size = part.bounding_box().sizes();
+  char text[128];
+  std::snprintf(text, sizeof text, " (the part is %.3g x %.3g x %.3g m; check --units)", size.x(), size.y(), size.z());
+  return text;
+}
+
 // The home collision as a CellError naming the cell (and the setup when
 // there are several).
 void check_home(const CollisionChecker& checker, const Cell& cell, const TriMesh& part, const std::string& setup) {
   if (const std::string hit = checker.explain(cell.home); !hit.empty()) {
-    const Eigen::Vector3d size = part.bounding_box().sizes();
-    char dims[96];
-    std::snprintf(dims, sizeof dims, "%.3g x %.3g x %.3g m", size.x(), size.y(), size.z());
     throw CellError(cell_name(cell) + ": the arm at its home configuration collides (" + hit + ") with the part placed as " +
-                    (setup.empty() ? std::string("the cell says") : setup + " says") + " (the part is " + dims +
-                    "; check --units); set 'home' or 'part.position' in a cell file");
+                    (setup.empty() ? std::string("the cell says") : setup + " says") + part_size_hint(part) +
+                    "; set 'home' or 'part.position' in a cell file");
   }
-}
-
-// The cell with its holder and the part's pose in it, without moving the part.
-struct Placement {
-  Cell cell;
-  Eigen::Isometry3d part_pose;
-};
-Placement placement(const TriMesh& part, const Cell& cell) {
-  Placement p{with_holder(cell), Eigen::Isometry3d::Identity()};
-  p.part_pose = p.cell.part_pose(part);
-  return p;
 }
 
 // The setups the cell asks for without a choice: its own placement, or the
@@ -122,17 +119,17 @@ SetupAssignment assign_setups(const TriMesh& part, const std::shared_ptr<const P
           ++record.reached;
           record.correction_rad += r.angle[i];
         }
-        if (pass == detail::Search::kFirst || !have_reasons) {
-          for (std::size_t i = 0; i < m; ++i)
-            if (!r.reasons[i].empty() && (pass == detail::Search::kCoarse || reasons[i].empty())) reasons[i] = r.reasons[i];
+        // The first candidate weighed gives the reasons; the full pass fills in what it leaves blank.
+        for (std::size_t i = 0; i < m; ++i) {
+          if (!have_reasons || (pass == detail::Search::kFirst && reasons[i].empty())) reasons[i] = r.reasons[i];
         }
         have_reasons = true;
       }
       out.checks += checker.checks();
       out.check_seconds += checker.seconds();
       if (progress) {
-        progress((pass == detail::Search::kCoarse ? 0.8 : 0.2) * static_cast<double>(c + 1) /
-                     static_cast<double>(candidates.size()) + (pass == detail::Search::kCoarse ? 0.0 : 0.8));
+        const bool coarse = pass == detail::Search::kCoarse;  // 80 % of the work, then the rest
+        progress((coarse ? 0.0 : 0.8) + (coarse ? 0.8 : 0.2) * static_cast<double>(c + 1) / static_cast<double>(candidates.size()));
       }
     }
   }
@@ -220,8 +217,9 @@ Cell with_holder(const Cell& given_cell) {
 
 PlacedPart place_part(const TriMesh& part, const Cell& given_cell) {
   PlacedPart placed;
-  placed.cell = with_holder(given_cell);
-  placed.part_pose = placed.cell.part_pose(part);
+  Placement p = placement(part, given_cell);
+  placed.cell = std::move(p.cell);
+  placed.part_pose = p.part_pose;
   Vertices moved = (part.vertices() * placed.part_pose.linear().transpose()).rowwise() +
                    placed.part_pose.translation().transpose();
   placed.part_in_base = TriMesh(moved, part.faces());
@@ -236,18 +234,15 @@ void check_cell(const TriMesh& part, const Cell& cell, const RobotOptions& optio
   const bool several = cell.setups.size() > 1;
   std::vector<Setup> setups = cell.setups;
   if (setups.empty()) setups.push_back(single_setup(cell));
+  const auto model = std::make_shared<const PartModel>(part, options.part_closed);  // once for every setup
   for (const Setup& s : setups) {
-    const PlacedPart placed = place_part(part, cell.in_setup(s));
-    const CollisionChecker checker(placed.cell, placed.part_in_base, options);
+    const Placement placed = placement(part, cell.in_setup(s));
+    const CollisionChecker checker(placed.cell, model, placed.part_pose, options);
     const std::string setup = several || !cell.setups.empty() ? "'" + s.label + "'" : "";
     check_home(checker, placed.cell, part, setup);
     if (const std::string hit = checker.part_contact(); !hit.empty()) {
-      const Eigen::Vector3d size = part.bounding_box().sizes();
-      char dims[96];
-      std::snprintf(dims, sizeof dims, "%.3g x %.3g x %.3g m", size.x(), size.y(), size.z());
       throw CellError(cell_name(placed.cell) + ": the part placed as " + (setup.empty() ? "the cell" : setup) +
-                      " says touches " + hit + " (the part is " + dims +
-                      "; check --units); move it with 'part.position' in a cell file");
+                      " says touches " + hit + part_size_hint(part) + "; move it with 'part.position' in a cell file");
     }
   }
 }
@@ -311,9 +306,10 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
 
   // Per setup: configurations, sequence, transitions, timing.
   const double per_setup = (1.0 - share) / static_cast<double>(setups.size());
-  const Eigen::Isometry3d* previous_pose = nullptr;
   for (std::size_t s = 0; s < setups.size(); ++s) {
     const double base = share + per_setup * static_cast<double>(s);
+    const Eigen::Isometry3d* previous_pose = s > 0 ? &plan.setups[s - 1].part_pose : nullptr;
+    const std::string warn_prefix = setups.size() > 1 ? "setup " + std::to_string(s + 1) + ": " : "";
     SetupPlan sp;
     sp.setup = setups[s];
     sp.placement = placements[s];
@@ -386,13 +382,11 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
       r.configuration.setZero();
     }
     if (legs.gave_up_searching) {
-      plan.warnings.push_back(std::string(setups.size() > 1 ? "setup " + std::to_string(s + 1) + ": " : "") +
-                              "motion searches failed 8 times in a row after a viewpoint was dropped; the rest of "
+      plan.warnings.push_back(warn_prefix + "motion searches failed 8 times in a row after a viewpoint was dropped; the rest of "
                               "the sequence was connected without searching, and what that could not reach is left out");
     }
     if (!legs.back_home) {
-      plan.warnings.push_back(std::string(setups.size() > 1 ? "setup " + std::to_string(s + 1) + ": " : "") +
-                              "no collision-free way back to the home configuration was found; the trajectory ends "
+      plan.warnings.push_back(warn_prefix + "no collision-free way back to the home configuration was found; the trajectory ends "
                               "at the last viewpoint");
     }
     sp.order = std::move(legs.order);
@@ -412,7 +406,6 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     plan.collision_checks += checker.checks();
     plan.collision_seconds += checker.seconds();
     plan.setups.push_back(std::move(sp));
-    previous_pose = &plan.setups.back().part_pose;
   }
 
   for (const SetupPlan& sp : plan.setups) {

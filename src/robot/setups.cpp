@@ -212,16 +212,19 @@ std::vector<std::int32_t> choose_setups(const std::vector<std::vector<double>>& 
     for (int i = 0; i < k; ++i) combinations *= static_cast<double>(n - static_cast<std::size_t>(i)) / (i + 1);
     std::vector<std::int32_t> round_best;
     Score round_score;
+    auto consider = [&](const std::vector<std::int32_t>& set) {  // the first of equals stays
+      const Score s = score(set);
+      if (round_best.empty() || s.better_than(round_score)) {
+        round_best = set;
+        round_score = s;
+      }
+    };
     if (combinations <= 2e5) {
       // Every k-subset, in lexicographic order: the earliest wins ties.
       std::vector<std::int32_t> pick(static_cast<std::size_t>(k));
       std::iota(pick.begin(), pick.end(), 0);
       while (true) {
-        const Score s = score(pick);
-        if (round_best.empty() || s.better_than(round_score)) {
-          round_best = pick;
-          round_score = s;
-        }
+        consider(pick);
         int i = k - 1;
         while (i >= 0 && pick[static_cast<std::size_t>(i)] == static_cast<std::int32_t>(n) - k + i) --i;
         if (i < 0) break;
@@ -234,11 +237,7 @@ std::vector<std::int32_t> choose_setups(const std::vector<std::vector<double>>& 
         if (std::find(best_set.begin(), best_set.end(), static_cast<std::int32_t>(c)) != best_set.end()) continue;
         std::vector<std::int32_t> trial = best_set;
         trial.push_back(static_cast<std::int32_t>(c));
-        const Score s = score(trial);
-        if (round_best.empty() || s.better_than(round_score)) {
-          round_best = trial;
-          round_score = s;
-        }
+        consider(trial);
       }
       std::sort(round_best.begin(), round_best.end());
     }

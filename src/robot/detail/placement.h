@@ -11,6 +11,14 @@
 
 namespace coverpath::detail {
 
+// The cell with its holder and the part's pose in it (place_part without
+// moving the part's vertices).
+struct Placement {
+  Cell cell;
+  Eigen::Isometry3d part_pose = Eigen::Isometry3d::Identity();
+};
+Placement placement(const TriMesh& part, const Cell& cell);
+
 // `cell`: the cell in the setup (its own position is the start and the
 // comparison); `asked`: the setup's viewpoints.
 PlacementResult search_placement(const TriMesh& part, const std::shared_ptr<const PartModel>& model, const Cell& cell,
