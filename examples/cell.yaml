@@ -35,5 +35,6 @@ speed_scale: 1.0             # (0, 1]: scales every joint's speed and accelerati
 home: [0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966, -1.5707963267948966, 0]
 check_step_rad: 0.0174532925199433   # collision checks along motions: at most 1 degree per joint
 planner_range_rad: 1.5       # longest step of an OMPL search in joint space (short steps get out of tight corners)
+planner_checks: 20000        # collision checks one OMPL search spends before it gives up
 planner_time_s: 30.0         # wall-time safety net per OMPL search (its check budget decides, reproducibly)
 seed: 1

@@ -73,7 +73,8 @@ Transition searched_transition(const CollisionChecker& checker, const Cell& cell
   out.planned = true;
   out.searched = true;
   detail::JointPlan p = detail::plan_joint_motion(checker, cell.robot, a, b, options.check_step_rad,
-                                                  options.planner_range_rad, options.planner_time_s, seed);
+                                                  options.planner_range_rad, options.planner_checks,
+                                                  options.planner_time_s, seed);
   out.found = p.solved;
   out.search_seconds = p.seconds;
   out.time_limited = p.time_limited;
@@ -116,6 +117,23 @@ Legs connect_legs(const CollisionChecker& checker, const Cell& cell, const Robot
       planned[k] = searched_transition(checker, cell, options, leg_end(k, true), leg_end(k, false), options.seed + k);
     }
   }, tbb::simple_partitioner());
+  // The planned legs that were found join the configurations into chains,
+  // each in one connected piece of the free joint space. After a drop, a
+  // search that fails into a chain marks the whole chain out of the arm's
+  // reach from where it is: the rest of that chain gets the quick
+  // transitions only (a pocket of the part's far side cost a search per
+  // viewpoint). A configuration that the searches could neither reach from
+  // its planned predecessor nor leave for its successor is such a chain from
+  // the start.
+  std::vector<std::size_t> chain(order.size(), 0);
+  std::vector<char> chain_cut_off;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    if (k == 0 || !planned[k].found) {
+      const bool isolated = planned[k].searched && !planned[k].found && planned[k + 1].searched && !planned[k + 1].found;
+      chain_cut_off.push_back(isolated ? 1 : 0);
+    }
+    chain[k] = chain_cut_off.size() - 1;
+  }
   bool on_plan = true;  // `at` is the planned predecessor (no viewpoint dropped since)
   // Searches that fail in a row after a drop mean the arm is stuck where it
   // is (or the rest lies in a pocket of its own): past this many, the rest
@@ -128,8 +146,10 @@ Legs connect_legs(const CollisionChecker& checker, const Cell& cell, const Robot
       tr = std::move(planned[k]);
     } else {
       tr = quick_transition(checker, cell, a, b);
-      if (!tr.found && failed_in_a_row < kFailedSearchesInARow) {
+      const bool cut_off = k < order.size() && chain_cut_off[chain[k]];
+      if (!tr.found && failed_in_a_row < kFailedSearchesInARow && !cut_off) {
         tr = searched_transition(checker, cell, options, a, b, options.seed + 1000003 * (k + 1));
+        if (!tr.found && k < order.size()) chain_cut_off[chain[k]] = 1;
         failed_in_a_row = tr.found ? 0 : failed_in_a_row + 1;
         out.gave_up_searching = failed_in_a_row == kFailedSearchesInARow;
       }

@@ -138,7 +138,9 @@ TEST(Unblowable, CapDirectionsCoverTheCapEvenlyPoleFirst) {
   for (std::size_t k = 0; k < dirs.size(); ++k) {
     EXPECT_NEAR(dirs[k].norm(), 1.0, 1e-12);
     EXPECT_GE(dirs[k].z(), std::cos(cap) - 1e-12);
-    if (k > 0) EXPECT_LE(dirs[k].z(), dirs[k - 1].z());  // by angle from the pole
+    if (k > 0) {
+      EXPECT_LE(dirs[k].z(), dirs[k - 1].z());  // by angle from the pole
+    }
   }
   // Every direction of the cap has a sample near it: within 1.5 times the
   // spacing of an even spread (the cap's solid angle shared out).

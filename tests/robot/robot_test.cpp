@@ -91,6 +91,7 @@ TEST(Cell, ReadsEveryKeyAndNamesBadOnes) {
   };
   expect_error("tool: {lenght: 0.2}\n", "tool.lenght");
   expect_error("rotation_steps: 0\n", "rotation_steps");
+  expect_error("planner_checks: 0\n", "planner_checks");
   expect_error("robot: ur4\n", "robot");
   expect_error("part: {position: [1, 2]}\n", "part.position");
   expect_error("obstacles:\n  - {name: x, box: [1, 1, 1], cylinder: {radius: 1, length: 1}}\n", "obstacles[0]");
@@ -111,6 +112,7 @@ TEST(Cell, TheExampleFileIsTheDefault) {
   EXPECT_DOUBLE_EQ(file.robot.check_step_rad, o.check_step_rad);
   EXPECT_DOUBLE_EQ(file.robot.planner_range_rad, o.planner_range_rad);
   EXPECT_DOUBLE_EQ(file.robot.planner_time_s, o.planner_time_s);
+  EXPECT_EQ(file.robot.planner_checks, o.planner_checks);
   EXPECT_EQ(file.robot.rotation_steps, o.rotation_steps);
   EXPECT_EQ(file.robot.seed, o.seed);
   EXPECT_EQ(example.setups.size(), d.setups.size());

@@ -238,7 +238,9 @@ TEST(Setups, TheFarSideIsKeptWithASecondSetupTurnedAbout) {
   EXPECT_EQ(static_cast<std::int32_t>(listed.order.size()), listed.choice->reached);
   EXPECT_LT(listed.unrecoverable, single.unrecoverable / 2) << single.unrecoverable;
   for (const RobotViewpoint& r : listed.viewpoints) {
-    if (r.status == RobotStatus::kUnrecoverable) EXPECT_NE(r.reason.find("every setup"), std::string::npos) << r.reason;
+    if (r.status == RobotStatus::kUnrecoverable) {
+      EXPECT_NE(r.reason.find("every setup"), std::string::npos) << r.reason;
+    }
   }
   expect_each_setup_holds(listed, run.part, two);
   EXPECT_NE(listed.setups[1].instruction.find("180.0 deg"), std::string::npos) << listed.setups[1].instruction;

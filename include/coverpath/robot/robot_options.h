@@ -23,6 +23,11 @@ struct RobotOptions {
   //! UR) rarely fits between the part and the table; searches that get in
   //! and out of a tight corner need steps this short. 0: OMPL's default.
   double planner_range_rad = 1.5;
+  //! Collision checks one OMPL search may spend before it gives up: what
+  //! ends a failing search, the same on every machine. The Bunny's and the
+  //! printed parts' searches that succeed take at most 14,000; a cell
+  //! tighter than these may need more, at the cost of every failing leg.
+  int planner_checks = 20000;
   std::uint64_t seed = 1;
   //! The part is watertight, so a body wholly inside it collides too (the
   //! inside test needs a closed surface). run_plan sets it from the mesh report.

@@ -90,6 +90,7 @@ JointPlan search(const CollisionChecker& checker, const UrModel& robot, const Jo
     return true;
   });
   if (setup.solve(stop) != ob::PlannerStatus::EXACT_SOLUTION) return plan;
+  plan.found_path = true;
   std::vector<Joints> path;
   for (const ob::State* s : setup.getSolutionPath().getStates()) path.push_back(to_joints(s));
   path.front() = start;
@@ -106,7 +107,7 @@ JointPlan search(const CollisionChecker& checker, const UrModel& robot, const Jo
 }  // namespace
 
 JointPlan plan_joint_motion(const CollisionChecker& checker, const UrModel& robot, const Joints& start,
-                            const Joints& goal, double check_step_rad, double range_rad, double time_s,
+                            const Joints& goal, double check_step_rad, double range_rad, std::int64_t check_budget, double time_s,
                             std::uint64_t seed) {
   static std::once_flag once;
   std::call_once(once, [] { ompl::msg::setLogLevel(ompl::msg::LOG_ERROR); });
@@ -114,18 +115,19 @@ JointPlan plan_joint_motion(const CollisionChecker& checker, const UrModel& robo
   JointPlan plan;
   bool time_limited = false;
   // A coarse search first (3× the check step; the result is re-checked at
-  // the full resolution), then a fine one if that re-check fails.
-  constexpr std::int64_t kCheckBudget = 40000;
+  // the full resolution), then a fine one only if that re-check fails.
   for (const double coarse : {3.0, 1.0}) {
     const double left = time_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (left <= 0.0) {
       time_limited = true;
       break;
     }
-    plan = search(checker, robot, start, goal, coarse * check_step_rad, range_rad, left, kCheckBudget,
+    plan = search(checker, robot, start, goal, coarse * check_step_rad, range_rad, left, check_budget,
                   static_cast<std::uint_fast32_t>(seed * 2654435761u + (coarse > 1.5 ? 1 : 2)));
     time_limited = time_limited || plan.time_limited;
-    if (plan.solved) break;
+    // A coarse search that ran out of its budget found no way: a finer one
+    // would only spend the budget again (328 of 328 times on a cramped part).
+    if (plan.solved || !plan.found_path) break;
   }
   plan.time_limited = time_limited;
   plan.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -13,6 +13,8 @@ struct JointPlan {
   bool solved = false;
   std::vector<Joints> waypoints;  //!< from start to goal, both included, every segment motion_free
   double seconds = 0.0;
+  //! RRTConnect joined the trees (the path may still fail the re-check at the checker's step).
+  bool found_path = false;
   //! The wall-time safety net, not the check budget, ended a search: only
   //! then may the result differ between runs (a slower or busier machine).
   bool time_limited = false;
@@ -21,11 +23,11 @@ struct JointPlan {
 //! RRTConnect from `start` to `goal` inside the joint limits with the
 //! checker's validity test, then greedy shortcutting; every segment of the
 //! result is re-checked with CollisionChecker::motion_free. Reproducible for a
-//! seed (its own sampler; a budget of collision checks ends a failing search),
+//! seed (its own sampler; `check_budget` collision checks end a failing search),
 //! with RRTConnect steps of at most `range_rad` (L2 in joint space),
 //! so searches may run in parallel; `time_s` is only a safety net.
 JointPlan plan_joint_motion(const CollisionChecker& checker, const UrModel& robot, const Joints& start,
-                            const Joints& goal, double check_step_rad, double range_rad, double time_s,
+                            const Joints& goal, double check_step_rad, double range_rad, std::int64_t check_budget, double time_s,
                             std::uint64_t seed);
 
 }  // namespace coverpath::detail
