@@ -195,6 +195,7 @@ TransitionCounts& TransitionCounts::operator+=(const TransitionCounts& o) {
   failed += o.failed;
   searched += o.searched;
   time_limited += o.time_limited;
+  other_configuration += o.other_configuration;
   search_seconds += o.search_seconds;
   return *this;
 }
@@ -372,8 +373,15 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
 
     // Transitions, then timing.
     const auto t_tr = Clock::now();
-    detail::Legs legs = detail::connect_legs(checker, cell, options, seq.order, seq.configs,
+    detail::Legs legs = detail::connect_legs(checker, cell, options, seq, nodes,
                                              [&](double f) { report(base + per_setup * (0.7 + 0.3 * f)); });
+    for (std::size_t k = 0; k < legs.order.size(); ++k) {
+      if (legs.node[k] < 0) continue;
+      RobotViewpoint& r = plan.viewpoints[static_cast<std::size_t>(legs.order[k])];
+      r.configuration = legs.configs[k];
+      r.rotation_rad = nodes[static_cast<std::size_t>(legs.order[k])][static_cast<std::size_t>(legs.node[k])].theta;
+      r.tcp_in_base = forward_kinematics(cell.robot, r.configuration) * Eigen::Translation3d(0.0, 0.0, cell.tool.length_m);
+    }
     for (const std::int32_t c : legs.dropped) {
       RobotViewpoint& r = plan.viewpoints[static_cast<std::size_t>(c)];
       r.status = RobotStatus::kUnrecoverable;

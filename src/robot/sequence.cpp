@@ -38,9 +38,6 @@ double Metric::exact(const Joints& a, const Joints& b) const {
   return worst;
 }
 
-namespace {
-
-// The 2π-equivalent of q inside the limits that is quickest to reach from `from`.
 Joints nearest_equivalent(const UrModel& robot, const Metric& metric, const Joints& from, const Joints& q) {
   Joints best = q;
   double best_cost = std::numeric_limits<double>::infinity();
@@ -53,8 +50,6 @@ Joints nearest_equivalent(const UrModel& robot, const Metric& metric, const Join
   }
   return best;
 }
-
-}  // namespace
 
 Sequence sequence_configurations(const Cell& cell, const std::vector<std::int32_t>& kept,
                                  const std::vector<std::vector<Node>>& nodes, bool closed) {

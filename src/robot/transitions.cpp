@@ -1,6 +1,7 @@
 #include "coverpath/robot/robot_plan.h"
 
 #include "detail/joint_planner.h"
+#include "detail/sequence.h"
 #include "detail/transitions.h"
 
 #include <tbb/parallel_for.h>
@@ -91,8 +92,10 @@ Transition plan_transition(const CollisionChecker& checker, const Cell& cell, co
 namespace detail {
 
 Legs connect_legs(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
-                  const std::vector<std::int32_t>& order, const std::vector<Joints>& configs,
+                  const Sequence& sequence, const std::vector<std::vector<Node>>& nodes,
                   const std::function<void(double)>& progress) {
+  const std::vector<std::int32_t>& order = sequence.order;
+  const std::vector<Joints>& configs = sequence.configs;
   Legs out;
   // The legs of the planned order, in parallel: the quick transitions, then
   // OMPL for the blocked ones (each search seeded by its leg, so the result
@@ -140,7 +143,7 @@ Legs connect_legs(const CollisionChecker& checker, const Cell& cell, const Robot
   // gets the quick transitions only, and the plan says so.
   constexpr int kFailedSearchesInARow = 8;
   int failed_in_a_row = 0;
-  auto connect = [&](std::size_t k, const Joints& a, const Joints& b) {
+  auto connect = [&](std::size_t k, const Joints& a, const Joints& b) -> Transition {
     Transition tr;
     if (on_plan) {
       tr = std::move(planned[k]);
@@ -160,27 +163,67 @@ Legs connect_legs(const CollisionChecker& checker, const Cell& cell, const Robot
       out.counts.time_limited += tr.time_limited;
       out.counts.search_seconds += tr.search_seconds;
     }
-    if (!tr.found) {
-      ++out.counts.failed;
-      return false;
-    }
+    return tr;
+  };
+  auto keep = [&](Transition& tr) {
     ++(tr.planned ? out.counts.planned : out.counts.straight);
     out.waypoints.push_back(std::move(tr.waypoints));
-    return true;
+  };
+  // A viewpoint whose chosen configuration no leg reaches may still be
+  // reached in another of its valid configurations (another IK branch or
+  // rotation about the ray, often on the near side of the part): the few
+  // quickest from where the arm is, by the quick transitions only.
+  const Metric metric(cell);
+  constexpr std::size_t kAlternatives = 6;
+  auto other_configuration = [&](std::size_t k, const Joints& from) -> std::pair<std::int32_t, Transition> {
+    const std::vector<Node>& valid = nodes[static_cast<std::size_t>(order[k])];
+    std::vector<std::pair<double, std::int32_t>> by_time;
+    std::vector<Joints> unwrapped(valid.size());
+    for (std::size_t n = 0; n < valid.size(); ++n) {
+      unwrapped[n] = nearest_equivalent(cell.robot, metric, from, valid[n].q);
+      if ((unwrapped[n] - configs[k]).cwiseAbs().maxCoeff() < 1e-9) continue;  // the one that failed
+      by_time.emplace_back(metric.exact(from, unwrapped[n]), static_cast<std::int32_t>(n));
+    }
+    std::sort(by_time.begin(), by_time.end());
+    if (by_time.size() > kAlternatives) by_time.resize(kAlternatives);
+    for (const auto& [t, n] : by_time) {
+      Transition tr = quick_transition(checker, cell, from, unwrapped[static_cast<std::size_t>(n)]);
+      if (tr.found) return {n, std::move(tr)};
+    }
+    return {-1, Transition{}};
   };
   Joints at = cell.home;
   for (std::size_t k = 0; k < order.size(); ++k) {
-    if (connect(k, at, configs[k])) {
+    if (Transition tr = connect(k, at, configs[k]); tr.found) {
+      keep(tr);
       out.order.push_back(order[k]);
+      out.node.push_back(-1);
+      out.configs.push_back(configs[k]);
       at = configs[k];
       on_plan = true;
+    } else if (auto [n, other] = other_configuration(k, at); n >= 0) {
+      at = other.waypoints.back();
+      keep(other);
+      out.order.push_back(order[k]);
+      out.node.push_back(n);
+      out.configs.push_back(at);
+      ++out.counts.other_configuration;
+      failed_in_a_row = 0;
+      on_plan = false;  // the next leg starts elsewhere than planned
     } else {
+      ++out.counts.failed;
       on_plan = false;
       out.dropped.push_back(order[k]);
     }
     if (progress) progress(static_cast<double>(k + 1) / static_cast<double>(order.size() + 1));
   }
-  out.back_home = connect(order.size(), at, cell.home);
+  Transition last = connect(order.size(), at, cell.home);
+  out.back_home = last.found;
+  if (last.found) {
+    keep(last);
+  } else {
+    ++out.counts.failed;
+  }
   if (progress) progress(1.0);
   return out;
 }

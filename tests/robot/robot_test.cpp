@@ -5,6 +5,7 @@
 #include "coverpath/robot/robot_plan.h"
 #include "robot/detail/layered_graph.h"
 #include "robot/detail/segment_distance.h"
+#include "robot/detail/transitions.h"
 #include "support/fixtures.h"
 #include "support/small_run.h"
 
@@ -165,6 +166,15 @@ Cell bare_cell() {
   cell.obstacles.clear();
   cell.holder = false;
   return cell;
+}
+
+// An 8 cm box around the wrist (joint 5) of the arm in configuration q.
+void box_at_wrist(Cell& cell, const Joints& q) {
+  Obstacle box;
+  box.name = "box";
+  box.size = Eigen::Vector3d(0.08, 0.08, 0.08);
+  box.pose.translation() = joint_frames(cell.robot, q)[4].translation();
+  cell.obstacles.push_back(box);
 }
 
 TEST(Collision, TableBoxPartAndInsideTests) {
@@ -450,6 +460,50 @@ TEST(RobotPlan, TheRetractDetourBacksTheToolOffAlongItsAxis) {
   for (std::size_t k = 1; k < t.waypoints.size(); ++k) EXPECT_TRUE(checker.motion_free(t.waypoints[k - 1], t.waypoints[k]));
 }
 
+// A viewpoint whose chosen configuration no leg reaches (here: it is in
+// collision) is reached in another of its valid configurations, and the
+// legs say which; with no other, it is dropped.
+TEST(RobotPlan, ALegThatCannotReachTheChosenConfigurationTakesAnotherOne) {
+  Cell cell = bare_cell();
+  const TriMesh far = test::make_icosphere(1, 0.01);
+  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  Joints blocked = cell.home, other = cell.home, first = cell.home;
+  blocked[0] += 1.0;
+  other[0] -= 1.0;
+  first[1] += 0.2;
+  box_at_wrist(cell, blocked);
+  const CollisionChecker checker(cell, away, kOpen);
+  ASSERT_TRUE(checker.in_collision(blocked));
+  ASSERT_FALSE(checker.in_collision(other)) << checker.explain(other);
+  ASSERT_FALSE(checker.in_collision(first)) << checker.explain(first);
+  detail::Sequence seq;
+  seq.order = {0, 1};
+  seq.configs = {first, blocked};
+  seq.thetas = {0.0, 0.0};
+  std::vector<std::vector<detail::Node>> nodes(2);
+  nodes[0] = {{first, 0.0}};
+  nodes[1] = {{blocked, 0.0}, {other, 0.5}};
+  const detail::Legs legs = detail::connect_legs(checker, cell, kOpen, seq, nodes, {});
+  ASSERT_EQ(legs.order, (std::vector<std::int32_t>{0, 1}));
+  EXPECT_TRUE(legs.dropped.empty());
+  ASSERT_EQ(legs.node, (std::vector<std::int32_t>{-1, 1}));
+  EXPECT_NEAR((legs.configs[1] - other).norm(), 0.0, 1e-12);
+  EXPECT_EQ(legs.counts.other_configuration, 1);
+  EXPECT_EQ(legs.counts.failed, 0);
+  EXPECT_TRUE(legs.back_home);
+  ASSERT_EQ(legs.waypoints.size(), 3u);  // home → first → other → home
+  EXPECT_NEAR((legs.waypoints[1].back() - other).norm(), 0.0, 1e-12);
+  for (const auto& leg : legs.waypoints)
+    for (std::size_t k = 1; k < leg.size(); ++k) EXPECT_TRUE(checker.motion_free(leg[k - 1], leg[k]));
+
+  nodes[1] = {{blocked, 0.0}};
+  const detail::Legs dropped = detail::connect_legs(checker, cell, kOpen, seq, nodes, {});
+  EXPECT_EQ(dropped.order, (std::vector<std::int32_t>{0}));
+  EXPECT_EQ(dropped.dropped, (std::vector<std::int32_t>{1}));
+  EXPECT_EQ(dropped.counts.other_configuration, 0);
+  EXPECT_EQ(dropped.counts.failed, 1);
+}
+
 TEST(RobotPlan, AnObstacleInTheWayForcesADetourThatPassesTheRecheck) {
   Cell cell = bare_cell();
   const TriMesh far = test::make_icosphere(1, 0.01);
@@ -459,12 +513,7 @@ TEST(RobotPlan, AnObstacleInTheWayForcesADetourThatPassesTheRecheck) {
   b[0] += 2.0;  // swing the base
   Joints mid = a;
   mid[0] += 1.0;
-  // A box where the wrist passes half way: the straight move is blocked.
-  Obstacle box;
-  box.name = "box";
-  box.size = Eigen::Vector3d(0.08, 0.08, 0.08);
-  box.pose.translation() = joint_frames(cell.robot, mid)[4].translation();
-  cell.obstacles.push_back(box);
+  box_at_wrist(cell, mid);  // where the wrist passes half way: the straight move is blocked
   const CollisionChecker checker(cell, away, kOpen);
   ASSERT_FALSE(checker.in_collision(a)) << checker.explain(a);
   ASSERT_FALSE(checker.in_collision(b)) << checker.explain(b);

@@ -42,6 +42,9 @@ struct TransitionCounts {
   std::int32_t straight = 0, planned = 0, failed = 0;
   std::int32_t searched = 0;      //!< OMPL runs (successful or not)
   std::int32_t time_limited = 0;  //!< of those, ended by the wall-time safety net (then not reproducible)
+  //! Legs (among straight and planned) that reached their viewpoint in
+  //! another of its valid configurations than the sequence chose, which no leg reached.
+  std::int32_t other_configuration = 0;
   double search_seconds = 0.0;    //!< in OMPL
   TransitionCounts& operator+=(const TransitionCounts& o);
 };

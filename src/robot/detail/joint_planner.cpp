@@ -113,6 +113,9 @@ JointPlan plan_joint_motion(const CollisionChecker& checker, const UrModel& robo
   std::call_once(once, [] { ompl::msg::setLogLevel(ompl::msg::LOG_ERROR); });
   const auto t0 = std::chrono::steady_clock::now();
   JointPlan plan;
+  // No way into or out of a collision: OMPL would sample a goal tree that
+  // cannot start until the wall-time net stops it, spending no checks.
+  if (checker.in_collision(start) || checker.in_collision(goal)) return plan;
   bool time_limited = false;
   // A coarse search first (3× the check step; the result is re-checked at
   // the full resolution), then a fine one only if that re-check fails.

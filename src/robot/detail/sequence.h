@@ -33,6 +33,9 @@ struct Sequence {
   double cost = 0.0;                // the graph's optimum (s)
 };
 
+// The 2π-equivalent of q inside the limits that is quickest to reach from `from`.
+Joints nearest_equivalent(const UrModel& robot, const Metric& metric, const Joints& from, const Joints& q);
+
 // `kept`: clusters with configurations, in tour order; `nodes` by cluster id.
 // `closed`: the tour is a cycle (home goes in wherever it is cheapest).
 Sequence sequence_configurations(const Cell& cell, const std::vector<std::int32_t>& kept,

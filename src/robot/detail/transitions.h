@@ -4,6 +4,8 @@
 // is dropped, and the legs around it are planned again.
 
 #include "coverpath/robot/robot_plan.h"
+#include "configurations.h"
+#include "sequence.h"
 
 #include <cstdint>
 #include <functional>
@@ -14,16 +16,19 @@ namespace coverpath::detail {
 struct Legs {
   std::vector<std::vector<Joints>> waypoints;  // per leg, home → ... → home
   std::vector<std::int32_t> order;              // the viewpoints kept, in execution order
+  std::vector<Joints> configs;                  // their configurations as executed
+  std::vector<std::int32_t> node;               // per kept, -1: the sequence's; else the index into its nodes of another it was reached in
   std::vector<std::int32_t> dropped;            // the viewpoints no transition reached
   TransitionCounts counts;
   bool back_home = true;                        // the last leg returns home
   bool gave_up_searching = false;               // after drops, searches failed so often in a row that the rest got quick transitions only
 };
 
-// `order` and `configs`: the sequence (cluster ids, configurations).
-// `progress` gets the fraction of the legs connected.
+// `sequence`: the viewpoints in order with their chosen configurations;
+// `nodes`: by cluster id, every valid configuration of each (tried when the
+// chosen one is not reached). `progress` gets the fraction of the legs connected.
 Legs connect_legs(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
-                  const std::vector<std::int32_t>& order, const std::vector<Joints>& configs,
+                  const Sequence& sequence, const std::vector<std::vector<Node>>& nodes,
                   const std::function<void(double)>& progress);
 
 }  // namespace coverpath::detail
