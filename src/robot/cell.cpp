@@ -168,10 +168,14 @@ Obstacle read_obstacle(const std::filesystem::path& file, const YAML::Node& node
 }  // namespace
 
 std::vector<LinkCapsule> ur_link_capsules(const UrModel& m) {
-  // Sizes from the published dimension drawings, scaled by the arm's reach;
-  // the UR3e's: base Ø128 mm, shoulder offset 120 mm, elbow offset 93 mm,
-  // tubes enveloped by Ø94 / Ø80 mm, wrists Ø64 mm. Capsules envelope each link.
-  const double s = std::abs(m.a2) / 0.24355;
+  // Sizes from the UR3e's published dimension drawings: base Ø128 mm,
+  // shoulder offset 120 mm, elbow offset 93 mm, tubes enveloped by Ø94 /
+  // Ø80 mm, wrists Ø64 mm. Capsules envelope each link. The lengths along
+  // the arm are the model's own (a2, a3, d1, d4–d6); the joints' girth and
+  // the offsets across the arm scale with its wrist (d5), not its reach: the
+  // UR10e's base is Ø190 mm, 1.48 times the UR3e's, for 1.40 times the d5
+  // and 2.5 times the reach (scaled by reach, its wrist capsules met at home).
+  const double s = m.d5 / 0.08535;
   const double shoulder = 0.120 * s, forearm_z = shoulder - 0.093 * s;
   const double r_base = 0.064 * s, r_upper = 0.047 * s, r_fore = 0.040 * s, r_wrist = 0.032 * s;
   using V = Eigen::Vector3d;

@@ -44,11 +44,20 @@ std::string part_size_hint(const TriMesh& part) {
 // The home collision as a CellError naming the cell (and the setup when
 // there are several).
 void check_home(const CollisionChecker& checker, const Cell& cell, const TriMesh& part, const std::string& setup) {
-  if (const std::string hit = checker.explain(cell.home); !hit.empty()) {
-    throw CellError(cell_name(cell) + ": the arm at its home configuration collides (" + hit + ") with the part placed as " +
-                    (setup.empty() ? std::string("the cell says") : setup + " says") + part_size_hint(part) +
-                    "; set 'home' or 'part.position' in a cell file");
+  const std::string hit = checker.explain(cell.home);
+  if (hit.empty()) return;
+  const std::string other = hit.substr(hit.find(" / ") + 3);
+  if (other != "part" && other != "inside part") {
+    const bool own = other == "nozzle" ||
+                     std::any_of(cell.links.begin(), cell.links.end(), [&](const LinkCapsule& c) { return c.name == other; });
+    throw CellError(cell_name(cell) + ": the arm at its home configuration collides (" + hit + "): " +
+                    (own ? "its own links touch; set 'home' to a configuration where the " + cell.robot.name + " is clear of itself"
+                         : "set 'home' to a configuration clear of '" + other + "', or move it") +
+                    " in a cell file");
   }
+  throw CellError(cell_name(cell) + ": the arm at its home configuration collides (" + hit + ") with the part placed as " +
+                  (setup.empty() ? std::string("the cell says") : setup + " says") + part_size_hint(part) +
+                  "; set 'home' or 'part.position' in a cell file");
 }
 
 // The setups the cell asks for without a choice: its own placement, or the

@@ -177,6 +177,29 @@ void box_at_wrist(Cell& cell, const Joints& q) {
   cell.obstacles.push_back(box);
 }
 
+// Every model's default home is free of itself and the table (the UR5e's
+// and UR10e's capsules, once scaled by reach, met at the wrist), and each
+// wrist capsule is thinner than the forearm's.
+TEST(Collision, EveryModelIsFreeAtItsDefaultHome) {
+  const TriMesh far = test::make_icosphere(1, 0.01);
+  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  for (const char* name : {"ur3e", "ur5e", "ur10e"}) {
+    Cell cell = default_cell();
+    cell.robot = ur_model(name);
+    cell.links = ur_link_capsules(cell.robot);
+    const CollisionChecker checker(cell, away, kClosed);
+    EXPECT_FALSE(checker.in_collision(cell.home)) << name << ": " << checker.explain(cell.home);
+    double forearm = 0.0;
+    for (const LinkCapsule& c : cell.links)
+      if (c.name == "forearm") forearm = c.radius;
+    for (const LinkCapsule& c : cell.links) {
+      if (c.name.rfind("wrist", 0) == 0) {
+        EXPECT_LT(c.radius, forearm) << name << " " << c.name;
+      }
+    }
+  }
+}
+
 TEST(Collision, TableBoxPartAndInsideTests) {
   const TriMesh far = test::make_icosphere(1, 0.01);
   const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
@@ -404,6 +427,29 @@ TEST(RobotPlan, APartTheArmCannotClearIsRefusedUpFront) {
     EXPECT_NE(std::string(e.what()).find("--units"), std::string::npos) << e.what();
   }
   EXPECT_NO_THROW(check_cell(test::make_icosphere(2, 0.03), default_cell(), kClosed));
+}
+
+// A home where the arm folds onto itself, or reaches into an obstacle, is
+// named as such, not blamed on the part.
+TEST(RobotPlan, AHomeThatCollidesWithTheArmOrAnObstacleSaysSo) {
+  const TriMesh small = test::make_icosphere(2, 0.03);
+  auto error_of = [&](const Cell& cell) {
+    try {
+      check_cell(small, cell, kClosed);
+    } catch (const CellError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  Cell folded = default_cell();
+  folded.home[2] = 3.0;  // the elbow bent back on itself
+  const std::string self = error_of(folded);
+  EXPECT_NE(self.find("its own links touch"), std::string::npos) << self;
+  EXPECT_EQ(self.find("part"), std::string::npos) << self;
+  Cell boxed = default_cell();
+  box_at_wrist(boxed, boxed.home);
+  const std::string box = error_of(boxed);
+  EXPECT_NE(box.find("clear of 'box'"), std::string::npos) << box;
 }
 
 TEST(RobotPlan, OutOfReachViewpointsAreUnrecoverableNotACrash) {
