@@ -177,8 +177,12 @@ Json robot_data(const RobotPlan& plan, const Cell& given_cell) {
   for (const LinkCapsule& c : cell.links) {
     capsules.push_back({{"name", c.name}, {"frame", c.frame}, {"a", json_vec3(c.a)}, {"b", json_vec3(c.b)}, {"radius", c.radius}});
   }
+  // With setups the holder stands wherever each setup's part does (an
+  // offset, `part.position: auto`), so each setup carries its own.
+  const bool several = uses_setups(given_cell);
   Json obstacles = Json::array();
-  for (const Obstacle& o : cell.obstacles) obstacles.push_back(obstacle_data(o));
+  for (const Obstacle& o : cell.obstacles)
+    if (!several || o.name != "holder") obstacles.push_back(obstacle_data(o));
   // One trajectory per setup, each with the part's pose in it; the page
   // starts with the first.
   Json setups = Json::array();
@@ -196,7 +200,11 @@ Json robot_data(const RobotPlan& plan, const Cell& given_cell) {
                         {"duration_s", m.duration_s},
                         {"tcp", json_vec3(plan.viewpoints[m.viewpoint].tcp_in_base.translation())}});
     }
+    Json holder;  // null: none
+    for (const Obstacle& o : with_holder(given_cell.in_setup(sp.setup)).obstacles)
+      if (o.name == "holder") holder = obstacle_data(o);
     setups.push_back({{"label", sp.setup.label},
+                      {"holder", std::move(holder)},
                       {"instruction", sp.instruction},
                       {"part_pose", column_major(sp.part_pose)},
                       {"execution_s", sp.execution_s},
@@ -212,7 +220,7 @@ Json robot_data(const RobotPlan& plan, const Cell& given_cell) {
             {"execution_s", first["execution_s"]},
             {"trajectory", first["trajectory"]},
             {"dwells", first["dwells"]}};
-  if (uses_setups(given_cell)) j["setups"] = std::move(setups);
+  if (several) j["setups"] = std::move(setups);
   return j;
 }
 

@@ -87,8 +87,8 @@ const ball = join(work, 'ball.obj'), egg = join(work, 'egg.obj');
 writeFileSync(ball, icosphereObj(0.03, 3));
 writeFileSync(egg, icosphereObj(0.025, 3, 1.6));
 coverpath('plan', ball, '--units', 'm', '-o', join(work, 'plan'), '-q');
-// Two setups: as placed, and turned upside down.
-writeFileSync(join(work, 'two_setups.yaml'), 'setups:\n  - {rpy: [0, 0, 0]}\n  - {rpy: [3.141592653589793, 0, 0]}\n');
+// Two setups: as placed, and turned upside down 3 cm further out.
+writeFileSync(join(work, 'two_setups.yaml'), 'setups:\n  - {rpy: [0, 0, 0]}\n  - {rpy: [3.141592653589793, 0, 0], offset: [0.03, 0, 0]}\n');
 coverpath('plan', ball, '--units', 'm', '--cell', join(work, 'two_setups.yaml'), '-o', join(work, 'setups'), '-q');
 coverpath('segment', ball, '--units', 'm', '-o', join(work, 'segment'), '-q');
 coverpath('view', ball, '--units', 'm', '--no-jet-visibility', '-o', join(work, 'view'), '-q');
@@ -220,6 +220,10 @@ try {
       check(ds.length > 0 && worstTip < 1e-6 && worstPart < 1e-5,
         `setup ${k + 1}: ${ds.length} dwells, tip and part where the planner put them (${worstTip.toExponential(2)}, ${worstPart.toExponential(2)} m)`);
       check((await r.page.locator('#setup-instruction').textContent()).startsWith(`Setup ${k + 1}:`), `setup ${k + 1}'s instruction is shown`);
+      const holder = await r.page.evaluate(() => window.coverpath.holder());
+      const pose = await r.page.evaluate(() => window.coverpath.partPose());
+      check(holder !== null && Math.hypot(holder[0] - pose[12], holder[1] - pose[13]) < 1e-6,
+        `setup ${k + 1}: the holder stands under the part (${holder ? holder.map((x) => x.toFixed(3)).join(', ') : 'none'})`);
     }
     const pose1 = await r.page.evaluate(() => window.coverpath.partPose());
     check(pose0.some((x, i) => Math.abs(x - pose1[i]) > 1e-6), 'the part is drawn turned in the second setup');

@@ -313,6 +313,7 @@ function main() {
     setSetup: (k) => state.setSetup(k),
     setup: () => (viewer && viewer.robot ? viewer.robot.setup : 0),
     partPose: () => (viewer ? Array.from(viewer.partGroup.matrix.elements) : []),
+    holder: () => (viewer && viewer.holder ? Array.from(viewer.holder.matrix.elements).slice(12, 15) : null),
     pixelStats: () => viewer.pixelStats(),
     tipInWorld: (cluster) => viewer.tipInWorld(cluster),
     select: (face) => { viewer.select(face); showPick(document.getElementById('pick'), data, viewer.selection); },

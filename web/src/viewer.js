@@ -349,10 +349,25 @@ export class Viewer {
     if (!setup) return;
     this.partGroup.matrix.copy(matrixFromColumnMajor(setup.part_pose));
     this.partGroup.matrixWorldNeedsUpdate = true;
+    this.showHolder(setup);
     this.robot.useSetup(k);
     this.tcpPath.geometry.dispose();
     this.tcpPath.geometry = this.tcpPathGeometry();
     this.render();
+  }
+
+  // The holder of a setup (each stands under its own part).
+  showHolder(setup) {
+    if (this.holder) {
+      this.cellGroup.remove(this.holder);
+      this.holder.geometry.dispose();
+      this.holder = null;
+    }
+    if (setup && setup.holder) {
+      this.holder = obstacleMesh(setup.holder);
+      this.holder.name = 'holder';
+      this.cellGroup.add(this.holder);
+    }
   }
 
   buildCell() {
@@ -360,7 +375,9 @@ export class Viewer {
     if (!d.robot) return;
     const cell = new THREE.Group();
     cell.name = 'cell';
+    this.cellGroup = cell;
     for (const o of d.robot.obstacles) cell.add(obstacleMesh(o));
+    if (d.robot.setups) this.showHolder(d.robot.setups[0]);
     cell.add(new THREE.AxesHelper(0.1));
     this.scene.add(cell);
     this.addLayer('cell', 'Cell (table, holder, obstacles)', cell, true);
