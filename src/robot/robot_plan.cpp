@@ -236,6 +236,19 @@ PlacedPart place_part(const TriMesh& part, const Cell& given_cell) {
   return placed;
 }
 
+std::string arm_reach_warning(const TriMesh& part, const Cell& cell) {
+  const double across = part.bounding_box().diagonal().norm();
+  const double reach = std::abs(cell.robot.a2) + std::abs(cell.robot.a3) + cell.robot.d6 + cell.tool.length_m;
+  if (!(across > reach)) return {};
+  char text[400];
+  std::snprintf(text, sizeof text,
+                "the part is %.3g m across, more than the %s reaches with the nozzle (%.3g m): no pose lets the arm "
+                "round it, so much of it stays out of reach; check --units, or plan with a larger arm ('robot: ur10e' "
+                "in a cell file)",
+                across, cell.robot.name.c_str(), reach);
+  return text;
+}
+
 void check_cell(const TriMesh& part, const Cell& cell, const RobotOptions& options) {
   // `auto` starts from the cell's own placement, which must be free too: a
   // part the arm cannot clear where the cell puts it is refused before any
@@ -261,6 +274,7 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
                      const RobotOptions& options, const RobotProgress& progress, const RayCaster* given_caster) {
   const auto start = Clock::now();
   RobotPlan plan;
+  if (std::string w = arm_reach_warning(part, given_cell); !w.empty()) plan.warnings.push_back(std::move(w));
   std::optional<RayCaster> own_caster;
   const RayCaster& caster = given_caster ? *given_caster : own_caster.emplace(part);
   const std::size_t m = view.viewpoints.size();

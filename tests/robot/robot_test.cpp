@@ -429,6 +429,20 @@ TEST(RobotPlan, APartTheArmCannotClearIsRefusedUpFront) {
   EXPECT_NO_THROW(check_cell(test::make_icosphere(2, 0.03), default_cell(), kClosed));
 }
 
+// A part larger across than the arm reaches is warned about, with what to
+// do; the Bunny (0.25 m across) is not.
+TEST(RobotPlan, APartLargerThanTheArmReachesIsWarnedAbout) {
+  const Cell cell = default_cell();  // the UR3e: 0.457 + 0.092 + the 0.15 m nozzle
+  const std::string big = arm_reach_warning(test::make_icosphere(1, 0.3), cell);
+  EXPECT_NE(big.find("ur3e"), std::string::npos) << big;
+  EXPECT_NE(big.find("--units"), std::string::npos) << big;
+  EXPECT_NE(big.find("ur10e"), std::string::npos) << big;
+  EXPECT_TRUE(arm_reach_warning(test::make_icosphere(1, 0.1), cell).empty());
+  Cell large = cell;
+  large.robot = ur_model("ur10e");
+  EXPECT_TRUE(arm_reach_warning(test::make_icosphere(1, 0.3), large).empty());
+}
+
 // A home where the arm folds onto itself, or reaches into an obstacle, is
 // named as such, not blamed on the part.
 TEST(RobotPlan, AHomeThatCollidesWithTheArmOrAnObstacleSaysSo) {

@@ -127,6 +127,12 @@ PlacedPart place_part(const TriMesh& part, const Cell& cell);
 //! placement alone; place_part's cell).
 Cell with_holder(const Cell& cell);
 
+//! A warning when the part is larger across (its bounding box's diagonal)
+//! than the arm reaches with the nozzle from its shoulder (|a2| + |a3| + d6 +
+//! the tool): no pose lets the arm round it, much stays out of reach and the
+//! transitions are cramped. Empty when the part fits.
+std::string arm_reach_warning(const TriMesh& part, const Cell& cell);
+
 //! Throws CellError when the arm at home collides with the placed part or the
 //! cell, in the cell's placement and in every setup it lists (cheap; run it
 //! before the expensive stages).
