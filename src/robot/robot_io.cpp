@@ -17,7 +17,7 @@ Json pose_json(const Eigen::Isometry3d& t) {
 Json transitions_json(const TransitionCounts& t) {
   return {{"straight", t.straight}, {"detour", t.planned},           {"failed", t.failed},
           {"ompl_runs", t.searched}, {"ompl_time_limited", t.time_limited}, {"ompl_seconds", t.search_seconds},
-          {"other_configuration", t.other_configuration}};
+          {"other_configuration", t.other_configuration}, {"reinserted", t.reinserted}};
 }
 
 // One setup's trajectory_msgs/JointTrajectory, with its dwells.

@@ -205,6 +205,7 @@ TransitionCounts& TransitionCounts::operator+=(const TransitionCounts& o) {
   searched += o.searched;
   time_limited += o.time_limited;
   other_configuration += o.other_configuration;
+  reinserted += o.reinserted;
   search_seconds += o.search_seconds;
   return *this;
 }

@@ -8,7 +8,9 @@
 #include <tbb/partitioner.h>
 
 #include <algorithm>
+#include <numeric>
 #include <optional>
+#include <tuple>
 
 namespace coverpath {
 namespace {
@@ -90,6 +92,83 @@ Transition plan_transition(const CollisionChecker& checker, const Cell& cell, co
 }
 
 namespace detail {
+namespace {
+
+// A viewpoint dropped on the way may still be reachable from elsewhere in
+// the program: each is tried between two kept neighbours (or home), in any
+// of its valid configurations, the few cheapest detours first, with the
+// quick transitions both ways. Sequential and in drop order: the same
+// program for any thread count.
+void reinsert_dropped(const CollisionChecker& checker, const Cell& cell, const Metric& metric,
+                      const std::vector<std::vector<Node>>& nodes, Legs& out) {
+  constexpr std::size_t kTries = 8, kRanked = 64;
+  std::vector<std::int32_t> still_dropped;
+  for (const std::int32_t c : out.dropped) {
+    const std::vector<Node>& valid = nodes[static_cast<std::size_t>(c)];
+    // Leg j runs from `from(j)` to `to(j)`; the last leg exists only when the program returns home.
+    auto from = [&](std::size_t j) -> const Joints& { return j == 0 ? cell.home : out.configs[j - 1]; };
+    auto to = [&](std::size_t j) -> const Joints& { return j < out.order.size() ? out.configs[j] : cell.home; };
+    struct Try {
+      double detour;
+      std::size_t leg;
+      std::int32_t node;
+    };
+    // Ranked by the time metric the short way round (no unwrapping: cheap
+    // over every leg and configuration); the few tried are unwrapped.
+    std::vector<Try> tries;
+    tries.reserve(out.waypoints.size() * valid.size());
+    for (std::size_t j = 0; j < out.waypoints.size(); ++j) {
+      const double direct = metric(from(j), to(j));
+      for (std::size_t n = 0; n < valid.size(); ++n) {
+        tries.push_back({metric(from(j), valid[n].q) + metric(valid[n].q, to(j)) - direct, j, static_cast<std::int32_t>(n)});
+      }
+    }
+    auto cheaper = [](const Try& a, const Try& b) {
+      return a.detour != b.detour ? a.detour < b.detour : std::tie(a.leg, a.node) < std::tie(b.leg, b.node);
+    };
+    const std::size_t ranked = std::min(kRanked, tries.size());
+    std::partial_sort(tries.begin(), tries.begin() + static_cast<std::ptrdiff_t>(ranked), tries.end(), cheaper);
+    tries.resize(ranked);
+    // The best of those, unwrapped, by the time the joints really take.
+    std::vector<Joints> unwrapped(ranked);
+    for (std::size_t t = 0; t < ranked; ++t) {
+      Try& x = tries[t];
+      unwrapped[t] = nearest_equivalent(cell.robot, metric, from(x.leg), valid[static_cast<std::size_t>(x.node)].q);
+      x.detour = metric.exact(from(x.leg), unwrapped[t]) + metric.exact(unwrapped[t], to(x.leg)) -
+                 metric.exact(from(x.leg), to(x.leg));
+    }
+    std::vector<std::size_t> by_time(ranked);
+    std::iota(by_time.begin(), by_time.end(), std::size_t{0});
+    std::sort(by_time.begin(), by_time.end(), [&](std::size_t a, std::size_t b) { return cheaper(tries[a], tries[b]); });
+    if (by_time.size() > kTries) by_time.resize(kTries);
+    bool placed = false;
+    for (const std::size_t t : by_time) {
+      if (placed) break;
+      const Try& x = tries[t];
+      const Joints& q = unwrapped[t];
+      Transition in = quick_transition(checker, cell, from(x.leg), q);
+      if (!in.found) continue;
+      Transition onward = quick_transition(checker, cell, q, to(x.leg));
+      if (!onward.found) continue;
+      for (Transition* tr : {&in, &onward}) ++(tr->planned ? out.counts.planned : out.counts.straight);
+      // The leg it replaces: only a straight move has no waypoint between its ends.
+      --(out.waypoints[x.leg].size() > 2 ? out.counts.planned : out.counts.straight);
+      const auto at = static_cast<std::ptrdiff_t>(x.leg);
+      out.waypoints[x.leg] = std::move(onward.waypoints);
+      out.waypoints.insert(out.waypoints.begin() + at, std::move(in.waypoints));
+      out.order.insert(out.order.begin() + at, c);
+      out.configs.insert(out.configs.begin() + at, q);
+      out.node.insert(out.node.begin() + at, x.node);
+      --out.counts.failed;
+      ++out.counts.reinserted;
+      placed = true;
+    }
+    if (!placed) still_dropped.push_back(c);
+  }
+  out.dropped = std::move(still_dropped);
+}
+
+}  // namespace
 
 Legs connect_legs(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
                   const Sequence& sequence, const std::vector<std::vector<Node>>& nodes,
@@ -224,6 +303,7 @@ Legs connect_legs(const CollisionChecker& checker, const Cell& cell, const Robot
   } else {
     ++out.counts.failed;
   }
+  reinsert_dropped(checker, cell, metric, nodes, out);
   if (progress) progress(1.0);
   return out;
 }

@@ -45,6 +45,9 @@ struct TransitionCounts {
   //! Legs (among straight and planned) that reached their viewpoint in
   //! another of its valid configurations than the sequence chose, which no leg reached.
   std::int32_t other_configuration = 0;
+  //! Viewpoints dropped on the way and then placed between two other kept
+  //! ones (or home) that the quick transitions join them to.
+  std::int32_t reinserted = 0;
   double search_seconds = 0.0;    //!< in OMPL
   TransitionCounts& operator+=(const TransitionCounts& o);
 };
