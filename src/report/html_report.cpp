@@ -163,8 +163,7 @@ Json obstacle_data(const Obstacle& o) {
   return j;
 }
 
-Json robot_data(const RobotPlan& plan, const Cell& given_cell) {
-  const Cell cell = with_holder(given_cell);
+Json robot_data(const RobotPlan& plan, const Cell& cell) {
   Json dh = {{"d", Json::array()}, {"a", Json::array()}, {"alpha", Json::array()}};
   for (int j = 0; j < 6; ++j) {
     // At q = 0 the DH transform is Tz(d) Tx(a) Rx(alpha).
@@ -179,10 +178,11 @@ Json robot_data(const RobotPlan& plan, const Cell& given_cell) {
   }
   // With setups the holder stands wherever each setup's part does (an
   // offset, `part.position: auto`), so each setup carries its own.
-  const bool several = uses_setups(given_cell);
+  const bool several = uses_setups(cell);
   Json obstacles = Json::array();
-  for (const Obstacle& o : cell.obstacles)
-    if (!several || o.name != "holder") obstacles.push_back(obstacle_data(o));
+  for (const Obstacle& o : cell.obstacles) obstacles.push_back(obstacle_data(o));
+  if (!several)
+    if (const std::optional<Obstacle> holder = holder_obstacle(cell)) obstacles.push_back(obstacle_data(*holder));
   // One trajectory per setup, each with the part's pose in it; the page
   // starts with the first.
   Json setups = Json::array();
@@ -200,11 +200,9 @@ Json robot_data(const RobotPlan& plan, const Cell& given_cell) {
                         {"duration_s", m.duration_s},
                         {"tcp", json_vec3(plan.viewpoints[m.viewpoint].tcp_in_base.translation())}});
     }
-    Json holder;  // null: none
-    for (const Obstacle& o : with_holder(given_cell.in_setup(sp.setup)).obstacles)
-      if (o.name == "holder") holder = obstacle_data(o);
+    const std::optional<Obstacle> holder = holder_obstacle(cell.in_setup(sp.setup));
     setups.push_back({{"label", sp.setup.label},
-                      {"holder", std::move(holder)},
+                      {"holder", holder ? obstacle_data(*holder) : Json()},
                       {"instruction", sp.instruction},
                       {"part_pose", column_major(sp.part_pose)},
                       {"execution_s", sp.execution_s},

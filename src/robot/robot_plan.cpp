@@ -214,15 +214,18 @@ Eigen::Isometry3d flange_for_tcp(const Cell& cell, const Eigen::Isometry3d& tcp)
   return tcp * Eigen::Translation3d(0.0, 0.0, -cell.tool.length_m);
 }
 
+std::optional<Obstacle> holder_obstacle(const Cell& cell) {
+  if (!cell.holder || cell.part_position_m.z() <= 1e-3) return std::nullopt;
+  Obstacle holder;
+  holder.name = "holder";
+  holder.size = Eigen::Vector3d(cell.holder_size_m.x(), cell.holder_size_m.y(), cell.part_position_m.z() - 1e-3);
+  holder.pose.translation() = Eigen::Vector3d(cell.part_position_m.x(), cell.part_position_m.y(), 0.5 * holder.size.z());
+  return holder;
+}
+
 Cell with_holder(const Cell& given_cell) {
   Cell cell = given_cell;
-  if (cell.holder && cell.part_position_m.z() > 1e-3) {
-    Obstacle holder;
-    holder.name = "holder";
-    holder.size = Eigen::Vector3d(cell.holder_size_m.x(), cell.holder_size_m.y(), cell.part_position_m.z() - 1e-3);
-    holder.pose.translation() = Eigen::Vector3d(cell.part_position_m.x(), cell.part_position_m.y(), 0.5 * holder.size.z());
-    cell.obstacles.push_back(holder);
-  }
+  if (std::optional<Obstacle> holder = holder_obstacle(cell)) cell.obstacles.push_back(std::move(*holder));
   return cell;
 }
 
@@ -386,12 +389,14 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
       if (!nodes[static_cast<std::size_t>(c)].empty()) kept.push_back(c);
     }
     const detail::Sequence seq = detail::sequence_configurations(cell, kept, nodes, tour.closed);
-    for (std::size_t k = 0; k < seq.order.size(); ++k) {
-      RobotViewpoint& r = plan.viewpoints[static_cast<std::size_t>(seq.order[k])];
-      r.configuration = seq.configs[k];
-      r.rotation_rad = seq.thetas[k];
-      r.tcp_in_base = forward_kinematics(cell.robot, seq.configs[k]) * Eigen::Translation3d(0.0, 0.0, cell.tool.length_m);
-    }
+    // A viewpoint's configuration, its rotation about the ray and the nozzle tip there.
+    auto configure = [&](std::int32_t c, const Joints& q, double theta) {
+      RobotViewpoint& r = plan.viewpoints[static_cast<std::size_t>(c)];
+      r.configuration = q;
+      r.rotation_rad = theta;
+      r.tcp_in_base = forward_kinematics(cell.robot, q) * Eigen::Translation3d(0.0, 0.0, cell.tool.length_m);
+    };
+    for (std::size_t k = 0; k < seq.order.size(); ++k) configure(seq.order[k], seq.configs[k], seq.thetas[k]);
     sp.dp_cost_s = seq.cost;
     sp.seconds_sequence = since(t_seq);
 
@@ -399,12 +404,9 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     const auto t_tr = Clock::now();
     detail::Legs legs = detail::connect_legs(checker, cell, options, seq, nodes,
                                              [&](double f) { report(base + per_setup * (0.7 + 0.3 * f)); });
-    for (std::size_t k = 0; k < legs.order.size(); ++k) {
-      if (legs.node[k] < 0) continue;
-      RobotViewpoint& r = plan.viewpoints[static_cast<std::size_t>(legs.order[k])];
-      r.configuration = legs.configs[k];
-      r.rotation_rad = nodes[static_cast<std::size_t>(legs.order[k])][static_cast<std::size_t>(legs.node[k])].theta;
-      r.tcp_in_base = forward_kinematics(cell.robot, r.configuration) * Eigen::Translation3d(0.0, 0.0, cell.tool.length_m);
+    for (std::size_t k = 0; k < legs.order.size(); ++k) {  // reached in another of its configurations
+      const std::int32_t c = legs.order[k];
+      if (legs.node[k] >= 0) configure(c, legs.configs[k], nodes[static_cast<std::size_t>(c)][static_cast<std::size_t>(legs.node[k])].theta);
     }
     for (const std::int32_t c : legs.dropped) {
       RobotViewpoint& r = plan.viewpoints[static_cast<std::size_t>(c)];

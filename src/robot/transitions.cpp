@@ -102,17 +102,20 @@ namespace {
 void reinsert_dropped(const CollisionChecker& checker, const Cell& cell, const Metric& metric,
                       const std::vector<std::vector<Node>>& nodes, Legs& out) {
   constexpr std::size_t kTries = 8, kRanked = 64;
+  // Leg j runs from `from(j)` to `to(j)`; the last leg exists only when the program returns home.
+  auto from = [&](std::size_t j) -> const Joints& { return j == 0 ? cell.home : out.configs[j - 1]; };
+  auto to = [&](std::size_t j) -> const Joints& { return j < out.order.size() ? out.configs[j] : cell.home; };
+  struct Try {
+    double detour;
+    std::size_t leg;
+    std::int32_t node;
+  };
+  auto cheaper = [](const Try& a, const Try& b) {
+    return a.detour != b.detour ? a.detour < b.detour : std::tie(a.leg, a.node) < std::tie(b.leg, b.node);
+  };
   std::vector<std::int32_t> still_dropped;
   for (const std::int32_t c : out.dropped) {
     const std::vector<Node>& valid = nodes[static_cast<std::size_t>(c)];
-    // Leg j runs from `from(j)` to `to(j)`; the last leg exists only when the program returns home.
-    auto from = [&](std::size_t j) -> const Joints& { return j == 0 ? cell.home : out.configs[j - 1]; };
-    auto to = [&](std::size_t j) -> const Joints& { return j < out.order.size() ? out.configs[j] : cell.home; };
-    struct Try {
-      double detour;
-      std::size_t leg;
-      std::int32_t node;
-    };
     // Ranked by the time metric the short way round (no unwrapping: cheap
     // over every leg and configuration); the few tried are unwrapped.
     std::vector<Try> tries;
@@ -123,9 +126,6 @@ void reinsert_dropped(const CollisionChecker& checker, const Cell& cell, const M
         tries.push_back({metric(from(j), valid[n].q) + metric(valid[n].q, to(j)) - direct, j, static_cast<std::int32_t>(n)});
       }
     }
-    auto cheaper = [](const Try& a, const Try& b) {
-      return a.detour != b.detour ? a.detour < b.detour : std::tie(a.leg, a.node) < std::tie(b.leg, b.node);
-    };
     const std::size_t ranked = std::min(kRanked, tries.size());
     std::partial_sort(tries.begin(), tries.begin() + static_cast<std::ptrdiff_t>(ranked), tries.end(), cheaper);
     tries.resize(ranked);
@@ -143,7 +143,6 @@ void reinsert_dropped(const CollisionChecker& checker, const Cell& cell, const M
     if (by_time.size() > kTries) by_time.resize(kTries);
     bool placed = false;
     for (const std::size_t t : by_time) {
-      if (placed) break;
       const Try& x = tries[t];
       const Joints& q = unwrapped[t];
       Transition in = quick_transition(checker, cell, from(x.leg), q);
@@ -162,6 +161,7 @@ void reinsert_dropped(const CollisionChecker& checker, const Cell& cell, const M
       --out.counts.failed;
       ++out.counts.reinserted;
       placed = true;
+      break;
     }
     if (!placed) still_dropped.push_back(c);
   }

@@ -126,6 +126,11 @@ struct PlacedPart {
 };
 PlacedPart place_part(const TriMesh& part, const Cell& cell);
 
+//! The part holder of the cell's placement: a box from the table to 1 mm
+//! below the part's bottom centre; none without a holder or for a part that
+//! stands on the table.
+std::optional<Obstacle> holder_obstacle(const Cell& cell);
+
 //! The cell with its part holder added to the obstacles (sized by the
 //! placement alone; place_part's cell).
 Cell with_holder(const Cell& cell);
