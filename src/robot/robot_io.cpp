@@ -17,7 +17,8 @@ Json pose_json(const Eigen::Isometry3d& t) {
 Json transitions_json(const TransitionCounts& t) {
   return {{"straight", t.straight}, {"detour", t.planned},           {"failed", t.failed},
           {"ompl_runs", t.searched}, {"ompl_time_limited", t.time_limited}, {"ompl_seconds", t.search_seconds},
-          {"other_configuration", t.other_configuration}, {"reinserted", t.reinserted}};
+          {"other_configuration", t.other_configuration}, {"reinserted", t.reinserted},
+          {"from_other_setup", t.from_other_setup}};
 }
 
 // One setup's trajectory_msgs/JointTrajectory, with its dwells.

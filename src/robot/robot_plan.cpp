@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <optional>
 
 namespace coverpath {
@@ -76,6 +77,7 @@ struct SetupAssignment {
   std::vector<Setup> setups;
   std::vector<std::int32_t> setup_of;  // per viewpoint, index into setups (-1: none reaches it)
   std::vector<std::string> reasons;    // per viewpoint none reaches
+  std::vector<std::vector<std::uint8_t>> reaches;  // per setup, per viewpoint: reached in that setup
   std::optional<SetupChoice> choice;
   std::int64_t checks = 0;
   double check_seconds = 0.0;
@@ -162,6 +164,9 @@ SetupAssignment assign_setups(const TriMesh& part, const std::shared_ptr<const P
     out.setups.push_back(candidates[static_cast<std::size_t>(c)]);
   }
   // Each viewpoint to the chosen setup that corrects its ray the least.
+  out.reaches.assign(chosen.size(), std::vector<std::uint8_t>(m, 0));
+  for (std::size_t s = 0; s < chosen.size(); ++s)
+    for (std::size_t i = 0; i < m; ++i) out.reaches[s][i] = angle[static_cast<std::size_t>(chosen[s])][i] >= 0.0;
   for (std::size_t i = 0; i < m; ++i) {
     out.setup_of[i] = -1;
     double best = 0.0;
@@ -206,6 +211,7 @@ TransitionCounts& TransitionCounts::operator+=(const TransitionCounts& o) {
   time_limited += o.time_limited;
   other_configuration += o.other_configuration;
   reinserted += o.reinserted;
+  from_other_setup += o.from_other_setup;
   search_seconds += o.search_seconds;
   return *this;
 }
@@ -300,6 +306,7 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
   const bool choosing = given_cell.setup_search.enabled || given_cell.setups.size() > 1;
   std::vector<Setup> setups;
   std::vector<std::int32_t> setup_of(m, 0);  // per viewpoint, the setup that plans it (-1: none reaches it)
+  std::vector<std::vector<std::uint8_t>> reaches;  // per setup, per viewpoint: reached there
   double share = 0.0;                       // of the progress, taken by the choice
   // With several setups or a placement search: the part's structures, built once.
   std::shared_ptr<const PartModel> model;
@@ -311,6 +318,7 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     SetupAssignment a = assign_setups(part, model, given_cell, options, view, rays, [&](double f) { report(share * f); });
     setups = std::move(a.setups);
     setup_of = std::move(a.setup_of);
+    reaches = std::move(a.reaches);
     for (std::size_t i = 0; i < m; ++i)
       if (setup_of[i] < 0) plan.viewpoints[i].reason = std::move(a.reasons[i]);
     plan.collision_checks += a.checks;
@@ -332,81 +340,151 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     plan.seconds_placement = since(t_place);
   }
 
-  // Per setup: configurations, sequence, transitions, timing.
+  // Per setup: configurations, sequence and transitions; then the
+  // viewpoints one setup dropped on the way offered to the others; then timing.
+  struct SetupWork {
+    Placement placed;                   // the setup's cell and the part's pose in it
+    std::optional<PlacedPart> moved;    // one setup: the part moved into the base frame
+    std::unique_ptr<CollisionChecker> checker;
+    std::vector<std::vector<detail::Node>> nodes;  // per viewpoint, its valid configurations here
+    detail::Legs legs;
+    double seconds_configurations = 0.0, seconds_sequence = 0.0, seconds_transitions = 0.0, dp_cost_s = 0.0;
+  };
+  std::vector<SetupWork> work(setups.size());
+  // A viewpoint's ray in setup s, as `reach` found it.
+  auto take_ray = [&](std::size_t i, std::size_t s, const detail::Reach& found) {
+    RobotViewpoint& r = plan.viewpoints[i];
+    const ViewRay& ray = rays[i].rays[static_cast<std::size_t>(found.ray)];
+    r.setup = static_cast<std::int32_t>(s);
+    r.status = ray.candidate == 0 ? RobotStatus::kReachable : RobotStatus::kCorrected;
+    r.candidate = ray.candidate;
+    r.ray_angle_rad = ray.angle_rad;
+    r.chosen_direction = -ray.ray;
+    r.chosen_position = view.viewpoints[i].surface_point + rays[i].standoff_m * ray.ray;
+    r.valid_configurations = static_cast<std::int32_t>(found.nodes.size());
+    r.reason.clear();
+  };
+  // Its configuration, its rotation about the ray and the nozzle tip there.
+  auto configure = [&](const Cell& cell, std::int32_t c, const Joints& q, double theta) {
+    RobotViewpoint& r = plan.viewpoints[static_cast<std::size_t>(c)];
+    r.configuration = q;
+    r.rotation_rad = theta;
+    r.tcp_in_base = forward_kinematics(cell.robot, q) * Eigen::Translation3d(0.0, 0.0, cell.tool.length_m);
+  };
   const double per_setup = (1.0 - share) / static_cast<double>(setups.size());
   for (std::size_t s = 0; s < setups.size(); ++s) {
     const double base = share + per_setup * static_cast<double>(s);
-    const Eigen::Isometry3d* previous_pose = s > 0 ? &plan.setups[s - 1].part_pose : nullptr;
-    const std::string warn_prefix = setups.size() > 1 ? "setup " + std::to_string(s + 1) + ": " : "";
-    SetupPlan sp;
-    sp.setup = setups[s];
-    sp.placement = placements[s];
+    SetupWork& w = work[s];
     // One setup: the part moved into the base frame, as it always was; with
     // several, the one model of the part, placed in each.
     const Cell setup_cell = given_cell.in_setup(setups[s]);
-    std::optional<PlacedPart> moved;
-    if (!model) moved = place_part(part, setup_cell);
-    const Placement placed = moved ? Placement{moved->cell, moved->part_pose} : placement(part, setup_cell);
-    const Cell& cell = placed.cell;
-    sp.part_pose = placed.part_pose;
-    const CollisionChecker checker = model ? CollisionChecker(cell, model, sp.part_pose, options)
-                                           : CollisionChecker(cell, moved->part_in_base, options);
+    if (!model) w.moved = place_part(part, setup_cell);
+    w.placed = w.moved ? Placement{w.moved->cell, w.moved->part_pose} : placement(part, setup_cell);
+    const Cell& cell = w.placed.cell;
+    w.checker = model ? std::make_unique<CollisionChecker>(cell, model, w.placed.part_pose, options)
+                      : std::make_unique<CollisionChecker>(cell, w.moved->part_in_base, options);
+    const CollisionChecker& checker = *w.checker;
     check_home(checker, cell, part, choosing || !given_cell.setups.empty() ? "'" + setups[s].label + "'" : "");
 
     // Algorithm 2, lines 1–7: per viewpoint the first valid ray in the
     // candidates' order, with all its valid (θ, IK) configurations.
     const auto t_cfg = Clock::now();
-    std::vector<std::vector<detail::Node>> nodes(m);
+    w.nodes.resize(m);
     std::atomic<std::size_t> done{0};
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 1), [&](const auto& range) {
       for (std::size_t i = range.begin(); i != range.end(); ++i) {
         if (setup_of[i] != static_cast<std::int32_t>(s)) continue;
-        RobotViewpoint& r = plan.viewpoints[i];
-        detail::Reach found = detail::reach(checker, cell, options, sp.part_pose, view.viewpoints[i], rays[i],
+        detail::Reach found = detail::reach(checker, cell, options, w.placed.part_pose, view.viewpoints[i], rays[i],
                                             detail::Search::kAll);
         if (found.ray < 0) {
-          r.reason = found.reason;
+          plan.viewpoints[i].reason = found.reason;
         } else {
-          const ViewRay& ray = rays[i].rays[static_cast<std::size_t>(found.ray)];
-          r.setup = static_cast<std::int32_t>(s);
-          r.status = ray.candidate == 0 ? RobotStatus::kReachable : RobotStatus::kCorrected;
-          r.candidate = ray.candidate;
-          r.ray_angle_rad = ray.angle_rad;
-          r.chosen_direction = -ray.ray;
-          r.chosen_position = view.viewpoints[i].surface_point + rays[i].standoff_m * ray.ray;
-          r.valid_configurations = static_cast<std::int32_t>(found.nodes.size());
-          nodes[i] = std::move(found.nodes);
+          take_ray(i, s, found);
+          w.nodes[i] = std::move(found.nodes);
         }
         if (progress) report(base + per_setup * 0.7 * static_cast<double>(++done) / static_cast<double>(m));
       }
     });
-    sp.seconds_configurations = since(t_cfg) + (s == 0 ? seconds_rays : 0.0);
+    w.seconds_configurations = since(t_cfg) + (s == 0 ? seconds_rays : 0.0);
 
     // ComputeOptCfg: the layered graph in tour order, solved exactly.
     const auto t_seq = Clock::now();
     std::vector<std::int32_t> kept;
     for (const std::int32_t c : tour.order) {
-      if (!nodes[static_cast<std::size_t>(c)].empty()) kept.push_back(c);
+      if (!w.nodes[static_cast<std::size_t>(c)].empty()) kept.push_back(c);
     }
-    const detail::Sequence seq = detail::sequence_configurations(cell, kept, nodes, tour.closed);
-    // A viewpoint's configuration, its rotation about the ray and the nozzle tip there.
-    auto configure = [&](std::int32_t c, const Joints& q, double theta) {
-      RobotViewpoint& r = plan.viewpoints[static_cast<std::size_t>(c)];
-      r.configuration = q;
-      r.rotation_rad = theta;
-      r.tcp_in_base = forward_kinematics(cell.robot, q) * Eigen::Translation3d(0.0, 0.0, cell.tool.length_m);
-    };
-    for (std::size_t k = 0; k < seq.order.size(); ++k) configure(seq.order[k], seq.configs[k], seq.thetas[k]);
-    sp.dp_cost_s = seq.cost;
-    sp.seconds_sequence = since(t_seq);
+    const detail::Sequence seq = detail::sequence_configurations(cell, kept, w.nodes, tour.closed);
+    for (std::size_t k = 0; k < seq.order.size(); ++k) configure(cell, seq.order[k], seq.configs[k], seq.thetas[k]);
+    w.dp_cost_s = seq.cost;
+    w.seconds_sequence = since(t_seq);
 
-    // Transitions, then timing.
     const auto t_tr = Clock::now();
-    detail::Legs legs = detail::connect_legs(checker, cell, options, seq, nodes,
-                                             [&](double f) { report(base + per_setup * (0.7 + 0.3 * f)); });
+    w.legs = detail::connect_legs(checker, cell, options, seq, w.nodes,
+                                  [&](double f) { report(base + per_setup * (0.7 + 0.3 * f)); });
+    w.seconds_transitions = since(t_tr);
+  }
+
+  // A viewpoint dropped on the way in one setup may fit into another's
+  // program that reaches it: its configurations there, then the same
+  // insertion between two kept neighbours (or home). Setups in order, the
+  // viewpoints in their setup's drop order: the same plan for any threads.
+  if (work.size() > 1) {
+    for (std::size_t t = 0; t < work.size(); ++t) {
+      const auto t_other = Clock::now();
+      SetupWork& w = work[t];
+      std::vector<std::int32_t> offered;
+      for (std::size_t s = 0; s < work.size(); ++s) {
+        if (s == t) continue;
+        for (const std::int32_t c : work[s].legs.dropped)
+          if (reaches[t][static_cast<std::size_t>(c)]) offered.push_back(c);
+      }
+      if (offered.empty()) continue;
+      std::vector<detail::Reach> found(offered.size());
+      tbb::parallel_for(std::size_t{0}, offered.size(), [&](std::size_t k) {
+        const auto i = static_cast<std::size_t>(offered[k]);
+        found[k] = detail::reach(*w.checker, w.placed.cell, options, w.placed.part_pose, view.viewpoints[i], rays[i],
+                                 detail::Search::kAll);
+      });
+      std::vector<std::int32_t> which;
+      for (std::size_t k = 0; k < offered.size(); ++k) {
+        if (found[k].ray < 0) continue;
+        w.nodes[static_cast<std::size_t>(offered[k])] = found[k].nodes;
+        which.push_back(offered[k]);
+      }
+      const std::vector<std::int32_t> left = detail::insert_viewpoints(*w.checker, w.placed.cell, w.nodes, which, w.legs);
+      for (std::size_t k = 0; k < offered.size(); ++k) {
+        const std::int32_t c = offered[k];
+        if (found[k].ray < 0 || std::find(left.begin(), left.end(), c) != left.end()) continue;
+        const auto i = static_cast<std::size_t>(c);
+        SetupWork& from = work[static_cast<std::size_t>(plan.viewpoints[i].setup)];
+        from.legs.dropped.erase(std::find(from.legs.dropped.begin(), from.legs.dropped.end(), c));
+        --from.legs.counts.failed;
+        ++w.legs.counts.from_other_setup;
+        take_ray(i, t, found[k]);
+      }
+      w.seconds_transitions += since(t_other);
+    }
+  }
+
+  // Per setup: what the legs reached, then timing.
+  for (std::size_t s = 0; s < setups.size(); ++s) {
+    SetupWork& w = work[s];
+    const Cell& cell = w.placed.cell;
+    const Eigen::Isometry3d* previous_pose = s > 0 ? &plan.setups[s - 1].part_pose : nullptr;
+    const std::string warn_prefix = setups.size() > 1 ? "setup " + std::to_string(s + 1) + ": " : "";
+    detail::Legs& legs = w.legs;
+    SetupPlan sp;
+    sp.setup = setups[s];
+    sp.placement = placements[s];
+    sp.part_pose = w.placed.part_pose;
+    sp.seconds_configurations = w.seconds_configurations;
+    sp.seconds_sequence = w.seconds_sequence;
+    sp.dp_cost_s = w.dp_cost_s;
     for (std::size_t k = 0; k < legs.order.size(); ++k) {  // reached in another of its configurations
       const std::int32_t c = legs.order[k];
-      if (legs.node[k] >= 0) configure(c, legs.configs[k], nodes[static_cast<std::size_t>(c)][static_cast<std::size_t>(legs.node[k])].theta);
+      if (legs.node[k] >= 0) {
+        configure(cell, c, legs.configs[k], w.nodes[static_cast<std::size_t>(c)][static_cast<std::size_t>(legs.node[k])].theta);
+      }
     }
     for (const std::int32_t c : legs.dropped) {
       RobotViewpoint& r = plan.viewpoints[static_cast<std::size_t>(c)];
@@ -425,7 +503,7 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     }
     sp.order = std::move(legs.order);
     sp.transitions = legs.counts;
-    sp.seconds_transitions = since(t_tr);
+    sp.seconds_transitions = w.seconds_transitions;
     sp.moves = time_program(legs.waypoints, sp.order, cell.robot.max_velocity * cell.speed_scale,
                             cell.robot.max_acceleration * cell.speed_scale, cell.dwell_s);
     sp.execution_s = sp.moves.empty() ? 0.0 : sp.moves.back().start_s + sp.moves.back().duration_s;
@@ -437,8 +515,8 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
       sp.instruction += where;
     }
     if (previous_pose) sp.relative_rotation = sp.part_pose.linear() * previous_pose->linear().transpose();
-    plan.collision_checks += checker.checks();
-    plan.collision_seconds += checker.seconds();
+    plan.collision_checks += w.checker->checks();
+    plan.collision_seconds += w.checker->seconds();
     plan.setups.push_back(std::move(sp));
   }
 

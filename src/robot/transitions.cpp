@@ -92,16 +92,12 @@ Transition plan_transition(const CollisionChecker& checker, const Cell& cell, co
 }
 
 namespace detail {
-namespace {
 
-// A viewpoint dropped on the way may still be reachable from elsewhere in
-// the program: each is tried between two kept neighbours (or home), in any
-// of its valid configurations, the few cheapest detours first, with the
-// quick transitions both ways. Sequential and in drop order: the same
-// program for any thread count.
-void reinsert_dropped(const CollisionChecker& checker, const Cell& cell, const Metric& metric,
-                      const std::vector<std::vector<Node>>& nodes, Legs& out) {
+std::vector<std::int32_t> insert_viewpoints(const CollisionChecker& checker, const Cell& cell,
+                                            const std::vector<std::vector<Node>>& nodes,
+                                            const std::vector<std::int32_t>& which, Legs& out) {
   constexpr std::size_t kTries = 8, kRanked = 64;
+  const Metric metric(cell);
   // Leg j runs from `from(j)` to `to(j)`; the last leg exists only when the program returns home.
   auto from = [&](std::size_t j) -> const Joints& { return j == 0 ? cell.home : out.configs[j - 1]; };
   auto to = [&](std::size_t j) -> const Joints& { return j < out.order.size() ? out.configs[j] : cell.home; };
@@ -113,8 +109,8 @@ void reinsert_dropped(const CollisionChecker& checker, const Cell& cell, const M
   auto cheaper = [](const Try& a, const Try& b) {
     return a.detour != b.detour ? a.detour < b.detour : std::tie(a.leg, a.node) < std::tie(b.leg, b.node);
   };
-  std::vector<std::int32_t> still_dropped;
-  for (const std::int32_t c : out.dropped) {
+  std::vector<std::int32_t> left;
+  for (const std::int32_t c : which) {
     const std::vector<Node>& valid = nodes[static_cast<std::size_t>(c)];
     // Ranked by the time metric the short way round (no unwrapping: cheap
     // over every leg and configuration); the few tried are unwrapped.
@@ -158,17 +154,13 @@ void reinsert_dropped(const CollisionChecker& checker, const Cell& cell, const M
       out.order.insert(out.order.begin() + at, c);
       out.configs.insert(out.configs.begin() + at, q);
       out.node.insert(out.node.begin() + at, x.node);
-      --out.counts.failed;
-      ++out.counts.reinserted;
       placed = true;
       break;
     }
-    if (!placed) still_dropped.push_back(c);
+    if (!placed) left.push_back(c);
   }
-  out.dropped = std::move(still_dropped);
+  return left;
 }
-
-}  // namespace
 
 Legs connect_legs(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
                   const Sequence& sequence, const std::vector<std::vector<Node>>& nodes,
@@ -303,7 +295,12 @@ Legs connect_legs(const CollisionChecker& checker, const Cell& cell, const Robot
   } else {
     ++out.counts.failed;
   }
-  reinsert_dropped(checker, cell, metric, nodes, out);
+  // Each viewpoint dropped on the way, tried again elsewhere in the program.
+  std::vector<std::int32_t> left = insert_viewpoints(checker, cell, nodes, out.dropped, out);
+  const auto placed = static_cast<std::int32_t>(out.dropped.size() - left.size());
+  out.counts.reinserted += placed;
+  out.counts.failed -= placed;
+  out.dropped = std::move(left);
   if (progress) progress(1.0);
   return out;
 }

@@ -564,6 +564,71 @@ TEST(RobotPlan, ALegThatCannotReachTheChosenConfigurationTakesAnotherOne) {
   EXPECT_EQ(dropped.counts.failed, 1);
 }
 
+// A viewpoint none of whose six configurations nearest the arm is free is
+// dropped where the sequence put it, and then placed elsewhere in the
+// program in a free configuration farther away (between home and the first
+// viewpoint, where it costs no detour); another setup's program that reaches
+// it takes it the same way.
+TEST(RobotPlan, AViewpointDroppedOnTheWayIsPlacedElsewhereInTheProgram) {
+  Cell cell = bare_cell();
+  const TriMesh far = test::make_icosphere(1, 0.01);
+  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  auto swung = [&](double base, double spin) {
+    Joints q = cell.home;
+    q[0] += base;
+    q[5] += spin;
+    return q;
+  };
+  const Joints a = swung(0.8, 0.0), c = swung(0.3, 0.0), free_one = swung(-0.1, 0.0);
+  Cell open_cell = cell;
+  box_at_wrist(cell, swung(1.5, 0.0));  // around the wrist of every configuration swung to 1.5
+  const CollisionChecker checker(cell, away, kOpen);
+  std::vector<std::vector<detail::Node>> nodes(3);
+  nodes[0] = {{a, 0.0}};
+  for (int k = 0; k < 7; ++k) nodes[1].push_back({swung(1.5, 0.1 * k), 0.1 * k});  // all in the box
+  nodes[1].push_back({free_one, 1.0});
+  nodes[2] = {{c, 0.0}};
+  for (const auto& n : nodes[1]) ASSERT_EQ(checker.in_collision(n.q), &n != &nodes[1].back());
+  ASSERT_FALSE(checker.in_collision(a) || checker.in_collision(c)) << checker.explain(a) << checker.explain(c);
+  detail::Sequence seq;
+  seq.order = {0, 1, 2};
+  seq.configs = {a, nodes[1][0].q, c};
+  seq.thetas = {0.0, 0.0, 0.0};
+  const detail::Legs legs = detail::connect_legs(checker, cell, kOpen, seq, nodes, {});
+  EXPECT_TRUE(legs.dropped.empty());
+  EXPECT_EQ(legs.counts.reinserted, 1);
+  EXPECT_EQ(legs.counts.failed, 0);
+  EXPECT_EQ(legs.counts.other_configuration, 0);
+  ASSERT_EQ(legs.order, (std::vector<std::int32_t>{1, 0, 2}));
+  EXPECT_EQ(legs.node[0], 7);
+  EXPECT_NEAR((legs.configs[0] - free_one).norm(), 0.0, 1e-12);
+  ASSERT_EQ(legs.waypoints.size(), 4u);  // home → 1 → 0 → 2 → home
+  EXPECT_EQ(legs.counts.straight + legs.counts.planned, 4);
+  for (std::size_t k = 0; k < legs.waypoints.size(); ++k) {
+    const auto& leg = legs.waypoints[k];
+    EXPECT_NEAR((leg.front() - (k == 0 ? cell.home : legs.configs[k - 1])).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((leg.back() - (k < legs.order.size() ? legs.configs[k] : cell.home)).norm(), 0.0, 1e-12);
+    for (std::size_t j = 1; j < leg.size(); ++j) EXPECT_TRUE(checker.motion_free(leg[j - 1], leg[j]));
+  }
+
+  // Only its blocked configurations: it stays dropped; then a program of
+  // another setup, where nothing is in the way, takes it.
+  nodes[1].pop_back();
+  detail::Legs dropped = detail::connect_legs(checker, cell, kOpen, seq, nodes, {});
+  ASSERT_EQ(dropped.dropped, (std::vector<std::int32_t>{1}));
+  EXPECT_EQ(dropped.counts.failed, 1);
+  EXPECT_EQ(dropped.counts.reinserted, 0);
+  const CollisionChecker other(open_cell, away, kOpen);
+  std::vector<std::vector<detail::Node>> there(3);
+  there[1] = nodes[1];
+  EXPECT_TRUE(detail::insert_viewpoints(other, open_cell, there, {1}, dropped).empty());
+  EXPECT_EQ(dropped.order.size(), 3u);
+  EXPECT_NE(std::find(dropped.order.begin(), dropped.order.end(), 1), dropped.order.end());
+  EXPECT_EQ(dropped.waypoints.size(), 4u);
+  EXPECT_TRUE(detail::insert_viewpoints(checker, cell, nodes, {1}, dropped) == std::vector<std::int32_t>{1})
+      << "in the boxed cell, nothing joins it";
+}
+
 TEST(RobotPlan, AnObstacleInTheWayForcesADetourThatPassesTheRecheck) {
   Cell cell = bare_cell();
   const TriMesh far = test::make_icosphere(1, 0.01);

@@ -48,6 +48,9 @@ struct TransitionCounts {
   //! Viewpoints dropped on the way and then placed between two other kept
   //! ones (or home) that the quick transitions join them to.
   std::int32_t reinserted = 0;
+  //! Viewpoints dropped on the way in another setup and placed in this one's
+  //! program the same way (this setup reaches them too).
+  std::int32_t from_other_setup = 0;
   double search_seconds = 0.0;    //!< in OMPL
   TransitionCounts& operator+=(const TransitionCounts& o);
 };

@@ -31,4 +31,14 @@ Legs connect_legs(const CollisionChecker& checker, const Cell& cell, const Robot
                   const Sequence& sequence, const std::vector<std::vector<Node>>& nodes,
                   const std::function<void(double)>& progress);
 
+// Places each of `which` (by cluster id, with its valid configurations in
+// `nodes`) into the program `legs` between two kept neighbours or home: the 8
+// cheapest detours by the joints' time metric (64 ranked the short way round,
+// then unwrapped), joined by the quick transitions both ways. Sequential, in
+// the order given (the same program for any thread count). Adjusts the
+// straight and planned counts; returns the viewpoints it could not place.
+std::vector<std::int32_t> insert_viewpoints(const CollisionChecker& checker, const Cell& cell,
+                                            const std::vector<std::vector<Node>>& nodes,
+                                            const std::vector<std::int32_t>& which, Legs& legs);
+
 }  // namespace coverpath::detail
