@@ -30,3 +30,8 @@ target_link_libraries(bench_metrics PRIVATE coverpath::coverpath)
 add_executable(bench_report bench_report.cpp)
 coverpath_target_defaults(bench_report)
 target_link_libraries(bench_report PRIVATE coverpath::coverpath)
+
+# The own exact geodesic kernel beside CGAL's (the oracle) on the same patches.
+add_executable(bench_geodesic bench_geodesic.cpp)
+coverpath_target_defaults(bench_geodesic)
+target_link_libraries(bench_geodesic PRIVATE coverpath::coverpath TBB::tbb)

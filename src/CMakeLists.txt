@@ -41,6 +41,7 @@ add_library(coverpath SHARED
   geodesic/cluster_geodesics.cpp
   geodesic/exact_geodesic.cpp
   geodesic/geodesic_disc.cpp
+  geodesic/wavefront_geodesic.cpp
   segment/ccvt.cpp
   tour/coverage_tour.cpp
   tour/tour_io.cpp

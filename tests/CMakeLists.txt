@@ -18,6 +18,7 @@ add_executable(coverpath_tests
   segment/ccvt_test.cpp
   geodesic/exact_geodesic_test.cpp
   geodesic/cluster_geodesics_test.cpp
+  geodesic/wavefront_geodesic_test.cpp
   tour/tsp_test.cpp
   tour/coverage_tour_test.cpp
   view/candidate_rays_test.cpp

@@ -219,7 +219,9 @@ std::vector<std::int32_t> choose_setups(const std::vector<std::vector<double>>& 
         round_score = s;
       }
     };
-    if (combinations <= 2e5) {
+    // Every subset costs k x m to score: weighed exhaustively while that stays
+    // below a second or so (every size up to 3 on 25 candidates and 10^4 viewpoints).
+    if (combinations <= 2e5 && combinations * k * static_cast<double>(m) <= 1e9) {
       // Every k-subset, in lexicographic order: the earliest wins ties.
       std::vector<std::int32_t> pick(static_cast<std::size_t>(k));
       std::iota(pick.begin(), pick.end(), 0);

@@ -21,25 +21,12 @@ bool on_face(const TriMesh& mesh, std::int32_t f, const Eigen::Vector3d& p) {
   return u >= -1e-9 && v >= -1e-9 && 1 - u - v >= -1e-9;
 }
 
-SurfacePoint random_point(const TriMesh& mesh, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> u(0, 1);
-  SurfacePoint p;
-  p.face = static_cast<std::int32_t>(rng() % static_cast<std::uint64_t>(mesh.num_faces()));
-  double a = u(rng), b = u(rng);
-  if (a + b > 1) {
-    a = 1 - a;
-    b = 1 - b;
-  }
-  p.barycentric = Eigen::Vector3d(1 - a - b, a, b);
-  return p;
-}
-
 TEST(ExactGeodesic, FlatGridDistanceIsEuclidean) {
   const TriMesh grid = test::make_grid(10, 1.0);
   ExactGeodesic geo(grid);
   std::mt19937_64 rng(1);
   for (int trial = 0; trial < 20; ++trial) {
-    const SurfacePoint s = random_point(grid, rng), t = random_point(grid, rng);
+    const SurfacePoint s = test::random_point(grid, rng), t = test::random_point(grid, rng);
     geo.set_source(s);
     const auto d = geo.distance(t);
     ASSERT_TRUE(d.has_value());
@@ -94,7 +81,7 @@ TEST(ExactGeodesic, PatchDistancesNeverBeatTheWholeMesh) {
   std::mt19937_64 rng(2);
   int compared = 0;
   for (int trial = 0; trial < 30; ++trial) {
-    SurfacePoint s = random_point(sphere, rng), t = random_point(sphere, rng);
+    SurfacePoint s = test::random_point(sphere, rng), t = test::random_point(sphere, rng);
     if (!patch.contains(s.face) || !patch.contains(t.face)) continue;
     whole.set_source(s);
     patch.set_source(s);
@@ -114,7 +101,7 @@ TEST(ExactGeodesic, SymmetricAndTriangleInequalityOnASphere) {
   ExactGeodesic geo(sphere);
   std::mt19937_64 rng(3);
   std::vector<SurfacePoint> pts;
-  for (int i = 0; i < 6; ++i) pts.push_back(random_point(sphere, rng));
+  for (int i = 0; i < 6; ++i) pts.push_back(test::random_point(sphere, rng));
   Eigen::MatrixXd d(6, 6);
   for (int i = 0; i < 6; ++i) {
     geo.set_source(pts[i]);
@@ -140,7 +127,7 @@ TEST(ExactGeodesic, InconsistentWindingIsRepairedInsideThePatch) {
   EXPECT_EQ(bad.num_rejected_faces(), 0);
   std::mt19937_64 rng(5);
   for (int trial = 0; trial < 10; ++trial) {
-    const SurfacePoint s = random_point(sphere, rng), t = random_point(sphere, rng);
+    const SurfacePoint s = test::random_point(sphere, rng), t = test::random_point(sphere, rng);
     good.set_source(s);
     // The same points on the flipped faces: swap barycentrics 1 and 2 where flipped.
     auto remap = [&](SurfacePoint p) {

@@ -95,6 +95,19 @@ TriMesh make_icosphere(int subdivisions, double r) {
   return TriMesh(v, f);
 }
 
+SurfacePoint random_point(const TriMesh& mesh, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  SurfacePoint p;
+  p.face = static_cast<std::int32_t>(rng() % static_cast<std::uint64_t>(mesh.num_faces()));
+  double a = u(rng), b = u(rng);
+  if (a + b > 1) {
+    a = 1 - a;
+    b = 1 - b;
+  }
+  p.barycentric = Eigen::Vector3d(1 - a - b, a, b);
+  return p;
+}
+
 TriMesh concatenate(const TriMesh& a, const TriMesh& b) {
   Vertices v(a.num_vertices() + b.num_vertices(), 3);
   v << a.vertices(), b.vertices();

@@ -1,9 +1,11 @@
 #pragma once
 // Meshes generated in code for the tests: the project ships no mesh files.
 
+#include "coverpath/core/surface_point.h"
 #include "coverpath/core/tri_mesh.h"
 
 #include <filesystem>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -25,6 +27,8 @@ TriMesh make_icosphere(int subdivisions, double r = 1.0);
 TriMesh make_deep_hole();
 // Vertices and faces of `a` followed by `b` (two components).
 TriMesh concatenate(const TriMesh& a, const TriMesh& b);
+// A point on a face drawn uniformly, with uniform barycentrics there.
+SurfacePoint random_point(const TriMesh& mesh, std::mt19937_64& rng);
 
 // Writers for every format the reader accepts (test-only, minimal).
 void write_stl_binary(const std::filesystem::path& path, const TriMesh& mesh,

@@ -1,0 +1,243 @@
+// The own kernel against closed forms and against CGAL's exact geodesics
+// (the oracle), on generated meshes, on meshes with injected defects, and on
+// the shared meshes' cluster-sized patches.
+#include "coverpath/geodesic/wavefront_geodesic.h"
+
+#include "coverpath/geodesic/exact_geodesic.h"
+#include "coverpath/io/read_mesh.h"
+#include "support/fixtures.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace coverpath {
+namespace {
+
+// Every centroid's distance from `source`, by both kernels, on `faces`
+// (empty: the whole mesh): equal to 1e-9 relative, and reachable alike.
+// CGAL's sweep from a source exactly on an edge is wrong (a third off on an
+// icosphere): its source moves 1e-12 into the face.
+void expect_same_as_cgal(const TriMesh& mesh, const SurfacePoint& source, std::span<const std::int32_t> faces = {}) {
+  ExactGeodesic cgal(mesh, faces);
+  WavefrontGeodesic own(mesh, faces);
+  ASSERT_EQ(cgal.num_rejected_faces(), 0);
+  SurfacePoint inside = source;
+  inside.barycentric = (source.barycentric.array() + 1e-12).matrix() / (1.0 + 3e-12);
+  cgal.set_source(inside);
+  own.set_source(source);
+  std::vector<std::int32_t> all;
+  if (faces.empty()) {
+    for (std::int32_t f = 0; f < mesh.num_faces(); ++f) all.push_back(f);
+    faces = all;
+  }
+  const std::vector<double> want = cgal.distances_to_centroids(faces), got = own.distances_to_centroids(faces);
+  for (std::size_t k = 0; k < faces.size(); ++k) {
+    ASSERT_EQ(got[k] < 0.0, want[k] < 0.0) << "face " << faces[k];
+    EXPECT_NEAR(got[k], want[k], 1e-9 * std::max(want[k], 1e-3)) << "face " << faces[k] << " from face " << source.face;
+  }
+}
+
+TEST(WavefrontGeodesic, FlatGridDistanceIsEuclidean) {
+  const TriMesh grid = test::make_grid(12, 1.0);
+  WavefrontGeodesic geo(grid);
+  std::mt19937_64 rng(1);
+  for (int trial = 0; trial < 30; ++trial) {
+    const SurfacePoint s = test::random_point(grid, rng), t = test::random_point(grid, rng);
+    geo.set_source(s);
+    const std::optional<double> d = geo.distance(t);
+    ASSERT_TRUE(d.has_value());
+    EXPECT_NEAR(*d, (position(grid, s) - position(grid, t)).norm(), 1e-12);
+  }
+}
+
+// Across an edge of the cube: the unfolded straight line.
+TEST(WavefrontGeodesic, CubeGeodesicUnfolds) {
+  const TriMesh cube = test::make_cube(2.0);
+  auto near_point = [&](const Eigen::Vector3d& p) {
+    std::int32_t best = 0;
+    for (std::int32_t f = 1; f < cube.num_faces(); ++f)
+      if ((cube.centroid(f) - p).norm() < (cube.centroid(best) - p).norm()) best = f;
+    return SurfacePoint{best, Eigen::Vector3d::Constant(1.0 / 3.0)};
+  };
+  const SurfacePoint top = near_point({1.0, 1.0, 2.0}), side = near_point({2.0, 1.0, 1.0});
+  WavefrontGeodesic geo(cube);
+  geo.set_source(top);
+  const Eigen::Vector3d a = position(cube, top), b = position(cube, side);
+  // Unfold the side face x = 2 up into the plane z = 2: (2 + (2 - z), y).
+  const double unfolded = std::hypot(2.0 + (2.0 - b.z()) - a.x(), b.y() - a.y());
+  ASSERT_TRUE(geo.distance(side).has_value());
+  EXPECT_NEAR(*geo.distance(side), unfolded, 1e-12);
+}
+
+// A sphere's geodesics are no longer than the great circle's arc between
+// the points' projections scaled in, and within the chord–arc gap.
+TEST(WavefrontGeodesic, SphereBetweenChordAndArc) {
+  const TriMesh sphere = test::make_icosphere(3, 1.0);
+  WavefrontGeodesic geo(sphere);
+  std::mt19937_64 rng(5);
+  for (int trial = 0; trial < 10; ++trial) {
+    const SurfacePoint s = test::random_point(sphere, rng), t = test::random_point(sphere, rng);
+    geo.set_source(s);
+    const Eigen::Vector3d a = position(sphere, s), b = position(sphere, t);
+    const double d = *geo.distance(t);
+    EXPECT_GE(d, (a - b).norm() - 1e-12);
+    EXPECT_LE(d, std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 1.0 + 1e-9);
+  }
+}
+
+TEST(WavefrontGeodesic, MatchesCgalOnGeneratedMeshes) {
+  std::mt19937_64 rng(7);
+  for (const TriMesh& mesh : {test::make_icosphere(3, 0.05), test::make_cube(0.1), test::make_deep_hole(),
+                              test::make_rect_grid(9, 5, 0.2, 0.1)}) {
+    for (int trial = 0; trial < 6; ++trial) expect_same_as_cgal(mesh, test::random_point(mesh, rng));
+  }
+}
+
+// Sources on an edge and on a vertex, and a patch with a boundary.
+TEST(WavefrontGeodesic, SourcesOnEdgesAndVerticesMatchCgal) {
+  const TriMesh sphere = test::make_icosphere(2, 0.1);
+  for (std::int32_t f : {0, 17, 101}) {
+    expect_same_as_cgal(sphere, {f, Eigen::Vector3d(0.3, 0.7, 0.0)});
+    expect_same_as_cgal(sphere, {f, Eigen::Vector3d(0.0, 1.0, 0.0)});
+  }
+  std::vector<std::int32_t> half;
+  for (std::int32_t f = 0; f < sphere.num_faces(); ++f)
+    if (sphere.centroid(f).z() > -0.02) half.push_back(f);
+  expect_same_as_cgal(sphere, {half[3], Eigen::Vector3d(0.2, 0.3, 0.5)}, half);
+}
+
+// Within the stop radius, the same distances as the full sweep; beyond it, none.
+TEST(WavefrontGeodesic, StopRadiusKeepsWhatIsInside) {
+  const TriMesh sphere = test::make_icosphere(3, 1.0);
+  WavefrontGeodesic full(sphere), near(sphere);
+  const SurfacePoint s{11, Eigen::Vector3d(0.2, 0.5, 0.3)};
+  full.set_source(s);
+  near.set_source(s, 0.6);
+  int inside = 0;
+  for (std::int32_t f = 0; f < sphere.num_faces(); ++f) {
+    const SurfacePoint c{f, Eigen::Vector3d::Constant(1.0 / 3.0)};
+    const double d = *full.distance(c);
+    const std::optional<double> n = near.distance(c);
+    if (d <= 0.6) {
+      ++inside;
+      ASSERT_TRUE(n.has_value()) << f;
+      EXPECT_NEAR(*n, d, 1e-12);
+    } else {
+      EXPECT_FALSE(n.has_value()) << f;
+    }
+  }
+  EXPECT_GT(inside, 20);
+  EXPECT_LT(near.stats().windows, full.stats().windows);
+}
+
+// Defects that do not change the geometry do not change a distance:
+// repeated faces, and a zero-area sliver glued into an edge.
+TEST(WavefrontGeodesic, DuplicateAndZeroAreaFacesChangeNothing) {
+  const TriMesh clean = test::make_icosphere(3, 0.05);
+  // Every tenth face twice, with its corners turned.
+  Faces faces(clean.num_faces() + clean.num_faces() / 10, 3);
+  faces.topRows(clean.num_faces()) = clean.faces();
+  for (std::int32_t k = 0; k < clean.num_faces() / 10; ++k) {
+    const auto f = clean.faces().row(10 * k);
+    faces.row(clean.num_faces() + k) << f[1], f[2], f[0];
+  }
+  const TriMesh doubled(clean.vertices(), faces);
+  WavefrontGeodesic a(clean), b(doubled);
+  EXPECT_EQ(b.num_duplicate_faces(), clean.num_faces() / 10);
+  std::mt19937_64 rng(3);
+  for (int trial = 0; trial < 5; ++trial) {
+    const SurfacePoint s = test::random_point(clean, rng);
+    a.set_source(s);
+    b.set_source(s);
+    for (std::int32_t f = 0; f < doubled.num_faces(); ++f) {
+      const SurfacePoint c{f, Eigen::Vector3d::Constant(1.0 / 3.0)};
+      const std::int32_t same = f < clean.num_faces() ? f : 10 * (f - clean.num_faces());
+      EXPECT_NEAR(*b.distance(c), *a.distance({same, c.barycentric}), 1e-12) << f;
+    }
+  }
+  // A grid whose middle row of vertices is doubled at one point by a
+  // zero-area face: the split edge's two halves and the sliver between.
+  const TriMesh grid = test::make_grid(6, 1.0);
+  Vertices v(grid.num_vertices() + 1, 3);
+  v.topRows(grid.num_vertices()) = grid.vertices();
+  const std::int32_t e = grid.face_edges()(20, 0);
+  const std::int32_t p = grid.edge_vertices()(e, 0), q = grid.edge_vertices()(e, 1);
+  v.row(grid.num_vertices()) = 0.5 * (grid.vertices().row(p) + grid.vertices().row(q));
+  const std::int32_t mid = grid.num_vertices();
+  std::vector<Eigen::Vector3i> rows;
+  for (std::int32_t f = 0; f < grid.num_faces(); ++f) {
+    const auto c = grid.faces().row(f);
+    int k = 0;
+    while (k < 3 && grid.face_edges()(f, k) != e) ++k;
+    if (k == 3) {
+      rows.emplace_back(c[0], c[1], c[2]);
+      continue;
+    }
+    // Split the face at the edge's midpoint.
+    const std::int32_t a0 = c[k], a1 = c[(k + 1) % 3], a2 = c[(k + 2) % 3];
+    rows.emplace_back(a0, mid, a2);
+    rows.emplace_back(mid, a1, a2);
+  }
+  rows.emplace_back(p, mid, q);  // the sliver
+  Faces split(static_cast<Eigen::Index>(rows.size()), 3);
+  for (std::size_t k = 0; k < rows.size(); ++k) split.row(static_cast<Eigen::Index>(k)) = rows[k].transpose();
+  const TriMesh slivered(v, split);
+  WavefrontGeodesic geo(slivered);
+  EXPECT_EQ(geo.num_degenerate_faces(), 1);
+  for (int trial = 0; trial < 10; ++trial) {
+    const SurfacePoint s = test::random_point(slivered, rng), t = test::random_point(slivered, rng);
+    geo.set_source(s);
+    ASSERT_TRUE(geo.distance(t).has_value());
+    EXPECT_NEAR(*geo.distance(t), (position(slivered, s) - position(slivered, t)).norm(), 1e-12)
+        << "from face " << s.face << " to face " << t.face << " of " << slivered.num_faces();
+  }
+}
+
+// A fin: three faces on one edge. The wavefront passes from any of them to
+// every other, as unfolding each pair flat says.
+TEST(WavefrontGeodesic, NonManifoldEdgePassesIntoEveryFace) {
+  Vertices v(5, 3);
+  v << 0, 0, 0,  1, 0, 0,  0.5, 1, 0,  0.5, -1, 0,  0.5, 0, 1;
+  Faces f(3, 3);
+  f << 0, 1, 2,  1, 0, 3,  0, 1, 4;
+  const TriMesh fin(v, f);
+  WavefrontGeodesic geo(fin);
+  geo.set_source({0, Eigen::Vector3d::Constant(1.0 / 3.0)});
+  const Eigen::Vector3d s = fin.centroid(0);  // (0.5, 1/3, 0)
+  // Into face 1 (flat continuation): straight. Into the fin (face 2): unfold it into y < 0.
+  EXPECT_NEAR(*geo.distance({1, Eigen::Vector3d::Constant(1.0 / 3.0)}), (fin.centroid(1) - s).norm(), 1e-12);
+  EXPECT_NEAR(*geo.distance({2, Eigen::Vector3d::Constant(1.0 / 3.0)}), std::hypot(0.0, 1.0 / 3.0 + 1.0 / 3.0), 1e-12);
+}
+
+// The shared meshes' cluster-sized patches (the Bunny, a printed part): the same as CGAL.
+TEST(WavefrontGeodesic, MatchesCgalOnSharedMeshPatches) {
+  const auto dir = test::catalogue_dir();
+  if (dir.empty()) GTEST_SKIP() << test::kNoCatalogue;
+  std::mt19937_64 rng(11);
+  for (const char* name : {"bun_zipper.ply", "prusa_fan_shroud.stl"}) {
+    const TriMesh mesh = read_mesh(dir / name).mesh;
+    for (int trial = 0; trial < 4; ++trial) {
+      const SurfacePoint s = test::random_point(mesh, rng);
+      // The faces near the source (a sixth of the part across), grown edge to edge.
+      const double r = 0.15 * mesh.diagonal();
+      std::vector<std::int32_t> patch{s.face};
+      std::vector<std::uint8_t> seen(static_cast<std::size_t>(mesh.num_faces()), 0);
+      seen[s.face] = 1;
+      for (std::size_t at = 0; at < patch.size() && patch.size() < 4000; ++at) {
+        for (int k = 0; k < 3; ++k) {
+          const std::int32_t g = mesh.face_neighbors()(patch[at], k);
+          if (g < 0 || seen[g] || (mesh.centroid(g) - mesh.centroid(s.face)).norm() > r) continue;
+          seen[g] = 1;
+          patch.push_back(g);
+        }
+      }
+      std::sort(patch.begin(), patch.end());
+      expect_same_as_cgal(mesh, s, patch);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace coverpath
