@@ -29,6 +29,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kDegenerate = 1e-9;
 
 double cross(double ax, double ay, double bx, double by) { return ax * by - ay * bx; }
+// std::hypot guards against overflow, which lengths on a part never reach, at several times the cost.
+double distance2d(double x, double y) { return std::sqrt(x * x + y * y); }
 
 }  // namespace
 
@@ -47,58 +49,74 @@ WavefrontGeodesic::WavefrontGeodesic(const TriMesh& mesh, std::span<const std::i
     }
   }
   const std::size_t nf = mesh_faces_.size();
+  // Mesh ids to local ones, in the order first met: per thread, one array
+  // the size of the mesh, cleared after each patch (no sort, no search).
+  thread_local std::vector<std::int32_t> vertex_ids, edge_ids;
+  if (vertex_ids.size() < static_cast<std::size_t>(mesh.num_vertices())) vertex_ids.resize(static_cast<std::size_t>(mesh.num_vertices()), -1);
+  if (edge_ids.size() < static_cast<std::size_t>(mesh.num_edges())) edge_ids.resize(static_cast<std::size_t>(mesh.num_edges()), -1);
   std::vector<std::int32_t> mesh_edges;
-  mesh_vertices_.reserve(3 * nf);
-  mesh_edges.reserve(3 * nf);
-  for (const std::int32_t f : mesh_faces_) {
+  struct Clear {  // whatever happens, the arrays are left all -1
+    const std::vector<std::int32_t>& vertices;
+    const std::vector<std::int32_t>& edges;
+    ~Clear() {
+      for (const std::int32_t v : vertices) vertex_ids[static_cast<std::size_t>(v)] = -1;
+      for (const std::int32_t e : edges) edge_ids[static_cast<std::size_t>(e)] = -1;
+    }
+  } clear{mesh_vertices_, mesh_edges};
+  mesh_vertices_.reserve(nf + 16);
+  mesh_edges.reserve(2 * nf + 16);
+  auto local = [](std::vector<std::int32_t>& ids, std::vector<std::int32_t>& order, std::int32_t id) {
+    std::int32_t& at = ids[static_cast<std::size_t>(id)];
+    if (at < 0) {
+      at = static_cast<std::int32_t>(order.size());
+      order.push_back(id);
+    }
+    return at;
+  };
+  faces_.resize(nf);
+  for (std::size_t f = 0; f < nf; ++f) {
     for (int k = 0; k < 3; ++k) {
-      mesh_vertices_.push_back(mesh.faces()(f, k));
-      mesh_edges.push_back(mesh.face_edges()(f, k));
+      faces_[f].v[k] = local(vertex_ids, mesh_vertices_, mesh.faces()(mesh_faces_[f], k));
+      faces_[f].e[k] = local(edge_ids, mesh_edges, mesh.face_edges()(mesh_faces_[f], k));
     }
   }
-  auto sort_unique = [](std::vector<std::int32_t>& v) {
-    std::sort(v.begin(), v.end());
-    v.erase(std::unique(v.begin(), v.end()), v.end());
-  };
-  sort_unique(mesh_vertices_);
-  sort_unique(mesh_edges);
-  auto index_in = [](const std::vector<std::int32_t>& v, std::int32_t x) {
-    return static_cast<std::int32_t>(std::lower_bound(v.begin(), v.end(), x) - v.begin());
-  };
   edges_.resize(mesh_edges.size());
   for (std::size_t e = 0; e < mesh_edges.size(); ++e) {
     const auto ev = mesh.edge_vertices().row(mesh_edges[e]);
     Edge& edge = edges_[e];
-    edge.v[0] = index_in(mesh_vertices_, ev[0]);
-    edge.v[1] = index_in(mesh_vertices_, ev[1]);
+    edge.v[0] = vertex_ids[static_cast<std::size_t>(ev[0])];
+    edge.v[1] = vertex_ids[static_cast<std::size_t>(ev[1])];
     edge.length = (mesh.vertex(ev[1]) - mesh.vertex(ev[0])).norm();
   }
-  faces_.resize(nf);
   for (std::size_t f = 0; f < nf; ++f) {
     Face& face = faces_[f];
     double longest = 0.0;
-    for (int k = 0; k < 3; ++k) {
-      face.v[k] = index_in(mesh_vertices_, mesh.faces()(mesh_faces_[f], k));
-      face.e[k] = index_in(mesh_edges, mesh.face_edges()(mesh_faces_[f], k));
-      longest = std::max(longest, edges_[static_cast<std::size_t>(face.e[k])].length);
-    }
+    for (int k = 0; k < 3; ++k) longest = std::max(longest, edges_[static_cast<std::size_t>(face.e[k])].length);
     const bool flat = !(2.0 * mesh.face_areas()(mesh_faces_[f]) > kDegenerate * longest * longest);
     face.twin = flat ? -1 : static_cast<std::int32_t>(f);
     degenerate_ += flat;
   }
+  // Each face's corner off each of its edges, in that edge's frame.
+  for (Face& face : faces_) {
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector2d at = in_edge_frame(face.e[k], mesh.vertex(mesh_vertices_[face.v[(k + 2) % 3]]));
+      face.apex[k][0] = at.x();
+      face.apex[k][1] = at.y();
+    }
+  }
   // Duplicates: the same three vertices as an earlier face.
   std::vector<std::int32_t> by_corners(nf);
   std::iota(by_corners.begin(), by_corners.end(), 0);
-  auto corners = [&](std::int32_t f) {
-    std::array<std::int32_t, 3> c{faces_[f].v[0], faces_[f].v[1], faces_[f].v[2]};
-    std::sort(c.begin(), c.end());
-    return c;
-  };
+  std::vector<std::array<std::int32_t, 3>> corners(nf);
+  for (std::size_t f = 0; f < nf; ++f) {
+    corners[f] = {faces_[f].v[0], faces_[f].v[1], faces_[f].v[2]};
+    std::sort(corners[f].begin(), corners[f].end());
+  }
   std::stable_sort(by_corners.begin(), by_corners.end(),
-                   [&](std::int32_t a, std::int32_t b) { return corners(a) < corners(b); });
+                   [&](std::int32_t a, std::int32_t b) { return corners[a] < corners[b]; });
   for (std::size_t k = 1; k < nf; ++k) {
     const std::int32_t f = by_corners[k], first = by_corners[k - 1];
-    if (faces_[f].twin < 0 || corners(f) != corners(first)) continue;
+    if (faces_[f].twin < 0 || corners[f] != corners[first]) continue;
     faces_[f].twin = faces_[first].twin >= 0 ? faces_[first].twin : first;
     ++duplicates_;
   }
@@ -157,22 +175,18 @@ std::int32_t WavefrontGeodesic::local_face(std::int32_t mesh_face) const {
 }
 
 std::int32_t WavefrontGeodesic::local_vertex(std::int32_t mesh_vertex) const {
-  const auto it = std::lower_bound(mesh_vertices_.begin(), mesh_vertices_.end(), mesh_vertex);
-  return it != mesh_vertices_.end() && *it == mesh_vertex ? static_cast<std::int32_t>(it - mesh_vertices_.begin()) : -1;
+  const auto it = std::find(mesh_vertices_.begin(), mesh_vertices_.end(), mesh_vertex);
+  return it != mesh_vertices_.end() ? static_cast<std::int32_t>(it - mesh_vertices_.begin()) : -1;
 }
 
 bool WavefrontGeodesic::contains(std::int32_t face) const { return local_face(face) >= 0; }
 
 void WavefrontGeodesic::third_vertex(std::int32_t e, std::int32_t f, double& x, double& y, std::int32_t& local) const {
-  const Edge& edge = edges_[static_cast<std::size_t>(e)];
   const Face& face = faces_[static_cast<std::size_t>(f)];
-  local = face.v[0];
-  for (int k = 0; k < 3; ++k) {
-    if (face.v[k] != edge.v[0] && face.v[k] != edge.v[1]) local = face.v[k];
-  }
-  const Eigen::Vector2d at = in_edge_frame(e, mesh_->vertex(mesh_vertices_[local]));
-  x = at.x();
-  y = at.y();
+  const int k = face.e[0] == e ? 0 : face.e[1] == e ? 1 : 2;
+  local = face.v[(k + 2) % 3];
+  x = face.apex[k][0];
+  y = face.apex[k][1];
 }
 
 Eigen::Vector2d WavefrontGeodesic::in_edge_frame(std::int32_t e, const Eigen::Vector3d& p) const {
@@ -210,7 +224,7 @@ void WavefrontGeodesic::relax_vertex(std::int32_t v, double d) {
   double& current = vertex_d_[static_cast<std::size_t>(v)];
   if (!(d < current)) return;
   current = d;
-  if (emits_[static_cast<std::size_t>(v)] && d <= radius_) {
+  if (emits_[static_cast<std::size_t>(v)] && d <= prune_) {
     heap_.push_back({d, -2 - v});
     std::push_heap(heap_.begin(), heap_.end(), std::greater<>());
   }
@@ -252,18 +266,26 @@ int crossings(double s1, double a1, double h1, double s2, double a2, double h2, 
   return kept;
 }
 
-// Removes [u, v] from a list of disjoint intervals.
+// Removes [u, v] from a list of disjoint intervals, in place (the list's
+// storage is reused from call to call).
 void subtract(std::vector<std::pair<double, double>>& pieces, double u, double v) {
-  std::vector<std::pair<double, double>> out;
-  for (const auto& [a, b] : pieces) {
-    if (v <= a || u >= b) {
-      out.emplace_back(a, b);
-      continue;
+  for (std::size_t k = 0; k < pieces.size(); ++k) {
+    auto [a, b] = pieces[k];
+    if (v <= a || u >= b) continue;
+    if (u > a && v < b) {  // splits it in two
+      pieces[k].second = u;
+      pieces.insert(pieces.begin() + static_cast<std::ptrdiff_t>(k) + 1, {v, b});
+      return;
     }
-    if (u > a) out.emplace_back(a, u);
-    if (v < b) out.emplace_back(v, b);
+    if (u > a) {
+      pieces[k].second = u;
+    } else if (v < b) {
+      pieces[k].first = v;
+    } else {
+      pieces.erase(pieces.begin() + static_cast<std::ptrdiff_t>(k));
+      --k;
+    }
   }
-  pieces = std::move(out);
 }
 
 }  // namespace
@@ -274,7 +296,7 @@ void WavefrontGeodesic::add_window(Window w) {
   w.b0 = std::max(0.0, w.b0);
   w.b1 = std::min(length, w.b1);
   if (!(w.b1 - w.b0 > 1e-12 * length) || !(w.sy < 0.0)) return;
-  auto reach = [](const Window& x, double at) { return x.sigma + std::hypot(at - x.sx, x.sy); };
+  auto reach = [](const Window& x, double at) { return x.sigma + distance2d(at - x.sx, x.sy); };
   const double at_b0 = reach(w, w.b0), at_b1 = reach(w, w.b1);
   if (w.b0 <= 1e-9 * length) relax_vertex(edge.v[0], reach(w, 0.0));
   if (w.b1 >= length * (1.0 - 1e-9)) relax_vertex(edge.v[1], reach(w, length));
@@ -286,7 +308,7 @@ void WavefrontGeodesic::add_window(Window w) {
   // sooner (then, by the triangle inequality along the edge, every point
   // of it and everything beyond), or when it lies beyond the stop radius.
   const double slack = 1e-12 * (w.sigma + length);
-  if (w.min_d > radius_ || vertex_d_[edge.v[1]] + (length - w.b0) < at_b0 - slack ||
+  if (w.min_d > prune_ || vertex_d_[edge.v[1]] + (length - w.b0) < at_b0 - slack ||
       vertex_d_[edge.v[0]] + w.b1 < at_b1 - slack) {
     ++stats_.filtered;
     return;
@@ -294,8 +316,10 @@ void WavefrontGeodesic::add_window(Window w) {
   // Against the windows already on this side of the edge: each point keeps
   // the one that reaches it first (the older one on a tie), so the windows
   // of a side never overlap.
-  std::vector<std::pair<double, double>> mine{{w.b0, w.b1}};
-  std::vector<std::pair<std::int32_t, std::vector<std::pair<double, double>>>> trimmed;
+  std::vector<std::pair<double, double>>& mine = scratch_pieces_;
+  mine.assign(1, {w.b0, w.b1});
+  std::vector<Trim>& trimmed = scratch_trims_;
+  trimmed.clear();
   const double tiny = 1e-12 * length;
   for (std::int32_t i = edge_head_[static_cast<std::size_t>(w.edge)]; i >= 0 && !mine.empty();
        i = windows_[static_cast<std::size_t>(i)].next) {
@@ -306,20 +330,32 @@ void WavefrontGeodesic::add_window(Window w) {
     double cut[2];
     const int n = crossings(w.sigma, w.sx, w.sy, o.sigma, o.sx, o.sy, l, r, w.sigma + length, cut);
     const double ends[4] = {l, n > 0 ? cut[0] : r, n > 1 ? cut[1] : r, r};
-    std::vector<std::pair<double, double>> theirs;
+    // Where w wins, o gives way: o keeps its interval less the span from
+    // the first to the last stretch w wins (between them o may win a
+    // stretch of the overlap, which it then keeps as a second piece).
+    Trim trim{i, 0, {}};
+    double lost_from = 0.0, lost_to = -1.0, kept_from = 0.0, kept_to = -1.0;
     for (int k = 0; k < 3; ++k) {
       const double u = ends[k], v = ends[k + 1];
       if (!(v - u > tiny)) continue;
       const double mid = 0.5 * (u + v);
       if (reach(w, mid) < reach(o, mid)) {
-        if (theirs.empty()) theirs.emplace_back(o.b0, o.b1);
-        subtract(theirs, u, v);
-        if (theirs.empty()) theirs.emplace_back(0.0, -1.0);  // nothing left of it
+        if (lost_to < lost_from) lost_from = u;
+        lost_to = v;
       } else {
         subtract(mine, u, v);
+        if (lost_to >= lost_from) kept_from = u, kept_to = v;  // after a stretch w won
       }
     }
-    if (!theirs.empty()) trimmed.emplace_back(i, std::move(theirs));
+    if (lost_to < lost_from) continue;
+    if (kept_to > lost_to) kept_from = 0.0, kept_to = -1.0;  // o's win came after the last loss: not between
+    auto piece = [&](double a, double b) {
+      if (b - a > tiny) trim.pieces[trim.count++] = {a, b};
+    };
+    piece(o.b0, lost_from);
+    if (kept_to > kept_from) piece(kept_from, kept_to);
+    piece(lost_to, o.b1);
+    trimmed.push_back(trim);
   }
   auto keep = [&](Window x, bool queue) {
     x.next = edge_head_[static_cast<std::size_t>(x.edge)];
@@ -331,18 +367,17 @@ void WavefrontGeodesic::add_window(Window w) {
     windows_.push_back(x);
     ++stats_.windows;
   };
-  for (auto& [i, pieces] : trimmed) {
-    Window& o = windows_[static_cast<std::size_t>(i)];
-    std::erase_if(pieces, [&](const auto& p) { return !(p.second - p.first > tiny); });
-    if (pieces.empty()) {
-      o.b0 = 0.0, o.b1 = -1.0;
+  for (const Trim& trim : trimmed) {
+    Window& o = windows_[static_cast<std::size_t>(trim.window)];
+    if (trim.count == 0) {
+      o.b0 = 0.0, o.b1 = -1.0;  // nothing left of it
       continue;
     }
-    o.b0 = pieces[0].first, o.b1 = pieces[0].second;
+    o.b0 = trim.pieces[0].first, o.b1 = trim.pieces[0].second;
     const Window copy = o;
-    for (std::size_t k = 1; k < pieces.size(); ++k) {
+    for (int k = 1; k < trim.count; ++k) {
       Window x = copy;
-      x.b0 = pieces[k].first, x.b1 = pieces[k].second;
+      x.b0 = trim.pieces[k].first, x.b1 = trim.pieces[k].second;
       x.min_d = least(x);
       keep(x, !copy.done);
     }
@@ -366,7 +401,7 @@ void WavefrontGeodesic::propagate(const Window& w) {
   const double sx = w.sx, sy = w.sy;
   // Where the line from the source through the third vertex meets the edge.
   const double xc = sx + (cx - sx) * (-sy) / (cy - sy);
-  if (xc >= w.b0 && xc <= w.b1) relax_vertex(c, w.sigma + std::hypot(cx - sx, cy - sy));
+  if (xc >= w.b0 && xc <= w.b1) relax_vertex(c, w.sigma + distance2d(cx - sx, cy - sy));
   const Face& face = faces_[static_cast<std::size_t>(w.face)];
   // The 2D position of a vertex of the face in this window's frame.
   auto at = [&](std::int32_t v, double& x, double& y) {
@@ -441,13 +476,16 @@ void WavefrontGeodesic::emit_from_vertex(std::int32_t v) {
   }
 }
 
-void WavefrontGeodesic::set_source(const SurfacePoint& source, double stop_radius_m) {
+void WavefrontGeodesic::set_source(const SurfacePoint& source, double stop_radius_m,
+                                   std::span<const SurfacePoint> targets) {
   std::int32_t f = local_face(source.face);
   if (f < 0) {
     throw Error(ErrorKind::kInternal, "WavefrontGeodesic: the source face " + std::to_string(source.face) +
                                           " is not in the patch");
   }
-  radius_ = stop_radius_m;
+  // Until the targets are settled, nothing is too far.
+  prune_ = targets.empty() ? stop_radius_m : kInf;
+  settled_ = kInf;
   vertex_d_.assign(mesh_vertices_.size(), kInf);
   windows_.clear();
   heap_.clear();
@@ -517,11 +555,32 @@ void WavefrontGeodesic::set_source(const SurfacePoint& source, double stop_radiu
     }
   }
   std::sort(source_faces_.begin(), source_faces_.end());
+  // Whether every target is nearer than `key` (then final: what is swept
+  // later is farther); the farthest of them bounds what is worth sweeping.
+  std::vector<std::int32_t> target_faces(targets.size());
+  for (std::size_t t = 0; t < targets.size(); ++t) {
+    target_faces[t] = local_face(targets[t].face);
+    if (target_faces[t] >= 0 && faces_[static_cast<std::size_t>(target_faces[t])].twin >= 0)
+      target_faces[t] = faces_[static_cast<std::size_t>(target_faces[t])].twin;
+  }
+  auto targets_settled = [&](double key) {
+    double farthest = 0.0;
+    for (std::size_t t = 0; t < targets.size(); ++t) {
+      if (target_faces[t] < 0) continue;
+      farthest = std::max(farthest, distance_in_face(target_faces[t], position(*mesh_, targets[t])));
+    }
+    prune_ = std::max(stop_radius_m, farthest);
+    return farthest <= key;
+  };
+  std::int64_t pops = 0;
   while (!heap_.empty()) {
     std::pop_heap(heap_.begin(), heap_.end(), std::greater<>());
     const Event event = heap_.back();
     heap_.pop_back();
-    if (event.key > radius_) break;
+    if (event.key > stop_radius_m && (targets.empty() || (++pops % 16 == 0 && targets_settled(event.key)))) {
+      settled_ = event.key;
+      break;
+    }
     if (event.id >= 0) {
       Window& live = windows_[static_cast<std::size_t>(event.id)];
       if (live.done || !(live.b1 > live.b0)) continue;
@@ -533,6 +592,7 @@ void WavefrontGeodesic::set_source(const SurfacePoint& source, double stop_radiu
       if (event.key == vertex_d_[static_cast<std::size_t>(v)]) emit_from_vertex(v);
     }
   }
+  settled_ = std::min(settled_, prune_);
   stats_.bytes = windows_.capacity() * sizeof(Window) + heap_.capacity() * sizeof(Event) +
                  vertex_d_.capacity() * sizeof(double) + edge_head_.capacity() * sizeof(std::int32_t);
 }
@@ -543,7 +603,7 @@ double WavefrontGeodesic::distance_on_edge(std::int32_t e, double x) const {
                          vertex_d_[static_cast<std::size_t>(edge.v[1])] + (edge.length - x));
   for (std::int32_t i = edge_head_[static_cast<std::size_t>(e)]; i >= 0; i = windows_[static_cast<std::size_t>(i)].next) {
     const Window& w = windows_[static_cast<std::size_t>(i)];
-    if (x >= w.b0 && x <= w.b1) best = std::min(best, w.sigma + std::hypot(x - w.sx, w.sy));
+    if (x >= w.b0 && x <= w.b1) best = std::min(best, w.sigma + distance2d(x - w.sx, w.sy));
   }
   return best;
 }
@@ -574,7 +634,7 @@ double WavefrontGeodesic::distance_in_face(std::int32_t f, const Eigen::Vector3d
       if (w.face != f) continue;
       // Seen through the window: the line from the source to q crosses its interval.
       const double crossing = w.sx + (x - w.sx) * (-w.sy) / (y - w.sy);
-      if (crossing >= w.b0 - slack && crossing <= w.b1 + slack) best = std::min(best, w.sigma + std::hypot(x - w.sx, y - w.sy));
+      if (crossing >= w.b0 - slack && crossing <= w.b1 + slack) best = std::min(best, w.sigma + distance2d(x - w.sx, y - w.sy));
     }
   }
   return best;
@@ -586,7 +646,7 @@ std::optional<double> WavefrontGeodesic::distance(const SurfacePoint& target) co
   if (f < 0) return std::nullopt;
   if (faces_[static_cast<std::size_t>(f)].twin >= 0) f = faces_[static_cast<std::size_t>(f)].twin;
   const double d = distance_in_face(f, position(*mesh_, target));
-  if (!(d <= radius_) || !std::isfinite(d)) return std::nullopt;
+  if (!(d <= settled_) || !std::isfinite(d)) return std::nullopt;
   return d;
 }
 
@@ -602,7 +662,7 @@ double WavefrontGeodesic::vertex_distance(std::int32_t mesh_vertex) const {
   const std::int32_t v = local_vertex(mesh_vertex);
   if (v < 0 || !has_source_) return -1.0;
   const double d = vertex_d_[static_cast<std::size_t>(v)];
-  return d <= radius_ && std::isfinite(d) ? d : -1.0;
+  return d <= settled_ && std::isfinite(d) ? d : -1.0;
 }
 
 }  // namespace coverpath

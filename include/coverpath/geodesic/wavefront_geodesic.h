@@ -14,6 +14,7 @@
 #include "coverpath/core/surface_point.h"
 #include "coverpath/core/tri_mesh.h"
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -43,12 +44,15 @@ class WavefrontGeodesic {
   explicit WavefrontGeodesic(const TriMesh& mesh, std::span<const std::int32_t> faces = {});
 
   //! Sweeps from `source` (a point of a patch face, also on an edge or a
-  //! vertex) until every point nearer than `stop_radius_m` is settled.
-  //! Throws coverpath::Error (kInternal) when the face is not in the patch.
-  void set_source(const SurfacePoint& source, double stop_radius_m = std::numeric_limits<double>::infinity());
+  //! vertex) until every point nearer than `stop_radius_m` is settled, and
+  //! every one of `targets` too. Throws coverpath::Error (kInternal) when
+  //! the face is not in the patch.
+  void set_source(const SurfacePoint& source, double stop_radius_m = std::numeric_limits<double>::infinity(),
+                  std::span<const SurfacePoint> targets = {});
 
   //! Geodesic distance from the source (m); nullopt outside the patch, where
-  //! no path inside the patch leads, or beyond the stop radius.
+  //! no path inside the patch leads, or beyond what the sweep settled (the
+  //! stop radius, or farther when targets were given).
   std::optional<double> distance(const SurfacePoint& target) const;
   //! Distances to the centroids of `faces` (-1: as nullopt above).
   std::vector<double> distances_to_centroids(std::span<const std::int32_t> faces) const;
@@ -72,6 +76,7 @@ class WavefrontGeodesic {
     std::int32_t v[3];  // local vertices, the mesh's corner order
     std::int32_t e[3];  // local edge from corner k to k + 1
     std::int32_t twin;  // itself, or the face it duplicates; -1: degenerate
+    double apex[3][2];  // the corner off edge k, in edge k's frame (y > 0)
   };
   // The distance field beyond one edge, entering one face: the unfolded
   // source (sx, sy) in the edge's frame (x along the edge from its v[0], the
@@ -103,7 +108,7 @@ class WavefrontGeodesic {
 
   const TriMesh* mesh_;
   std::vector<std::int32_t> mesh_faces_;     // local face → mesh face (ascending)
-  std::vector<std::int32_t> mesh_vertices_;  // local vertex → mesh vertex (ascending)
+  std::vector<std::int32_t> mesh_vertices_;  // local vertex → mesh vertex (in the order the faces meet them)
   std::vector<Face> faces_;
   std::vector<Edge> edges_;
   std::vector<std::int32_t> edge_face_;      // faces of each edge that take part in the sweep
@@ -115,7 +120,8 @@ class WavefrontGeodesic {
   Eigen::Vector3d source_point_ = Eigen::Vector3d::Zero();
   std::int32_t source_vertex_ = -1;        // the source sits on this vertex
   std::vector<std::int32_t> source_faces_;  // local faces that contain the source
-  double radius_ = 0.0;
+  double prune_ = 0.0;    // windows and vertices beyond this are not swept
+  double settled_ = 0.0;  // every distance up to this is exact
   std::vector<double> vertex_d_;
   std::vector<Window> windows_;
   std::vector<std::int32_t> edge_head_;     // per edge, its last window
@@ -125,6 +131,14 @@ class WavefrontGeodesic {
     bool operator>(const Event& o) const { return key != o.key ? key > o.key : id > o.id; }
   };
   std::vector<Event> heap_;
+  // add_window's scratch: what is left of the new window, and how the old ones give way.
+  struct Trim {
+    std::int32_t window;
+    int count;
+    std::array<std::pair<double, double>, 3> pieces;
+  };
+  std::vector<std::pair<double, double>> scratch_pieces_;
+  std::vector<Trim> scratch_trims_;
   WavefrontStats stats_;
   bool has_source_ = false;
 };
