@@ -203,8 +203,8 @@ Eigen::Vector3d WavefrontGeodesic::on_edge(std::int32_t e, double x) const {
   return a + (x / edge.length) * (mesh_->vertex(mesh_vertices_[edge.v[1]]) - a);
 }
 
-void WavefrontGeodesic::emit_point(const Eigen::Vector3d& p, double sigma, std::int32_t e,
-                                   std::span<const std::int32_t> not_into) {
+void WavefrontGeodesic::emit_point(const Eigen::Vector3d& p, double sigma, std::int32_t e, std::int32_t from,
+                                   std::int32_t parent, std::span<const std::int32_t> not_into) {
   const Edge& edge = edges_[static_cast<std::size_t>(e)];
   const Eigen::Vector2d at = in_edge_frame(e, p);
   Window w{};
@@ -214,16 +214,19 @@ void WavefrontGeodesic::emit_point(const Eigen::Vector3d& p, double sigma, std::
   w.b1 = edge.length;
   w.sigma = sigma;
   w.edge = e;
+  w.from = from;
+  w.parent = parent;
   for (std::int32_t i = 0; i < edge.num_faces; ++i) {
     w.face = edge_face_[static_cast<std::size_t>(edge.first_face + i)];
     if (std::find(not_into.begin(), not_into.end(), w.face) == not_into.end()) add_window(w);
   }
 }
 
-void WavefrontGeodesic::relax_vertex(std::int32_t v, double d) {
+void WavefrontGeodesic::relax_vertex(std::int32_t v, double d, std::int32_t via) {
   double& current = vertex_d_[static_cast<std::size_t>(v)];
   if (!(d < current)) return;
   current = d;
+  vertex_via_[static_cast<std::size_t>(v)] = via;
   if (emits_[static_cast<std::size_t>(v)] && d <= prune_) {
     heap_.push_back({d, -2 - v});
     std::push_heap(heap_.begin(), heap_.end(), std::greater<>());
@@ -298,8 +301,10 @@ void WavefrontGeodesic::add_window(Window w) {
   if (!(w.b1 - w.b0 > 1e-12 * length) || !(w.sy < 0.0)) return;
   auto reach = [](const Window& x, double at) { return x.sigma + distance2d(at - x.sx, x.sy); };
   const double at_b0 = reach(w, w.b0), at_b1 = reach(w, w.b1);
-  if (w.b0 <= 1e-9 * length) relax_vertex(edge.v[0], reach(w, 0.0));
-  if (w.b1 >= length * (1.0 - 1e-9)) relax_vertex(edge.v[1], reach(w, length));
+  // An end of the edge that the window reaches is reached the way the
+  // window's parent reaches the edge.
+  if (w.b0 <= 1e-9 * length) relax_vertex(edge.v[0], reach(w, 0.0), w.parent);
+  if (w.b1 >= length * (1.0 - 1e-9)) relax_vertex(edge.v[1], reach(w, length), w.parent);
   auto least = [&](const Window& x) {
     return x.sx > x.b0 && x.sx < x.b1 ? x.sigma - x.sy : std::min(reach(x, x.b0), reach(x, x.b1));
   };
@@ -391,7 +396,8 @@ void WavefrontGeodesic::add_window(Window w) {
   }
 }
 
-void WavefrontGeodesic::propagate(const Window& w) {
+void WavefrontGeodesic::propagate(std::int32_t id) {
+  const Window w = windows_[static_cast<std::size_t>(id)];
   const Edge& edge = edges_[static_cast<std::size_t>(w.edge)];
   const double length = edge.length;
   double cx, cy;
@@ -401,7 +407,7 @@ void WavefrontGeodesic::propagate(const Window& w) {
   const double sx = w.sx, sy = w.sy;
   // Where the line from the source through the third vertex meets the edge.
   const double xc = sx + (cx - sx) * (-sy) / (cy - sy);
-  if (xc >= w.b0 && xc <= w.b1) relax_vertex(c, w.sigma + distance2d(cx - sx, cy - sy));
+  if (xc >= w.b0 && xc <= w.b1) relax_vertex(c, w.sigma + distance2d(cx - sx, cy - sy), id);
   const Face& face = faces_[static_cast<std::size_t>(w.face)];
   // The 2D position of a vertex of the face in this window's frame.
   auto at = [&](std::int32_t v, double& x, double& y) {
@@ -449,6 +455,8 @@ void WavefrontGeodesic::propagate(const Window& w) {
     out.b1 = std::max(t_lo, t_hi) * child.length;
     out.sigma = w.sigma;
     out.edge = e;
+    out.parent = id;
+    out.from = w.face;
     for (std::int32_t j = 0; j < child.num_faces; ++j) {
       const std::int32_t next = edge_face_[static_cast<std::size_t>(child.first_face + j)];
       if (next == w.face) continue;
@@ -467,11 +475,11 @@ void WavefrontGeodesic::emit_from_vertex(std::int32_t v) {
     const Face& face = faces_[static_cast<std::size_t>(g)];
     for (int k = 0; k < 3; ++k) {
       const std::int32_t u = face.v[k];
-      if (u != v) relax_vertex(u, sigma + (mesh_->vertex(mesh_vertices_[u]) - p).norm());
+      if (u != v) relax_vertex(u, sigma + (mesh_->vertex(mesh_vertices_[u]) - p).norm(), -2 - v);
     }
     for (int k = 0; k < 3; ++k) {
       const Edge& edge = edges_[static_cast<std::size_t>(face.e[k])];
-      if (edge.v[0] != v && edge.v[1] != v) emit_point(p, sigma, face.e[k], {&g, 1});
+      if (edge.v[0] != v && edge.v[1] != v) emit_point(p, sigma, face.e[k], g, -2 - v, {&g, 1});
     }
   }
 }
@@ -487,6 +495,7 @@ void WavefrontGeodesic::set_source(const SurfacePoint& source, double stop_radiu
   prune_ = targets.empty() ? stop_radius_m : kInf;
   settled_ = kInf;
   vertex_d_.assign(mesh_vertices_.size(), kInf);
+  vertex_via_.assign(mesh_vertices_.size(), -1);
   windows_.clear();
   heap_.clear();
   edge_head_.assign(edges_.size(), -1);
@@ -548,9 +557,9 @@ void WavefrontGeodesic::set_source(const SurfacePoint& source, double stop_radiu
     }
     for (const std::int32_t g : source_faces_) {
       const Face& face = faces_[static_cast<std::size_t>(g)];
-      for (int k = 0; k < 3; ++k) relax_vertex(face.v[k], (mesh_->vertex(mesh_vertices_[face.v[k]]) - p).norm());
+      for (int k = 0; k < 3; ++k) relax_vertex(face.v[k], (mesh_->vertex(mesh_vertices_[face.v[k]]) - p).norm(), -1);
       for (int k = 0; k < 3; ++k) {
-        if (face.e[k] != source_edge) emit_point(p, 0.0, face.e[k], source_faces_);
+        if (face.e[k] != source_edge) emit_point(p, 0.0, face.e[k], g, -1, source_faces_);
       }
     }
   }
@@ -585,8 +594,7 @@ void WavefrontGeodesic::set_source(const SurfacePoint& source, double stop_radiu
       Window& live = windows_[static_cast<std::size_t>(event.id)];
       if (live.done || !(live.b1 > live.b0)) continue;
       live.done = true;
-      const Window w = live;
-      propagate(w);
+      propagate(event.id);
     } else {
       const std::int32_t v = -2 - event.id;
       if (event.key == vertex_d_[static_cast<std::size_t>(v)]) emit_from_vertex(v);
@@ -597,34 +605,46 @@ void WavefrontGeodesic::set_source(const SurfacePoint& source, double stop_radiu
                  vertex_d_.capacity() * sizeof(double) + edge_head_.capacity() * sizeof(std::int32_t);
 }
 
-double WavefrontGeodesic::distance_on_edge(std::int32_t e, double x) const {
+double WavefrontGeodesic::distance_on_edge(std::int32_t e, double x, Via* via) const {
   const Edge& edge = edges_[static_cast<std::size_t>(e)];
-  double best = std::min(vertex_d_[static_cast<std::size_t>(edge.v[0])] + x,
-                         vertex_d_[static_cast<std::size_t>(edge.v[1])] + (edge.length - x));
+  double best = kInf;
+  auto offer = [&](double d, std::int32_t kind) {
+    if (!(d < best)) return;
+    best = d;
+    if (via) *via = {kind, on_edge(e, x)};
+  };
+  offer(vertex_d_[static_cast<std::size_t>(edge.v[0])] + x, -2 - edge.v[0]);
+  offer(vertex_d_[static_cast<std::size_t>(edge.v[1])] + (edge.length - x), -2 - edge.v[1]);
   for (std::int32_t i = edge_head_[static_cast<std::size_t>(e)]; i >= 0; i = windows_[static_cast<std::size_t>(i)].next) {
     const Window& w = windows_[static_cast<std::size_t>(i)];
-    if (x >= w.b0 && x <= w.b1) best = std::min(best, w.sigma + distance2d(x - w.sx, w.sy));
+    if (x >= w.b0 && x <= w.b1) offer(w.sigma + distance2d(x - w.sx, w.sy), i);
   }
   return best;
 }
 
-double WavefrontGeodesic::distance_in_face(std::int32_t f, const Eigen::Vector3d& q) const {
+double WavefrontGeodesic::distance_in_face(std::int32_t f, const Eigen::Vector3d& q, Via* via) const {
   const Face& face = faces_[static_cast<std::size_t>(f)];
   double best = kInf;
+  auto offer = [&](double d, std::int32_t kind, const Eigen::Vector3d& at) {
+    if (!(d < best)) return;
+    best = d;
+    if (via) *via = {kind, at};
+  };
   for (int k = 0; k < 3; ++k) {
-    best = std::min(best, vertex_d_[static_cast<std::size_t>(face.v[k])] + (mesh_->vertex(mesh_vertices_[face.v[k]]) - q).norm());
+    offer(vertex_d_[static_cast<std::size_t>(face.v[k])] + (mesh_->vertex(mesh_vertices_[face.v[k]]) - q).norm(),
+          -2 - face.v[k], q);
   }
   if (face.twin < 0) {
     // A zero-area face: its points lie on its edges, answered there.
     for (int k = 0; k < 3; ++k) {
       const double x = std::clamp(in_edge_frame(face.e[k], q).x(), 0.0, edges_[static_cast<std::size_t>(face.e[k])].length);
-      best = std::min(best, distance_on_edge(face.e[k], x) + (on_edge(face.e[k], x) - q).norm());
+      Via there;
+      const double d = distance_on_edge(face.e[k], x, via ? &there : nullptr);
+      offer(d + (on_edge(face.e[k], x) - q).norm(), there.kind, there.at);
     }
     return best;
   }
-  if (std::binary_search(source_faces_.begin(), source_faces_.end(), f)) {
-    best = std::min(best, (source_point_ - q).norm());
-  }
+  if (std::binary_search(source_faces_.begin(), source_faces_.end(), f)) offer((source_point_ - q).norm(), -1, q);
   for (int k = 0; k < 3; ++k) {
     const Eigen::Vector2d at = in_edge_frame(face.e[k], q);
     const double x = at.x(), y = at.y();
@@ -634,10 +654,59 @@ double WavefrontGeodesic::distance_in_face(std::int32_t f, const Eigen::Vector3d
       if (w.face != f) continue;
       // Seen through the window: the line from the source to q crosses its interval.
       const double crossing = w.sx + (x - w.sx) * (-w.sy) / (y - w.sy);
-      if (crossing >= w.b0 - slack && crossing <= w.b1 + slack) best = std::min(best, w.sigma + distance2d(x - w.sx, y - w.sy));
+      if (crossing >= w.b0 - slack && crossing <= w.b1 + slack) offer(w.sigma + distance2d(x - w.sx, y - w.sy), i, q);
     }
   }
   return best;
+}
+
+std::optional<GeodesicPath> WavefrontGeodesic::path(const SurfacePoint& target) const {
+  if (!has_source_) throw Error(ErrorKind::kInternal, "WavefrontGeodesic::path before set_source");
+  std::int32_t f = local_face(target.face);
+  if (f < 0) return std::nullopt;
+  if (faces_[static_cast<std::size_t>(f)].twin >= 0) f = faces_[static_cast<std::size_t>(f)].twin;
+  const Eigen::Vector3d q = position(*mesh_, target);
+  Via via;
+  const double d = distance_in_face(f, q, &via);
+  if (!(d <= settled_) || !std::isfinite(d)) return std::nullopt;
+  // Back from the target to the source: through each window's edge where
+  // the straight line to its source crosses it, and through re-emitting vertices.
+  GeodesicPath out;
+  auto add = [&](const Eigen::Vector3d& p, std::int32_t local) {
+    if (!out.points.empty() && (out.points.back() - p).norm() <= 1e-15 * (1.0 + p.norm())) return;
+    out.points.push_back(p);
+    out.faces.push_back(mesh_faces_[static_cast<std::size_t>(local)]);
+  };
+  add(q, f);
+  if ((via.at - q).norm() > 0.0) add(via.at, f);
+  std::int32_t kind = via.kind;
+  Eigen::Vector3d at = via.at;
+  std::int32_t at_face = f;
+  const std::size_t bound = windows_.size() + mesh_vertices_.size() + 2;
+  for (std::size_t steps = 0; kind != -1; ++steps) {
+    if (steps > bound) throw Error(ErrorKind::kInternal, "WavefrontGeodesic::path: the way back does not end");
+    if (kind <= -2) {
+      const std::int32_t v = -2 - kind;
+      at = mesh_->vertex(mesh_vertices_[v]);
+      if (vertex_face_offsets_[v + 1] > vertex_face_offsets_[v]) at_face = vertex_faces_[static_cast<std::size_t>(vertex_face_offsets_[v])];
+      add(at, at_face);
+      kind = vertex_via_[static_cast<std::size_t>(v)];
+      continue;
+    }
+    const Window& w = windows_[static_cast<std::size_t>(kind)];
+    const Edge& edge = edges_[static_cast<std::size_t>(w.edge)];
+    const Eigen::Vector2d p = in_edge_frame(w.edge, at);
+    const double x = p.y() <= 1e-15 * edge.length ? p.x() : w.sx + (p.x() - w.sx) * (-w.sy) / (p.y() - w.sy);
+    at = on_edge(w.edge, std::clamp(x, 0.0, edge.length));
+    at_face = w.from;
+    add(at, at_face);
+    kind = w.parent;
+  }
+  add(source_point_, source_faces_.empty() ? at_face : source_faces_.front());
+  std::reverse(out.points.begin(), out.points.end());
+  std::reverse(out.faces.begin(), out.faces.end());
+  for (std::size_t k = 1; k < out.points.size(); ++k) out.length += (out.points[k] - out.points[k - 1]).norm();
+  return out;
 }
 
 std::optional<double> WavefrontGeodesic::distance(const SurfacePoint& target) const {

@@ -211,6 +211,64 @@ TEST(WavefrontGeodesic, NonManifoldEdgePassesIntoEveryFace) {
   EXPECT_NEAR(*geo.distance({2, Eigen::Vector3d::Constant(1.0 / 3.0)}), std::hypot(0.0, 1.0 / 3.0 + 1.0 / 3.0), 1e-12);
 }
 
+// A point lies on a face when its barycentrics there are all >= 0 (to rounding).
+bool on_face(const TriMesh& mesh, std::int32_t f, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d a = mesh.vertex(mesh.faces()(f, 0)), b = mesh.vertex(mesh.faces()(f, 1)),
+                        c = mesh.vertex(mesh.faces()(f, 2));
+  const Eigen::Vector3d n = (b - a).cross(c - a);
+  if (std::abs(n.normalized().dot(p - a)) > 1e-9 * mesh.diagonal()) return false;
+  const double area = n.norm();
+  const double u = (c - b).cross(p - b).dot(n) / (area * area), v = (a - c).cross(p - c).dot(n) / (area * area);
+  return u >= -1e-9 && v >= -1e-9 && 1 - u - v >= -1e-9;
+}
+
+// A path on the surface, as long as the distance, from the source to the
+// target, each segment inside one face, and straight where it crosses an
+// edge (moving the crossing along the edge cannot shorten it).
+void expect_sound_path(const TriMesh& mesh, const WavefrontGeodesic& geo, const SurfacePoint& s, const SurfacePoint& t) {
+  const std::optional<GeodesicPath> path = geo.path(t);
+  ASSERT_TRUE(path.has_value());
+  ASSERT_GE(path->points.size(), 2u);
+  EXPECT_NEAR(path->length, *geo.distance(t), 1e-9 * std::max(1.0, path->length));
+  EXPECT_NEAR((path->points.front() - position(mesh, s)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((path->points.back() - position(mesh, t)).norm(), 0.0, 1e-12);
+  ASSERT_EQ(path->points.size(), path->faces.size());
+  for (std::size_t k = 0; k < path->points.size(); ++k) EXPECT_TRUE(on_face(mesh, path->faces[k], path->points[k])) << k;
+  for (std::size_t k = 1; k < path->points.size(); ++k) {
+    bool inside_one = false;
+    for (std::int32_t f = 0; f < mesh.num_faces() && !inside_one; ++f) {
+      inside_one = on_face(mesh, f, path->points[k - 1]) && on_face(mesh, f, path->points[k]);
+    }
+    EXPECT_TRUE(inside_one) << "segment " << k << " leaves the surface";
+  }
+  for (std::size_t k = 1; k + 1 < path->points.size(); ++k) {
+    const Eigen::Vector3d p = path->points[k];
+    for (std::int32_t e = 0; e < mesh.num_edges(); ++e) {
+      const Eigen::Vector3d a = mesh.vertex(mesh.edge_vertices()(e, 0)), b = mesh.vertex(mesh.edge_vertices()(e, 1));
+      const Eigen::Vector3d u = (b - a).normalized();
+      const double x = (p - a).dot(u);
+      if (x <= 1e-9 || x >= (b - a).norm() - 1e-9 || (a + x * u - p).norm() > 1e-12) continue;  // not inside this edge
+      const Eigen::Vector3d in = (p - path->points[k - 1]).normalized(), out = (path->points[k + 1] - p).normalized();
+      EXPECT_NEAR(in.dot(u), out.dot(u), 1e-7) << "bent at crossing " << k;
+    }
+  }
+}
+
+TEST(WavefrontGeodesic, PathsLieOnTheSurfaceAndAreLocallyShortest) {
+  std::mt19937_64 rng(17);
+  for (const TriMesh& mesh : {test::make_grid(8, 1.0), test::make_icosphere(2, 0.05), test::make_cube(0.1), test::make_deep_hole()}) {
+    WavefrontGeodesic geo(mesh);
+    ExactGeodesic cgal(mesh);
+    for (int trial = 0; trial < 6; ++trial) {
+      const SurfacePoint s = test::random_point(mesh, rng), t = test::random_point(mesh, rng);
+      geo.set_source(s);
+      expect_sound_path(mesh, geo, s, t);
+      cgal.set_source(s);
+      EXPECT_NEAR(geo.path(t)->length, cgal.path(t)->length, 1e-9);
+    }
+  }
+}
+
 // The shared meshes' cluster-sized patches (the Bunny, a printed part): the same as CGAL.
 TEST(WavefrontGeodesic, MatchesCgalOnSharedMeshPatches) {
   const auto dir = test::catalogue_dir();

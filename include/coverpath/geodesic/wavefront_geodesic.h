@@ -13,6 +13,7 @@
 
 #include "coverpath/core/surface_point.h"
 #include "coverpath/core/tri_mesh.h"
+#include "coverpath/geodesic/exact_geodesic.h"
 
 #include <array>
 #include <cstdint>
@@ -54,6 +55,9 @@ class WavefrontGeodesic {
   //! no path inside the patch leads, or beyond what the sweep settled (the
   //! stop radius, or farther when targets were given).
   std::optional<double> distance(const SurfacePoint& target) const;
+  //! The shortest path from the source to the target, as distance() finds
+  //! it: source first, a point on each edge crossed and each vertex passed.
+  std::optional<GeodesicPath> path(const SurfacePoint& target) const;
   //! Distances to the centroids of `faces` (-1: as nullopt above).
   std::vector<double> distances_to_centroids(std::span<const std::int32_t> faces) const;
   //! Distance to a mesh vertex of the patch (-1: as nullopt above).
@@ -86,7 +90,9 @@ class WavefrontGeodesic {
     double sx, sy, b0, b1, sigma, min_d;
     std::int32_t edge, face;
     std::int32_t next;  // the next window on the same edge, -1 at the end
-    bool done;          // propagated
+    std::int32_t parent;  // the window it came through, -1 the source, -2 - v vertex v re-emitting
+    std::int32_t from;    // the face it crossed to reach the edge
+    bool done;            // propagated
   };
 
   std::int32_t local_face(std::int32_t mesh_face) const;
@@ -98,13 +104,21 @@ class WavefrontGeodesic {
   Eigen::Vector3d on_edge(std::int32_t e, double x) const;
   // The field of a point source at p (already σ away) across edge e, into
   // each of the edge's faces but `not_into`.
-  void emit_point(const Eigen::Vector3d& p, double sigma, std::int32_t e, std::span<const std::int32_t> not_into);
-  void relax_vertex(std::int32_t v, double d);
+  void emit_point(const Eigen::Vector3d& p, double sigma, std::int32_t e, std::int32_t from, std::int32_t parent,
+                  std::span<const std::int32_t> not_into);
+  // `via`: how v is reached, encoded as Window::parent.
+  void relax_vertex(std::int32_t v, double d, std::int32_t via);
   void add_window(Window w);
-  void propagate(const Window& w);
+  void propagate(std::int32_t window);
   void emit_from_vertex(std::int32_t v);
-  double distance_in_face(std::int32_t f, const Eigen::Vector3d& barycentric) const;
-  double distance_on_edge(std::int32_t e, double x) const;
+  // How a point is reached: `kind` as Window::parent, and the point the
+  // straight line to that (pseudo-)source starts from.
+  struct Via {
+    std::int32_t kind = -1;
+    Eigen::Vector3d at = Eigen::Vector3d::Zero();
+  };
+  double distance_in_face(std::int32_t f, const Eigen::Vector3d& q, Via* via = nullptr) const;
+  double distance_on_edge(std::int32_t e, double x, Via* via = nullptr) const;
 
   const TriMesh* mesh_;
   std::vector<std::int32_t> mesh_faces_;     // local face → mesh face (ascending)
@@ -123,6 +137,7 @@ class WavefrontGeodesic {
   double prune_ = 0.0;    // windows and vertices beyond this are not swept
   double settled_ = 0.0;  // every distance up to this is exact
   std::vector<double> vertex_d_;
+  std::vector<std::int32_t> vertex_via_;
   std::vector<Window> windows_;
   std::vector<std::int32_t> edge_head_;     // per edge, its last window
   struct Event {
