@@ -10,7 +10,7 @@ target_link_libraries(bench_segment PRIVATE coverpath::coverpath CGAL::CGAL)
 
 add_executable(bench_tour bench_tour.cpp)
 coverpath_target_defaults(bench_tour)
-target_link_libraries(bench_tour PRIVATE coverpath::coverpath)
+target_link_libraries(bench_tour PRIVATE coverpath::coverpath coverpath_cgal_geodesic)
 
 add_executable(bench_view bench_view.cpp)
 coverpath_target_defaults(bench_view)
@@ -34,4 +34,4 @@ target_link_libraries(bench_report PRIVATE coverpath::coverpath)
 # The own exact geodesic kernel beside CGAL's (the oracle) on the same patches.
 add_executable(bench_geodesic bench_geodesic.cpp)
 coverpath_target_defaults(bench_geodesic)
-target_link_libraries(bench_geodesic PRIVATE coverpath::coverpath TBB::tbb)
+target_link_libraries(bench_geodesic PRIVATE coverpath::coverpath coverpath_cgal_geodesic TBB::tbb)

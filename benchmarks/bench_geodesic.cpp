@@ -4,6 +4,7 @@
 // neighbours' generators and to every centroid of the patch. One thread,
 // the same answers checked. Needs COVERPATH_TEST_MESHES. Target (issue 14):
 // own >= 4x CGAL on the Bunny and igea.
+#include "coverpath/geodesic/cgal_geodesic.h"
 #include "coverpath/core/nozzle.h"
 #include "coverpath/geodesic/cluster_geodesics.h"
 #include "coverpath/geodesic/exact_geodesic.h"
@@ -91,7 +92,7 @@ int main() {
     }
     // Every patch on the smaller meshes; CGAL takes minutes on all of igea's.
     const std::int32_t limit = mesh.num_faces() > 150000 ? std::min<std::int32_t>(m, 40) : m;
-    const Answers cgal = run<ExactGeodesic>(mesh, seg, patches, limit, false);
+    const Answers cgal = run<CgalGeodesic>(mesh, seg, patches, limit, false);
     const Answers whole = run<WavefrontGeodesic>(mesh, seg, patches, limit, false);
     const Answers own = run<WavefrontGeodesic>(mesh, seg, patches, limit, true);
     // The same answers: everywhere for the whole sweep; for the stopped one,

@@ -3,6 +3,7 @@
 // Bunny, the whole-mesh exact geodesic cost that the decomposition avoids.
 // Needs COVERPATH_TEST_MESHES. Targets (issue 4): Bunny geodesic stage <= 2 s;
 // gap <= 1 % for m <= 1000 within the default budget.
+#include "coverpath/geodesic/cgal_geodesic.h"
 #include "coverpath/geodesic/cluster_geodesics.h"
 #include "coverpath/io/read_mesh.h"
 #include "coverpath/tour/coverage_tour.h"
@@ -50,7 +51,7 @@ int main() {
   const coverpath::LoadedMesh loaded = coverpath::read_mesh(bunny);
   const coverpath::Segmentation seg = coverpath::segment_ccvt(loaded.mesh);
   const coverpath::ClusterGeodesics g = coverpath::cluster_geodesics(loaded.mesh, seg);
-  coverpath::ExactGeodesic whole(loaded.mesh);
+  coverpath::CgalGeodesic whole(loaded.mesh);
   const int sources = 4;
   double seconds = 0.0, worst = 1.0;
   int compared = 0, equal = 0;

@@ -6,8 +6,10 @@ install(TARGETS coverpath EXPORT coverpathTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# cgal_geodesic.h declares the tests' CGAL oracle, which the library does not hold.
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/coverpath
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        PATTERN "cgal_geodesic.h" EXCLUDE)
 install(FILES ${PROJECT_BINARY_DIR}/include/coverpath/version.h
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/coverpath)
 if(TARGET coverpath_cli)

@@ -39,7 +39,6 @@ add_library(coverpath SHARED
   io/detail/cgal_soup_reader.cpp
   io/detail/preflight.cpp
   geodesic/cluster_geodesics.cpp
-  geodesic/exact_geodesic.cpp
   geodesic/geodesic_disc.cpp
   geodesic/wavefront_geodesic.cpp
   segment/ccvt.cpp
@@ -95,3 +94,9 @@ target_link_libraries(coverpath
 # <cmath>'s include_next), so only OMPL's own folder is added.
 set_source_files_properties(robot/detail/joint_planner.cpp PROPERTIES INCLUDE_DIRECTORIES "${OMPL_INCLUDE_DIR}")
 # CGAL's IO headers are heavy: they are confined to io/detail/cgal_soup_reader.cpp.
+
+# CGAL's exact geodesics (GPL-3), the oracle of the tests and benchmarks:
+# outside the library, which links no GPL code.
+add_library(coverpath_cgal_geodesic STATIC geodesic/cgal_geodesic.cpp)
+coverpath_target_defaults(coverpath_cgal_geodesic)
+target_link_libraries(coverpath_cgal_geodesic PUBLIC coverpath::coverpath PRIVATE CGAL::CGAL)

@@ -463,7 +463,7 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                       {"gap_pct", result.tour->gap_pct},
                       {"adjacent_pairs", g.pairs.size()},
                       {"unreachable_pairs", g.unreachable_pairs + result.tour->unreachable_pairs},
-                      {"rejected_patch_faces", g.rejected_faces},
+                      {"duplicate_patch_faces", g.duplicate_faces},
                       {"mean_patch_faces", g.patch_faces.empty() ? 0.0 : double(g.patch_faces_total) / g.patch_faces.size()},
                       {"seconds", {{"geodesics", g.seconds}, {"dijkstra", result.tour->seconds_dijkstra}, {"tsp", result.tour->seconds_tsp}}},
                       {"warnings", result.tour->warnings}};

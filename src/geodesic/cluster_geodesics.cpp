@@ -1,5 +1,7 @@
 #include "coverpath/geodesic/cluster_geodesics.h"
 
+#include "coverpath/geodesic/wavefront_geodesic.h"
+
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
@@ -104,7 +106,7 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
   out.patch_distances.resize(m);
   // Per cluster i, the runs to its neighbours (in neighbour order).
   std::vector<std::vector<std::optional<GeodesicPath>>> runs(m);
-  std::vector<std::int64_t> rejected(m, 0), cropped(m, 0), patch_size(m, 0);
+  std::vector<std::int64_t> duplicates(m, 0), cropped(m, 0), patch_size(m, 0);
   tbb::enumerable_thread_specific<std::vector<std::int32_t>> scratch(
       [&] { return std::vector<std::int32_t>(static_cast<std::size_t>(mesh.num_faces()), -1); });
   std::atomic<std::int32_t> done{0};
@@ -116,24 +118,15 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
       patch_size[i] = static_cast<std::int64_t>(patch.size());
       std::vector<std::int32_t> used =
           options.crop_patches ? crop_patch(mesh, seg, i, patch, options.exact_radius_m, scratch.local()) : patch;
-      ExactGeodesic geo(mesh, used);
-      if (geo.num_rejected_faces() > 0 && used.size() < patch.size()) {
-        // Cropping made a vertex non-manifold (a bow tie CGAL cannot hold),
-        // which could lengthen paths: use the whole patch instead.
-        used = patch;
-        geo = ExactGeodesic(mesh, used);
-      }
+      WavefrontGeodesic geo(mesh, used);
       cropped[i] = static_cast<std::int64_t>(used.size());
-      rejected[i] = geo.num_rejected_faces();
-      if (!geo.contains(ci.generator_face)) {
-        runs[i].assign(ci.neighbors.size(), std::nullopt);
-        continue;
-      }
-      geo.set_source({ci.generator_face, ci.generator_barycentric});
-      for (const std::int32_t j : ci.neighbors) {
-        const Cluster& cj = seg.clusters[j];
-        runs[i].push_back(geo.path({cj.generator_face, cj.generator_barycentric}));
-      }
+      duplicates[i] = geo.num_duplicate_faces();
+      // Swept until r_c and every adjacent generator are settled.
+      std::vector<SurfacePoint> targets;
+      targets.reserve(ci.neighbors.size());
+      for (const std::int32_t j : ci.neighbors) targets.push_back({seg.clusters[j].generator_face, seg.clusters[j].generator_barycentric});
+      geo.set_source({ci.generator_face, ci.generator_barycentric}, options.exact_radius_m, targets);
+      for (const SurfacePoint& t : targets) runs[i].push_back(geo.path(t));
       if (options.keep_patch_distances) {
         const std::vector<double> d = geo.distances_to_centroids(patch);
         out.patch_distances[i].assign(d.begin(), d.end());
@@ -143,7 +136,7 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
   });
 
   for (std::int32_t i = 0; i < m; ++i) {
-    out.rejected_faces += rejected[i];
+    out.duplicate_faces += duplicates[i];
     out.cropped_faces_total += cropped[i];
     out.patch_faces_total += patch_size[i];
     const auto& nbrs = seg.clusters[i].neighbors;

@@ -33,10 +33,9 @@ GeodesicDisc geodesic_disc(const TriMesh& mesh, const SurfacePoint& point, doubl
     }
   }
   std::sort(patch.begin(), patch.end());
-  ExactGeodesic geo(mesh, patch);
+  WavefrontGeodesic geo(mesh, patch);
   GeodesicDisc out;
-  if (!geo.contains(point.face)) return out;  // a face CGAL cannot hold (non-manifold)
-  geo.set_source(point);
+  geo.set_source(point, radius_m);
   const std::vector<double> d = geo.distances_to_centroids(patch);
   for (std::size_t k = 0; k < patch.size(); ++k) {
     if (d[k] >= 0.0 && d[k] <= radius_m) {

@@ -1,4 +1,5 @@
 #include "coverpath/geodesic/cluster_geodesics.h"
+#include "coverpath/geodesic/cgal_geodesic.h"
 
 #include "support/fixtures.h"
 
@@ -91,7 +92,7 @@ TEST(ClusterGeodesics, APairSeenFromBothPatchesKeepsTheShorterRun) {
     std::vector<std::int32_t> faces_a;
     for (std::int32_t f = 0; f < b.mesh.num_faces(); ++f)
       if (b.seg.face_cluster[f] != Blocks::kK) faces_a.push_back(f);
-    ExactGeodesic geo(b.mesh, faces_a);
+    CgalGeodesic geo(b.mesh, faces_a);
     geo.set_source({b.seg.clusters[Blocks::kA].generator_face, Eigen::Vector3d::Constant(1.0 / 3.0)});
     const auto direct = geo.distance({b.seg.clusters[Blocks::kB].generator_face, Eigen::Vector3d::Constant(1.0 / 3.0)});
     ASSERT_TRUE(direct.has_value());

@@ -1,4 +1,5 @@
 #include "coverpath/geodesic/exact_geodesic.h"
+#include "coverpath/geodesic/cgal_geodesic.h"
 
 #include "support/fixtures.h"
 
@@ -21,9 +22,9 @@ bool on_face(const TriMesh& mesh, std::int32_t f, const Eigen::Vector3d& p) {
   return u >= -1e-9 && v >= -1e-9 && 1 - u - v >= -1e-9;
 }
 
-TEST(ExactGeodesic, FlatGridDistanceIsEuclidean) {
+TEST(CgalGeodesic, FlatGridDistanceIsEuclidean) {
   const TriMesh grid = test::make_grid(10, 1.0);
-  ExactGeodesic geo(grid);
+  CgalGeodesic geo(grid);
   std::mt19937_64 rng(1);
   for (int trial = 0; trial < 20; ++trial) {
     const SurfacePoint s = test::random_point(grid, rng), t = test::random_point(grid, rng);
@@ -41,7 +42,7 @@ TEST(ExactGeodesic, FlatGridDistanceIsEuclidean) {
   }
 }
 
-TEST(ExactGeodesic, CubeGeodesicUnfolds) {
+TEST(CgalGeodesic, CubeGeodesicUnfolds) {
   const TriMesh cube = test::make_cube(2.0);
   // Centre of the top face (z = 2) to the centre of the face x = 2: 1 + 1 = 2.
   auto centre_point = [&](const Eigen::Vector3d& p) {
@@ -61,7 +62,7 @@ TEST(ExactGeodesic, CubeGeodesicUnfolds) {
     return SurfacePoint{};
   };
   const SurfacePoint top = centre_point({1.0, 1.0, 2.0}), side = centre_point({2.0, 1.0, 1.0});
-  ExactGeodesic geo(cube);
+  CgalGeodesic geo(cube);
   geo.set_source(top);
   EXPECT_NEAR(*geo.distance(side), 2.0, 1e-9);
   // Symmetric.
@@ -69,14 +70,14 @@ TEST(ExactGeodesic, CubeGeodesicUnfolds) {
   EXPECT_NEAR(*geo.distance(top), 2.0, 1e-9);
 }
 
-TEST(ExactGeodesic, PatchDistancesNeverBeatTheWholeMesh) {
+TEST(CgalGeodesic, PatchDistancesNeverBeatTheWholeMesh) {
   const TriMesh sphere = test::make_icosphere(3, 1.0);
   // Patch: faces whose centroid has z > -0.2 (a cap with a hole at the bottom).
   std::vector<std::int32_t> cap;
   for (std::int32_t f = 0; f < sphere.num_faces(); ++f) {
     if (sphere.centroid(f).z() > -0.2) cap.push_back(f);
   }
-  ExactGeodesic whole(sphere), patch(sphere, cap);
+  CgalGeodesic whole(sphere), patch(sphere, cap);
   EXPECT_EQ(patch.num_rejected_faces(), 0);
   std::mt19937_64 rng(2);
   int compared = 0;
@@ -96,9 +97,9 @@ TEST(ExactGeodesic, PatchDistancesNeverBeatTheWholeMesh) {
   EXPECT_FALSE(patch.distance({outside, Eigen::Vector3d::Constant(1.0 / 3.0)}).has_value());
 }
 
-TEST(ExactGeodesic, SymmetricAndTriangleInequalityOnASphere) {
+TEST(CgalGeodesic, SymmetricAndTriangleInequalityOnASphere) {
   const TriMesh sphere = test::make_icosphere(2, 1.0);
-  ExactGeodesic geo(sphere);
+  CgalGeodesic geo(sphere);
   std::mt19937_64 rng(3);
   std::vector<SurfacePoint> pts;
   for (int i = 0; i < 6; ++i) pts.push_back(test::random_point(sphere, rng));
@@ -118,12 +119,12 @@ TEST(ExactGeodesic, SymmetricAndTriangleInequalityOnASphere) {
   }
 }
 
-TEST(ExactGeodesic, InconsistentWindingIsRepairedInsideThePatch) {
+TEST(CgalGeodesic, InconsistentWindingIsRepairedInsideThePatch) {
   const TriMesh sphere = test::make_icosphere(2, 1.0);
   Faces flipped = sphere.faces();
   for (Eigen::Index f = 0; f < flipped.rows(); f += 3) std::swap(flipped(f, 1), flipped(f, 2));
   const TriMesh messy(sphere.vertices(), flipped);
-  ExactGeodesic good(sphere), bad(messy);
+  CgalGeodesic good(sphere), bad(messy);
   EXPECT_EQ(bad.num_rejected_faces(), 0);
   std::mt19937_64 rng(5);
   for (int trial = 0; trial < 10; ++trial) {
@@ -139,9 +140,9 @@ TEST(ExactGeodesic, InconsistentWindingIsRepairedInsideThePatch) {
   }
 }
 
-TEST(ExactGeodesic, DisconnectedPartsAreUnreachable) {
+TEST(CgalGeodesic, DisconnectedPartsAreUnreachable) {
   const TriMesh two = test::concatenate(test::make_cube(1.0), test::make_icosphere(1, 0.3));
-  ExactGeodesic geo(two);
+  CgalGeodesic geo(two);
   geo.set_source({0, Eigen::Vector3d::Constant(1.0 / 3.0)});
   EXPECT_FALSE(geo.distance({13, Eigen::Vector3d::Constant(1.0 / 3.0)}).has_value());
   EXPECT_TRUE(geo.distance({5, Eigen::Vector3d::Constant(1.0 / 3.0)}).has_value());

@@ -1,6 +1,7 @@
 // The own kernel against closed forms and against CGAL's exact geodesics
 // (the oracle), on generated meshes, on meshes with injected defects, and on
 // the shared meshes' cluster-sized patches.
+#include "coverpath/geodesic/cgal_geodesic.h"
 #include "coverpath/geodesic/wavefront_geodesic.h"
 
 #include "coverpath/geodesic/exact_geodesic.h"
@@ -20,7 +21,7 @@ namespace {
 // CGAL's sweep from a source exactly on an edge is wrong (a third off on an
 // icosphere): its source moves 1e-12 into the face.
 void expect_same_as_cgal(const TriMesh& mesh, const SurfacePoint& source, std::span<const std::int32_t> faces = {}) {
-  ExactGeodesic cgal(mesh, faces);
+  CgalGeodesic cgal(mesh, faces);
   WavefrontGeodesic own(mesh, faces);
   ASSERT_EQ(cgal.num_rejected_faces(), 0);
   SurfacePoint inside = source;
@@ -258,7 +259,7 @@ TEST(WavefrontGeodesic, PathsLieOnTheSurfaceAndAreLocallyShortest) {
   std::mt19937_64 rng(17);
   for (const TriMesh& mesh : {test::make_grid(8, 1.0), test::make_icosphere(2, 0.05), test::make_cube(0.1), test::make_deep_hole()}) {
     WavefrontGeodesic geo(mesh);
-    ExactGeodesic cgal(mesh);
+    CgalGeodesic cgal(mesh);
     for (int trial = 0; trial < 6; ++trial) {
       const SurfacePoint s = test::random_point(mesh, rng), t = test::random_point(mesh, rng);
       geo.set_source(s);

@@ -1,4 +1,5 @@
 #include "coverpath/tour/coverage_tour.h"
+#include "coverpath/geodesic/cgal_geodesic.h"
 
 #include "coverpath/core/exceptions.h"
 #include "coverpath/io/read_mesh.h"
@@ -76,7 +77,7 @@ TEST(CoverageTour, SphereClosedAndOpen) {
   const Segmentation seg = segment_ccvt(sphere, {.num_clusters = 40});
   const ClusterGeodesics g = cluster_geodesics(sphere, seg);
   EXPECT_EQ(g.unreachable_pairs, 0);
-  EXPECT_EQ(g.rejected_faces, 0);
+  EXPECT_EQ(g.duplicate_faces, 0);
   // Every adjacent pair once, and each polyline joins its generators.
   std::size_t adjacent = 0;
   for (const auto& c : seg.clusters) adjacent += c.neighbors.size();
@@ -104,7 +105,7 @@ TEST(CoverageTour, PatchDistancesMatchTheWholeMesh) {
   const TriMesh sphere = test::make_icosphere(3, 0.05);
   const Segmentation seg = segment_ccvt(sphere, {.num_clusters = 24});
   const ClusterGeodesics g = cluster_geodesics(sphere, seg);
-  ExactGeodesic whole(sphere);
+  CgalGeodesic whole(sphere);
   int equal = 0;
   for (const AdjacentPair& p : g.pairs) {
     const Cluster &a = seg.clusters[p.a], &b = seg.clusters[p.b];
@@ -168,7 +169,7 @@ TEST(CoverageTourCatalogue, PatchDistancesMatchTheWholeMeshOnRealParts) {
     const LoadedMesh loaded = read_mesh(dir / name);
     const Segmentation seg = segment_ccvt(loaded.mesh, {.num_clusters = 30});
     const ClusterGeodesics g = cluster_geodesics(loaded.mesh, seg);
-    ExactGeodesic whole(loaded.mesh);
+    CgalGeodesic whole(loaded.mesh);
     int compared = 0, equal = 0;
     for (std::int32_t source = 0; source < 30; source += 6) {
       const Cluster& a = seg.clusters[source];

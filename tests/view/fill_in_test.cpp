@@ -3,6 +3,8 @@
 // against an independent whole-mesh geodesic.
 #include "coverpath/view/fill_in.h"
 
+#include "coverpath/geodesic/cgal_geodesic.h"
+
 #include "coverpath/core/exceptions.h"
 #include "coverpath/geodesic/exact_geodesic.h"
 #include "coverpath/io/artifacts.h"
@@ -128,7 +130,7 @@ TEST(FillIn, BlownFacesAreWithinTheRadiusOnTheWholeMesh) {
   ASSERT_TRUE(r.discs.has_value());
   std::mt19937_64 rng(12);
   std::uniform_int_distribution<std::int32_t> pick(0, mesh.num_faces() - 1);
-  ExactGeodesic whole(mesh);
+  CgalGeodesic whole(mesh);
   int checked = 0;
   for (int trial = 0; trial < 400 && checked < 60; ++trial) {
     const std::int32_t f = pick(rng);

@@ -44,7 +44,7 @@ struct ClusterGeodesics {
   std::vector<std::vector<std::int32_t>> patch_faces;
   std::vector<std::vector<float>> patch_distances;
   std::int64_t unreachable_pairs = 0;  //!< adjacent pairs with no path in either patch
-  std::int64_t rejected_faces = 0;     //!< patch faces CGAL could not hold (non-manifold)
+  std::int64_t duplicate_faces = 0;    //!< patch faces repeating another's three corners (swept once)
   std::int64_t patch_faces_total = 0;  //!< sum of patch sizes (before cropping)
   std::int64_t cropped_faces_total = 0;  //!< sum of the faces the exact runs actually used
   double seconds = 0.0;

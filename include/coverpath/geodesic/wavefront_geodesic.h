@@ -13,7 +13,7 @@
 
 #include "coverpath/core/surface_point.h"
 #include "coverpath/core/tri_mesh.h"
-#include "coverpath/geodesic/exact_geodesic.h"
+#include "coverpath/geodesic/geodesic_path.h"
 
 #include <array>
 #include <cstdint>

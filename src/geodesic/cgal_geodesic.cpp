@@ -1,5 +1,6 @@
-// The only translation unit that includes CGAL's shortest-path headers.
-#include "coverpath/geodesic/exact_geodesic.h"
+// CGAL's exact geodesics, the oracle (see cgal_geodesic.h); the only
+// translation unit that includes CGAL's shortest-path headers.
+#include "coverpath/geodesic/cgal_geodesic.h"
 
 #include "coverpath/core/exceptions.h"
 
@@ -21,7 +22,7 @@ using Bary = Traits::Barycentric_coordinates;
 
 }  // namespace
 
-struct ExactGeodesic::Impl {
+struct CgalGeodesic::Impl {
   const TriMesh* mesh = nullptr;
   Mesh patch;
   std::vector<Mesh::Face_index> to_patch;      // mesh face -> patch face (or null)
@@ -43,7 +44,7 @@ struct ExactGeodesic::Impl {
   std::int32_t mesh_face(Mesh::Face_index f) const { return f == Mesh::null_face() ? -1 : to_mesh[f.idx()]; }
 };
 
-ExactGeodesic::ExactGeodesic(const TriMesh& mesh, std::span<const std::int32_t> faces) : impl_(std::make_unique<Impl>()) {
+CgalGeodesic::CgalGeodesic(const TriMesh& mesh, std::span<const std::int32_t> faces) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   s.mesh = &mesh;
   s.to_patch.assign(static_cast<std::size_t>(mesh.num_faces()), Mesh::null_face());
@@ -117,14 +118,14 @@ ExactGeodesic::ExactGeodesic(const TriMesh& mesh, std::span<const std::int32_t> 
   s.paths = std::make_unique<ShortestPath>(s.patch);
 }
 
-ExactGeodesic::~ExactGeodesic() = default;
-ExactGeodesic::ExactGeodesic(ExactGeodesic&&) noexcept = default;
-ExactGeodesic& ExactGeodesic::operator=(ExactGeodesic&&) noexcept = default;
+CgalGeodesic::~CgalGeodesic() = default;
+CgalGeodesic::CgalGeodesic(CgalGeodesic&&) noexcept = default;
+CgalGeodesic& CgalGeodesic::operator=(CgalGeodesic&&) noexcept = default;
 
-void ExactGeodesic::set_source(const SurfacePoint& source) {
+void CgalGeodesic::set_source(const SurfacePoint& source) {
   Impl& s = *impl_;
   if (!s.in_patch(source.face)) {
-    throw Error(ErrorKind::kInternal, "ExactGeodesic: source face " + std::to_string(source.face) + " is not in the patch");
+    throw Error(ErrorKind::kInternal, "CgalGeodesic: source face " + std::to_string(source.face) + " is not in the patch");
   }
   s.paths->remove_all_source_points();
   s.paths->add_source_point(s.to_patch[source.face], s.to_cgal(source));
@@ -132,7 +133,7 @@ void ExactGeodesic::set_source(const SurfacePoint& source) {
   s.has_source = true;
 }
 
-std::optional<double> ExactGeodesic::distance(const SurfacePoint& target) const {
+std::optional<double> CgalGeodesic::distance(const SurfacePoint& target) const {
   const Impl& s = *impl_;
   if (!s.has_source || !s.in_patch(target.face)) return std::nullopt;
   const auto result = s.paths->shortest_distance_to_source_points(s.to_patch[target.face], s.to_cgal(target));
@@ -140,7 +141,7 @@ std::optional<double> ExactGeodesic::distance(const SurfacePoint& target) const 
   return result.first;
 }
 
-std::optional<GeodesicPath> ExactGeodesic::path(const SurfacePoint& target) const {
+std::optional<GeodesicPath> CgalGeodesic::path(const SurfacePoint& target) const {
   const Impl& s = *impl_;
   if (!s.has_source || !s.in_patch(target.face)) return std::nullopt;
   // CGAL visits from the target back to the source; the visitor records each
@@ -176,7 +177,7 @@ std::optional<GeodesicPath> ExactGeodesic::path(const SurfacePoint& target) cons
   return out;
 }
 
-std::vector<double> ExactGeodesic::distances_to_centroids(std::span<const std::int32_t> faces) const {
+std::vector<double> CgalGeodesic::distances_to_centroids(std::span<const std::int32_t> faces) const {
   std::vector<double> out(faces.size(), -1.0);
   for (std::size_t i = 0; i < faces.size(); ++i) {
     if (const auto d = distance({faces[i], Eigen::Vector3d::Constant(1.0 / 3.0)})) out[i] = *d;
@@ -184,7 +185,7 @@ std::vector<double> ExactGeodesic::distances_to_centroids(std::span<const std::i
   return out;
 }
 
-std::int64_t ExactGeodesic::num_rejected_faces() const { return impl_->rejected; }
-bool ExactGeodesic::contains(std::int32_t face) const { return impl_->in_patch(face); }
+std::int64_t CgalGeodesic::num_rejected_faces() const { return impl_->rejected; }
+bool CgalGeodesic::contains(std::int32_t face) const { return impl_->in_patch(face); }
 
 }  // namespace coverpath
