@@ -572,14 +572,21 @@ void WavefrontGeodesic::set_source(const SurfacePoint& source, double stop_radiu
     if (target_faces[t] >= 0 && faces_[static_cast<std::size_t>(target_faces[t])].twin >= 0)
       target_faces[t] = faces_[static_cast<std::size_t>(target_faces[t])].twin;
   }
+  std::vector<std::size_t> open(targets.size());  // the targets not settled yet
+  std::iota(open.begin(), open.end(), std::size_t{0});
+  std::erase_if(open, [&](std::size_t t) { return target_faces[t] < 0; });
+  double settled_farthest = 0.0;
   auto targets_settled = [&](double key) {
-    double farthest = 0.0;
-    for (std::size_t t = 0; t < targets.size(); ++t) {
-      if (target_faces[t] < 0) continue;
-      farthest = std::max(farthest, distance_in_face(target_faces[t], position(*mesh_, targets[t])));
-    }
+    double farthest = settled_farthest;
+    std::erase_if(open, [&](std::size_t t) {
+      const double d = distance_in_face(target_faces[t], position(*mesh_, targets[t]));
+      farthest = std::max(farthest, d);
+      if (d > key) return false;
+      settled_farthest = std::max(settled_farthest, d);
+      return true;
+    });
     prune_ = std::max(stop_radius_m, farthest);
-    return farthest <= key;
+    return open.empty();
   };
   std::int64_t pops = 0;
   while (!heap_.empty()) {

@@ -131,6 +131,27 @@ TEST(WavefrontGeodesic, StopRadiusKeepsWhatIsInside) {
   }
   EXPECT_GT(inside, 20);
   EXPECT_LT(near.stats().windows, full.stats().windows);
+  // With targets beyond the radius, it sweeps on until they are settled,
+  // and no farther than it must.
+  std::vector<SurfacePoint> targets;
+  for (std::int32_t f = 0; f < sphere.num_faces() && targets.size() < 2; ++f) {
+    const SurfacePoint t{f, Eigen::Vector3d(0.6, 0.2, 0.2)};
+    if (*full.distance(t) > 0.6 && *full.distance(t) < 1.2) targets.push_back(t);
+  }
+  WavefrontGeodesic to_targets(sphere);
+  to_targets.set_source(s, 0.2, targets);
+  double farthest = 0.0;
+  for (const SurfacePoint& t : targets) {
+    ASSERT_TRUE(to_targets.distance(t).has_value());
+    EXPECT_NEAR(*to_targets.distance(t), *full.distance(t), 1e-12);
+    farthest = std::max(farthest, *full.distance(t));
+  }
+  ASSERT_EQ(targets.size(), 2u);
+  EXPECT_LT(to_targets.stats().windows, full.stats().windows);
+  for (std::int32_t f = 0; f < sphere.num_faces(); ++f) {  // what it does answer is exact
+    const SurfacePoint c{f, Eigen::Vector3d::Constant(1.0 / 3.0)};
+    if (const std::optional<double> d = to_targets.distance(c)) EXPECT_NEAR(*d, *full.distance(c), 1e-12) << f;
+  }
 }
 
 // Defects that do not change the geometry do not change a distance:
