@@ -291,6 +291,33 @@ TEST(WavefrontGeodesic, PathsLieOnTheSurfaceAndAreLocallyShortest) {
   }
 }
 
+// Repeated faces, fins and zero-area slivers, injected into clean meshes:
+// every distance between points of the clean faces stays what it was.
+TEST(WavefrontGeodesic, InjectedDefectsChangeNoDistance) {
+  std::mt19937_64 rng(23);
+  for (const TriMesh& clean : {test::make_icosphere(3, 0.05), test::make_deep_hole(), test::make_rect_grid(12, 6, 0.2, 0.1)}) {
+    const test::DefectMesh dirty = test::inject_defects(clean, {.duplicates = 0.05, .fins = 0.03, .slivers = 0.03, .seed = 7});
+    WavefrontGeodesic a(clean), b(dirty.mesh);
+    const auto share = [&](double s) { return static_cast<std::int64_t>(s * clean.num_faces()); };
+    EXPECT_EQ(b.num_duplicate_faces(), share(0.05));
+    EXPECT_EQ(b.num_degenerate_faces(), share(0.03));
+    for (int trial = 0; trial < 4; ++trial) {
+      const SurfacePoint s = test::random_point(clean, rng);
+      a.set_source(s);
+      b.set_source(s);
+      for (std::int32_t f = 0; f < clean.num_faces(); ++f) {
+        const SurfacePoint c{f, Eigen::Vector3d(0.2, 0.3, 0.5)};
+        ASSERT_TRUE(b.distance(c).has_value()) << f;
+        EXPECT_NEAR(*b.distance(c), *a.distance(c), 1e-12 * (1.0 + *a.distance(c))) << f;
+      }
+      // A point on a repeated face or a fin is answered too.
+      for (std::int32_t f = clean.num_faces(); f < dirty.mesh.num_faces(); ++f) {
+        EXPECT_TRUE(b.distance({f, Eigen::Vector3d::Constant(1.0 / 3.0)}).has_value()) << f;
+      }
+    }
+  }
+}
+
 // The shared meshes' cluster-sized patches (the Bunny, a printed part): the same as CGAL.
 TEST(WavefrontGeodesic, MatchesCgalOnSharedMeshPatches) {
   const auto dir = test::catalogue_dir();

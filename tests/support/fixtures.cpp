@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <numeric>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -106,6 +107,50 @@ SurfacePoint random_point(const TriMesh& mesh, std::mt19937_64& rng) {
   }
   p.barycentric = Eigen::Vector3d(1 - a - b, a, b);
   return p;
+}
+
+DefectMesh inject_defects(const TriMesh& clean, const Defects& defects) {
+  std::mt19937_64 rng(defects.seed);
+  std::vector<Eigen::Vector3d> vertices;
+  for (std::int32_t v = 0; v < clean.num_vertices(); ++v) vertices.push_back(clean.vertex(v));
+  std::vector<Eigen::Vector3i> faces;
+  DefectMesh out;
+  for (std::int32_t f = 0; f < clean.num_faces(); ++f) {
+    faces.emplace_back(clean.faces().row(f).transpose());
+    out.origin.push_back(f);
+  }
+  auto some = [&](double share) {
+    std::vector<std::int32_t> all(static_cast<std::size_t>(clean.num_faces()));
+    std::iota(all.begin(), all.end(), 0);
+    std::shuffle(all.begin(), all.end(), rng);
+    all.resize(static_cast<std::size_t>(share * clean.num_faces()));
+    std::sort(all.begin(), all.end());
+    return all;
+  };
+  for (const std::int32_t f : some(defects.duplicates)) {
+    const auto c = clean.faces().row(f);
+    faces.emplace_back(c[1], c[2], c[0]);
+    out.origin.push_back(f);
+  }
+  for (const std::int32_t f : some(defects.fins)) {
+    const auto c = clean.faces().row(f);
+    const Eigen::Vector3d a = clean.vertex(c[0]), b = clean.vertex(c[1]);
+    vertices.push_back(0.5 * (a + b) + 0.5 * (b - a).norm() * clean.normal(f));
+    faces.emplace_back(c[0], c[1], static_cast<int>(vertices.size() - 1));
+    out.origin.push_back(f);
+  }
+  for (const std::int32_t f : some(defects.slivers)) {
+    const auto c = clean.faces().row(f);
+    vertices.push_back(0.5 * (clean.vertex(c[1]) + clean.vertex(c[2])));
+    faces.emplace_back(c[1], static_cast<int>(vertices.size() - 1), c[2]);
+    out.origin.push_back(f);
+  }
+  Vertices v(static_cast<Eigen::Index>(vertices.size()), 3);
+  for (std::size_t k = 0; k < vertices.size(); ++k) v.row(static_cast<Eigen::Index>(k)) = vertices[k].transpose();
+  Faces fs(static_cast<Eigen::Index>(faces.size()), 3);
+  for (std::size_t k = 0; k < faces.size(); ++k) fs.row(static_cast<Eigen::Index>(k)) = faces[k].transpose();
+  out.mesh = TriMesh(v, fs);
+  return out;
 }
 
 TriMesh concatenate(const TriMesh& a, const TriMesh& b) {

@@ -27,6 +27,20 @@ TriMesh make_icosphere(int subdivisions, double r = 1.0);
 TriMesh make_deep_hole();
 // Vertices and faces of `a` followed by `b` (two components).
 TriMesh concatenate(const TriMesh& a, const TriMesh& b);
+// Defects as scans and exports carry them, injected into a clean mesh: a
+// share of its faces repeated (corners turned), fins (a triangle standing on
+// an edge, which then has three faces), and zero-area slivers hanging on an
+// edge (its midpoint as a new vertex). None changes a geodesic distance
+// between points of the clean faces.
+struct Defects {
+  double duplicates = 0.0, fins = 0.0, slivers = 0.0;  // shares of the clean faces
+  std::uint64_t seed = 1;
+};
+struct DefectMesh {
+  TriMesh mesh;                      // the clean faces first, in their order, then the defects
+  std::vector<std::int32_t> origin;  // per face, the clean face it repeats or stands on
+};
+DefectMesh inject_defects(const TriMesh& clean, const Defects& defects);
 // A point on a face drawn uniformly, with uniform barycentrics there.
 SurfacePoint random_point(const TriMesh& mesh, std::mt19937_64& rng);
 

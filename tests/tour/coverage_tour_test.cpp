@@ -72,6 +72,33 @@ void expect_valid_tour(const TriMesh& mesh, const Segmentation& seg, const Clust
   }
 }
 
+// A sphere with repeated faces, fins and zero-area slivers injected, each
+// extra face in the cluster of the face it stands on: every adjacent pair
+// gets its geodesic, as long as on the clean sphere, and the tour is the
+// clean one.
+TEST(CoverageTour, InjectedDefectsNeitherDropNorLengthenAPair) {
+  const TriMesh clean = test::make_icosphere(4, 0.05);
+  const Segmentation seg = segment_ccvt(clean, {.num_clusters = 40});
+  const test::DefectMesh dirty = test::inject_defects(clean, {.duplicates = 0.05, .fins = 0.02, .slivers = 0.02, .seed = 3});
+  Segmentation mapped = seg;
+  mapped.face_cluster.clear();
+  for (const std::int32_t f : dirty.origin) mapped.face_cluster.push_back(seg.face_cluster[f]);
+  const ClusterGeodesics a = cluster_geodesics(clean, seg), b = cluster_geodesics(dirty.mesh, mapped);
+  EXPECT_EQ(b.unreachable_pairs, 0);
+  EXPECT_GT(b.duplicate_faces, 0);
+  ASSERT_EQ(b.pairs.size(), a.pairs.size());
+  for (std::size_t k = 0; k < a.pairs.size(); ++k) {
+    EXPECT_EQ(b.pairs[k].a, a.pairs[k].a);
+    EXPECT_EQ(b.pairs[k].b, a.pairs[k].b);
+    EXPECT_NEAR(b.pairs[k].length_m, a.pairs[k].length_m, 1e-12) << k;
+  }
+  const CoverageTour ta = coverage_tour(clean, seg, a), tb = coverage_tour(dirty.mesh, mapped, b);
+  expect_valid_tour(dirty.mesh, mapped, b, tb);
+  EXPECT_EQ(tb.order, ta.order);
+  EXPECT_NEAR(tb.length_m, ta.length_m, 1e-9);
+  EXPECT_LT(tb.gap_pct, 1.0);
+}
+
 TEST(CoverageTour, SphereClosedAndOpen) {
   const TriMesh sphere = test::make_icosphere(4, 0.05);
   const Segmentation seg = segment_ccvt(sphere, {.num_clusters = 40});
