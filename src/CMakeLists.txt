@@ -95,6 +95,10 @@ target_link_libraries(coverpath
 set_source_files_properties(robot/detail/joint_planner.cpp PROPERTIES INCLUDE_DIRECTORIES "${OMPL_INCLUDE_DIR}")
 # CGAL's IO headers are heavy: they are confined to io/detail/cgal_soup_reader.cpp.
 
+# The library links no GPL code: a CGAL header of a GPL package (its
+# CGAL/license/<package>.h) is a compile error here.
+target_compile_definitions(coverpath PRIVATE CGAL_LICENSE_ERROR)
+
 # CGAL's exact geodesics (GPL-3), the oracle of the tests and benchmarks:
 # outside the library, which links no GPL code.
 add_library(coverpath_cgal_geodesic STATIC geodesic/cgal_geodesic.cpp)

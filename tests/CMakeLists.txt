@@ -35,7 +35,7 @@ add_executable(coverpath_tests
   robot/trajectory_recheck_test.cpp
 )
 coverpath_target_defaults(coverpath_tests)
-target_link_libraries(coverpath_tests PRIVATE coverpath_test_support coverpath_cgal_geodesic GTest::gtest_main assimp::assimp TBB::tbb fcl OpenSSL::Crypto)
+target_link_libraries(coverpath_tests PRIVATE coverpath_test_support coverpath_cgal_geodesic CGAL::CGAL GTest::gtest_main assimp::assimp TBB::tbb fcl OpenSSL::Crypto)
 # White-box tests of a few internals (robot/detail) against their library oracles.
 target_include_directories(coverpath_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(coverpath_tests PRIVATE COVERPATH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

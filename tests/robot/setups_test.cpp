@@ -3,16 +3,23 @@
 // setup reaches.
 #include "coverpath/core/exceptions.h"
 #include "coverpath/geodesic/cluster_geodesics.h"
+#include "coverpath/io/read_mesh.h"
 #include "coverpath/robot/robot_io.h"
 #include "coverpath/robot/robot_plan.h"
 #include "coverpath/robot/setups.h"
+#include "robot/detail/convex_hull.h"
 #include "support/fixtures.h"
 #include "support/small_run.h"
 
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/convex_hull_3.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <random>
 
 namespace coverpath {
 namespace {
@@ -49,6 +56,78 @@ void expect_rests_on(const RestingPose& pose, const Eigen::Vector3d& normal, dou
   EXPECT_NEAR(pose.tipping_angle_rad, tipping_rad, 1e-9);
   EXPECT_NEAR((pose.rotation * pose.down_normal + Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-12);
   EXPECT_NEAR(pose.rotation.determinant(), 1.0, 1e-12);
+}
+
+// Our quickhull against CGAL's convex_hull_3 (the oracle; GPL, so only in
+// the tests): the same volume, every point inside or on it, a closed surface
+// of outward triangles whose corners are input points.
+void expect_hull_as_cgal(const std::vector<Eigen::Vector3d>& points, const char* what) {
+  SCOPED_TRACE(what);
+  const auto triangles = detail::convex_hull_triangles(points);
+  ASSERT_GE(triangles.size(), 4u);
+  using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+  std::vector<Kernel::Point_3> input;
+  for (const Eigen::Vector3d& p : points) input.emplace_back(p.x(), p.y(), p.z());
+  CGAL::Surface_mesh<Kernel::Point_3> oracle;
+  CGAL::convex_hull_3(input.begin(), input.end(), oracle);
+  const Eigen::Vector3d o = points.front();
+  double volume = 0.0, oracle_volume = 0.0;
+  for (const auto& t : triangles) volume += (t[0] - o).dot((t[1] - o).cross(t[2] - o)) / 6.0;
+  for (const auto f : oracle.faces()) {
+    std::vector<Eigen::Vector3d> c;
+    for (const auto v : CGAL::vertices_around_face(oracle.halfedge(f), oracle)) {
+      const auto& p = oracle.point(v);
+      c.emplace_back(p.x(), p.y(), p.z());
+    }
+    oracle_volume += (c[0] - o).dot((c[1] - o).cross(c[2] - o)) / 6.0;
+  }
+  EXPECT_NEAR(volume, oracle_volume, 1e-9 * std::abs(oracle_volume));
+  // Closed: every directed edge once, and its reverse once.
+  std::map<std::pair<std::array<double, 3>, std::array<double, 3>>, int> edges;
+  auto key = [](const Eigen::Vector3d& p) { return std::array<double, 3>{p.x(), p.y(), p.z()}; };
+  for (const auto& t : triangles)
+    for (int k = 0; k < 3; ++k) ++edges[{key(t[k]), key(t[(k + 1) % 3])}];
+  for (const auto& [e, n] : edges) {
+    EXPECT_EQ(n, 1);
+    EXPECT_EQ(edges.count({e.second, e.first}), 1u);
+  }
+  const double scale = (triangles.front()[0] - o).norm() + 1.0;
+  for (const auto& t : triangles) {
+    const Eigen::Vector3d n = (t[1] - t[0]).cross(t[2] - t[0]);
+    for (const Eigen::Vector3d& p : points) ASSERT_LE(n.dot(p - t[0]), 1e-12 * scale * n.norm());
+    for (const Eigen::Vector3d& c : t) EXPECT_NE(std::find(points.begin(), points.end(), c), points.end());
+  }
+}
+
+TEST(ConvexHull, MatchesCgalOnRandomBoxedAndRealPoints) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<Eigen::Vector3d> cloud;
+  for (int k = 0; k < 3000; ++k) cloud.emplace_back(g(rng), g(rng), 0.3 * g(rng));
+  expect_hull_as_cgal(cloud, "a Gaussian cloud");
+  // A box's corners with points on its faces and edges (coplanar, collinear).
+  std::uniform_int_distribution<int> cell(0, 4);
+  std::vector<Eigen::Vector3d> box;
+  for (int k = 0; k < 2000; ++k) {
+    Eigen::Vector3d p(0.25 * cell(rng), 0.25 * cell(rng), 0.25 * cell(rng));
+    p[k % 3] = (k / 3) % 2;  // on a face
+    box.push_back(p);
+  }
+  for (int k = 0; k < 8; ++k) box.emplace_back(k & 1, (k >> 1) & 1, (k >> 2) & 1);
+  expect_hull_as_cgal(box, "a box with points on its faces");
+  const TriMesh sphere = test::make_icosphere(4, 0.05);
+  std::vector<Eigen::Vector3d> on_sphere;
+  for (std::int32_t v = 0; v < sphere.num_vertices(); ++v) on_sphere.push_back(sphere.vertex(v));
+  expect_hull_as_cgal(on_sphere, "an icosphere's vertices (all on the hull)");
+  const auto dir = test::catalogue_dir();
+  if (dir.empty()) return;
+  const TriMesh bunny = read_mesh(dir / "bun_zipper.ply").mesh;
+  std::vector<Eigen::Vector3d> scan;
+  for (std::int32_t f = 0; f < bunny.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) scan.push_back(bunny.vertex(bunny.faces()(f, k)));
+  std::sort(scan.begin(), scan.end(), [](const auto& a, const auto& b) { return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3); });
+  scan.erase(std::unique(scan.begin(), scan.end()), scan.end());
+  expect_hull_as_cgal(scan, "the Bunny's vertices");
 }
 
 TEST(RestingPoses, ABoxRestsOnItsSixFacesTheBroadestMostStably) {

@@ -1,6 +1,6 @@
 #pragma once
-// The convex hull of a point set (CGAL's quickhull, behind our own header so
-// CGAL stays in one translation unit).
+// The convex hull of a point set: our quickhull, with CGAL's exact
+// orientation predicate (its LGPL kernel) in one translation unit.
 
 #include <Eigen/Geometry>
 
