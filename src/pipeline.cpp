@@ -459,6 +459,9 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
     report["parameters"]["tour"] = j["parameters"];
     const ClusterGeodesics& g = *result.geodesics;
     report["tour"] = {{"length_m", result.tour->length_m},
+                      {"on_surface_m", result.tour->on_surface_m},
+                      {"in_air_m", result.tour->in_air_m},
+                      {"hops", result.tour->hops},
                       {"lower_bound_m", result.tour->lower_bound_m},
                       {"gap_pct", result.tour->gap_pct},
                       {"adjacent_pairs", g.pairs.size()},

@@ -166,8 +166,10 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
     auto t = Clock::now();
     CostMatrix cost = generator_cost_matrix(g, ids, m);
     tour.seconds_dijkstra += seconds_since(t);
-    // Pairs the graph cannot join (a patch CGAL could not hold): keep them
-    // solvable with a prohibitive cost and say so.
+    // Pairs the graph cannot join (no patch held a path between them): keep
+    // them solvable with a prohibitive cost, and say so; a leg the tour
+    // takes between them is an explicit hop through the air.
+    const Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> joined = cost.array().isFinite();
     std::int64_t unreachable = 0;
     double finite_max = 0.0;
     for (Eigen::Index i = 0; i < cost.size(); ++i)
@@ -181,8 +183,8 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
     tour.unreachable_pairs += unreachable;
     if (unreachable > 0) {
       tour.warnings.push_back("part " + std::to_string(p) + ": " + std::to_string(unreachable) +
-                              " generator pairs have no geodesic through the cluster graph (non-manifold patches); "
-                              "the tour jumps there");
+                              " generator pairs have no geodesic through the cluster graph; a leg between two of "
+                              "them is a hop through the air (tour.in_air_m)");
     }
     t = Clock::now();
     std::int32_t start = -1;
@@ -197,7 +199,20 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
     PartTour part;
     part.part = p;
     for (const std::int32_t local : r.order) part.order.push_back(ids[local]);
-    part.length_m = r.length;
+    // Its true length: the geodesic legs, and the hops through the air.
+    const std::size_t n = r.order.size();
+    const std::size_t legs = options.closed && n > 1 ? n : n - 1;
+    for (std::size_t k = 0; k < legs; ++k) {
+      const std::int32_t a = r.order[k], b = r.order[(k + 1) % n];
+      if (joined(a, b)) {
+        part.on_surface_m += cost(a, b);
+      } else {
+        part.in_air_m += (seg.clusters[ids[a]].generator - seg.clusters[ids[b]].generator).norm();
+        ++part.hops;
+      }
+    }
+    if (part.hops == 0) part.on_surface_m = r.length;  // the same sum, as the search added it up
+    part.length_m = part.on_surface_m + part.in_air_m;
     part.lower_bound_m = r.lower_bound;
     part.gap_pct = r.gap_pct;
     part.kicks = r.kicks;
@@ -208,7 +223,17 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
                               "tour may differ on a slower or busier machine; raise --tour-time-s for a reproducible "
                               "tour");
     }
-    tour.length_m += r.length;
+    // From the part before (its last generator, or its first when each part's
+    // tour closes on itself): no surface joins them, so through the air.
+    if (!tour.parts.empty()) {
+      const std::vector<std::int32_t>& before = tour.parts.back().order;
+      const std::int32_t from = options.closed ? before.front() : before.back();
+      tour.in_air_m += (seg.clusters[from].generator - seg.clusters[part.order.front()].generator).norm();
+      ++tour.hops;
+    }
+    tour.on_surface_m += part.on_surface_m;
+    tour.in_air_m += part.in_air_m;
+    tour.hops += part.hops;
     tour.lower_bound_m += r.lower_bound;
     tour.order.insert(tour.order.end(), part.order.begin(), part.order.end());
 
@@ -220,7 +245,6 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
       tour.polyline.push_back(c.generator);
       tour.polyline_faces.push_back(c.generator_face);
     }
-    const std::size_t legs = options.closed && order.size() > 1 ? order.size() : order.size() - 1;
     for (std::size_t k = 0; k < legs; ++k) {
       append_path(graph, g, order[k], order[(k + 1) % order.size()], dist, pred, tour);
     }
@@ -233,10 +257,19 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
                                 : tour.polyline.size();
     for (std::size_t i = begin + 1; i < end; ++i) tour.polyline_length_m += (tour.polyline[i] - tour.polyline[i - 1]).norm();
   }
-  tour.gap_pct = tour.lower_bound_m > 0.0 ? 100.0 * (tour.length_m / tour.lower_bound_m - 1.0) : 0.0;
+  // A closed tour of several parts returns to the first through the air.
+  if (options.closed && tour.parts.size() > 1) {
+    const std::int32_t from = tour.parts.back().order.front(), to = tour.parts.front().order.front();
+    tour.in_air_m += (seg.clusters[from].generator - seg.clusters[to].generator).norm();
+    ++tour.hops;
+  }
+  tour.length_m = tour.on_surface_m + tour.in_air_m;
+  // The bound is of the surface legs: the gap compares those.
+  tour.gap_pct = tour.lower_bound_m > 0.0 ? 100.0 * (tour.on_surface_m / tour.lower_bound_m - 1.0) : 0.0;
   if (seg.num_parts > 1) {
     tour.warnings.push_back("the mesh has " + std::to_string(seg.num_parts) +
-                            " separate parts: no geodesic joins them, so each gets its own tour, joined in part order");
+                            " separate parts: no geodesic joins them, so each gets its own tour, joined in part order "
+                            "by hops through the air (tour.hops, tour.in_air_m)");
   }
   return tour;
 }

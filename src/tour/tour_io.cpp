@@ -10,6 +10,9 @@ Json tour_to_json(const CoverageTour& tour, const ClusterGeodesics& g, const Tou
   j["order"] = tour.order;
   j["closed"] = tour.closed;
   j["length_m"] = tour.length_m;
+  j["on_surface_m"] = tour.on_surface_m;
+  j["in_air_m"] = tour.in_air_m;
+  j["hops"] = tour.hops;
   j["lower_bound_m"] = tour.lower_bound_m;
   j["gap_pct"] = tour.gap_pct;
   j["parameters"] = {{"closed", options.closed},
@@ -21,6 +24,9 @@ Json tour_to_json(const CoverageTour& tour, const ClusterGeodesics& g, const Tou
     parts.push_back({{"part", p.part},
                      {"order", p.order},
                      {"length_m", p.length_m},
+                     {"on_surface_m", p.on_surface_m},
+                     {"in_air_m", p.in_air_m},
+                     {"hops", p.hops},
                      {"lower_bound_m", p.lower_bound_m},
                      {"gap_pct", p.gap_pct},
                      {"kicks", p.kicks},

@@ -53,7 +53,23 @@ void expect_valid_tour(const TriMesh& mesh, const Segmentation& seg, const Clust
     EXPECT_LE(p.lower_bound_m, p.length_m * (1 + 1e-12));
     total += p.length_m;
   }
-  EXPECT_NEAR(total, t.length_m, 1e-12 * (1 + total));
+  EXPECT_NEAR(total, t.on_surface_m, 1e-12 * (1 + total));
+  // Between parts no surface joins: straight through the air, from each
+  // part's last generator (its first, when each tour closes) to the next
+  // part's first, and back to the first part when closed.
+  double air = 0.0;
+  std::int32_t hops = 0;
+  for (std::size_t p = 0; p < t.parts.size(); ++p) {
+    const bool last = p + 1 == t.parts.size();
+    if (last && !(t.closed && t.parts.size() > 1)) break;
+    const auto& from = t.parts[p].order;
+    const auto& to = t.parts[last ? 0 : p + 1].order;
+    air += (seg.clusters[t.closed ? from.front() : from.back()].generator - seg.clusters[to.front()].generator).norm();
+    ++hops;
+  }
+  EXPECT_EQ(t.hops, hops);
+  EXPECT_NEAR(t.in_air_m, air, 1e-12 * (1 + air));
+  EXPECT_NEAR(t.length_m, t.on_surface_m + t.in_air_m, 1e-12 * (1 + t.length_m));
   // The polyline lies on the surface, runs through the generators in order and
   // is exactly as long as the tour.
   ASSERT_EQ(t.polyline.size(), t.polyline_faces.size());
@@ -61,7 +77,7 @@ void expect_valid_tour(const TriMesh& mesh, const Segmentation& seg, const Clust
     ASSERT_GE(t.polyline_faces[i], 0);
     EXPECT_TRUE(on_face(mesh, t.polyline_faces[i], t.polyline[i])) << "point " << i;
   }
-  EXPECT_NEAR(t.polyline_length_m, t.length_m, 1e-9 * (1 + t.length_m));
+  EXPECT_NEAR(t.polyline_length_m, t.on_surface_m, 1e-9 * (1 + t.length_m));
   for (std::size_t p = 0; p < t.parts.size(); ++p) {
     const auto begin = static_cast<std::size_t>(t.polyline_part_starts[p]);
     const auto& first = seg.clusters[t.parts[p].order.front()].generator;
@@ -178,13 +194,40 @@ TEST(CoverageTour, SeparatePartsGetSeparateTours) {
   ASSERT_EQ(t.parts.size(), 2u);
   ASSERT_EQ(t.polyline_part_starts.size(), 2u);
   expect_valid_tour(two, seg, g, t);
+  EXPECT_EQ(t.hops, 2);  // there and back
+  EXPECT_GT(t.in_air_m, 0.0);
   EXPECT_FALSE(t.warnings.empty());
   // No path joins the parts: no geodesic pair crosses.
   for (const AdjacentPair& p : g.pairs) EXPECT_EQ(seg.clusters[p.a].part, seg.clusters[p.b].part);
   const Json j = tour_to_json(t, g, {});
   EXPECT_EQ(j["order"].size(), 30u);
   EXPECT_EQ(j["parts"].size(), 2u);
+  EXPECT_EQ(j["hops"], 2);
+  EXPECT_DOUBLE_EQ(j["length_m"].get<double>(), t.on_surface_m + t.in_air_m);
+  const CoverageTour open = coverage_tour(two, seg, g, {.closed = false});
+  expect_valid_tour(two, seg, g, open);
+  EXPECT_EQ(open.hops, 1);
   EXPECT_FALSE(tour_ply(t).empty());
+}
+
+// Inside one part, generators the graph cannot join (here: every pair
+// between the sphere's two halves taken out) are joined by a hop through the
+// air, counted, and the length is the true total, not a placeholder.
+TEST(CoverageTour, AGraphCutInsideAPartIsCrossedThroughTheAir) {
+  const TriMesh sphere = test::make_icosphere(3, 0.05);
+  const Segmentation seg = segment_ccvt(sphere, {.num_clusters = 24});
+  ClusterGeodesics g = cluster_geodesics(sphere, seg);
+  auto north = [&](std::int32_t c) { return seg.clusters[c].generator.z() > 0.0; };
+  std::erase_if(g.pairs, [&](const AdjacentPair& p) { return north(p.a) != north(p.b); });
+  const CoverageTour t = coverage_tour(sphere, seg, g);
+  ASSERT_EQ(t.parts.size(), 1u);
+  EXPECT_GT(t.unreachable_pairs, 0);
+  EXPECT_GE(t.hops, 2);  // over and back
+  EXPECT_EQ(t.parts[0].hops, t.hops);
+  EXPECT_GT(t.in_air_m, 0.0);
+  EXPECT_NEAR(t.length_m, t.on_surface_m + t.in_air_m, 1e-12);
+  EXPECT_LT(t.length_m, 2.0 * 24 * M_PI * 0.05);  // no prohibitive cost in it
+  EXPECT_FALSE(t.warnings.empty());
 }
 
 // Small and medium real meshes: patch geodesics against whole-mesh ones.

@@ -32,7 +32,10 @@ struct TourOptions {
 struct PartTour {
   std::int32_t part = 0;
   std::vector<std::int32_t> order;  //!< cluster ids in visiting order
-  double length_m = 0.0;
+  double length_m = 0.0;            //!< on_surface_m + in_air_m
+  double on_surface_m = 0.0;        //!< the geodesic legs
+  double in_air_m = 0.0;            //!< legs between generators no surface path joins, straight through the air
+  std::int32_t hops = 0;            //!< those legs
   double lower_bound_m = 0.0;
   double gap_pct = 0.0;
   std::int64_t kicks = 0;
@@ -44,9 +47,15 @@ struct CoverageTour {
   std::int32_t start_cluster = -1;  //!< the open path's first cluster, when one was asked for
   std::vector<PartTour> parts;      //!< in ascending part id (the order they are joined in)
   std::vector<std::int32_t> order;  //!< all clusters: the parts' orders one after another
-  double length_m = 0.0;            //!< sum over parts
+  //! The true total: on_surface_m + in_air_m.
+  double length_m = 0.0;
+  double on_surface_m = 0.0;        //!< the geodesic legs of every part
+  //! Straight through the air: from each part to the next (and back to the
+  //! first when closed), and any leg inside a part that no surface path joins.
+  double in_air_m = 0.0;
+  std::int32_t hops = 0;            //!< the legs through the air
   double lower_bound_m = 0.0;       //!< sum over parts
-  double gap_pct = 0.0;             //!< 100·(length / bound − 1)
+  double gap_pct = 0.0;             //!< 100·(on_surface / bound − 1)
   //! The tour on the surface: points (m) with a face each lies on. Parts follow
   //! each other; `polyline_part_starts` gives the index where each part begins
   //! (no surface path joins two parts).
