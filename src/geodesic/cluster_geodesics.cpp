@@ -110,6 +110,9 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
   tbb::enumerable_thread_specific<std::vector<std::int32_t>> scratch(
       [&] { return std::vector<std::int32_t>(static_cast<std::size_t>(mesh.num_faces()), -1); });
   std::atomic<std::int32_t> done{0};
+  // Without patch distances to keep, only the adjacent generators matter:
+  // the patches are cropped, and the sweeps stop, for those alone.
+  const double exact_radius = options.keep_patch_distances ? options.exact_radius_m : 0.0;
   tbb::parallel_for(tbb::blocked_range<std::int32_t>(0, m, 1), [&](const auto& range) {
     for (std::int32_t i = range.begin(); i != range.end(); ++i) {
       if (options.on_progress) options.on_progress(static_cast<double>(done++) / m);
@@ -117,15 +120,15 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
       std::vector<std::int32_t> patch = cluster_patch(seg, i, faces_of_cluster);
       patch_size[i] = static_cast<std::int64_t>(patch.size());
       std::vector<std::int32_t> used =
-          options.crop_patches ? crop_patch(mesh, seg, i, patch, options.exact_radius_m, scratch.local()) : patch;
+          options.crop_patches ? crop_patch(mesh, seg, i, patch, exact_radius, scratch.local()) : patch;
       WavefrontGeodesic geo(mesh, used);
       cropped[i] = static_cast<std::int64_t>(used.size());
       duplicates[i] = geo.num_duplicate_faces();
-      // Swept until r_c and every adjacent generator are settled.
+      // Swept until r_c (when its distances are kept) and every adjacent generator are settled.
       std::vector<SurfacePoint> targets;
       targets.reserve(ci.neighbors.size());
       for (const std::int32_t j : ci.neighbors) targets.push_back({seg.clusters[j].generator_face, seg.clusters[j].generator_barycentric});
-      geo.set_source({ci.generator_face, ci.generator_barycentric}, options.exact_radius_m, targets);
+      geo.set_source({ci.generator_face, ci.generator_barycentric}, exact_radius, targets);
       for (const SurfacePoint& t : targets) runs[i].push_back(geo.path(t));
       if (options.keep_patch_distances) {
         const std::vector<double> d = geo.distances_to_centroids(patch);

@@ -25,7 +25,8 @@ struct ClusterGeodesicsOptions {
   //! patch (the coverage metrics use it).
   bool keep_patch_distances = true;
   //! Patch distances are exact up to at least this radius (the coverage
-  //! metrics need r_c); beyond it they may be -1 (see crop_patches).
+  //! metrics need r_c); beyond it they may be -1 (see crop_patches). Without
+  //! keep_patch_distances it plays no part.
   double exact_radius_m = Nozzle::kDefaultRadius;
   //! Crop each patch to the faces that can carry a shortest path to an
   //! adjacent generator (or lie within exact_radius_m): a Euclidean ball around
