@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <random>
 
 namespace coverpath {
@@ -318,21 +319,30 @@ TEST(WavefrontGeodesic, InjectedDefectsChangeNoDistance) {
   }
 }
 
-// The shared meshes' cluster-sized patches (the Bunny, a printed part): the same as CGAL.
-TEST(WavefrontGeodesic, MatchesCgalOnSharedMeshPatches) {
+// Every shared mesh's patches where CGAL runs (it rejects non-manifold
+// patches): the same distances as CGAL.
+TEST(WavefrontGeodesic, MatchesCgalOnEverySharedMeshsPatches) {
   const auto dir = test::catalogue_dir();
   if (dir.empty()) GTEST_SKIP() << test::kNoCatalogue;
   std::mt19937_64 rng(11);
-  for (const char* name : {"bun_zipper.ply", "prusa_fan_shroud.stl"}) {
-    const TriMesh mesh = read_mesh(dir / name).mesh;
-    for (int trial = 0; trial < 4; ++trial) {
+  int compared = 0;
+  for (const std::filesystem::path& path : test::catalogue_meshes(dir)) {
+    SCOPED_TRACE(path.filename().string());
+    TriMesh mesh;
+    try {
+      mesh = read_mesh(path).mesh;
+    } catch (const std::exception&) {
+      continue;  // the reader's own tests say why
+    }
+    if (mesh.num_faces() < 4 || mesh.num_faces() > 150000) continue;
+    for (int trial = 0; trial < 2; ++trial) {
       const SurfacePoint s = test::random_point(mesh, rng);
       // The faces near the source (a sixth of the part across), grown edge to edge.
       const double r = 0.15 * mesh.diagonal();
       std::vector<std::int32_t> patch{s.face};
       std::vector<std::uint8_t> seen(static_cast<std::size_t>(mesh.num_faces()), 0);
       seen[s.face] = 1;
-      for (std::size_t at = 0; at < patch.size() && patch.size() < 4000; ++at) {
+      for (std::size_t at = 0; at < patch.size() && patch.size() < 3000; ++at) {
         for (int k = 0; k < 3; ++k) {
           const std::int32_t g = mesh.face_neighbors()(patch[at], k);
           if (g < 0 || seen[g] || (mesh.centroid(g) - mesh.centroid(s.face)).norm() > r) continue;
@@ -341,9 +351,12 @@ TEST(WavefrontGeodesic, MatchesCgalOnSharedMeshPatches) {
         }
       }
       std::sort(patch.begin(), patch.end());
+      if (CgalGeodesic(mesh, patch).num_rejected_faces() > 0 || mesh.face_areas()(s.face) <= 0.0) continue;
       expect_same_as_cgal(mesh, s, patch);
+      ++compared;
     }
   }
+  EXPECT_GT(compared, 40);
 }
 
 }  // namespace

@@ -230,6 +230,33 @@ TEST(CoverageTour, AGraphCutInsideAPartIsCrossedThroughTheAir) {
   EXPECT_FALSE(t.warnings.empty());
 }
 
+// Every shared mesh up to 30,000 faces, defects and all: every adjacent pair
+// of generators gets its geodesic, and the only hops are between parts.
+TEST(CoverageTourCatalogue, NoPairIsDroppedOnAnySharedMesh) {
+  const fs::path dir = test::catalogue_dir();
+  if (dir.empty()) GTEST_SKIP() << test::kNoCatalogue;
+  int meshes = 0;
+  for (const fs::path& path : test::catalogue_meshes(dir)) {
+    SCOPED_TRACE(path.filename().string());
+    LoadedMesh loaded;
+    try {
+      loaded = read_mesh(path);
+    } catch (const std::exception&) {
+      continue;  // the reader's own tests say why
+    }
+    if (loaded.mesh.num_faces() < 8 || loaded.mesh.num_faces() > 30000) continue;
+    const Segmentation seg = segment_ccvt(loaded.mesh, {.num_clusters = std::min(40, loaded.mesh.num_faces() / 4)});
+    const ClusterGeodesics g = cluster_geodesics(loaded.mesh, seg, {.keep_patch_distances = false});
+    EXPECT_EQ(g.unreachable_pairs, 0);
+    const CoverageTour t = coverage_tour(loaded.mesh, seg, g, {.time_budget_s = 0.2});
+    EXPECT_EQ(t.unreachable_pairs, 0);
+    EXPECT_EQ(t.hops, seg.num_parts > 1 ? seg.num_parts : 0);
+    EXPECT_TRUE(std::isfinite(t.length_m));
+    ++meshes;
+  }
+  EXPECT_GT(meshes, 20);
+}
+
 // Small and medium real meshes: patch geodesics against whole-mesh ones.
 TEST(CoverageTourCatalogue, PatchDistancesMatchTheWholeMeshOnRealParts) {
   const fs::path dir = test::catalogue_dir();
