@@ -12,6 +12,7 @@ option(COVERPATH_BUILD_TESTS "Build the GoogleTest suite" ${COVERPATH_TOP_LEVEL}
 option(COVERPATH_BUILD_BENCHMARKS "Build the benchmark programs" ${COVERPATH_TOP_LEVEL})
 option(COVERPATH_BUILD_APPS "Build the coverpath command-line tool" ${COVERPATH_TOP_LEVEL})
 option(COVERPATH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(COVERPATH_GPL_GEODESIC "Link CGAL's exact geodesics (GPL-3) into the CLI, for `--geodesic cgal`; the binary is then GPL-3" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)

@@ -387,6 +387,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     ClusterGeodesicsOptions geodesic_options;
     geodesic_options.keep_patch_distances = false;  // coverage has its own discs
     geodesic_options.exact_radius_m = r_c;
+    geodesic_options.kernel = options.geodesic_kernel;
     if (progress) geodesic_options.on_progress = [&](double f) { progress("geodesics", f); };
     result.geodesics = cluster_geodesics(result.input.mesh, *result.segmentation, geodesic_options);
     add_timing(result, "geodesics", watch.seconds());

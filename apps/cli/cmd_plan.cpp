@@ -1,4 +1,7 @@
 // coverpath plan: the whole pipeline, from a mesh file to a folder of artifacts.
+#ifdef COVERPATH_HAVE_CGAL_GEODESIC
+#include "coverpath/geodesic/cgal_geodesic.h"
+#endif
 #include "cli.h"
 #include "mesh_options.h"
 #include "segment_options.h"
@@ -68,6 +71,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     std::string segmentation_file;
     std::string cell_file;
     std::string start;
+    std::string geodesic = "own";
     bool open = false;
     double coverage_target_pct = 99.5;
     std::string coverage_method = "shape";
@@ -122,6 +126,11 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                         "Open path: where it starts, a cluster id or a point x,y,z in metres (nearest generator)");
     command->add_option("--tour-time-s", args->tour.time_budget_s, "Wall-time safety net of the tour search per part in seconds (default 10); the search's fixed work decides unless this cuts it")
         ->check(CLI::PositiveNumber);
+    command
+        ->add_option("--geodesic", args->geodesic,
+                     "The exact geodesic kernel of the tour: own (default) or cgal (CGAL's, to compare; only in a "
+                     "build configured with -DCOVERPATH_GPL_GEODESIC=ON, which makes the binary GPL-3)")
+        ->check(CLI::IsMember({"own", "cgal"}));
   }
   return [args, &flags, stages, name, robot, view, command]() {
     PlanOptions options;
@@ -149,6 +158,14 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     }
     options.segmentation_file = args->segmentation_file;
     options.tour.closed = !args->open;
+    if (args->geodesic == "cgal") {
+#ifdef COVERPATH_HAVE_CGAL_GEODESIC
+      options.geodesic_kernel = cgal_geodesic_kernel();
+#else
+      throw OptionError("--geodesic cgal: this coverpath was built without CGAL's geodesics (they are GPL-3); "
+                        "configure with -DCOVERPATH_GPL_GEODESIC=ON to compare, or leave the own kernel");
+#endif
+    }
     if (!args->start.empty()) {
       if (!args->open) throw OptionError("--start needs --open: a closed tour has no start");
       options.tour.start = parse_start(args->start);

@@ -11,6 +11,7 @@
 //!             ──metrics──▶ coverage, overlap, RSD, report     (metrics/)
 
 #include "coverpath/core/nozzle.h"
+#include "coverpath/geodesic/geodesic_kernel.h"
 #include "coverpath/io/read_mesh.h"
 #include "coverpath/metrics/coverage.h"
 #include "coverpath/metrics/delivered_coverage.h"
@@ -67,6 +68,8 @@ struct PlanOptions {
   //! Read the clusters from this segmentation.json instead of segmenting.
   std::filesystem::path segmentation_file;
   TourOptions tour;
+  //! The tour's exact geodesics; empty: coverpath's own kernel.
+  GeodesicKernelFactory geodesic_kernel = {};
   ViewOptions view;  //!< the cap angle and jet visibility; r_c and r_s come from `nozzle`
   Cell cell = default_cell();  //!< the robot cell (read_cell_file for --cell)
   RobotOptions robot;          //!< the robot stage's planner settings (a cell file may set them); part_closed comes from the mesh

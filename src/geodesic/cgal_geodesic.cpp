@@ -188,4 +188,39 @@ std::vector<double> CgalGeodesic::distances_to_centroids(std::span<const std::in
 std::int64_t CgalGeodesic::num_rejected_faces() const { return impl_->rejected; }
 bool CgalGeodesic::contains(std::int32_t face) const { return impl_->in_patch(face); }
 
+namespace {
+
+class CgalKernel final : public GeodesicKernel {
+ public:
+  CgalKernel(const TriMesh& mesh, std::span<const std::int32_t> faces) : geo_(mesh, faces) {}
+  void set_source(const SurfacePoint& source, double, std::span<const SurfacePoint>) override {
+    if (geo_.contains(source.face)) {
+      geo_.set_source(source);
+      has_source_ = true;
+    }
+  }
+  std::optional<double> distance(const SurfacePoint& t) const override {
+    return has_source_ ? geo_.distance(t) : std::nullopt;
+  }
+  std::optional<GeodesicPath> path(const SurfacePoint& t) const override {
+    return has_source_ ? geo_.path(t) : std::nullopt;
+  }
+  std::vector<double> distances_to_centroids(std::span<const std::int32_t> faces) const override {
+    return has_source_ ? geo_.distances_to_centroids(faces) : std::vector<double>(faces.size(), -1.0);
+  }
+  std::int64_t faces_left_out() const override { return geo_.num_rejected_faces(); }
+
+ private:
+  CgalGeodesic geo_;
+  bool has_source_ = false;  // a source face CGAL could not hold: nothing is reached
+};
+
+}  // namespace
+
+GeodesicKernelFactory cgal_geodesic_kernel() {
+  return [](const TriMesh& mesh, std::span<const std::int32_t> faces) -> std::unique_ptr<GeodesicKernel> {
+    return std::make_unique<CgalKernel>(mesh, faces);
+  };
+}
+
 }  // namespace coverpath

@@ -121,19 +121,27 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
       patch_size[i] = static_cast<std::int64_t>(patch.size());
       std::vector<std::int32_t> used =
           options.crop_patches ? crop_patch(mesh, seg, i, patch, exact_radius, scratch.local()) : patch;
-      WavefrontGeodesic geo(mesh, used);
       cropped[i] = static_cast<std::int64_t>(used.size());
-      duplicates[i] = geo.num_duplicate_faces();
       // Swept until r_c (when its distances are kept) and every adjacent generator are settled.
       std::vector<SurfacePoint> targets;
       targets.reserve(ci.neighbors.size());
       for (const std::int32_t j : ci.neighbors) targets.push_back({seg.clusters[j].generator_face, seg.clusters[j].generator_barycentric});
-      geo.set_source({ci.generator_face, ci.generator_barycentric}, exact_radius, targets);
-      for (const SurfacePoint& t : targets) runs[i].push_back(geo.path(t));
-      if (options.keep_patch_distances) {
-        const std::vector<double> d = geo.distances_to_centroids(patch);
-        out.patch_distances[i].assign(d.begin(), d.end());
-        out.patch_faces[i] = std::move(patch);
+      auto measure = [&](auto& geo, std::int64_t left_out) {
+        duplicates[i] = left_out;
+        geo.set_source({ci.generator_face, ci.generator_barycentric}, exact_radius, targets);
+        for (const SurfacePoint& t : targets) runs[i].push_back(geo.path(t));
+        if (options.keep_patch_distances) {
+          const std::vector<double> d = geo.distances_to_centroids(patch);
+          out.patch_distances[i].assign(d.begin(), d.end());
+          out.patch_faces[i] = std::move(patch);
+        }
+      };
+      if (options.kernel) {
+        const std::unique_ptr<GeodesicKernel> geo = options.kernel(mesh, used);
+        measure(*geo, geo->faces_left_out());
+      } else {
+        WavefrontGeodesic geo(mesh, used);
+        measure(geo, geo.num_duplicate_faces());
       }
     }
   });

@@ -160,6 +160,7 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
   std::vector<double> dist(static_cast<std::size_t>(m));
   std::vector<std::int32_t> pred(static_cast<std::size_t>(m));
 
+  double bounded_m = 0.0;  // the surface legs of the parts that have a bound
   for (std::int32_t p = 0; p < seg.num_parts; ++p) {
     const auto& ids = members[p];
     if (ids.empty()) continue;
@@ -213,8 +214,9 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
     }
     if (part.hops == 0) part.on_surface_m = r.length;  // the same sum, as the search added it up
     part.length_m = part.on_surface_m + part.in_air_m;
-    part.lower_bound_m = r.lower_bound;
-    part.gap_pct = r.gap_pct;
+    // A bound over the prohibitive costs bounds nothing: none then.
+    part.lower_bound_m = unreachable > 0 ? 0.0 : r.lower_bound;
+    part.gap_pct = unreachable > 0 ? 0.0 : r.gap_pct;
     part.kicks = r.kicks;
     part.budget_hit = r.budget_hit;
     if (r.budget_hit) {
@@ -234,7 +236,8 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
     tour.on_surface_m += part.on_surface_m;
     tour.in_air_m += part.in_air_m;
     tour.hops += part.hops;
-    tour.lower_bound_m += r.lower_bound;
+    tour.lower_bound_m += part.lower_bound_m;
+    if (unreachable == 0) bounded_m += part.on_surface_m;
     tour.order.insert(tour.order.end(), part.order.begin(), part.order.end());
 
     // The part's polyline.
@@ -265,7 +268,7 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
   }
   tour.length_m = tour.on_surface_m + tour.in_air_m;
   // The bound is of the surface legs: the gap compares those.
-  tour.gap_pct = tour.lower_bound_m > 0.0 ? 100.0 * (tour.on_surface_m / tour.lower_bound_m - 1.0) : 0.0;
+  tour.gap_pct = tour.lower_bound_m > 0.0 ? 100.0 * (bounded_m / tour.lower_bound_m - 1.0) : 0.0;
   if (seg.num_parts > 1) {
     tour.warnings.push_back("the mesh has " + std::to_string(seg.num_parts) +
                             " separate parts: no geodesic joins them, so each gets its own tour, joined in part order "

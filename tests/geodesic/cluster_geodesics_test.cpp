@@ -102,3 +102,36 @@ TEST(ClusterGeodesics, APairSeenFromBothPatchesKeepsTheShorterRun) {
 
 }  // namespace
 }  // namespace coverpath
+
+namespace coverpath {
+namespace {
+
+// The kernel is a choice: CGAL's, given through the options, measures the
+// same pairs and the same distances within r_c as the own one.
+TEST(ClusterGeodesics, CgalsKernelGivesTheSameAnswers) {
+  const TriMesh sphere = test::make_icosphere(4, 0.05);
+  const Segmentation seg = segment_ccvt(sphere, {.num_clusters = 30});
+  ClusterGeodesicsOptions with_cgal;
+  with_cgal.exact_radius_m = 0.02;
+  ClusterGeodesicsOptions own = with_cgal;
+  with_cgal.kernel = cgal_geodesic_kernel();
+  const ClusterGeodesics a = cluster_geodesics(sphere, seg, own), b = cluster_geodesics(sphere, seg, with_cgal);
+  ASSERT_EQ(a.pairs.size(), b.pairs.size());
+  for (std::size_t k = 0; k < a.pairs.size(); ++k) {
+    EXPECT_EQ(a.pairs[k].a, b.pairs[k].a);
+    EXPECT_NEAR(a.pairs[k].length_m, b.pairs[k].length_m, 1e-9 * b.pairs[k].length_m);
+  }
+  int compared = 0;
+  for (std::size_t i = 0; i < a.patch_faces.size(); ++i) {
+    ASSERT_EQ(a.patch_faces[i], b.patch_faces[i]);
+    for (std::size_t k = 0; k < a.patch_faces[i].size(); ++k) {
+      if (b.patch_distances[i][k] < 0.0 || b.patch_distances[i][k] > 0.02) continue;
+      EXPECT_NEAR(a.patch_distances[i][k], b.patch_distances[i][k], 1e-12 + 1e-9 * b.patch_distances[i][k]) << i << " " << k;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 1000);
+}
+
+}  // namespace
+}  // namespace coverpath

@@ -227,6 +227,8 @@ TEST(CoverageTour, AGraphCutInsideAPartIsCrossedThroughTheAir) {
   EXPECT_GT(t.in_air_m, 0.0);
   EXPECT_NEAR(t.length_m, t.on_surface_m + t.in_air_m, 1e-12);
   EXPECT_LT(t.length_m, 2.0 * 24 * M_PI * 0.05);  // no prohibitive cost in it
+  EXPECT_EQ(t.parts[0].lower_bound_m, 0.0);       // nor a bound over one
+  EXPECT_EQ(t.gap_pct, 0.0);
   EXPECT_FALSE(t.warnings.empty());
 }
 

@@ -8,6 +8,7 @@
 
 #include "coverpath/core/surface_point.h"
 #include "coverpath/core/tri_mesh.h"
+#include "coverpath/geodesic/geodesic_kernel.h"
 #include "coverpath/geodesic/geodesic_path.h"
 
 #include <memory>
@@ -57,5 +58,9 @@ class CgalGeodesic {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+//! CGAL's kernel for cluster_geodesics (ClusterGeodesicsOptions::kernel):
+//! it sweeps the whole patch whatever the stop radius and targets.
+GeodesicKernelFactory cgal_geodesic_kernel();
 
 }  // namespace coverpath

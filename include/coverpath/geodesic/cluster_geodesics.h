@@ -6,6 +6,7 @@
 
 #include "coverpath/core/nozzle.h"
 #include "coverpath/geodesic/exact_geodesic.h"
+#include "coverpath/geodesic/geodesic_kernel.h"
 #include "coverpath/segment/ccvt.h"
 
 #include <functional>
@@ -32,6 +33,9 @@ struct ClusterGeodesicsOptions {
   //! adjacent generator (or lie within exact_radius_m): a Euclidean ball around
   //! z_i whose radius is an upper bound of those geodesics. Exact, and faster.
   bool crop_patches = true;
+  //! The kernel each patch is measured with; empty: coverpath's own
+  //! (WavefrontGeodesic). cgal_geodesic_kernel() gives CGAL's, to compare.
+  GeodesicKernelFactory kernel = {};
   //! Called, from any thread, with the fraction of clusters done.
   std::function<void(double)> on_progress = {};
 };
@@ -45,7 +49,7 @@ struct ClusterGeodesics {
   std::vector<std::vector<std::int32_t>> patch_faces;
   std::vector<std::vector<float>> patch_distances;
   std::int64_t unreachable_pairs = 0;  //!< adjacent pairs with no path in either patch
-  std::int64_t duplicate_faces = 0;    //!< patch faces repeating another's three corners (swept once)
+  std::int64_t duplicate_faces = 0;    //!< patch faces the kernel left out: repeats of another's three corners (CGAL's: those it could not hold)
   std::int64_t patch_faces_total = 0;  //!< sum of patch sizes (before cropping)
   std::int64_t cropped_faces_total = 0;  //!< sum of the faces the exact runs actually used
   double seconds = 0.0;

@@ -36,6 +36,8 @@ struct PartTour {
   double on_surface_m = 0.0;        //!< the geodesic legs
   double in_air_m = 0.0;            //!< legs between generators no surface path joins, straight through the air
   std::int32_t hops = 0;            //!< those legs
+  //! Held–Karp bound of the surface legs; 0 (and gap_pct 0) when the part
+  //! has generators its graph cannot join, whose prohibitive costs bound nothing.
   double lower_bound_m = 0.0;
   double gap_pct = 0.0;
   std::int64_t kicks = 0;
@@ -54,8 +56,8 @@ struct CoverageTour {
   //! first when closed), and any leg inside a part that no surface path joins.
   double in_air_m = 0.0;
   std::int32_t hops = 0;            //!< the legs through the air
-  double lower_bound_m = 0.0;       //!< sum over parts
-  double gap_pct = 0.0;             //!< 100·(on_surface / bound − 1)
+  double lower_bound_m = 0.0;       //!< sum over the parts that have one
+  double gap_pct = 0.0;             //!< 100·(their on_surface / bound − 1)
   //! The tour on the surface: points (m) with a face each lies on. Parts follow
   //! each other; `polyline_part_starts` gives the index where each part begins
   //! (no surface path joins two parts).
