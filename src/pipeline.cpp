@@ -468,6 +468,7 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                       {"adjacent_pairs", g.pairs.size()},
                       {"unreachable_pairs", g.unreachable_pairs + result.tour->unreachable_pairs},
                       {"duplicate_patch_faces", g.duplicate_faces},
+                      {"largest_sweep_mb", static_cast<double>(g.largest_sweep_bytes) / 1e6},
                       {"mean_patch_faces", g.patch_faces.empty() ? 0.0 : double(g.patch_faces_total) / g.patch_faces.size()},
                       {"seconds", {{"geodesics", g.seconds}, {"dijkstra", result.tour->seconds_dijkstra}, {"tsp", result.tour->seconds_tsp}}},
                       {"warnings", result.tour->warnings}};

@@ -106,7 +106,7 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
   out.patch_distances.resize(m);
   // Per cluster i, the runs to its neighbours (in neighbour order).
   std::vector<std::vector<std::optional<GeodesicPath>>> runs(m);
-  std::vector<std::int64_t> duplicates(m, 0), cropped(m, 0), patch_size(m, 0);
+  std::vector<std::int64_t> duplicates(m, 0), sweep_bytes(m, 0), cropped(m, 0), patch_size(m, 0);
   tbb::enumerable_thread_specific<std::vector<std::int32_t>> scratch(
       [&] { return std::vector<std::int32_t>(static_cast<std::size_t>(mesh.num_faces()), -1); });
   std::atomic<std::int32_t> done{0};
@@ -142,12 +142,14 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
       } else {
         WavefrontGeodesic geo(mesh, used);
         measure(geo, geo.num_duplicate_faces());
+        sweep_bytes[i] = static_cast<std::int64_t>(geo.stats().bytes);
       }
     }
   });
 
   for (std::int32_t i = 0; i < m; ++i) {
     out.duplicate_faces += duplicates[i];
+    out.largest_sweep_bytes = std::max(out.largest_sweep_bytes, sweep_bytes[i]);
     out.cropped_faces_total += cropped[i];
     out.patch_faces_total += patch_size[i];
     const auto& nbrs = seg.clusters[i].neighbors;

@@ -121,6 +121,10 @@ TEST(CoverageTour, SphereClosedAndOpen) {
   const ClusterGeodesics g = cluster_geodesics(sphere, seg);
   EXPECT_EQ(g.unreachable_pairs, 0);
   EXPECT_EQ(g.duplicate_faces, 0);
+  // The largest sweep's memory is reported: some windows, and less than the
+  // whole mesh's faces could ever hold a hundred each.
+  EXPECT_GT(g.largest_sweep_bytes, 0);
+  EXPECT_LT(g.largest_sweep_bytes, 100 * 200 * sphere.num_faces());
   // Every adjacent pair once, and each polyline joins its generators.
   std::size_t adjacent = 0;
   for (const auto& c : seg.clusters) adjacent += c.neighbors.size();

@@ -51,6 +51,9 @@ struct ClusterGeodesics {
   std::int64_t unreachable_pairs = 0;  //!< adjacent pairs with no path in either patch
   std::int64_t duplicate_faces = 0;    //!< patch faces the kernel left out: repeats of another's three corners (CGAL's: those it could not hold)
   std::int64_t patch_faces_total = 0;  //!< sum of patch sizes (before cropping)
+  //! The memory of the largest single sweep (its windows and queue); at most
+  //! one sweep per thread runs at a time. 0 with another kernel than the own.
+  std::int64_t largest_sweep_bytes = 0;
   std::int64_t cropped_faces_total = 0;  //!< sum of the faces the exact runs actually used
   double seconds = 0.0;
 };
