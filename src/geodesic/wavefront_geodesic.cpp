@@ -181,6 +181,13 @@ std::int32_t WavefrontGeodesic::local_vertex(std::int32_t mesh_vertex) const {
 
 bool WavefrontGeodesic::contains(std::int32_t face) const { return local_face(face) >= 0; }
 
+std::int32_t WavefrontGeodesic::swept_face(std::int32_t mesh_face) const {
+  const std::int32_t f = local_face(mesh_face);
+  return f >= 0 && faces_[static_cast<std::size_t>(f)].twin >= 0 ? faces_[static_cast<std::size_t>(f)].twin : f;
+}
+
+bool WavefrontGeodesic::answered(double d) const { return d <= settled_ && std::isfinite(d); }
+
 void WavefrontGeodesic::third_vertex(std::int32_t e, std::int32_t f, double& x, double& y, std::int32_t& local) const {
   const Face& face = faces_[static_cast<std::size_t>(f)];
   const int k = face.e[0] == e ? 0 : face.e[1] == e ? 1 : 2;
@@ -567,10 +574,10 @@ void WavefrontGeodesic::set_source(const SurfacePoint& source, double stop_radiu
   // Whether every target is nearer than `key` (then final: what is swept
   // later is farther); the farthest of them bounds what is worth sweeping.
   std::vector<std::int32_t> target_faces(targets.size());
+  std::vector<Eigen::Vector3d> target_points(targets.size());
   for (std::size_t t = 0; t < targets.size(); ++t) {
-    target_faces[t] = local_face(targets[t].face);
-    if (target_faces[t] >= 0 && faces_[static_cast<std::size_t>(target_faces[t])].twin >= 0)
-      target_faces[t] = faces_[static_cast<std::size_t>(target_faces[t])].twin;
+    target_faces[t] = swept_face(targets[t].face);
+    target_points[t] = position(*mesh_, targets[t]);
   }
   std::vector<std::size_t> open(targets.size());  // the targets not settled yet
   std::iota(open.begin(), open.end(), std::size_t{0});
@@ -579,7 +586,7 @@ void WavefrontGeodesic::set_source(const SurfacePoint& source, double stop_radiu
   auto targets_settled = [&](double key) {
     double farthest = settled_farthest;
     std::erase_if(open, [&](std::size_t t) {
-      const double d = distance_in_face(target_faces[t], position(*mesh_, targets[t]));
+      const double d = distance_in_face(target_faces[t], target_points[t]);
       farthest = std::max(farthest, d);
       if (d > key) return false;
       settled_farthest = std::max(settled_farthest, d);
@@ -669,13 +676,11 @@ double WavefrontGeodesic::distance_in_face(std::int32_t f, const Eigen::Vector3d
 
 std::optional<GeodesicPath> WavefrontGeodesic::path(const SurfacePoint& target) const {
   if (!has_source_) throw Error(ErrorKind::kInternal, "WavefrontGeodesic::path before set_source");
-  std::int32_t f = local_face(target.face);
+  const std::int32_t f = swept_face(target.face);
   if (f < 0) return std::nullopt;
-  if (faces_[static_cast<std::size_t>(f)].twin >= 0) f = faces_[static_cast<std::size_t>(f)].twin;
   const Eigen::Vector3d q = position(*mesh_, target);
   Via via;
-  const double d = distance_in_face(f, q, &via);
-  if (!(d <= settled_) || !std::isfinite(d)) return std::nullopt;
+  if (!answered(distance_in_face(f, q, &via))) return std::nullopt;
   // Back from the target to the source: through each window's edge where
   // the straight line to its source crosses it, and through re-emitting vertices.
   GeodesicPath out;
@@ -718,11 +723,10 @@ std::optional<GeodesicPath> WavefrontGeodesic::path(const SurfacePoint& target) 
 
 std::optional<double> WavefrontGeodesic::distance(const SurfacePoint& target) const {
   if (!has_source_) throw Error(ErrorKind::kInternal, "WavefrontGeodesic::distance before set_source");
-  std::int32_t f = local_face(target.face);
+  const std::int32_t f = swept_face(target.face);
   if (f < 0) return std::nullopt;
-  if (faces_[static_cast<std::size_t>(f)].twin >= 0) f = faces_[static_cast<std::size_t>(f)].twin;
   const double d = distance_in_face(f, position(*mesh_, target));
-  if (!(d <= settled_) || !std::isfinite(d)) return std::nullopt;
+  if (!answered(d)) return std::nullopt;
   return d;
 }
 
@@ -738,7 +742,7 @@ double WavefrontGeodesic::vertex_distance(std::int32_t mesh_vertex) const {
   const std::int32_t v = local_vertex(mesh_vertex);
   if (v < 0 || !has_source_) return -1.0;
   const double d = vertex_d_[static_cast<std::size_t>(v)];
-  return d <= settled_ && std::isfinite(d) ? d : -1.0;
+  return answered(d) ? d : -1.0;
 }
 
 }  // namespace coverpath

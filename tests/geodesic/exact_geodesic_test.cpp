@@ -10,18 +10,6 @@
 namespace coverpath {
 namespace {
 
-// A point lies on a face when its barycentrics there are all >= 0 (to rounding).
-bool on_face(const TriMesh& mesh, std::int32_t f, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d a = mesh.vertex(mesh.faces()(f, 0)), b = mesh.vertex(mesh.faces()(f, 1)),
-                        c = mesh.vertex(mesh.faces()(f, 2));
-  const Eigen::Vector3d n = (b - a).cross(c - a);
-  const double scale = mesh.diagonal();
-  if (std::abs(n.normalized().dot(p - a)) > 1e-9 * scale) return false;
-  const double area = n.norm();
-  const double u = (c - b).cross(p - b).dot(n) / (area * area), v = (a - c).cross(p - c).dot(n) / (area * area);
-  return u >= -1e-9 && v >= -1e-9 && 1 - u - v >= -1e-9;
-}
-
 TEST(CgalGeodesic, FlatGridDistanceIsEuclidean) {
   const TriMesh grid = test::make_grid(10, 1.0);
   CgalGeodesic geo(grid);
@@ -38,7 +26,7 @@ TEST(CgalGeodesic, FlatGridDistanceIsEuclidean) {
     EXPECT_NEAR((path->points.front() - position(grid, s)).norm(), 0.0, 1e-9);
     EXPECT_NEAR((path->points.back() - position(grid, t)).norm(), 0.0, 1e-9);
     ASSERT_EQ(path->points.size(), path->faces.size());
-    for (std::size_t i = 0; i < path->points.size(); ++i) EXPECT_TRUE(on_face(grid, path->faces[i], path->points[i]));
+    for (std::size_t i = 0; i < path->points.size(); ++i) EXPECT_TRUE(test::on_face(grid, path->faces[i], path->points[i]));
   }
 }
 
@@ -47,7 +35,7 @@ TEST(CgalGeodesic, CubeGeodesicUnfolds) {
   // Centre of the top face (z = 2) to the centre of the face x = 2: 1 + 1 = 2.
   auto centre_point = [&](const Eigen::Vector3d& p) {
     for (std::int32_t f = 0; f < cube.num_faces(); ++f) {
-      if (on_face(cube, f, p)) {
+      if (test::on_face(cube, f, p)) {
         const Eigen::Vector3d a = cube.vertex(cube.faces()(f, 0)), b = cube.vertex(cube.faces()(f, 1)),
                               c = cube.vertex(cube.faces()(f, 2));
         Eigen::Matrix3d m;

@@ -234,17 +234,6 @@ TEST(WavefrontGeodesic, NonManifoldEdgePassesIntoEveryFace) {
   EXPECT_NEAR(*geo.distance({2, Eigen::Vector3d::Constant(1.0 / 3.0)}), std::hypot(0.0, 1.0 / 3.0 + 1.0 / 3.0), 1e-12);
 }
 
-// A point lies on a face when its barycentrics there are all >= 0 (to rounding).
-bool on_face(const TriMesh& mesh, std::int32_t f, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d a = mesh.vertex(mesh.faces()(f, 0)), b = mesh.vertex(mesh.faces()(f, 1)),
-                        c = mesh.vertex(mesh.faces()(f, 2));
-  const Eigen::Vector3d n = (b - a).cross(c - a);
-  if (std::abs(n.normalized().dot(p - a)) > 1e-9 * mesh.diagonal()) return false;
-  const double area = n.norm();
-  const double u = (c - b).cross(p - b).dot(n) / (area * area), v = (a - c).cross(p - c).dot(n) / (area * area);
-  return u >= -1e-9 && v >= -1e-9 && 1 - u - v >= -1e-9;
-}
-
 // A path on the surface, as long as the distance, from the source to the
 // target, each segment inside one face, and straight where it crosses an
 // edge (moving the crossing along the edge cannot shorten it).
@@ -256,11 +245,11 @@ void expect_sound_path(const TriMesh& mesh, const WavefrontGeodesic& geo, const 
   EXPECT_NEAR((path->points.front() - position(mesh, s)).norm(), 0.0, 1e-12);
   EXPECT_NEAR((path->points.back() - position(mesh, t)).norm(), 0.0, 1e-12);
   ASSERT_EQ(path->points.size(), path->faces.size());
-  for (std::size_t k = 0; k < path->points.size(); ++k) EXPECT_TRUE(on_face(mesh, path->faces[k], path->points[k])) << k;
+  for (std::size_t k = 0; k < path->points.size(); ++k) EXPECT_TRUE(test::on_face(mesh, path->faces[k], path->points[k])) << k;
   for (std::size_t k = 1; k < path->points.size(); ++k) {
     bool inside_one = false;
     for (std::int32_t f = 0; f < mesh.num_faces() && !inside_one; ++f) {
-      inside_one = on_face(mesh, f, path->points[k - 1]) && on_face(mesh, f, path->points[k]);
+      inside_one = test::on_face(mesh, f, path->points[k - 1]) && test::on_face(mesh, f, path->points[k]);
     }
     EXPECT_TRUE(inside_one) << "segment " << k << " leaves the surface";
   }

@@ -109,6 +109,16 @@ SurfacePoint random_point(const TriMesh& mesh, std::mt19937_64& rng) {
   return p;
 }
 
+bool on_face(const TriMesh& mesh, std::int32_t f, const Eigen::Vector3d& p, double slack) {
+  const Eigen::Vector3d a = mesh.vertex(mesh.faces()(f, 0)), b = mesh.vertex(mesh.faces()(f, 1)),
+                        c = mesh.vertex(mesh.faces()(f, 2));
+  const Eigen::Vector3d n = (b - a).cross(c - a);
+  if (std::abs(n.normalized().dot(p - a)) > 1e-9 * mesh.diagonal()) return false;
+  const double area2 = n.squaredNorm();
+  const double u = (c - b).cross(p - b).dot(n) / area2, v = (a - c).cross(p - c).dot(n) / area2;
+  return u >= -slack && v >= -slack && 1 - u - v >= -slack;
+}
+
 DefectMesh inject_defects(const TriMesh& clean, const Defects& defects) {
   std::mt19937_64 rng(defects.seed);
   std::vector<Eigen::Vector3d> vertices;

@@ -41,6 +41,9 @@ struct DefectMesh {
   std::vector<std::int32_t> origin;  // per face, the clean face it repeats or stands on
 };
 DefectMesh inject_defects(const TriMesh& clean, const Defects& defects);
+// Whether p lies on face f: within 1e-9 of the mesh's diagonal off its
+// plane, and every barycentric there at least -slack.
+bool on_face(const TriMesh& mesh, std::int32_t f, const Eigen::Vector3d& p, double slack = 1e-9);
 // A point on a face drawn uniformly, with uniform barycentrics there.
 SurfacePoint random_point(const TriMesh& mesh, std::mt19937_64& rng);
 

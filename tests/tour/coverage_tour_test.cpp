@@ -15,17 +15,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool on_face(const TriMesh& mesh, std::int32_t f, const Eigen::Vector3d& p) {
-  const Eigen::Vector3d a = mesh.vertex(mesh.faces()(f, 0)), b = mesh.vertex(mesh.faces()(f, 1)),
-                        c = mesh.vertex(mesh.faces()(f, 2));
-  const Eigen::Vector3d n = (b - a).cross(c - a);
-  const double tol = 1e-9 * mesh.diagonal();
-  if (std::abs(n.normalized().dot(p - a)) > tol) return false;
-  const double area2 = n.squaredNorm();
-  const double u = (c - b).cross(p - b).dot(n) / area2, v = (a - c).cross(p - c).dot(n) / area2;
-  return u >= -1e-7 && v >= -1e-7 && 1 - u - v >= -1e-7;
-}
-
 void expect_valid_tour(const TriMesh& mesh, const Segmentation& seg, const ClusterGeodesics& g, const CoverageTour& t) {
   const auto m = static_cast<std::int32_t>(seg.clusters.size());
   // Every generator exactly once.
@@ -75,7 +64,7 @@ void expect_valid_tour(const TriMesh& mesh, const Segmentation& seg, const Clust
   ASSERT_EQ(t.polyline.size(), t.polyline_faces.size());
   for (std::size_t i = 0; i < t.polyline.size(); ++i) {
     ASSERT_GE(t.polyline_faces[i], 0);
-    EXPECT_TRUE(on_face(mesh, t.polyline_faces[i], t.polyline[i])) << "point " << i;
+    EXPECT_TRUE(test::on_face(mesh, t.polyline_faces[i], t.polyline[i], 1e-7)) << "point " << i;
   }
   EXPECT_NEAR(t.polyline_length_m, t.on_surface_m, 1e-9 * (1 + t.length_m));
   for (std::size_t p = 0; p < t.parts.size(); ++p) {

@@ -97,6 +97,11 @@ class WavefrontGeodesic {
 
   std::int32_t local_face(std::int32_t mesh_face) const;
   std::int32_t local_vertex(std::int32_t mesh_vertex) const;
+  // The local face a mesh face is answered in (its twin when it repeats one;
+  // itself when degenerate); -1 outside the patch.
+  std::int32_t swept_face(std::int32_t mesh_face) const;
+  // Whether a distance is one the sweep settled (reached, and within what it swept).
+  bool answered(double d) const;
   // The third vertex of face f, seen from edge e: (x, y) with y > 0.
   void third_vertex(std::int32_t e, std::int32_t f, double& x, double& y, std::int32_t& local) const;
   // A point's (x along edge e from its v[0], distance from the edge's line).
