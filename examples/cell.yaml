@@ -37,4 +37,5 @@ check_step_rad: 0.0174532925199433   # collision checks along motions: at most 1
 planner_range_rad: 1.5       # longest step of an OMPL search in joint space (short steps get out of tight corners)
 planner_checks: 20000        # collision checks one OMPL search spends before it gives up
 planner_time_s: 30.0         # wall-time safety net per OMPL search (its check budget decides, reproducibly)
+insertion_searches: 96       # OMPL searches a plan may spend placing viewpoints no quick transition fits in
 seed: 1

@@ -356,6 +356,7 @@ CellFile read_cell_file(const std::filesystem::path& path) {
   robot.check_step_rad = r.number("check_step_rad", robot.check_step_rad, 1e-4, 0.2);
   robot.planner_time_s = r.number("planner_time_s", robot.planner_time_s, 0.01, 600.0);
   robot.planner_checks = r.integer("planner_checks", robot.planner_checks, 100, 100000000);
+  robot.insertion_searches = r.integer("insertion_searches", robot.insertion_searches, 0, 1000000);
   robot.planner_range_rad = r.number("planner_range_rad", robot.planner_range_rad, 0.0, 10.0);
   robot.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<int>(robot.seed), 0, 1 << 30));
   r.done();

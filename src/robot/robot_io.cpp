@@ -18,7 +18,8 @@ Json transitions_json(const TransitionCounts& t) {
   return {{"straight", t.straight}, {"detour", t.planned},           {"failed", t.failed},
           {"ompl_runs", t.searched}, {"ompl_time_limited", t.time_limited}, {"ompl_seconds", t.search_seconds},
           {"other_configuration", t.other_configuration}, {"reinserted", t.reinserted},
-          {"from_other_setup", t.from_other_setup}};
+          {"from_other_setup", t.from_other_setup},
+          {"inserted_by_search", t.inserted_by_search}};
 }
 
 // One setup's trajectory_msgs/JointTrajectory, with its dwells.

@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <optional>
 
@@ -212,6 +213,7 @@ TransitionCounts& TransitionCounts::operator+=(const TransitionCounts& o) {
   other_configuration += o.other_configuration;
   reinserted += o.reinserted;
   from_other_setup += o.from_other_setup;
+  inserted_by_search += o.inserted_by_search;
   search_seconds += o.search_seconds;
   return *this;
 }
@@ -348,6 +350,7 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     std::unique_ptr<CollisionChecker> checker;
     std::vector<std::vector<detail::Node>> nodes;  // per viewpoint, its valid configurations here
     detail::Legs legs;
+    std::map<std::int32_t, detail::Reach> foreign;  // viewpoints of other setups this one reaches too, as `reach` found them
     double seconds_configurations = 0.0, seconds_sequence = 0.0, seconds_transitions = 0.0, dp_cost_s = 0.0;
   };
   std::vector<SetupWork> work(setups.size());
@@ -450,6 +453,7 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
         if (found[k].ray < 0) continue;
         w.nodes[static_cast<std::size_t>(offered[k])] = found[k].nodes;
         which.push_back(offered[k]);
+        w.foreign.emplace(offered[k], found[k]);
       }
       const std::vector<std::int32_t> left = detail::insert_viewpoints(*w.checker, w.placed.cell, w.nodes, which, w.legs);
       for (std::size_t k = 0; k < offered.size(); ++k) {
@@ -463,6 +467,37 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
         take_ray(i, t, found[k]);
       }
       w.seconds_transitions += since(t_other);
+    }
+  }
+
+  // What no quick transition fits in anywhere: OMPL searches into and out of
+  // the cheapest few places, in its own setup and then in each other that
+  // reaches it, while the plan's budget of searches lasts. Viewpoints in
+  // their setup's drop order, each try seeded by the viewpoint: the same
+  // plan for any threads.
+  int search_budget = options.insertion_searches;
+  for (std::size_t s = 0; s < work.size() && search_budget >= 2; ++s) {
+    const std::vector<std::int32_t> dropped = work[s].legs.dropped;
+    for (const std::int32_t c : dropped) {
+      const auto i = static_cast<std::size_t>(c);
+      const std::uint64_t seed = options.seed + 7919 * (i + 1);
+      for (std::size_t k = 0; k < work.size() && search_budget >= 2; ++k) {
+        const std::size_t t = (s + k) % work.size();  // its own setup first
+        SetupWork& w = work[t];
+        if (t != s && !w.foreign.count(c)) continue;
+        const auto t_search = Clock::now();
+        const detail::InsertionSearch search{options, seed + 101 * t, search_budget};
+        const bool placed = detail::insert_viewpoints(*w.checker, w.placed.cell, w.nodes, {c}, w.legs, &search).empty();
+        w.seconds_transitions += since(t_search);
+        if (!placed) continue;
+        detail::Legs& from = work[s].legs;
+        from.dropped.erase(std::find(from.dropped.begin(), from.dropped.end(), c));
+        --from.counts.failed;
+        ++(t == s ? w.legs.counts.reinserted : w.legs.counts.from_other_setup);
+        ++w.legs.counts.inserted_by_search;
+        if (t != s) take_ray(i, t, w.foreign.at(c));
+        break;
+      }
     }
   }
 

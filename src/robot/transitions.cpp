@@ -95,8 +95,9 @@ namespace detail {
 
 std::vector<std::int32_t> insert_viewpoints(const CollisionChecker& checker, const Cell& cell,
                                             const std::vector<std::vector<Node>>& nodes,
-                                            const std::vector<std::int32_t>& which, Legs& out) {
-  constexpr std::size_t kTries = 8, kRanked = 64;
+                                            const std::vector<std::int32_t>& which, Legs& out,
+                                            const InsertionSearch* search) {
+  constexpr std::size_t kTries = 8, kSearchedTries = 3, kRanked = 64;
   const Metric metric(cell);
   // Leg j runs from `from(j)` to `to(j)`; the last leg exists only when the program returns home.
   auto from = [&](std::size_t j) -> const Joints& { return j == 0 ? cell.home : out.configs[j - 1]; };
@@ -136,15 +137,44 @@ std::vector<std::int32_t> insert_viewpoints(const CollisionChecker& checker, con
     std::vector<std::size_t> by_time(ranked);
     std::iota(by_time.begin(), by_time.end(), std::size_t{0});
     std::sort(by_time.begin(), by_time.end(), [&](std::size_t a, std::size_t b) { return cheaper(tries[a], tries[b]); });
-    if (by_time.size() > kTries) by_time.resize(kTries);
+    const std::size_t tries_here = search ? std::min<std::size_t>(kSearchedTries, static_cast<std::size_t>(std::max(0, search->budget / 2)))
+                                          : kTries;
+    if (by_time.size() > tries_here) by_time.resize(tries_here);
+    // Each try's two legs: the quick transitions, or with `search` an OMPL
+    // search where they are blocked (every try at once, seeded by its rank).
+    std::vector<std::pair<Transition, Transition>> joined(by_time.size());
+    auto join = [&](std::size_t r) {
+      const Try& x = tries[by_time[r]];
+      const Joints& q = unwrapped[by_time[r]];
+      auto leg = [&](const Joints& a, const Joints& b, std::uint64_t salt) {
+        Transition tr = quick_transition(checker, cell, a, b);
+        if (!tr.found && search) tr = searched_transition(checker, cell, search->options, a, b, search->seed + 2 * r + salt);
+        return tr;
+      };
+      joined[r].first = leg(from(x.leg), q, 0);
+      if (joined[r].first.found) joined[r].second = leg(q, to(x.leg), 1);
+    };
+    if (search) {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, by_time.size(), 1), [&](const auto& range) {
+        for (std::size_t r = range.begin(); r != range.end(); ++r) join(r);
+      }, tbb::simple_partitioner());
+      for (const auto& [in, onward] : joined) {
+        for (const Transition* tr : {&in, &onward}) {
+          if (!tr->searched) continue;
+          --search->budget;
+          ++out.counts.searched;
+          out.counts.time_limited += tr->time_limited;
+          out.counts.search_seconds += tr->search_seconds;
+        }
+      }
+    }
     bool placed = false;
-    for (const std::size_t t : by_time) {
-      const Try& x = tries[t];
-      const Joints& q = unwrapped[t];
-      Transition in = quick_transition(checker, cell, from(x.leg), q);
-      if (!in.found) continue;
-      Transition onward = quick_transition(checker, cell, q, to(x.leg));
-      if (!onward.found) continue;
+    for (std::size_t r = 0; r < by_time.size(); ++r) {
+      if (!search) join(r);  // sequential: the first that joins ends the tries
+      auto& [in, onward] = joined[r];
+      if (!in.found || !onward.found) continue;
+      const Try& x = tries[by_time[r]];
+      const Joints& q = unwrapped[by_time[r]];
       for (Transition* tr : {&in, &onward}) ++(tr->planned ? out.counts.planned : out.counts.straight);
       // The leg it replaces: only a straight move has no waypoint between its ends.
       --(out.waypoints[x.leg].size() > 2 ? out.counts.planned : out.counts.straight);

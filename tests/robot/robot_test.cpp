@@ -93,6 +93,7 @@ TEST(Cell, ReadsEveryKeyAndNamesBadOnes) {
   expect_error("tool: {lenght: 0.2}\n", "tool.lenght");
   expect_error("rotation_steps: 0\n", "rotation_steps");
   expect_error("planner_checks: 0\n", "planner_checks");
+  expect_error("insertion_searches: -1\n", "insertion_searches");
   expect_error("robot: ur4\n", "robot");
   expect_error("part: {position: [1, 2]}\n", "part.position");
   expect_error("obstacles:\n  - {name: x, box: [1, 1, 1], cylinder: {radius: 1, length: 1}}\n", "obstacles[0]");
@@ -114,6 +115,7 @@ TEST(Cell, TheExampleFileIsTheDefault) {
   EXPECT_DOUBLE_EQ(file.robot.planner_range_rad, o.planner_range_rad);
   EXPECT_DOUBLE_EQ(file.robot.planner_time_s, o.planner_time_s);
   EXPECT_EQ(file.robot.planner_checks, o.planner_checks);
+  EXPECT_EQ(file.robot.insertion_searches, o.insertion_searches);
   EXPECT_EQ(file.robot.rotation_steps, o.rotation_steps);
   EXPECT_EQ(file.robot.seed, o.seed);
   EXPECT_EQ(example.setups.size(), d.setups.size());
@@ -627,6 +629,64 @@ TEST(RobotPlan, AViewpointDroppedOnTheWayIsPlacedElsewhereInTheProgram) {
   EXPECT_EQ(dropped.waypoints.size(), 4u);
   EXPECT_TRUE(detail::insert_viewpoints(checker, cell, nodes, {1}, dropped) == std::vector<std::int32_t>{1})
       << "in the boxed cell, nothing joins it";
+}
+
+// A viewpoint behind a box that every quick transition runs into (straight,
+// backed off along the tool, by way of home) is placed only by the searched
+// insertion, whose legs pass the recheck, and only while its budget lasts.
+TEST(RobotPlan, AViewpointNoQuickTransitionReachesIsPlacedBySearching) {
+  Cell cell = bare_cell();
+  const TriMesh far = test::make_icosphere(1, 0.01);
+  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  Joints target = cell.home, mid = cell.home;
+  target[0] += 2.0;
+  mid[0] += 1.0;
+  box_at_wrist(cell, mid);
+  cell.obstacles.back().size = Eigen::Vector3d(0.12, 0.12, 0.12);
+  const CollisionChecker checker(cell, away, kOpen);
+  ASSERT_FALSE(checker.in_collision(cell.home)) << checker.explain(cell.home);
+  ASSERT_FALSE(checker.in_collision(target)) << checker.explain(target);
+  std::vector<std::vector<detail::Node>> nodes(1);
+  nodes[0] = {{target, 0.0}};
+  detail::Legs empty;  // home → home
+  empty.waypoints = {{cell.home, cell.home}};
+  empty.counts.straight = 1;
+
+  detail::Legs quick = empty;
+  ASSERT_EQ(detail::insert_viewpoints(checker, cell, nodes, {0}, quick), std::vector<std::int32_t>{0})
+      << "a quick transition passes the box: the test needs a bigger one";
+  EXPECT_EQ(quick.counts.searched, 0);
+
+  int none = 1;  // too little for the two legs of a try
+  detail::Legs starved = empty;
+  const detail::InsertionSearch no_budget{kOpen, 1, none};
+  EXPECT_EQ(detail::insert_viewpoints(checker, cell, nodes, {0}, starved, &no_budget), std::vector<std::int32_t>{0});
+  EXPECT_EQ(none, 1);
+  EXPECT_EQ(starved.counts.searched, 0);
+
+  int budget = 10;
+  detail::Legs searched = empty;
+  const detail::InsertionSearch search{kOpen, 1, budget};
+  ASSERT_TRUE(detail::insert_viewpoints(checker, cell, nodes, {0}, searched, &search).empty());
+  EXPECT_GT(searched.counts.searched, 0);
+  EXPECT_EQ(budget, 10 - searched.counts.searched);
+  ASSERT_EQ(searched.order, std::vector<std::int32_t>{0});
+  ASSERT_EQ(searched.waypoints.size(), 2u);  // home → it → home
+  EXPECT_EQ(searched.counts.straight + searched.counts.planned, 2);
+  EXPECT_EQ(searched.counts.planned, 2);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const auto& leg = searched.waypoints[k];
+    EXPECT_NEAR((leg.front() - (k == 0 ? cell.home : target)).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((leg.back() - (k == 0 ? target : cell.home)).norm(), 0.0, 1e-12);
+    ASSERT_GE(leg.size(), 3u);
+    std::vector<TimedMove> moves;
+    double at = 0.0;
+    for (std::size_t j = 1; j < leg.size(); ++j) {
+      moves.push_back(time_move(leg[j - 1], leg[j], cell.robot.max_velocity, cell.robot.max_acceleration, at));
+      at += moves.back().duration_s;
+    }
+    expect_dense_free(moves, cell, checker);
+  }
 }
 
 TEST(RobotPlan, AnObstacleInTheWayForcesADetourThatPassesTheRecheck) {

@@ -28,6 +28,11 @@ struct RobotOptions {
   //! printed parts' searches that succeed take at most 14,000; a cell
   //! tighter than these may need more, at the cost of every failing leg.
   int planner_checks = 20000;
+  //! OMPL searches the whole plan may spend placing the viewpoints that no
+  //! quick transition fits in anywhere (into and out of the cheapest few
+  //! places in each setup that reaches them). A count, not a time, so the
+  //! plan is the same on every machine; 0 leaves them out unsearched.
+  int insertion_searches = 96;
   std::uint64_t seed = 1;
   //! The part is watertight, so a body wholly inside it collides too (the
   //! inside test needs a closed surface). run_plan sets it from the mesh report.

@@ -51,6 +51,9 @@ struct TransitionCounts {
   //! Viewpoints dropped on the way in another setup and placed in this one's
   //! program the same way (this setup reaches them too).
   std::int32_t from_other_setup = 0;
+  //! Of `reinserted` and `from_other_setup`, those no quick transition could
+  //! place, which OMPL searches into or out of their place joined.
+  std::int32_t inserted_by_search = 0;
   double search_seconds = 0.0;    //!< in OMPL
   TransitionCounts& operator+=(const TransitionCounts& o);
 };

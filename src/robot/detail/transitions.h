@@ -31,14 +31,27 @@ Legs connect_legs(const CollisionChecker& checker, const Cell& cell, const Robot
                   const Sequence& sequence, const std::vector<std::vector<Node>>& nodes,
                   const std::function<void(double)>& progress);
 
+// The OMPL searches an insertion may spend (`insert_viewpoints` with it
+// searches where the quick transitions are blocked): `budget` counts down by
+// every search run, and each try's seeds derive from `seed`.
+struct InsertionSearch {
+  const RobotOptions& options;
+  std::uint64_t seed;
+  int& budget;
+};
+
 // Places each of `which` (by cluster id, with its valid configurations in
 // `nodes`) into the program `legs` between two kept neighbours or home: the 8
 // cheapest detours by the joints' time metric (64 ranked the short way round,
 // then unwrapped), joined by the quick transitions both ways. Sequential, in
 // the order given (the same program for any thread count). Adjusts the
 // straight and planned counts; returns the viewpoints it could not place.
+// With `search`: the 3 cheapest detours only, each leg the quick transition
+// or else an OMPL search (the tries in parallel, the cheapest that joins
+// both ways taken), while the budget lasts.
 std::vector<std::int32_t> insert_viewpoints(const CollisionChecker& checker, const Cell& cell,
                                             const std::vector<std::vector<Node>>& nodes,
-                                            const std::vector<std::int32_t>& which, Legs& legs);
+                                            const std::vector<std::int32_t>& which, Legs& legs,
+                                            const InsertionSearch* search = nullptr);
 
 }  // namespace coverpath::detail
