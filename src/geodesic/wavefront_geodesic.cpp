@@ -300,6 +300,13 @@ void subtract(std::vector<std::pair<double, double>>& pieces, double u, double v
 
 }  // namespace
 
+std::size_t WavefrontGeodesic::side(std::int32_t e, std::int32_t f) const {
+  const Edge& edge = edges_[static_cast<std::size_t>(e)];
+  std::int32_t j = 0;
+  while (j + 1 < edge.num_faces && edge_face_[static_cast<std::size_t>(edge.first_face + j)] != f) ++j;
+  return static_cast<std::size_t>(edge.first_face + j);
+}
+
 void WavefrontGeodesic::add_window(Window w) {
   const Edge& edge = edges_[static_cast<std::size_t>(w.edge)];
   const double length = edge.length;
@@ -333,10 +340,15 @@ void WavefrontGeodesic::add_window(Window w) {
   std::vector<Trim>& trimmed = scratch_trims_;
   trimmed.clear();
   const double tiny = 1e-12 * length;
-  for (std::int32_t i = edge_head_[static_cast<std::size_t>(w.edge)]; i >= 0 && !mine.empty();
-       i = windows_[static_cast<std::size_t>(i)].next) {
-    const Window& o = windows_[static_cast<std::size_t>(i)];
-    if (o.face != w.face || !(o.b1 > o.b0)) continue;
+  const std::size_t here = side(w.edge, w.face);
+  std::int32_t* link = &side_head_[here];
+  for (std::int32_t i = *link; i >= 0 && !mine.empty(); i = *link) {
+    Window& o = windows_[static_cast<std::size_t>(i)];
+    if (!(o.b1 > o.b0)) {  // cut to nothing by a window before this one
+      *link = o.next;
+      continue;
+    }
+    link = &o.next;
     const double l = std::max(o.b0, w.b0), r = std::min(o.b1, w.b1);
     if (!(r - l > tiny)) continue;
     double cut[2];
@@ -370,8 +382,8 @@ void WavefrontGeodesic::add_window(Window w) {
     trimmed.push_back(trim);
   }
   auto keep = [&](Window x, bool queue) {
-    x.next = edge_head_[static_cast<std::size_t>(x.edge)];
-    edge_head_[static_cast<std::size_t>(x.edge)] = static_cast<std::int32_t>(windows_.size());
+    x.next = side_head_[here];
+    side_head_[here] = static_cast<std::int32_t>(windows_.size());
     if (queue) {
       heap_.push_back({x.min_d, static_cast<std::int32_t>(windows_.size())});
       std::push_heap(heap_.begin(), heap_.end(), std::greater<>());
@@ -505,7 +517,7 @@ void WavefrontGeodesic::set_source(const SurfacePoint& source, double stop_radiu
   vertex_via_.assign(mesh_vertices_.size(), -1);
   windows_.clear();
   heap_.clear();
-  edge_head_.assign(edges_.size(), -1);
+  side_head_.assign(edge_face_.size(), -1);
   source_faces_.clear();
   source_vertex_ = -1;
   stats_ = {};
@@ -616,7 +628,7 @@ void WavefrontGeodesic::set_source(const SurfacePoint& source, double stop_radiu
   }
   settled_ = std::min(settled_, prune_);
   stats_.bytes = windows_.capacity() * sizeof(Window) + heap_.capacity() * sizeof(Event) +
-                 vertex_d_.capacity() * sizeof(double) + edge_head_.capacity() * sizeof(std::int32_t);
+                 vertex_d_.capacity() * sizeof(double) + side_head_.capacity() * sizeof(std::int32_t);
 }
 
 double WavefrontGeodesic::distance_on_edge(std::int32_t e, double x, Via* via) const {
@@ -629,9 +641,12 @@ double WavefrontGeodesic::distance_on_edge(std::int32_t e, double x, Via* via) c
   };
   offer(vertex_d_[static_cast<std::size_t>(edge.v[0])] + x, -2 - edge.v[0]);
   offer(vertex_d_[static_cast<std::size_t>(edge.v[1])] + (edge.length - x), -2 - edge.v[1]);
-  for (std::int32_t i = edge_head_[static_cast<std::size_t>(e)]; i >= 0; i = windows_[static_cast<std::size_t>(i)].next) {
-    const Window& w = windows_[static_cast<std::size_t>(i)];
-    if (x >= w.b0 && x <= w.b1) offer(w.sigma + distance2d(x - w.sx, w.sy), i);
+  for (std::int32_t j = 0; j < edge.num_faces; ++j) {
+    for (std::int32_t i = side_head_[static_cast<std::size_t>(edge.first_face + j)]; i >= 0;
+         i = windows_[static_cast<std::size_t>(i)].next) {
+      const Window& w = windows_[static_cast<std::size_t>(i)];
+      if (x >= w.b0 && x <= w.b1) offer(w.sigma + distance2d(x - w.sx, w.sy), i);
+    }
   }
   return best;
 }
@@ -663,9 +678,8 @@ double WavefrontGeodesic::distance_in_face(std::int32_t f, const Eigen::Vector3d
     const Eigen::Vector2d at = in_edge_frame(face.e[k], q);
     const double x = at.x(), y = at.y();
     const double slack = 1e-12 * edges_[static_cast<std::size_t>(face.e[k])].length;
-    for (std::int32_t i = edge_head_[static_cast<std::size_t>(face.e[k])]; i >= 0; i = windows_[static_cast<std::size_t>(i)].next) {
+    for (std::int32_t i = side_head_[side(face.e[k], f)]; i >= 0; i = windows_[static_cast<std::size_t>(i)].next) {
       const Window& w = windows_[static_cast<std::size_t>(i)];
-      if (w.face != f) continue;
       // Seen through the window: the line from the source to q crosses its interval.
       const double crossing = w.sx + (x - w.sx) * (-w.sy) / (y - w.sy);
       if (crossing >= w.b0 - slack && crossing <= w.b1 + slack) offer(w.sigma + distance2d(x - w.sx, y - w.sy), i, q);

@@ -487,6 +487,8 @@ TspResult solve_tsp(const CostMatrix& input, const TspOptions& options) {
   // once (the dummy's edge to the path's other end), so subtract it.
   if (!options.closed && options.start >= 0) result.lower_bound -= big;
   result.gap_pct = result.lower_bound > 0.0 ? 100.0 * (result.length / result.lower_bound - 1.0) : 0.0;
+  // An optimal tour and its bound sum the same lengths in another order.
+  if (result.gap_pct < 0.0 && result.gap_pct > -1e-9) result.gap_pct = 0.0;
   result.seconds = std::chrono::duration<double>(Clock::now() - start_time).count();
   return result;
 }

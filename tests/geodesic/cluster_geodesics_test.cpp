@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <set>
+#include <tuple>
 
 namespace coverpath {
 namespace {
@@ -62,7 +63,10 @@ struct Blocks {
   }
 };
 
-TEST(ClusterGeodesics, APairSeenFromBothPatchesKeepsTheShorterRun) {
+// A's patch lacks K and B's lacks C, so on either alone the run from one
+// end must go round a block; measured on both together (the clusters of A,
+// B and all their neighbours), the pair gets the straight line across.
+TEST(ClusterGeodesics, APairIsMeasuredOnBothEndsPatchesTogether) {
   const Blocks b;
   ASSERT_EQ(b.seg.clusters[Blocks::kA].neighbors, (std::vector<std::int32_t>{Blocks::kB, Blocks::kC, Blocks::kE}));
   ASSERT_EQ(b.seg.clusters[Blocks::kB].neighbors, (std::vector<std::int32_t>{Blocks::kA, Blocks::kE, Blocks::kK}));
@@ -72,31 +76,39 @@ TEST(ClusterGeodesics, APairSeenFromBothPatchesKeepsTheShorterRun) {
   const Eigen::Vector3d k_left(0.11, 0.08, 0), k_right(0.20, 0.08, 0), c_left(0.10, 0.08, 0);
   const double from_a = (za - k_left).norm() + 0.09 + (k_right - zb).norm();
   const double from_b = (zb - k_left).norm() + 0.01 + (c_left - za).norm();
-  ASSERT_GT(from_a, 1.02 * from_b);  // the two directions really differ
+  ASSERT_GT(from_a, 1.02 * from_b);  // the two patches really differ
+  ASSERT_GT(from_b, 1.1 * (za - zb).norm());
+  // Each patch alone, measured directly: the runs round the blocks.
+  for (const auto& [source, target, cut, expected] :
+       {std::tuple{Blocks::kA, Blocks::kB, Blocks::kK, from_a}, std::tuple{Blocks::kB, Blocks::kA, Blocks::kC, from_b}}) {
+    std::vector<std::int32_t> faces;
+    for (std::int32_t f = 0; f < b.mesh.num_faces(); ++f)
+      if (b.seg.face_cluster[f] != cut) faces.push_back(f);
+    CgalGeodesic geo(b.mesh, faces);
+    geo.set_source({b.seg.clusters[source].generator_face, Eigen::Vector3d::Constant(1.0 / 3.0)});
+    const auto direct = geo.distance({b.seg.clusters[target].generator_face, Eigen::Vector3d::Constant(1.0 / 3.0)});
+    ASSERT_TRUE(direct.has_value());
+    EXPECT_NEAR(*direct, expected, 1e-9);
+  }
 
   for (const bool crop : {true, false}) {
     SCOPED_TRACE(crop ? "cropped patches" : "whole patches");
     const ClusterGeodesics g = cluster_geodesics(b.mesh, b.seg, {.crop_patches = crop});
     EXPECT_EQ(g.unreachable_pairs, 0);
-    const AdjacentPair* ab = nullptr;
-    for (const AdjacentPair& p : g.pairs)
-      if (p.a == Blocks::kA && p.b == Blocks::kB) ab = &p;
-    ASSERT_NE(ab, nullptr);
-    EXPECT_NEAR(ab->length_m, from_b, 1e-9);
-    EXPECT_NEAR(ab->path.length, ab->length_m, 1e-12);
-    // Kept from B's patch, it is turned round to run from z_a to z_b.
-    ASSERT_GE(ab->path.points.size(), 2u);
-    EXPECT_NEAR((ab->path.points.front() - za).norm(), 0.0, 1e-9);
-    EXPECT_NEAR((ab->path.points.back() - zb).norm(), 0.0, 1e-9);
-    // The run from A's own patch is the longer one: measured there directly.
-    std::vector<std::int32_t> faces_a;
-    for (std::int32_t f = 0; f < b.mesh.num_faces(); ++f)
-      if (b.seg.face_cluster[f] != Blocks::kK) faces_a.push_back(f);
-    CgalGeodesic geo(b.mesh, faces_a);
-    geo.set_source({b.seg.clusters[Blocks::kA].generator_face, Eigen::Vector3d::Constant(1.0 / 3.0)});
-    const auto direct = geo.distance({b.seg.clusters[Blocks::kB].generator_face, Eigen::Vector3d::Constant(1.0 / 3.0)});
-    ASSERT_TRUE(direct.has_value());
-    EXPECT_NEAR(*direct, from_a, 1e-9);
+    std::set<std::pair<std::int32_t, std::int32_t>> seen;
+    for (const AdjacentPair& p : g.pairs) {
+      EXPECT_LT(p.a, p.b);
+      EXPECT_TRUE(seen.emplace(p.a, p.b).second) << "measured once";
+      // Every pair runs from z_a to z_b, whichever end measured it; on a
+      // flat strip with all of both patches, that is the straight line.
+      const Eigen::Vector3d from = b.seg.clusters[p.a].generator, to = b.seg.clusters[p.b].generator;
+      EXPECT_NEAR(p.length_m, (from - to).norm(), 1e-9) << p.a << "-" << p.b;
+      EXPECT_NEAR(p.path.length, p.length_m, 1e-12);
+      ASSERT_GE(p.path.points.size(), 2u);
+      EXPECT_NEAR((p.path.points.front() - from).norm(), 0.0, 1e-9);
+      EXPECT_NEAR((p.path.points.back() - to).norm(), 0.0, 1e-9);
+    }
+    EXPECT_EQ(seen.size(), 8u);  // A–B, A–C, A–E, B–E, B–K, C–E, C–K, E–K
   }
 }
 

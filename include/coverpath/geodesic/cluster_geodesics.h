@@ -58,9 +58,11 @@ struct ClusterGeodesics {
   double seconds = 0.0;
 };
 
-//! One single-source exact run per cluster, from z_i on the patch of V_i and
-//! its neighbours, to every adjacent generator (and every patch centroid).
-//! A pair seen from both patches keeps the shorter length. Parallel over
+//! One single-source exact run per cluster, from z_i to the adjacent
+//! generators it measures (and, with keep_patch_distances, to every centroid
+//! of its patch). Each adjacent pair is measured once, from the end that
+//! sweeps less for it (the longest pairs go to the same ends), on the faces
+//! of both ends' patches: V_a, V_b and all their neighbours. Parallel over
 //! clusters, deterministic.
 ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
                                    const ClusterGeodesicsOptions& options = {});

@@ -113,6 +113,8 @@ class WavefrontGeodesic {
                   std::span<const std::int32_t> not_into);
   // `via`: how v is reached, encoded as Window::parent.
   void relax_vertex(std::int32_t v, double d, std::int32_t via);
+  // The entry of edge_face_ for face f of edge e.
+  std::size_t side(std::int32_t e, std::int32_t f) const;
   void add_window(Window w);
   void propagate(std::int32_t window);
   void emit_from_vertex(std::int32_t v);
@@ -144,7 +146,9 @@ class WavefrontGeodesic {
   std::vector<double> vertex_d_;
   std::vector<std::int32_t> vertex_via_;
   std::vector<Window> windows_;
-  std::vector<std::int32_t> edge_head_;     // per edge, its last window
+  // Per side of an edge (an entry of edge_face_: the face the windows
+  // enter), its last live window; windows cut to nothing leave the list.
+  std::vector<std::int32_t> side_head_;
   struct Event {
     double key;
     std::int32_t id;  // >= 0: window; else vertex -2 - id
