@@ -1,7 +1,7 @@
 // The geodesic coverage tour (Algorithm 1) on catalogue meshes: patch
 // geodesics, Dijkstra, TSP and its gap to the Held–Karp bound, and, on the
 // Bunny, the whole-mesh exact geodesic cost that the decomposition avoids.
-// Needs COVERPATH_TEST_MESHES. Targets (issue 4): Bunny geodesic stage <= 2 s;
+// Needs COVERPATH_TEST_MESHES. Targets: Bunny geodesic stage <= 2 s (issue 4), <= 0.35 s and igea <= 8 s (issue 14);
 // gap <= 1 % for m <= 1000 within the default budget.
 #include "coverpath/geodesic/cgal_geodesic.h"
 #include "coverpath/geodesic/cluster_geodesics.h"
@@ -36,13 +36,18 @@ int main() {
     if (!fs::exists(path)) continue;
     const coverpath::LoadedMesh loaded = coverpath::read_mesh(path);
     const coverpath::Segmentation seg = coverpath::segment_ccvt(loaded.mesh, {.num_clusters = row.clusters});
-    const coverpath::bench::Stopwatch watch;
-    const coverpath::ClusterGeodesics g = coverpath::cluster_geodesics(loaded.mesh, seg);
-    const coverpath::CoverageTour tour = coverpath::coverage_tour(loaded.mesh, seg, g);
-    const double stage = watch.seconds();
-    std::printf("%-22s %7d %5zu %6zu %9.0f %10.3f %11.3f %8.3f %8.3f %8.3f %8.4f\n", row.mesh, loaded.mesh.num_faces(),
-                seg.clusters.size(), g.pairs.size(), double(g.patch_faces_total) / seg.clusters.size(), g.seconds,
-                tour.seconds_dijkstra, tour.seconds_tsp, stage, tour.gap_pct, tour.length_m);
+    // Each pair from both ends on its own patch (the method before), then once on both patches (today's).
+    for (const bool both : {true, false}) {
+      const coverpath::bench::Stopwatch watch;
+      const coverpath::ClusterGeodesics g =
+          coverpath::cluster_geodesics(loaded.mesh, seg, {.keep_patch_distances = false, .both_ends = both});
+      const coverpath::CoverageTour tour = coverpath::coverage_tour(loaded.mesh, seg, g);
+      const double stage = watch.seconds();
+      std::printf("%-22s %7d %5zu %6zu %9.0f %10.3f %11.3f %8.3f %8.3f %8.3f %8.4f  %s\n", row.mesh,
+                  loaded.mesh.num_faces(), seg.clusters.size(), g.pairs.size(),
+                  double(g.patch_faces_total) / seg.clusters.size(), g.seconds, tour.seconds_dijkstra, tour.seconds_tsp,
+                  stage, tour.gap_pct, tour.length_m, both ? "both ends, own patches" : "once, both patches");
+    }
   }
 
   // Whole-mesh exact geodesics on the Bunny, for a few sources.

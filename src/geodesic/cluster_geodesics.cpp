@@ -161,7 +161,7 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
     if (to.empty() && !keep) return paths;
     std::vector<std::int32_t> patch = cluster_patch(seg, i, faces_of_cluster);
     std::vector<std::int32_t> swept = patch;
-    for (const std::int32_t j : to) {
+    for (const std::int32_t j : options.both_ends ? std::span<const std::int32_t>{} : std::span<const std::int32_t>(to)) {
       for (const std::int32_t k : seg.clusters[j].neighbors) {
         if (k != i && !std::binary_search(ci.neighbors.begin(), ci.neighbors.end(), k))
           swept.insert(swept.end(), faces_of_cluster[k].begin(), faces_of_cluster[k].end());
@@ -201,7 +201,12 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
   // Each pair from one end, on the faces of both ends' patches: no shorter
   // path is found from the other end (the cropping keeps every face that a
   // path no longer than the Dijkstra bound can touch).
-  const std::vector<std::vector<std::int32_t>> to = assign_pairs(seg);
+  std::vector<std::vector<std::int32_t>> to;
+  if (options.both_ends) {
+    for (const Cluster& c : seg.clusters) to.push_back(c.neighbors);
+  } else {
+    to = assign_pairs(seg);
+  }
   std::vector<std::vector<std::optional<GeodesicPath>>> runs(m);
   std::atomic<std::int32_t> done{0};
   tbb::parallel_for(tbb::blocked_range<std::int32_t>(0, m, 1), [&](const auto& range) {
@@ -221,10 +226,15 @@ ClusterGeodesics cluster_geodesics(const TriMesh& mesh, const Segmentation& seg,
   for (std::int32_t i = 0; i < m; ++i) {
     for (const std::int32_t j : seg.clusters[i].neighbors) {
       if (j < i) continue;
-      const bool from_i = std::binary_search(to[i].begin(), to[i].end(), j);
-      const std::int32_t a = from_i ? i : j, b = from_i ? j : i;
-      const auto k = static_cast<std::size_t>(std::lower_bound(to[a].begin(), to[a].end(), b) - to[a].begin());
-      std::optional<GeodesicPath>& path = runs[a][k];
+      auto run = [&](std::int32_t a, std::int32_t b) -> std::optional<GeodesicPath>* {
+        const auto k = std::lower_bound(to[a].begin(), to[a].end(), b) - to[a].begin();
+        return k < std::ssize(to[a]) && to[a][k] == b ? &runs[a][static_cast<std::size_t>(k)] : nullptr;
+      };
+      std::optional<GeodesicPath>* ij = run(i, j);
+      std::optional<GeodesicPath>* ji = run(j, i);
+      // The one measured, or (both ends) the shorter.
+      const bool from_i = ij && (!ji || !*ji || (*ij && (*ij)->length <= (*ji)->length));
+      std::optional<GeodesicPath>& path = from_i ? *ij : *ji;
       if (!path) {
         ++out.unreachable_pairs;
         continue;

@@ -33,6 +33,11 @@ struct ClusterGeodesicsOptions {
   //! adjacent generator (or lie within exact_radius_m): a Euclidean ball around
   //! z_i whose radius is an upper bound of those geodesics. Exact, and faster.
   bool crop_patches = true;
+  //! The method before pairs were measured once: every pair from both
+  //! ends, each on its own patch (its cluster and the adjacent ones), the
+  //! shorter kept. Never shorter than the default and about 1.6× the work on
+  //! the Bunny; for comparison (bench_tour).
+  bool both_ends = false;
   //! The kernel each patch is measured with; empty: coverpath's own
   //! (WavefrontGeodesic). cgal_geodesic_kernel() gives CGAL's, to compare.
   GeodesicKernelFactory kernel = {};
