@@ -110,6 +110,17 @@ TEST(ClusterGeodesics, APairIsMeasuredOnBothEndsPatchesTogether) {
     }
     EXPECT_EQ(seen.size(), 8u);  // A–B, A–C, A–E, B–E, B–K, C–E, C–K, E–K
   }
+  // From both ends, each on its own patch (the method before): the shorter
+  // run round a block, turned round to run from z_a when B's.
+  const ClusterGeodesics both = cluster_geodesics(b.mesh, b.seg, {.both_ends = true});
+  EXPECT_EQ(both.pairs.size(), 8u);
+  for (const AdjacentPair& p : both.pairs) {
+    if (p.a != Blocks::kA || p.b != Blocks::kB) continue;
+    EXPECT_NEAR(p.length_m, from_b, 1e-9);
+    ASSERT_GE(p.path.points.size(), 2u);
+    EXPECT_NEAR((p.path.points.front() - za).norm(), 0.0, 1e-9);
+    EXPECT_NEAR((p.path.points.back() - zb).norm(), 0.0, 1e-9);
+  }
 }
 
 }  // namespace
