@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -71,6 +72,50 @@ TEST(WavefrontGeodesic, CubeGeodesicUnfolds) {
   const double unfolded = std::hypot(2.0 + (2.0 - b.z()) - a.x(), b.y() - a.y());
   ASSERT_TRUE(geo.distance(side).has_value());
   EXPECT_NEAR(*geo.distance(side), unfolded, 1e-12);
+}
+
+// An open 16-sided tube (a prism without its caps) unrolls into a flat strip
+// exactly, so a geodesic is the shorter of the two straight lines round it.
+TEST(WavefrontGeodesic, TubeGeodesicUnrolls) {
+  constexpr int kSides = 16, kRows = 6;
+  constexpr double kRadius = 0.05, kHeight = 0.12;
+  Eigen::MatrixX3d v((kRows + 1) * kSides, 3);
+  for (int k = 0; k <= kRows; ++k)
+    for (int i = 0; i < kSides; ++i) {
+      const double a = 2.0 * M_PI * i / kSides;
+      v.row(k * kSides + i) << kRadius * std::cos(a), kRadius * std::sin(a), kHeight * k / kRows;
+    }
+  Eigen::MatrixX3i f(2 * kRows * kSides, 3);
+  // Per face corner, its place in the strip: (side i's start along the perimeter, z).
+  std::vector<std::array<Eigen::Vector2d, 3>> strip;
+  const double side = 2.0 * kRadius * std::sin(M_PI / kSides), perimeter = kSides * side;
+  for (int k = 0; k < kRows; ++k)
+    for (int i = 0; i < kSides; ++i) {
+      const int j = (i + 1) % kSides, row = 2 * (k * kSides + i);
+      f.row(row) << k * kSides + i, k * kSides + j, (k + 1) * kSides + j;
+      f.row(row + 1) << k * kSides + i, (k + 1) * kSides + j, (k + 1) * kSides + i;
+      const Eigen::Vector2d p0(i * side, v(k * kSides, 2)), p1((i + 1) * side, v(k * kSides, 2)),
+          q0(i * side, v((k + 1) * kSides, 2)), q1((i + 1) * side, v((k + 1) * kSides, 2));
+      strip.push_back({p0, p1, q1});
+      strip.push_back({p0, q1, q0});
+    }
+  const TriMesh tube(v, f);
+  WavefrontGeodesic geo(tube);
+  std::mt19937_64 rng(3);
+  for (int trial = 0; trial < 40; ++trial) {
+    const SurfacePoint s = test::random_point(tube, rng), t = test::random_point(tube, rng);
+    auto unrolled = [&](const SurfacePoint& p) {
+      const auto& c = strip[static_cast<std::size_t>(p.face)];
+      return Eigen::Vector2d(p.barycentric[0] * c[0] + p.barycentric[1] * c[1] + p.barycentric[2] * c[2]);
+    };
+    const Eigen::Vector2d a = unrolled(s), b = unrolled(t);
+    const double round = std::abs(a.x() - b.x());
+    const double expected = std::hypot(std::min(round, perimeter - round), a.y() - b.y());
+    geo.set_source(s);
+    const std::optional<double> d = geo.distance(t);
+    ASSERT_TRUE(d.has_value());
+    EXPECT_NEAR(*d, expected, 1e-12) << "trial " << trial;
+  }
 }
 
 // A sphere's geodesics are no longer than the great circle's arc between
