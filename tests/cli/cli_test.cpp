@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <limits>
 #include <map>
@@ -400,6 +401,41 @@ double distance_to_face(const TriMesh& mesh, std::int32_t f, const Eigen::Vector
 // docs/artifacts.md: with --repair, face ids in the artifacts index the file's
 // faces, not the repaired mesh's. A file whose first faces are a duplicate and
 // a degenerate one (both dropped) shifts every index by two.
+// A part as scans come: repeated faces, fins on edges, zero-area slivers,
+// and small separate pieces round it. `plan` takes it without --repair and
+// gives a finite tour, close to its bound, that hops only between pieces.
+TEST_F(Cli, PlanTakesAPartWithInjectedDefectsAsItIs) {
+  const TriMesh ball = test::make_icosphere(3, 20.0);  // mm
+  Vertices v = ball.vertices();
+  Faces f = ball.faces();
+  for (int k = 0; k < 3; ++k) {  // three 3 mm pieces beside it
+    const TriMesh piece = test::make_icosphere(1, 3.0);
+    const auto base = static_cast<int>(v.rows()), first = static_cast<int>(f.rows());
+    v.conservativeResize(base + piece.num_vertices(), 3);
+    v.bottomRows(piece.num_vertices()) = piece.vertices().rowwise() + Eigen::RowVector3d(30.0 + 10.0 * k, 0.0, 0.0);
+    f.conservativeResize(first + piece.num_faces(), 3);
+    f.bottomRows(piece.num_faces()) = piece.faces().array() + base;
+  }
+  const test::DefectMesh dirty =
+      test::inject_defects(TriMesh(v, f), {.duplicates = 0.05, .fins = 0.02, .slivers = 0.02, .seed = 11});
+  test::write_ply_binary(dir / "scan.ply", dirty.mesh);
+  const CliRun r = run("-q plan " + (dir / "scan.ply").string() + " -o " + (dir / "out").string(), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto report = nlohmann::json::parse(test::read_text(dir / "out" / "report.json"));
+  const auto path = nlohmann::json::parse(test::read_text(dir / "out" / "path.json"));
+  EXPECT_GT(report["tour"]["duplicate_patch_faces"].get<std::int64_t>(), 0);
+  EXPECT_EQ(path["unreachable_pairs"], 0);
+  const double length = path["length_m"], on_surface = path["on_surface_m"], in_air = path["in_air_m"];
+  EXPECT_TRUE(std::isfinite(length));
+  EXPECT_NEAR(length, on_surface + in_air, 1e-9 * length);
+  EXPECT_GE(path["gap_pct"].get<double>(), 0.0);
+  EXPECT_LT(path["gap_pct"].get<double>(), 1.0);
+  ASSERT_EQ(path["parts"].size(), 4u);
+  EXPECT_EQ(path["hops"], 4);  // between the four pieces, closed
+  for (const auto& part : path["parts"]) EXPECT_EQ(part["hops"], 0) << "part " << part["part"];
+  EXPECT_GT(report["robot"]["kept_viewpoints"].get<int>(), 0);
+}
+
 TEST_F(Cli, RepairedRunsIndexTheFilesFaces) {
   const TriMesh ball = test::make_icosphere(2, 20.0);  // mm
   Faces faces(ball.num_faces() + 2, 3);
