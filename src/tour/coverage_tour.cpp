@@ -1,6 +1,7 @@
 #include "coverpath/tour/coverage_tour.h"
 
 #include "coverpath/core/exceptions.h"
+#include "coverpath/segment/ccvt.h"
 
 #include <tbb/parallel_for.h>
 
@@ -154,15 +155,24 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
   CoverageTour tour;
   tour.closed = options.closed;
   tour.start_cluster = options.closed ? -1 : start_cluster;
-  std::vector<std::vector<std::int32_t>> members(seg.num_parts);
-  for (const Cluster& c : seg.clusters) members[c.part].push_back(c.id);
+  // One tour per edge-connected piece of the mesh. A segmentation's parts
+  // may be finer (smooth regions between sharp edges, which clusters do not
+  // straddle), but a surface path crosses their borders, so the tour does too.
+  std::int32_t num_pieces = 0;
+  const std::vector<std::int32_t> face_piece = edge_connected_parts(mesh, &num_pieces);
+  std::vector<std::int32_t> piece_of(static_cast<std::size_t>(m));
+  std::vector<std::vector<std::int32_t>> members(static_cast<std::size_t>(num_pieces));
+  for (const Cluster& c : seg.clusters) {
+    piece_of[static_cast<std::size_t>(c.id)] = face_piece[static_cast<std::size_t>(c.generator_face)];
+    members[static_cast<std::size_t>(piece_of[static_cast<std::size_t>(c.id)])].push_back(c.id);
+  }
   const Graph graph = build_graph(g, m);
   std::vector<double> dist(static_cast<std::size_t>(m));
   std::vector<std::int32_t> pred(static_cast<std::size_t>(m));
 
   double bounded_m = 0.0;  // the surface legs of the parts that have a bound
-  for (std::int32_t p = 0; p < seg.num_parts; ++p) {
-    const auto& ids = members[p];
+  for (std::int32_t p = 0; p < num_pieces; ++p) {
+    const auto& ids = members[static_cast<std::size_t>(p)];
     if (ids.empty()) continue;
     auto t = Clock::now();
     CostMatrix cost = generator_cost_matrix(g, ids, m);
@@ -189,7 +199,7 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
     }
     t = Clock::now();
     std::int32_t start = -1;
-    if (!options.closed && start_cluster >= 0 && seg.clusters[start_cluster].part == p) {
+    if (!options.closed && start_cluster >= 0 && piece_of[static_cast<std::size_t>(start_cluster)] == p) {
       start = static_cast<std::int32_t>(std::find(ids.begin(), ids.end(), start_cluster) - ids.begin());
     }
     const TspResult r = solve_tsp(cost, {.closed = options.closed,

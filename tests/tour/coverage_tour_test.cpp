@@ -3,6 +3,7 @@
 
 #include "coverpath/core/exceptions.h"
 #include "coverpath/io/read_mesh.h"
+#include "coverpath/segment/ccvt.h"
 #include "coverpath/tour/tour_io.h"
 #include "support/fixtures.h"
 
@@ -22,10 +23,12 @@ void expect_valid_tour(const TriMesh& mesh, const Segmentation& seg, const Clust
   EXPECT_EQ(std::set<std::int32_t>(t.order.begin(), t.order.end()).size(), static_cast<std::size_t>(m));
   // Lengths: per part, the sum of matrix entries along its order.
   double total = 0.0;
+  const std::vector<std::int32_t> piece = edge_connected_parts(mesh);  // a part tour per edge-connected piece
   for (const PartTour& p : t.parts) {
     std::vector<std::int32_t> ids;
     for (const auto& c : seg.clusters)
-      if (c.part == p.part) ids.push_back(c.id);
+      if (piece[static_cast<std::size_t>(c.generator_face)] == p.part) ids.push_back(c.id);
+    EXPECT_EQ(ids.size(), p.order.size());
     const CostMatrix cost = generator_cost_matrix(g, ids, m);
     // The completed matrix is a metric.
     for (Eigen::Index i = 0; i < cost.rows(); ++i) {
@@ -201,6 +204,42 @@ TEST(CoverageTour, SeparatePartsGetSeparateTours) {
   expect_valid_tour(two, seg, g, open);
   EXPECT_EQ(open.hops, 1);
   EXPECT_FALSE(tour_ply(t).empty());
+}
+
+// A sheet folded at a right angle: one edge-connected piece, two smooth
+// regions (the segmentation's parts when it keeps clusters off sharp edges).
+// The tour crosses the fold on the surface, with no hop.
+TEST(CoverageTour, SmoothRegionsOfOnePieceShareOneTour) {
+  constexpr int n = 12;
+  constexpr double h = 0.1 / n;
+  Vertices v((2 * n + 1) * (n + 1), 3);
+  for (int i = -n; i <= n; ++i)
+    for (int j = 0; j <= n; ++j)
+      v.row((i + n) * (n + 1) + j) = i >= 0 ? Eigen::RowVector3d(i * h, j * h, 0.0) : Eigen::RowVector3d(0.0, j * h, -i * h);
+  Faces f(2 * 2 * n * n, 3);
+  for (int i = 0; i < 2 * n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const int a = i * (n + 1) + j, b = (i + 1) * (n + 1) + j, row = 2 * (i * n + j);
+      f.row(row) << a, b, b + 1;
+      f.row(row + 1) << a, b + 1, a + 1;
+    }
+  const TriMesh sheet(v, f);
+  const Segmentation seg = segment_ccvt(sheet, {.num_clusters = 20, .feature_angle_rad = M_PI / 3});
+  ASSERT_EQ(seg.num_parts, 2);
+  const ClusterGeodesics g = cluster_geodesics(sheet, seg);
+  const CoverageTour t = coverage_tour(sheet, seg, g);
+  expect_valid_tour(sheet, seg, g, t);
+  ASSERT_EQ(t.parts.size(), 1u);
+  EXPECT_EQ(t.hops, 0);
+  EXPECT_EQ(t.in_air_m, 0.0);
+  EXPECT_EQ(t.polyline_part_starts.size(), 1u);
+  // Some leg of the tour crosses the fold.
+  bool crosses = false;
+  for (std::size_t k = 0; k < t.order.size(); ++k) {
+    const std::int32_t a = t.order[k], b = t.order[(k + 1) % t.order.size()];
+    crosses = crosses || seg.clusters[a].part != seg.clusters[b].part;
+  }
+  EXPECT_TRUE(crosses);
 }
 
 // Inside one part, generators the graph cannot join (here: every pair
