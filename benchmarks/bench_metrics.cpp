@@ -26,8 +26,9 @@ void coverage_target_rows(const std::filesystem::path& path) {
     PlanOptions options;
   };
   // Each coverage method as it was before its aims moved into the gaps
-  // ("-fixed") and as it is.
-  std::vector<Method> methods(5);
+  // ("-fixed") and as it is; the default also as it was before redundant
+  // shots were left out ("-all").
+  std::vector<Method> methods(6);
   methods[0].name = "paper";
   use_paper_method(methods[0].options);
   methods[1].name = "fill-in-fixed";
@@ -38,8 +39,11 @@ void coverage_target_rows(const std::filesystem::path& path) {
   methods[3].name = "shape-fixed";
   use_coverage_method(methods[3].options, CoverageMethod::kShape);
   methods[3].options.fill_in.move_passes = 0;
-  methods[4].name = "shape";
+  methods[4].name = "shape-all";
   use_coverage_method(methods[4].options, CoverageMethod::kShape);
+  methods[4].options.fill_in.drop_redundant = false;
+  methods[5].name = "shape";
+  use_coverage_method(methods[5].options, CoverageMethod::kShape);
   for (Method& method : methods) {
     method.options.stages = {Stage::kMesh, Stage::kSegment, Stage::kView};
     const bench::Stopwatch watch;
@@ -48,8 +52,8 @@ void coverage_target_rows(const std::filesystem::path& path) {
     const double bound = method.options.nozzle.covering_bound(r.input.mesh.total_area());
     const std::size_t fill = r.fill_in ? r.fill_in->shots.size() : 0;
     const double unblowable = unblowable_share(r).coverage_pct;
-    std::printf("  %-30s %-13s %5d + %4zu %6.2f %8.1f%% %7.1f%% %8.2f%% %8.2f%% %8.2f%% %8.2f%% %7.2fs\n",
-                path.filename().c_str(), method.name, r.ccvt_clusters, fill,
+    std::printf("  %-30s %-13s %5d + %4zu - %3d %6.2f %8.1f%% %7.1f%% %8.2f%% %8.2f%% %8.2f%% %8.2f%% %7.2fs\n",
+                path.filename().c_str(), method.name, r.ccvt_clusters, fill, r.redundant_viewpoints,
                 static_cast<double>(r.view->viewpoints.size()) / bound, r.coverage->coverage_pct,
                 r.planned_coverage->overlap_pct, r.planned_coverage->coverage_pct, planned_or_unblowable_pct(r),
                 unblowable, r.segmentation->metrics.f_unreach_pct, seconds);
@@ -92,7 +96,7 @@ int main(int argc, char** argv) {
   // and over the hexagonal covering's bound; overlap and planned are the
   // planned viewpoints'; +unbl. counts the unblowable area as done.
   std::printf("\ncoverage target 99.5 %%: the paper's method, (a) fill-in, (b) shape\n");
-  std::printf("  %-30s %-13s %12s %6s %9s %8s %9s %9s %9s %9s %8s\n", "part", "method", "VPs", "/bound", "coverage",
+  std::printf("  %-30s %-13s %18s %6s %9s %8s %9s %9s %9s %9s %8s\n", "part", "method", "VPs (+fill -red.)", "/bound", "coverage",
               "overlap", "planned", "+unbl.", "unblow.", "F_unr.", "time");
   std::vector<std::filesystem::path> parts;
   for (int i = 1; i < argc; ++i) parts.emplace_back(argv[i]);

@@ -94,6 +94,7 @@ Json summary_metrics(const PlanResult& result, const PlanOptions& options) {
     m["coverage_target_pct"] = options.coverage_target_pct;
     m["coverage_target_met"] = done_pct >= options.coverage_target_pct;
     m["fill_in_viewpoints"] = result.fill_in->shots.size();
+    m["redundant_viewpoints"] = result.redundant_viewpoints;
   }
   add("delivered", result.delivered_coverage);
   if (result.segmentation) {
@@ -377,6 +378,36 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
         result.segmentation = with_fill_in(mesh, std::move(*result.segmentation), *result.fill_in);
         add_discs(before, &result.fill_in->shots);
         measure_view();
+      }
+      // Greedy cover leaves shots that later ones made redundant: left out,
+      // the least needed first, while the target holds. Their faces join a
+      // neighbouring cluster; the others' shots do not change.
+      if (options.fill_in.drop_redundant) {
+        Stopwatch drop_watch;
+        std::vector<Shot> shots;
+        for (const Viewpoint& v : result.view->viewpoints) shots.push_back({v.cluster, v.position, v.direction});
+        const std::vector<std::vector<std::int32_t>> per_shot =
+            delivered_faces(mesh, *caster, result.discs->faces, result.discs->distances, shots, delivery);
+        std::vector<std::vector<std::int32_t>> blown(result.segmentation->clusters.size());
+        for (std::size_t s = 0; s < shots.size(); ++s) blown[static_cast<std::size_t>(shots[s].cluster)] = per_shot[s];
+        const std::vector<std::int32_t> drop =
+            redundant_viewpoints(mesh, blown, result.unblowable, options.coverage_target_pct);
+        std::vector<std::int32_t> new_id;
+        if (!drop.empty()) result.redundant_viewpoints = drop_clusters(mesh, *result.segmentation, drop, new_id);
+        if (result.redundant_viewpoints > 0) {
+          GeodesicDiscs kept;
+          for (std::size_t c = 0; c < new_id.size(); ++c) {
+            if (new_id[c] < 0) continue;
+            kept.faces.push_back(std::move(result.discs->faces[c]));
+            kept.distances.push_back(std::move(result.discs->distances[c]));
+          }
+          result.discs = std::move(kept);
+          measure_coverage();
+          add_timing(result, "fill_in", drop_watch.seconds());
+          measure_view();
+        } else {
+          add_timing(result, "fill_in", drop_watch.seconds());
+        }
       }
     }
   }

@@ -218,6 +218,10 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                     f.shots.size(), 100.0 - f.before_pct, options.coverage_target_pct,
                     done_pct >= options.coverage_target_pct ? ", met" : ", not met",
                     static_cast<long long>(f.candidates), f.seconds);
+        if (result.redundant_viewpoints > 0) {
+          std::printf("  redundant: %d viewpoints left out, the others blow what they blew (target kept)\n",
+                      result.redundant_viewpoints);
+        }
       }
       if (result.view) {
         const ViewResult& v = *result.view;

@@ -100,6 +100,9 @@ struct PlanResult {
   //! The fill-in viewpoints (with a coverage target and the view stage).
   std::optional<FillInResult> fill_in;
   std::int32_t ccvt_clusters = 0;  //!< clusters before the fill-in
+  //! Viewpoints (clusters, CCVT's or fill-in's) left out after the fill-in
+  //! as redundant: the others blow what they blew, up to the target.
+  std::int32_t redundant_viewpoints = 0;
   //! Per generator, its exact geodesic disc of radius r_c: what coverage,
   //! planned and delivered coverage are measured on (with the tour or view).
   std::optional<GeodesicDiscs> discs;

@@ -11,10 +11,10 @@
 
 namespace coverpath {
 
-std::vector<std::int32_t> delivered_counts(const TriMesh& mesh, const RayCaster& caster,
-                                           std::span<const std::vector<std::int32_t>> patch_faces,
-                                           std::span<const std::vector<float>> patch_distances,
-                                           std::span<const Shot> shots, const DeliveryOptions& options) {
+std::vector<std::vector<std::int32_t>> delivered_faces(const TriMesh& mesh, const RayCaster& caster,
+                                                       std::span<const std::vector<std::int32_t>> patch_faces,
+                                                       std::span<const std::vector<float>> patch_distances,
+                                                       std::span<const Shot> shots, const DeliveryOptions& options) {
   const double cos_max = std::cos(options.max_angle_rad);
   // Per shot, the faces that pass the distance and angle tests, and the
   // segments whose clearance decides the rest; all segments go to Embree in
@@ -45,10 +45,23 @@ std::vector<std::int32_t> delivered_counts(const TriMesh& mesh, const RayCaster&
   std::vector<Segment> all;
   for (const auto& list : segments) all.insert(all.end(), list.begin(), list.end());
   const std::vector<std::uint8_t> blocked = caster.occluded(all);
-  std::vector<std::int32_t> counts(static_cast<std::size_t>(mesh.num_faces()), 0);
   std::size_t at = 0;
-  for (const auto& faces : candidates) {
-    for (const std::int32_t f : faces) counts[static_cast<std::size_t>(f)] += blocked[at++] ? 0 : 1;
+  for (auto& faces : candidates) {
+    std::size_t kept = 0;
+    for (const std::int32_t f : faces)
+      if (!blocked[at++]) faces[kept++] = f;
+    faces.resize(kept);
+  }
+  return candidates;
+}
+
+std::vector<std::int32_t> delivered_counts(const TriMesh& mesh, const RayCaster& caster,
+                                           std::span<const std::vector<std::int32_t>> patch_faces,
+                                           std::span<const std::vector<float>> patch_distances,
+                                           std::span<const Shot> shots, const DeliveryOptions& options) {
+  std::vector<std::int32_t> counts(static_cast<std::size_t>(mesh.num_faces()), 0);
+  for (const auto& faces : delivered_faces(mesh, caster, patch_faces, patch_distances, shots, options)) {
+    for (const std::int32_t f : faces) ++counts[static_cast<std::size_t>(f)];
   }
   return counts;
 }

@@ -381,6 +381,112 @@ Segmentation with_fill_in(const TriMesh& mesh, Segmentation seg, const FillInRes
   return seg;
 }
 
+std::vector<std::int32_t> redundant_viewpoints(const TriMesh& mesh, std::span<const std::vector<std::int32_t>> blown,
+                                               std::span<const std::uint8_t> unblowable, double target_pct,
+                                               std::span<const std::uint8_t> keep) {
+  const auto nf = static_cast<std::size_t>(mesh.num_faces());
+  const Eigen::VectorXd& area = mesh.face_areas();
+  std::vector<std::int32_t> count(nf, 0);
+  for (const auto& faces : blown)
+    for (const std::int32_t f : faces) ++count[static_cast<std::size_t>(f)];
+  double done = 0.0;
+  for (std::size_t f = 0; f < nf; ++f)
+    if (count[f] > 0 || (!unblowable.empty() && unblowable[f])) done += area(static_cast<Eigen::Index>(f));
+  const double goal = target_pct / 100.0 * mesh.total_area();
+  // The area only viewpoint v blows (faces another shot or the unblowable set covers do not count).
+  auto alone = [&](std::size_t v) {
+    double a = 0.0;
+    for (const std::int32_t f : blown[v]) {
+      const auto g = static_cast<std::size_t>(f);
+      if (count[g] == 1 && !(!unblowable.empty() && unblowable[g])) a += area(f);
+    }
+    return a;
+  };
+  // Lazy by the area alone (it only grows as others leave), the smallest
+  // first, ties to the higher id.
+  using Entry = std::pair<double, std::int32_t>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+  for (std::size_t v = 0; v < blown.size(); ++v) {
+    if (keep.empty() || !keep[v]) queue.emplace(alone(v), -static_cast<std::int32_t>(v));
+  }
+  std::vector<std::int32_t> out;
+  while (!queue.empty()) {
+    const auto [a, neg] = queue.top();
+    queue.pop();
+    const auto v = static_cast<std::size_t>(-neg);
+    const double now = alone(v);
+    if (now > a && !queue.empty() && now > queue.top().first) {
+      queue.emplace(now, neg);
+      continue;
+    }
+    if (now > 0.0 && done - now < goal) break;  // the cheapest no longer fits, so none does
+    done -= now;
+    for (const std::int32_t f : blown[v]) --count[static_cast<std::size_t>(f)];
+    out.push_back(static_cast<std::int32_t>(v));
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::int32_t drop_clusters(const TriMesh& mesh, Segmentation& seg, std::span<const std::int32_t> drop,
+                           std::vector<std::int32_t>& new_id) {
+  const auto m = static_cast<std::int32_t>(seg.clusters.size());
+  // 0: kept, 1: to drop, 2: dropped (its faces joined another).
+  std::vector<std::uint8_t> dropped(static_cast<std::size_t>(m), 0);
+  for (const std::int32_t c : drop) dropped[static_cast<std::size_t>(c)] = 1;
+  // Rounds: a dropped cluster next to a kept one of its part goes into the
+  // one it shares the longest border with; one surrounded by dropped ones
+  // waits for them.
+  for (bool moved = true; moved;) {
+    moved = false;
+    std::vector<std::unordered_map<std::int32_t, double>> border(static_cast<std::size_t>(m));
+    for (std::int32_t e = 0; e < mesh.num_edges(); ++e) {
+      const auto faces = mesh.edge_faces().row(e);
+      const double length = (mesh.vertex(mesh.edge_vertices()(e, 0)) - mesh.vertex(mesh.edge_vertices()(e, 1))).norm();
+      for (const std::int32_t f : faces)
+        for (const std::int32_t g : faces) {
+          const std::int32_t a = seg.face_cluster[f], b = seg.face_cluster[g];
+          if (a == b || dropped[static_cast<std::size_t>(a)] != 1 || dropped[static_cast<std::size_t>(b)] != 0) continue;
+          if (seg.clusters[static_cast<std::size_t>(a)].part != seg.clusters[static_cast<std::size_t>(b)].part) continue;
+          border[static_cast<std::size_t>(a)][b] += length;
+        }
+    }
+    std::vector<std::int32_t> into(static_cast<std::size_t>(m), -1);
+    for (std::int32_t c = 0; c < m; ++c) {
+      double best = -1.0;
+      for (const auto& [other, length] : border[static_cast<std::size_t>(c)]) {
+        if (length > best || (length == best && other < into[static_cast<std::size_t>(c)])) {
+          best = length;
+          into[static_cast<std::size_t>(c)] = other;
+        }
+      }
+    }
+    for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+      const std::int32_t to = into[static_cast<std::size_t>(seg.face_cluster[f])];
+      if (to >= 0) seg.face_cluster[f] = to;
+    }
+    for (std::int32_t c = 0; c < m; ++c) {
+      if (into[static_cast<std::size_t>(c)] < 0) continue;
+      dropped[static_cast<std::size_t>(c)] = 2;  // gone: its faces are another's now
+      moved = true;
+    }
+  }
+  // Renumber what is left; a dropped cluster that found no home stays.
+  new_id.assign(static_cast<std::size_t>(m), -1);
+  std::vector<Cluster> kept;
+  for (std::int32_t c = 0; c < m; ++c) {
+    if (dropped[static_cast<std::size_t>(c)] == 2) continue;
+    new_id[static_cast<std::size_t>(c)] = static_cast<std::int32_t>(kept.size());
+    kept.push_back(std::move(seg.clusters[static_cast<std::size_t>(c)]));
+    kept.back().id = new_id[static_cast<std::size_t>(c)];
+  }
+  const auto removed = static_cast<std::int32_t>(m - static_cast<std::int32_t>(kept.size()));
+  for (std::int32_t& c : seg.face_cluster) c = new_id[static_cast<std::size_t>(c)];
+  seg.clusters = std::move(kept);
+  refresh_clusters(mesh, seg);
+  return removed;
+}
+
 namespace {
 
 // The state of move_aims_into_gaps: what each cluster's shot blows, how many

@@ -423,3 +423,108 @@ TEST(FillIn, AimsMovedIntoTheGapsBlowMoreAndStayConsistent) {
 
 }  // namespace
 }  // namespace coverpath
+
+namespace coverpath {
+namespace {
+
+std::vector<std::int32_t> face_range(std::int32_t from, std::int32_t to) {  // [from, to)
+  std::vector<std::int32_t> out;
+  for (std::int32_t f = from; f < to; ++f) out.push_back(f);
+  return out;
+}
+
+// Shots the others cover are left out, the least needed first, down to the
+// target and never below it; unblowable faces need no shot; `keep` holds.
+TEST(RedundantViewpoints, LeaveOutWhatTheOthersBlowDownToTheTarget) {
+  const TriMesh grid = test::make_rect_grid(10, 10, 0.1, 0.1);  // 200 faces of equal area
+  ASSERT_EQ(grid.num_faces(), 200);
+  // 2 and 3 blow only what 0 and 1 blow.
+  const std::vector<std::vector<std::int32_t>> covered = {face_range(0, 100), face_range(100, 200), face_range(50, 150),
+                                                          face_range(0, 10)};
+  EXPECT_EQ(redundant_viewpoints(grid, covered, {}, 100.0), (std::vector<std::int32_t>{2, 3}));
+  const std::vector<std::uint8_t> keep = {0, 0, 1, 0};
+  EXPECT_EQ(redundant_viewpoints(grid, covered, {}, 100.0, keep), (std::vector<std::int32_t>{3}));
+  // 2 alone blows 5 faces (2.5 %): it goes only when the target allows that.
+  const std::vector<std::vector<std::int32_t>> partly = {face_range(0, 100), face_range(100, 195), face_range(190, 200)};
+  EXPECT_TRUE(redundant_viewpoints(grid, partly, {}, 100.0).empty());
+  EXPECT_TRUE(redundant_viewpoints(grid, partly, {}, 97.6).empty());
+  EXPECT_EQ(redundant_viewpoints(grid, partly, {}, 97.49), (std::vector<std::int32_t>{2}));
+  // Unblowable faces count as done: then 2 is needed for nothing.
+  std::vector<std::uint8_t> unblowable(200, 0);
+  for (std::int32_t f = 195; f < 200; ++f) unblowable[f] = 1;
+  EXPECT_EQ(redundant_viewpoints(grid, partly, unblowable, 100.0), (std::vector<std::int32_t>{2}));
+  // Two that cover each other: only one of them goes (the higher id), and a
+  // target missed already still lets a shot go that blows nothing alone.
+  const std::vector<std::vector<std::int32_t>> twins = {face_range(0, 150), face_range(0, 150), face_range(0, 100)};
+  EXPECT_EQ(redundant_viewpoints(grid, twins, {}, 99.0), (std::vector<std::int32_t>{1, 2}));
+}
+
+// A left-out cluster's faces go to the neighbour of its part with the
+// longest border (ties to the lower id); the rest are renumbered in order
+// and keep their generators; one with no neighbour in its part stays.
+TEST(RedundantViewpoints, DropClustersGivesTheFacesToTheLongestBorder) {
+  const TriMesh grid = test::make_rect_grid(6, 2, 0.06, 0.02);  // cells (i, j), faces 2 (j * 6 + i) + {0, 1}
+  auto cell_of = [](std::int32_t f) { return std::pair{(f / 2) % 6, (f / 2) / 6}; };
+  // Columns: A = 0–1, B = 2, C = 3–5, and B also takes cell (3, 0): its
+  // border with C (right of (2, 1), right and top of (3, 0)) is longer
+  // than with A (left of column 2).
+  auto label = [&](std::int32_t f) {
+    const auto [i, j] = cell_of(f);
+    if (i < 2) return 0;
+    if (i == 2 || (i == 3 && j == 0)) return 1;
+    return 2;
+  };
+  Segmentation seg;
+  for (std::int32_t f = 0; f < grid.num_faces(); ++f) seg.face_cluster.push_back(label(f));
+  seg.clusters.resize(3);
+  for (std::int32_t c = 0; c < 3; ++c) {
+    seg.clusters[c].id = c;
+    for (std::int32_t f = 0; f < grid.num_faces(); ++f)
+      if (seg.face_cluster[f] == c) seg.clusters[c].generator_face = f;
+    seg.clusters[c].generator = grid.centroid(seg.clusters[c].generator_face);
+  }
+  seg.num_parts = 1;
+  Segmentation dropped = seg;
+  std::vector<std::int32_t> new_id;
+  ASSERT_EQ(drop_clusters(grid, dropped, std::vector<std::int32_t>{1}, new_id), 1);
+  EXPECT_EQ(new_id, (std::vector<std::int32_t>{0, -1, 1}));
+  ASSERT_EQ(dropped.clusters.size(), 2u);
+  EXPECT_EQ(dropped.clusters[1].generator_face, seg.clusters[2].generator_face);
+  for (std::int32_t f = 0; f < grid.num_faces(); ++f) {
+    EXPECT_EQ(dropped.face_cluster[f], seg.face_cluster[f] == 0 ? 0 : 1) << "face " << f;
+  }
+  EXPECT_EQ(dropped.clusters[0].num_faces + dropped.clusters[1].num_faces, grid.num_faces());
+  EXPECT_EQ(dropped.clusters[0].neighbors, (std::vector<std::int32_t>{1}));
+  // Dropping two neighbours at once: C waits for B to join A, then follows.
+  Segmentation both = seg;
+  ASSERT_EQ(drop_clusters(grid, both, std::vector<std::int32_t>{1, 2}, new_id), 2);
+  ASSERT_EQ(both.clusters.size(), 1u);
+  for (const std::int32_t c : both.face_cluster) EXPECT_EQ(c, 0);
+  // B in a part of its own: nothing of its part touches it, so it stays.
+  Segmentation apart = seg;
+  apart.clusters[1].part = 1;
+  apart.num_parts = 2;
+  EXPECT_EQ(drop_clusters(grid, apart, std::vector<std::int32_t>{1}, new_id), 0);
+  EXPECT_EQ(apart.clusters.size(), 3u);
+  EXPECT_EQ(apart.face_cluster, seg.face_cluster);
+}
+
+// The plan leaves redundant shots out and still meets its target, with the
+// viewpoints one per cluster, numbered densely.
+TEST(RedundantViewpoints, ThePlanStillMeetsItsTarget) {
+  const TriMesh hole = test::make_deep_hole();  // 10 faces: each wall's shots overlap
+  const PlanResult r = view_plan(hole, "redundant_hole", {});
+  PlanOptions without;
+  without.fill_in.drop_redundant = false;
+  const PlanResult all = view_plan(hole, "redundant_hole_all", without);
+  EXPECT_EQ(all.redundant_viewpoints, 0);
+  EXPECT_GT(r.redundant_viewpoints, 0);
+  EXPECT_GE(planned_or_unblowable_pct(r), 99.5);
+  EXPECT_EQ(r.view->viewpoints.size() + static_cast<std::size_t>(r.redundant_viewpoints), all.view->viewpoints.size());
+  EXPECT_EQ(r.segmentation->clusters.size(), r.view->viewpoints.size());
+  for (std::size_t c = 0; c < r.segmentation->clusters.size(); ++c) EXPECT_EQ(r.segmentation->clusters[c].id, static_cast<std::int32_t>(c));
+  std::printf("[redundant] deep hole: %d of %zu viewpoints left out\n", r.redundant_viewpoints, all.view->viewpoints.size());
+}
+
+}  // namespace
+}  // namespace coverpath

@@ -45,6 +45,14 @@ std::vector<std::int32_t> delivered_counts(const TriMesh& mesh, const RayCaster&
                                            std::span<const std::vector<float>> patch_distances,
                                            std::span<const Shot> shots, const DeliveryOptions& options = {});
 
+//! Per shot, the faces it blows (in its patch's order), as delivered_counts
+//! counts them.
+std::vector<std::vector<std::int32_t>> delivered_faces(const TriMesh& mesh, const RayCaster& caster,
+                                                       std::span<const std::vector<std::int32_t>> patch_faces,
+                                                       std::span<const std::vector<float>> patch_distances,
+                                                       std::span<const Shot> shots,
+                                                       const DeliveryOptions& options = {});
+
 //! `count` unit directions spread evenly over the cap within `max_angle_rad`
 //! of +z (a Fibonacci spiral by area), the pole first and then by their
 //! angle from it. Deterministic.

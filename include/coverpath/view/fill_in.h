@@ -58,6 +58,9 @@ struct FillInOptions {
   //! costs more than it saves: on the extruder body (72 % before) 9 s for 2
   //! shots of 515; on the spool holder (85 %) 0.25 s for 28 of 430.
   double move_min_pct = 80.0;
+  //! After the fill-in, leave out the viewpoints the others make redundant
+  //! while the target holds (redundant_viewpoints), in the pipeline.
+  bool drop_redundant = true;
 };
 
 //! One fill-in shot.
@@ -145,5 +148,24 @@ AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segme
 //! their areas, face counts and neighbours are updated. The segmentation's
 //! metrics are left as the CCVT computed them.
 Segmentation with_fill_in(const TriMesh& mesh, Segmentation seg, const FillInResult& fill_in);
+
+//! After the fill-in: shots that the others make (nearly) redundant. `blown`
+//! per viewpoint (by cluster id) lists the faces its shot blows. Repeatedly
+//! the viewpoint whose shot alone blows the least area (then the higher id)
+//! is left out, while the area blown by the rest plus the unblowable stays at
+//! or above `target_pct` of the part's; a viewpoint whose `keep` is set is
+//! never left out. Returns those left out, ascending. Deterministic.
+std::vector<std::int32_t> redundant_viewpoints(const TriMesh& mesh, std::span<const std::vector<std::int32_t>> blown,
+                                               std::span<const std::uint8_t> unblowable, double target_pct,
+                                               std::span<const std::uint8_t> keep = {});
+
+//! The segmentation without the clusters `drop` (ascending ids): each one's
+//! faces join the adjacent cluster of the same part that shares the longest
+//! border with it (a cluster none of the same part touches, even through
+//! other dropped ones, stays). The others keep their generators, normals and
+//! order, renumbered densely; `new_id` gets, per old id, the new one or -1.
+//! Returns how many were dropped.
+std::int32_t drop_clusters(const TriMesh& mesh, Segmentation& seg, std::span<const std::int32_t> drop,
+                           std::vector<std::int32_t>& new_id);
 
 }  // namespace coverpath
