@@ -219,8 +219,9 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                     done_pct >= options.coverage_target_pct ? ", met" : ", not met",
                     static_cast<long long>(f.candidates), f.seconds);
         if (result.redundant_viewpoints > 0) {
-          std::printf("  redundant: %d viewpoints left out, the others blow what they blew (target kept)\n",
-                      result.redundant_viewpoints);
+          std::printf("  redundant: %d viewpoint%s left out, the others blow what %s blew (target kept)\n",
+                      result.redundant_viewpoints, result.redundant_viewpoints == 1 ? "" : "s",
+                      result.redundant_viewpoints == 1 ? "it" : "they");
         }
       }
       if (result.view) {
