@@ -314,7 +314,10 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
       const TriMesh& mesh = result.input.mesh;
       std::vector<std::uint8_t> blown(result.planned_counts.size()), no_aim(blown.size(), 0);
       FillInOptions fill = options.fill_in;
-      fill.target_pct = options.coverage_target_pct;
+      // Aimed a little above the target when redundant shots go afterwards:
+      // the extra shots make more of the earlier ones redundant.
+      fill.target_pct = std::min(100.0, options.coverage_target_pct +
+                                            (options.fill_in.drop_redundant ? options.fill_in.overshoot_pct : 0.0));
       fill.radius_m = delivery.radius_m;
       fill.max_angle_rad = delivery.max_angle_rad;
       fill.standoff_m = options.nozzle.standoff_m;

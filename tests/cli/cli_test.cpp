@@ -348,10 +348,12 @@ TEST_F(Cli, ViewWritesOneViewpointPerClusterWithEveryKey) {
   ASSERT_GE(v["candidate_rays"]["directions"].size(), 1u);
   EXPECT_EQ(v["candidate_rays"]["directions"][0], nlohmann::json::array({0.0, 0.0, 1.0}));
   const auto report = nlohmann::json::parse(test::read_text(dir / "out" / "report.json"));
-  // 30 segmented, and fill-in viewpoints up to the coverage target.
+  // 30 segmented, and fill-in viewpoints up to the coverage target, less
+  // those then redundant.
   const auto fill_in = report["view"]["fill_in"]["viewpoints"].get<std::size_t>();
-  ASSERT_EQ(v["viewpoints"].size(), 30u + fill_in);
-  EXPECT_EQ(report["segment"]["num_clusters"].get<std::size_t>(), 30u + fill_in);
+  const auto redundant = report["metrics"]["redundant_viewpoints"].get<std::size_t>();
+  ASSERT_EQ(v["viewpoints"].size(), 30u + fill_in - redundant);
+  EXPECT_EQ(report["segment"]["num_clusters"].get<std::size_t>(), 30u + fill_in - redundant);
   EXPECT_GE(report["metrics"]["planned_or_unblowable_pct"].get<double>(), 99.5);
   EXPECT_TRUE(report["metrics"]["coverage_target_met"].get<bool>());
   for (const auto& e : v["viewpoints"]) {
@@ -369,10 +371,10 @@ TEST_F(Cli, ViewWritesOneViewpointPerClusterWithEveryKey) {
     EXPECT_NEAR((p.normalized() - z).norm(), 0.0, 1e-9);
     EXPECT_GT(e["jet_visibility"].get<double>(), 0.99);
   }
-  EXPECT_EQ(report["view"]["clear"], 30 + fill_in);
+  EXPECT_EQ(report["view"]["clear"], 30 + fill_in - redundant);
   EXPECT_TRUE(report["timings_s"].contains("viewpoints"));
   const std::string ply = test::read_text(dir / "out" / "viewpoints.ply");
-  const std::size_t n = 30 + fill_in;
+  const std::size_t n = 30 + fill_in - redundant;
   EXPECT_NE(ply.find("element vertex " + std::to_string(2 * n) + "\n"), std::string::npos);
   EXPECT_NE(ply.find("element edge " + std::to_string(n) + "\n"), std::string::npos);
   // A cap angle outside (0, pi/2) is refused before any work.

@@ -520,7 +520,9 @@ TEST(RedundantViewpoints, ThePlanStillMeetsItsTarget) {
   EXPECT_EQ(all.redundant_viewpoints, 0);
   EXPECT_GT(r.redundant_viewpoints, 0);
   EXPECT_GE(planned_or_unblowable_pct(r), 99.5);
-  EXPECT_EQ(r.view->viewpoints.size() + static_cast<std::size_t>(r.redundant_viewpoints), all.view->viewpoints.size());
+  EXPECT_EQ(r.view->viewpoints.size() + static_cast<std::size_t>(r.redundant_viewpoints),
+            static_cast<std::size_t>(r.ccvt_clusters) + r.fill_in->shots.size());
+  EXPECT_EQ(all.view->viewpoints.size(), static_cast<std::size_t>(all.ccvt_clusters) + all.fill_in->shots.size());
   EXPECT_EQ(r.segmentation->clusters.size(), r.view->viewpoints.size());
   for (std::size_t c = 0; c < r.segmentation->clusters.size(); ++c) EXPECT_EQ(r.segmentation->clusters[c].id, static_cast<std::int32_t>(c));
   std::printf("[redundant] deep hole: %d of %zu viewpoints left out\n", r.redundant_viewpoints, all.view->viewpoints.size());

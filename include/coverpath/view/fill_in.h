@@ -61,6 +61,12 @@ struct FillInOptions {
   //! After the fill-in, leave out the viewpoints the others make redundant
   //! while the target holds (redundant_viewpoints), in the pipeline.
   bool drop_redundant = true;
+  //! ... with the fill-in aimed this much above the target first (%, of the
+  //! area; capped at 100): its extra shots make more earlier ones redundant.
+  //! On the printed parts 0.2 leaves 5–9 % fewer viewpoints than 0 (the
+  //! extruder body 455 against 495), on the Bunny and igea as many; 0.4
+  //! gains little more.
+  double overshoot_pct = 0.2;
 };
 
 //! One fill-in shot.
