@@ -278,9 +278,7 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
   }
   tour.length_m = tour.on_surface_m + tour.in_air_m;
   // The bound is of the surface legs: the gap compares those.
-  tour.gap_pct = tour.lower_bound_m > 0.0 ? 100.0 * (bounded_m / tour.lower_bound_m - 1.0) : 0.0;
-  // An optimal tour and its bound sum the same lengths in another order.
-  if (tour.gap_pct < 0.0 && tour.gap_pct > -1e-9) tour.gap_pct = 0.0;
+  tour.gap_pct = gap_to_bound_pct(bounded_m, tour.lower_bound_m);
   if (seg.num_parts > 1) {
     tour.warnings.push_back("the mesh has " + std::to_string(seg.num_parts) +
                             " separate parts: no geodesic joins them, so each gets its own tour, joined in part order "

@@ -403,6 +403,11 @@ double held_karp_bound(const CostMatrix& cost, double upper, int iterations, dou
   return best;
 }
 
+double gap_to_bound_pct(double length, double bound) {
+  const double gap = bound > 0.0 ? 100.0 * (length / bound - 1.0) : 0.0;
+  return gap < 0.0 && gap > -1e-9 ? 0.0 : gap;
+}
+
 TspResult solve_tsp(const CostMatrix& input, const TspOptions& options) {
   const auto start_time = Clock::now();
   TspResult result;
@@ -486,9 +491,7 @@ TspResult solve_tsp(const CostMatrix& input, const TspOptions& options) {
   // optimum is the path's optimum; with one, every tour pays `big` exactly
   // once (the dummy's edge to the path's other end), so subtract it.
   if (!options.closed && options.start >= 0) result.lower_bound -= big;
-  result.gap_pct = result.lower_bound > 0.0 ? 100.0 * (result.length / result.lower_bound - 1.0) : 0.0;
-  // An optimal tour and its bound sum the same lengths in another order.
-  if (result.gap_pct < 0.0 && result.gap_pct > -1e-9) result.gap_pct = 0.0;
+  result.gap_pct = gap_to_bound_pct(result.length, result.lower_bound);
   result.seconds = std::chrono::duration<double>(Clock::now() - start_time).count();
   return result;
 }

@@ -34,6 +34,10 @@ struct TspResult {
   double seconds = 0.0;
 };
 
+//! 100·(length / bound − 1), 0 without a bound; a tour as long as its bound
+//! up to rounding (the two sum the same lengths in another order) gets 0.
+double gap_to_bound_pct(double length, double bound);
+
 //! Up to 12 nodes (a dummy included): exact, by dynamic programming. Larger:
 //! greedy-edge construction, then 2-opt and Or-opt (segment moves of 1–3
 //! nodes, both orientations: the 3-opt "or2opt" family) with neighbour lists
