@@ -279,8 +279,8 @@ CoverageTour coverage_tour(const TriMesh& mesh, const Segmentation& seg, const C
   tour.length_m = tour.on_surface_m + tour.in_air_m;
   // The bound is of the surface legs: the gap compares those.
   tour.gap_pct = gap_to_bound_pct(bounded_m, tour.lower_bound_m);
-  if (seg.num_parts > 1) {
-    tour.warnings.push_back("the mesh has " + std::to_string(seg.num_parts) +
+  if (tour.parts.size() > 1) {
+    tour.warnings.push_back("the mesh has " + std::to_string(tour.parts.size()) +
                             " separate parts: no geodesic joins them, so each gets its own tour, joined in part order "
                             "by hops through the air (tour.hops, tour.in_air_m)");
   }

@@ -233,6 +233,7 @@ TEST(CoverageTour, SmoothRegionsOfOnePieceShareOneTour) {
   EXPECT_EQ(t.hops, 0);
   EXPECT_EQ(t.in_air_m, 0.0);
   EXPECT_EQ(t.polyline_part_starts.size(), 1u);
+  for (const std::string& w : t.warnings) EXPECT_EQ(w.find("separate parts"), std::string::npos) << w;
   // Some leg of the tour crosses the fold.
   bool crosses = false;
   for (std::size_t k = 0; k < t.order.size(); ++k) {
