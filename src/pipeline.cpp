@@ -283,6 +283,12 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     add_timing(result, "coverage_discs", watch.seconds());
     report_progress(progress, "coverage discs", 1.0);
   };
+  // The planned viewpoints' shots, in the view's order.
+  auto planned_shots = [&] {
+    std::vector<Shot> shots;
+    for (const Viewpoint& v : result.view->viewpoints) shots.push_back({v.cluster, v.position, v.direction});
+    return shots;
+  };
   auto measure_view = [&] {
     report_progress(progress, "viewpoints", 0.0);
     Stopwatch watch;
@@ -291,8 +297,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     report_progress(progress, "viewpoints", 1.0);
     Stopwatch planned_watch;
     if (!caster) caster.emplace(result.input.mesh);
-    std::vector<Shot> shots;
-    for (const Viewpoint& v : result.view->viewpoints) shots.push_back({v.cluster, v.position, v.direction});
+    const std::vector<Shot> shots = planned_shots();
     result.planned_counts = delivered_counts(result.input.mesh, *caster, result.discs->faces,
                                              result.discs->distances, shots, delivery);
     result.planned_coverage = coverage_metrics(result.input.mesh, result.planned_counts,
@@ -387,8 +392,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
       // neighbouring cluster; the others' shots do not change.
       if (options.fill_in.drop_redundant) {
         Stopwatch drop_watch;
-        std::vector<Shot> shots;
-        for (const Viewpoint& v : result.view->viewpoints) shots.push_back({v.cluster, v.position, v.direction});
+        const std::vector<Shot> shots = planned_shots();
         const std::vector<std::vector<std::int32_t>> per_shot =
             delivered_faces(mesh, *caster, result.discs->faces, result.discs->distances, shots, delivery);
         std::vector<std::vector<std::int32_t>> blown(result.segmentation->clusters.size());
@@ -406,11 +410,9 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
           }
           result.discs = std::move(kept);
           measure_coverage();
-          add_timing(result, "fill_in", drop_watch.seconds());
-          measure_view();
-        } else {
-          add_timing(result, "fill_in", drop_watch.seconds());
         }
+        add_timing(result, "fill_in", drop_watch.seconds());
+        if (result.redundant_viewpoints > 0) measure_view();
       }
     }
   }

@@ -427,6 +427,21 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     w.seconds_transitions = since(t_tr);
   }
 
+  // Viewpoint c, dropped in setup s, now placed in setup t's program (reached
+  // there as `foreign` holds it when t is another setup).
+  auto placed = [&](std::int32_t c, std::size_t s, std::size_t t) {
+    detail::Legs& from = work[s].legs;
+    from.dropped.erase(std::find(from.dropped.begin(), from.dropped.end(), c));
+    --from.counts.failed;
+    SetupWork& w = work[t];
+    if (t == s) {
+      ++w.legs.counts.reinserted;
+    } else {
+      ++w.legs.counts.from_other_setup;
+      take_ray(static_cast<std::size_t>(c), t, w.foreign.at(c));
+    }
+  };
+
   // A viewpoint dropped on the way in one setup may fit into another's
   // program that reaches it: its configurations there, then the same
   // insertion between two kept neighbours (or home). Setups in order, the
@@ -456,15 +471,9 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
         w.foreign.emplace(offered[k], found[k]);
       }
       const std::vector<std::int32_t> left = detail::insert_viewpoints(*w.checker, w.placed.cell, w.nodes, which, w.legs);
-      for (std::size_t k = 0; k < offered.size(); ++k) {
-        const std::int32_t c = offered[k];
-        if (found[k].ray < 0 || std::find(left.begin(), left.end(), c) != left.end()) continue;
-        const auto i = static_cast<std::size_t>(c);
-        SetupWork& from = work[static_cast<std::size_t>(plan.viewpoints[i].setup)];
-        from.legs.dropped.erase(std::find(from.legs.dropped.begin(), from.legs.dropped.end(), c));
-        --from.legs.counts.failed;
-        ++w.legs.counts.from_other_setup;
-        take_ray(i, t, found[k]);
+      for (const std::int32_t c : which) {
+        if (std::find(left.begin(), left.end(), c) != left.end()) continue;
+        placed(c, static_cast<std::size_t>(plan.viewpoints[static_cast<std::size_t>(c)].setup), t);
       }
       w.seconds_transitions += since(t_other);
     }
@@ -487,15 +496,11 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
         if (t != s && !w.foreign.count(c)) continue;
         const auto t_search = Clock::now();
         const detail::InsertionSearch search{options, seed + 101 * t, search_budget};
-        const bool placed = detail::insert_viewpoints(*w.checker, w.placed.cell, w.nodes, {c}, w.legs, &search).empty();
+        const bool fits = detail::insert_viewpoints(*w.checker, w.placed.cell, w.nodes, {c}, w.legs, &search).empty();
         w.seconds_transitions += since(t_search);
-        if (!placed) continue;
-        detail::Legs& from = work[s].legs;
-        from.dropped.erase(std::find(from.dropped.begin(), from.dropped.end(), c));
-        --from.counts.failed;
-        ++(t == s ? w.legs.counts.reinserted : w.legs.counts.from_other_setup);
+        if (!fits) continue;
+        placed(c, s, t);
         ++w.legs.counts.inserted_by_search;
-        if (t != s) take_ray(i, t, w.foreign.at(c));
         break;
       }
     }

@@ -68,6 +68,15 @@ Transition quick_transition(const CollisionChecker& checker, const Cell& cell, c
   return out;
 }
 
+// Adds a leg's OMPL search, if it ran one, to the counts; 1 if it did.
+int count_search(const Transition& tr, TransitionCounts& counts) {
+  if (!tr.searched) return 0;
+  ++counts.searched;
+  counts.time_limited += tr.time_limited;
+  counts.search_seconds += tr.search_seconds;
+  return 1;
+}
+
 }  // namespace
 
 Transition searched_transition(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
@@ -159,13 +168,7 @@ std::vector<std::int32_t> insert_viewpoints(const CollisionChecker& checker, con
         for (std::size_t r = range.begin(); r != range.end(); ++r) join(r);
       }, tbb::simple_partitioner());
       for (const auto& [in, onward] : joined) {
-        for (const Transition* tr : {&in, &onward}) {
-          if (!tr->searched) continue;
-          --search->budget;
-          ++out.counts.searched;
-          out.counts.time_limited += tr->time_limited;
-          out.counts.search_seconds += tr->search_seconds;
-        }
+        for (const Transition* tr : {&in, &onward}) search->budget -= count_search(*tr, out.counts);
       }
     }
     bool placed = false;
@@ -259,11 +262,7 @@ Legs connect_legs(const CollisionChecker& checker, const Cell& cell, const Robot
       }
     }
     if (tr.found) failed_in_a_row = 0;
-    if (tr.searched) {
-      ++out.counts.searched;
-      out.counts.time_limited += tr.time_limited;
-      out.counts.search_seconds += tr.search_seconds;
-    }
+    count_search(tr, out.counts);
     return tr;
   };
   auto keep = [&](Transition& tr) {
