@@ -68,6 +68,7 @@ add_library(coverpath SHARED
   robot/detail/capsule_mesh.cpp
   robot/detail/convex_hull.cpp
   robot/detail/joint_planner.cpp
+  robot/detail/joint_tour.cpp
   robot/detail/layered_graph.cpp
   segment/segmentation_io.cpp
   pipeline.cpp

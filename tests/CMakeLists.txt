@@ -30,6 +30,7 @@ add_executable(coverpath_tests
   metrics/html_report_test.cpp
   robot/capsule_mesh_test.cpp
   robot/kinematics_test.cpp
+  robot/joint_tour_test.cpp
   robot/robot_test.cpp
   robot/setups_test.cpp
   robot/trajectory_recheck_test.cpp

@@ -350,6 +350,8 @@ CellFile read_cell_file(const std::filesystem::path& path) {
   read_placement(path, r, cell);
   robot.theta_r_rad = r.number("theta_r", robot.theta_r_rad, 0.0, M_PI / 2, true);
   robot.rotation_steps = r.integer("rotation_steps", robot.rotation_steps, 1, 360);
+  robot.free_roll = r.boolean("free_roll", robot.free_roll);
+  robot.order_by_joint_time = r.boolean("order_by_joint_time", robot.order_by_joint_time);
   cell.dwell_s = r.number("dwell_s", cell.dwell_s, 0.0, 3600.0);
   cell.speed_scale = r.number("speed_scale", cell.speed_scale, 0.0, 1.0, true);
   cell.home = r.vector<6>("home", cell.home);

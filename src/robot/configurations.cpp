@@ -42,16 +42,31 @@ Reach reach(const CollisionChecker& checker, const Cell& cell, const RobotOption
       continue;
     }
     const bool first = search != Search::kAll;
-    const int stride = search == Search::kCoarse ? 3 : 1;
-    for (int step = 0; step < options.rotation_steps; step += stride) {
-      const double theta = 2.0 * M_PI * step / options.rotation_steps;
-      for (const Joints& q : inverse_kinematics(cell.robot, flange_at(theta))) {
+    if (options.free_roll) {
+      // The nozzle and the wrist are round about the jet, so a turn θ about
+      // it turns joint 6 alone: every θ has the same joints 1–5 and the same
+      // collisions. One rotation's branches, with joint 6 held where it is
+      // at home; θ follows from the held angle.
+      for (Joints q : inverse_kinematics(cell.robot, flange_at(0.0))) {
         any_ik = true;
+        const double theta = std::remainder(cell.home[5] - q[5], 2.0 * M_PI);
+        q[5] = cell.home[5];
         if (checker.in_collision(q)) continue;
-        out.nodes.push_back({q, theta});
+        out.nodes.push_back({q, theta < 0.0 ? theta + 2.0 * M_PI : theta});
         if (first) break;
       }
-      if (first && !out.nodes.empty()) break;
+    } else {
+      const int stride = search == Search::kCoarse ? 3 : 1;
+      for (int step = 0; step < options.rotation_steps; step += stride) {
+        const double theta = 2.0 * M_PI * step / options.rotation_steps;
+        for (const Joints& q : inverse_kinematics(cell.robot, flange_at(theta))) {
+          any_ik = true;
+          if (checker.in_collision(q)) continue;
+          out.nodes.push_back({q, theta});
+          if (first) break;
+        }
+        if (first && !out.nodes.empty()) break;
+      }
     }
     if (!out.nodes.empty()) out.ray = static_cast<std::int32_t>(k);
   }

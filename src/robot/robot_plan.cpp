@@ -8,6 +8,7 @@
 #include "coverpath/core/exceptions.h"
 #include "coverpath/robot/setups.h"
 #include "detail/configurations.h"
+#include "detail/joint_tour.h"
 #include "detail/placement.h"
 #include "detail/sequence.h"
 #include "detail/transitions.h"
@@ -352,6 +353,7 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     detail::Legs legs;
     std::map<std::int32_t, detail::Reach> foreign;  // viewpoints of other setups this one reaches too, as `reach` found them
     double seconds_configurations = 0.0, seconds_sequence = 0.0, seconds_transitions = 0.0, dp_cost_s = 0.0;
+    double tour_order_cost_s = 0.0, lower_bound_s = 0.0;
   };
   std::vector<SetupWork> work(setups.size());
   // A viewpoint's ray in setup s, as `reach` found it.
@@ -416,7 +418,26 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     for (const std::int32_t c : tour.order) {
       if (!w.nodes[static_cast<std::size_t>(c)].empty()) kept.push_back(c);
     }
-    const detail::Sequence seq = detail::sequence_configurations(cell, kept, w.nodes, tour.closed);
+    detail::Sequence seq = detail::sequence_configurations(cell, kept, w.nodes, tour.closed);
+    w.tour_order_cost_s = seq.cost;
+    if (options.order_by_joint_time) {
+      // Reorder, price the legs found blocked at their detours, and again
+      // while new ones turn up; the tour's order stays if it is cheaper.
+      const detail::Sequence seed = seq;
+      detail::LegPrices prices;
+      detail::price_legs(checker, cell, seq, prices);
+      constexpr int kPricingRounds = 4;
+      for (int round = 0; round < kPricingRounds; ++round) {
+        seq = detail::order_by_joint_time(cell, seq, w.nodes, prices).sequence;
+        if (detail::price_legs(checker, cell, seq, prices) == 0) break;
+      }
+      seq.cost = detail::priced_cost(cell, seq, w.nodes, prices);
+      if (const double before = detail::priced_cost(cell, seed, w.nodes, prices); before < seq.cost) {
+        seq = seed;
+        seq.cost = before;
+      }
+      w.lower_bound_s = detail::joint_tour_lower_bound(cell, kept, w.nodes);
+    }
     for (std::size_t k = 0; k < seq.order.size(); ++k) configure(cell, seq.order[k], seq.configs[k], seq.thetas[k]);
     w.dp_cost_s = seq.cost;
     w.seconds_sequence = since(t_seq);
@@ -520,6 +541,8 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     sp.seconds_configurations = w.seconds_configurations;
     sp.seconds_sequence = w.seconds_sequence;
     sp.dp_cost_s = w.dp_cost_s;
+    sp.tour_order_cost_s = w.tour_order_cost_s;
+    sp.lower_bound_s = w.lower_bound_s;
     for (std::size_t k = 0; k < legs.order.size(); ++k) {  // reached in another of its configurations
       const std::int32_t c = legs.order[k];
       if (legs.node[k] >= 0) {
@@ -565,6 +588,8 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     plan.transitions += sp.transitions;
     plan.execution_s += sp.execution_s;
     plan.dp_cost_s += sp.dp_cost_s;
+    plan.tour_order_cost_s += sp.tour_order_cost_s;
+    plan.lower_bound_s += sp.lower_bound_s;
     plan.seconds_configurations += sp.seconds_configurations;
     plan.seconds_sequence += sp.seconds_sequence;
     plan.seconds_transitions += sp.seconds_transitions;

@@ -69,15 +69,27 @@ Sequence sequence_configurations(const Cell& cell, const std::vector<std::int32_
       for (const Node& b : next) graph.step[k].push_back(metric(a.q, b.q));
   });
   const Route route = n == 0 ? Route{} : closed ? best_cycle(graph) : best_path(graph);
-  Sequence out;
-  out.cost = route.cost;
-  Joints previous = cell.home;
+  std::vector<std::int32_t> order, node;
   for (std::size_t k = 0; k < n; ++k) {
     const std::size_t layer = (static_cast<std::size_t>(route.first_layer) + k) % n;
-    const std::int32_t c = kept[layer];
-    const Node& chosen = nodes[static_cast<std::size_t>(c)][static_cast<std::size_t>(route.node[layer])];
+    order.push_back(kept[layer]);
+    node.push_back(route.node[layer]);
+  }
+  return unwrapped_sequence(cell, order, node, nodes, route.cost);
+}
+
+Sequence unwrapped_sequence(const Cell& cell, const std::vector<std::int32_t>& order,
+                            const std::vector<std::int32_t>& node, const std::vector<std::vector<Node>>& nodes,
+                            double cost) {
+  const Metric metric(cell);
+  Sequence out;
+  out.cost = cost;
+  out.order = order;
+  out.node = node;
+  Joints previous = cell.home;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const Node& chosen = nodes[static_cast<std::size_t>(order[k])][static_cast<std::size_t>(node[k])];
     const Joints q = nearest_equivalent(cell.robot, metric, previous, chosen.q);
-    out.order.push_back(c);
     out.configs.push_back(q);
     out.thetas.push_back(chosen.theta);
     previous = q;

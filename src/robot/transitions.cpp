@@ -195,6 +195,44 @@ std::vector<std::int32_t> insert_viewpoints(const CollisionChecker& checker, con
   return left;
 }
 
+std::int32_t price_legs(const CollisionChecker& checker, const Cell& cell, const Sequence& sequence, LegPrices& prices) {
+  const std::size_t n = sequence.order.size();
+  if (n == 0) return 0;
+  struct Leg {
+    std::uint64_t key;
+    const Joints *a, *b;
+    double seconds = -1.0;
+  };
+  std::vector<Leg> legs;
+  for (std::size_t k = 0; k <= n; ++k) {
+    const std::int32_t ca = k == 0 ? -1 : sequence.order[k - 1], cb = k == n ? -1 : sequence.order[k];
+    const std::int32_t na = k == 0 ? 0 : sequence.node[k - 1], nb = k == n ? 0 : sequence.node[k];
+    const std::uint64_t key = LegPrices::key(ca, na, cb, nb);
+    if (prices.seconds.count(key)) continue;
+    legs.push_back({key, k == 0 ? &cell.home : &sequence.configs[k - 1], k == n ? &cell.home : &sequence.configs[k]});
+  }
+  const Metric metric(cell);
+  const Joints speed = cell.robot.max_velocity * cell.speed_scale, accel = cell.robot.max_acceleration * cell.speed_scale;
+  tbb::parallel_for(std::size_t{0}, legs.size(), [&](std::size_t i) {
+    Leg& leg = legs[i];
+    if (checker.motion_free(*leg.a, *leg.b)) return;
+    const Transition tr = quick_transition(checker, cell, *leg.a, *leg.b);
+    if (!tr.found) {
+      leg.seconds = metric(*leg.a, cell.home) + metric(cell.home, *leg.b) + kSearchPenaltyS;
+      return;
+    }
+    leg.seconds = 0.0;
+    for (std::size_t w = 1; w < tr.waypoints.size(); ++w)
+      leg.seconds += time_move(tr.waypoints[w - 1], tr.waypoints[w], speed, accel, 0.0).duration_s;
+  });
+  std::int32_t blocked = 0;
+  for (const Leg& leg : legs) {
+    prices.seconds.emplace(leg.key, leg.seconds);
+    blocked += leg.seconds >= 0.0;
+  }
+  return blocked;
+}
+
 Legs connect_legs(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
                   const Sequence& sequence, const std::vector<std::vector<Node>>& nodes,
                   const std::function<void(double)>& progress) {

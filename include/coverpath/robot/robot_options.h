@@ -11,7 +11,20 @@ namespace coverpath {
 
 struct RobotOptions {
   double theta_r_rad = 1.0471975511965976;  //!< largest angle between a used ray and the proxy normal
-  int rotation_steps = 12;                  //!< I in eq. 9: rotations tried about each ray
+  int rotation_steps = 12;                  //!< I in eq. 9: rotations tried about each ray (without free_roll)
+  //! The nozzle is round about its axis (the cell's tool is a cylinder on
+  //! the flange axis, and the wrist's links are round too), so a rotation θ
+  //! about the jet turns joint 6 and nothing else: the same joints 1–5, the
+  //! same collisions and the same jet for every θ. The planner then solves
+  //! one rotation per ray and holds joint 6 at its home angle through the
+  //! whole program (θ follows from it). false: the paper's I = rotation_steps
+  //! discrete rotations, each a node of the layered graph that joint 6 moves between.
+  bool free_roll = true;
+  //! Reorder the viewpoints by the arm's joint time (a generalised TSP over
+  //! their configurations, seeded by the geodesic tour and improved by local
+  //! search, legs found blocked priced at their detours). false: the
+  //! geodesic tour's order, as the paper's Algorithm 2.
+  bool order_by_joint_time = true;
   double check_step_rad = 0.0174532925199433;  //!< collision checks along motions: at most 1° per joint
   //! Wall-time safety net per OMPL search. A search ends by its budget of
   //! collision checks, the same on every machine; this net only stops one

@@ -82,7 +82,9 @@ struct SetupPlan {
   std::vector<TimedMove> moves;     //!< home → viewpoints (with dwells) → home, from t = 0
   TransitionCounts transitions;
   double execution_s = 0.0;  //!< the trajectory's duration, dwells included
-  double dp_cost_s = 0.0;    //!< the layered graph's optimum (synchronised transition times)
+  double dp_cost_s = 0.0;    //!< the sequence's moves by the time metric, detours priced (synchronised transition times)
+  double tour_order_cost_s = 0.0;  //!< the same for the geodesic tour's order (the layered graph's optimum)
+  double lower_bound_s = 0.0;      //!< no order of these configurations moves in less (joint_tour_lower_bound)
   double seconds_configurations = 0.0, seconds_sequence = 0.0, seconds_transitions = 0.0;
 };
 
@@ -113,6 +115,7 @@ struct RobotPlan {
   TransitionCounts transitions;            //!< over all setups
   double execution_s = 0.0;  //!< all setups' trajectories, dwells included (not the operator's turns)
   double dp_cost_s = 0.0;    //!< summed over the setups
+  double tour_order_cost_s = 0.0, lower_bound_s = 0.0;  //!< summed over the setups
   std::int64_t collision_checks = 0;
   double collision_seconds = 0.0;  //!< summed over threads
   double seconds_setups = 0.0;     //!< choosing the setups

@@ -30,8 +30,16 @@ struct Sequence {
   std::vector<std::int32_t> order;  // cluster ids in execution order
   std::vector<Joints> configs;      // their configurations, unwrapped
   std::vector<double> thetas;       // their rotations about the ray
+  std::vector<std::int32_t> node;   // their configurations' indices into `nodes`
   double cost = 0.0;                // the graph's optimum (s)
 };
+
+// The sequence of `order` in the configurations `node` (indices into
+// nodes[cluster]), each unwrapped to the 2π-equivalent quickest from its
+// predecessor (home before the first).
+Sequence unwrapped_sequence(const Cell& cell, const std::vector<std::int32_t>& order,
+                            const std::vector<std::int32_t>& node, const std::vector<std::vector<Node>>& nodes,
+                            double cost);
 
 // The 2π-equivalent of q inside the limits that is quickest to reach from `from`.
 Joints nearest_equivalent(const UrModel& robot, const Metric& metric, const Joints& from, const Joints& q);
