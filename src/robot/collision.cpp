@@ -84,6 +84,9 @@ struct CollisionChecker::Impl {
   Eigen::Isometry3d to_part = Eigen::Isometry3d::Identity();
   bool identity = true;
   fcl::CollisionRequestd request;
+  // Per obstacle (in `world`'s order): base frame → its own frame, and its box there.
+  std::vector<Eigen::Isometry3d> obstacle_from_base;
+  std::vector<Eigen::AlignedBox3d> obstacle_box;
 
   Eigen::Vector3d in_part(const Eigen::Vector3d& p) const { return identity ? p : Eigen::Vector3d(to_part * p); }
 
@@ -94,8 +97,7 @@ struct CollisionChecker::Impl {
   }
 
   // The part against `body`, whose axis runs a → b in the base frame.
-  bool hits_part(const Body& body, const fcl::CollisionObjectd& object, const Eigen::Vector3d& base_a,
-                 const Eigen::Vector3d& base_b) const {
+  bool hits_part(const Body& body, const Eigen::Vector3d& base_a, const Eigen::Vector3d& base_b) const {
     const double radius = body.radius;
     const Eigen::Vector3d a = in_part(base_a), b = in_part(base_b);
     // Far from the part's box: free. Cheap, and true for most links.
@@ -106,21 +108,28 @@ struct CollisionChecker::Impl {
     if (!body.cylinder) return surface.touches(a, b, radius);
     // A cylinder lies between two capsules on its axis: the one of the same
     // length (free there: free) and the one shortened by the radius at each
-    // end (touching there: touching). FCL decides between the two.
+    // end (touching there: touching). The exact test decides between the two.
     if (!surface.touches(a, b, radius)) return false;
     const Eigen::Vector3d d = b - a;
     const double length = d.norm();
     if (length > 2.0 * radius && surface.touches(a + d * (radius / length), b - d * (radius / length), radius)) return true;
-    fcl::CollisionResultd result;
-    fcl::collide(&object, &world.back().second, request, result);
-    return result.isCollision();
+    return surface.touches_cylinder(a, b, radius);
   }
 
-  // The first obstacle (not the part, which is last in `world`) the object touches.
-  const std::string* hit_obstacle(const fcl::CollisionObjectd& object) const {
+  // The first obstacle (not the part, which is last in `world`) that `body`,
+  // whose axis runs a → b in the base frame, touches. FCL decides only where
+  // the body's box, grown by its radius, meets the obstacle's own box (in
+  // the obstacle's frame): most links are far from the table and the holder.
+  const std::string* hit_obstacle(const Body& body, const fcl::Transform3d& pose, const Eigen::Vector3d& a,
+                                  const Eigen::Vector3d& b) const {
+    std::optional<fcl::CollisionObjectd> object;
     for (std::size_t o = 0; o + 1 < world.size(); ++o) {
+      const Eigen::Vector3d la = obstacle_from_base[o] * a, lb = obstacle_from_base[o] * b;
+      const Eigen::AlignedBox3d swept(la.cwiseMin(lb).array() - body.radius, la.cwiseMax(lb).array() + body.radius);
+      if (!swept.intersects(obstacle_box[o])) continue;
+      if (!object) object.emplace(body.geometry, pose);
       fcl::CollisionResultd result;
-      fcl::collide(&object, &world[o].second, request, result);
+      fcl::collide(&*object, &world[o].second, request, result);
       if (result.isCollision()) return &world[o].first;
     }
     return nullptr;
@@ -133,8 +142,7 @@ struct CollisionChecker::Impl {
       const Eigen::Vector3d shift(0.0, 0.0, body.frame == 5 ? -robot.d6 : 0.0);
       const Eigen::Vector3d a = flange * (body.a + shift), b = flange * (body.b + shift);
       const fcl::Transform3d pose = flange * along(body.a + shift, body.b + shift);
-      const fcl::CollisionObjectd object(body.geometry, pose);
-      if (hit_obstacle(object) != nullptr || hits_part(body, object, a, b)) return true;
+      if (hit_obstacle(body, pose, a, b) != nullptr || hits_part(body, a, b)) return true;
     }
     return false;
   }
@@ -143,12 +151,12 @@ struct CollisionChecker::Impl {
   // obstacles, then the part.
   std::optional<std::string> first_collision(const Joints& q) const {
     const auto frames = joint_frames(robot, q);
-    std::vector<fcl::CollisionObjectd> objects;
+    std::vector<fcl::Transform3d> poses;
     std::vector<Eigen::Vector3d> ends(2 * bodies.size());  // each body's axis, base frame
-    objects.reserve(bodies.size());
+    poses.reserve(bodies.size());
     for (std::size_t i = 0; i < bodies.size(); ++i) {
       const Body& body = bodies[i];
-      objects.emplace_back(body.geometry, frames[body.frame] * along(body.a, body.b));
+      poses.push_back(frames[body.frame] * along(body.a, body.b));
       ends[2 * i] = frames[body.frame] * body.a;
       ends[2 * i + 1] = frames[body.frame] * body.b;
     }
@@ -164,11 +172,13 @@ struct CollisionChecker::Impl {
       }
     for (std::size_t i = 0; i < bodies.size(); ++i) {
       if (bodies[i].fixed) continue;
-      if (const std::string* obstacle = hit_obstacle(objects[i])) return bodies[i].name + " / " + *obstacle;
+      if (const std::string* obstacle = hit_obstacle(bodies[i], poses[i], ends[2 * i], ends[2 * i + 1])) {
+        return bodies[i].name + " / " + *obstacle;
+      }
     }
     for (std::size_t i = 0; i < bodies.size(); ++i) {
       if (bodies[i].fixed) continue;
-      if (hits_part(bodies[i], objects[i], ends[2 * i], ends[2 * i + 1])) return bodies[i].name + " / part";
+      if (hits_part(bodies[i], ends[2 * i], ends[2 * i + 1])) return bodies[i].name + " / part";
     }
     if (part->closed) {
       for (std::size_t i = 0; i < bodies.size(); ++i) {
@@ -213,6 +223,17 @@ CollisionChecker::CollisionChecker(const Cell& cell, std::shared_ptr<const PartM
       g = mesh_bvh(o.mesh, "obstacle '" + o.name + "'");
     }
     s.world.emplace_back(o.name, fcl::CollisionObjectd(g, fcl::Transform3d(o.pose.matrix())));
+    s.obstacle_from_base.push_back(o.pose.inverse());
+    Eigen::AlignedBox3d box;
+    if (o.shape == Obstacle::Shape::kBox) {
+      box = Eigen::AlignedBox3d(-0.5 * o.size, 0.5 * o.size);
+    } else if (o.shape == Obstacle::Shape::kCylinder) {
+      const Eigen::Vector3d half(o.radius, o.radius, 0.5 * o.length);
+      box = Eigen::AlignedBox3d(-half, half);
+    } else {
+      box = o.mesh.bounding_box();
+    }
+    s.obstacle_box.push_back(box);
   }
   s.model = std::move(model);
   s.part = &s.model->impl();
@@ -244,8 +265,7 @@ std::string CollisionChecker::part_contact() const {
   // The arm's base stands still (frame 0 is the base frame): the part must keep clear of it.
   for (const Body& body : impl_->bodies) {
     if (!body.fixed || body.frame != 0) continue;
-    const fcl::CollisionObjectd object(body.geometry, along(body.a, body.b));
-    if (impl_->hits_part(body, object, body.a, body.b)) return "the arm's " + body.name;
+    if (impl_->hits_part(body, body.a, body.b)) return "the arm's " + body.name;
   }
   for (std::size_t o = 0; o + 1 < world.size(); ++o) {
     if (world[o].first == "holder") continue;
@@ -258,9 +278,11 @@ std::string CollisionChecker::part_contact() const {
 
 std::string CollisionChecker::explain(const Joints& q) const { return impl_->first_collision(q).value_or(""); }
 
-bool CollisionChecker::motion_free(const Joints& a, const Joints& b) const {
+bool CollisionChecker::motion_free(const Joints& a, const Joints& b) const { return motion_free(a, b, impl_->step); }
+
+bool CollisionChecker::motion_free(const Joints& a, const Joints& b, double step_rad) const {
   const double span = (b - a).cwiseAbs().maxCoeff();
-  const int steps = std::max(1, static_cast<int>(std::ceil(span / impl_->step)));
+  const int steps = std::max(1, static_cast<int>(std::ceil(span / step_rad)));
   // Ends first, then by bisection order so a blocked motion fails early.
   if (in_collision(a) || in_collision(b)) return false;
   for (int stride = 1 << static_cast<int>(std::ceil(std::log2(steps))); stride >= 1; stride /= 2) {

@@ -101,10 +101,12 @@ SetupAssignment assign_setups(const TriMesh& part, const std::shared_ptr<const P
   std::vector<std::vector<double>> angle(candidates.size(), std::vector<double>(m, -1.0));
   // Two passes: every candidate with a third of the rotations (what is found
   // then is reachable), then the full search in every candidate for what
-  // the first pass found nowhere.
+  // the first pass found nowhere. With the free roll there is one rotation,
+  // and one pass.
   bool have_reasons = false;
   std::vector<std::uint8_t> nowhere;
   for (const detail::Search pass : {detail::Search::kCoarse, detail::Search::kFirst}) {
+    if (pass == detail::Search::kFirst && options.free_roll) break;  // one rotation: the coarse pass was the full one
     if (pass == detail::Search::kFirst) {
       nowhere.assign(m, 1);
       for (std::size_t i = 0; i < m; ++i)
@@ -421,21 +423,18 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     detail::Sequence seq = detail::sequence_configurations(cell, kept, w.nodes, tour.closed);
     w.tour_order_cost_s = seq.cost;
     if (options.order_by_joint_time) {
-      // Reorder, price the legs found blocked at their detours, and again
-      // while new ones turn up; the tour's order stays if it is cheaper.
-      const detail::Sequence seed = seq;
+      // Reordered, the legs found blocked priced at their detours, and
+      // again while new ones turn up; each leg a later pass would add is
+      // screened on a coarse grid before the move is taken.
       detail::LegPrices prices;
       detail::price_legs(checker, cell, seq, prices);
-      constexpr int kPricingRounds = 4;
-      for (int round = 0; round < kPricingRounds; ++round) {
-        seq = detail::order_by_joint_time(cell, seq, w.nodes, prices).sequence;
-        if (detail::price_legs(checker, cell, seq, prices) == 0) break;
-      }
-      seq.cost = detail::priced_cost(cell, seq, w.nodes, prices);
-      if (const double before = detail::priced_cost(cell, seed, w.nodes, prices); before < seq.cost) {
-        seq = seed;
-        seq.cost = before;
-      }
+      prices.free = [&](const Joints& a, const Joints& b) {
+        return checker.motion_free(a, detail::nearest_equivalent(cell.robot, detail::Metric(cell), a, b),
+                                   4.0 * options.check_step_rad);
+      };
+      detail::JointTour joint = detail::order_by_joint_time(
+          cell, seq, w.nodes, prices, [&](const detail::Sequence& s) { return detail::price_legs(checker, cell, s, prices); });
+      seq = std::move(joint.sequence);
       w.lower_bound_s = detail::joint_tour_lower_bound(cell, kept, w.nodes);
     }
     for (std::size_t k = 0; k < seq.order.size(); ++k) configure(cell, seq.order[k], seq.configs[k], seq.thetas[k]);

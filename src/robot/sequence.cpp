@@ -22,21 +22,29 @@ double Metric::joint_time(int j, double d) const {
   return d >= v * v / a ? d / v + v / a : 2.0 * std::sqrt(d / a);
 }
 
-double Metric::operator()(const Joints& a, const Joints& b) const {
-  double worst = 0.0;
+double Metric::slowest(const Joints& d) const {
+  // Short moves (every joint below its speed limit) take 2·sqrt(d/a), so
+  // the slowest joint is the one with the largest d/a: one square root.
+  double ratio = 0.0;
+  bool short_move = true;
   for (int j = 0; j < 6; ++j) {
-    double d = std::abs(b[j] - a[j]);
-    if (wraps[j]) d = std::min(d, 2.0 * M_PI - std::fmod(d, 2.0 * M_PI));
-    worst = std::max(worst, joint_time(j, d));
+    short_move = short_move && d[j] < speed[j] * speed[j] / accel[j];
+    ratio = std::max(ratio, d[j] / accel[j]);
   }
+  if (short_move) return 2.0 * std::sqrt(ratio);
+  double worst = 0.0;
+  for (int j = 0; j < 6; ++j) worst = std::max(worst, joint_time(j, d[j]));
   return worst;
 }
 
-double Metric::exact(const Joints& a, const Joints& b) const {
-  double worst = 0.0;
-  for (int j = 0; j < 6; ++j) worst = std::max(worst, joint_time(j, std::abs(b[j] - a[j])));
-  return worst;
+double Metric::operator()(const Joints& a, const Joints& b) const {
+  Joints d = (b - a).cwiseAbs();
+  for (int j = 0; j < 6; ++j)
+    if (wraps[j]) d[j] = std::min(d[j], 2.0 * M_PI - std::fmod(d[j], 2.0 * M_PI));
+  return slowest(d);
 }
+
+double Metric::exact(const Joints& a, const Joints& b) const { return slowest((b - a).cwiseAbs()); }
 
 Joints nearest_equivalent(const UrModel& robot, const Metric& metric, const Joints& from, const Joints& q) {
   Joints best = q;

@@ -195,6 +195,19 @@ std::vector<std::int32_t> insert_viewpoints(const CollisionChecker& checker, con
   return left;
 }
 
+double leg_seconds(const CollisionChecker& checker, const Cell& cell, const Joints& a, const Joints& b) {
+  const Metric metric(cell);
+  const Joints to = nearest_equivalent(cell.robot, metric, a, b);
+  if (checker.motion_free(a, to)) return LegPrices::kFree;
+  const Transition tr = quick_transition(checker, cell, a, to);
+  if (!tr.found) return metric(a, cell.home) + metric(cell.home, to) + kSearchPenaltyS;
+  const Joints speed = cell.robot.max_velocity * cell.speed_scale, accel = cell.robot.max_acceleration * cell.speed_scale;
+  double seconds = 0.0;
+  for (std::size_t w = 1; w < tr.waypoints.size(); ++w)
+    seconds += time_move(tr.waypoints[w - 1], tr.waypoints[w], speed, accel, 0.0).duration_s;
+  return seconds;
+}
+
 std::int32_t price_legs(const CollisionChecker& checker, const Cell& cell, const Sequence& sequence, LegPrices& prices) {
   const std::size_t n = sequence.order.size();
   if (n == 0) return 0;
@@ -208,26 +221,15 @@ std::int32_t price_legs(const CollisionChecker& checker, const Cell& cell, const
     const std::int32_t ca = k == 0 ? -1 : sequence.order[k - 1], cb = k == n ? -1 : sequence.order[k];
     const std::int32_t na = k == 0 ? 0 : sequence.node[k - 1], nb = k == n ? 0 : sequence.node[k];
     const std::uint64_t key = LegPrices::key(ca, na, cb, nb);
-    if (prices.seconds.count(key)) continue;
+    if (const auto it = prices.seconds.find(key); it != prices.seconds.end() && it->second != LegPrices::kBlocked) continue;
     legs.push_back({key, k == 0 ? &cell.home : &sequence.configs[k - 1], k == n ? &cell.home : &sequence.configs[k]});
   }
-  const Metric metric(cell);
-  const Joints speed = cell.robot.max_velocity * cell.speed_scale, accel = cell.robot.max_acceleration * cell.speed_scale;
   tbb::parallel_for(std::size_t{0}, legs.size(), [&](std::size_t i) {
-    Leg& leg = legs[i];
-    if (checker.motion_free(*leg.a, *leg.b)) return;
-    const Transition tr = quick_transition(checker, cell, *leg.a, *leg.b);
-    if (!tr.found) {
-      leg.seconds = metric(*leg.a, cell.home) + metric(cell.home, *leg.b) + kSearchPenaltyS;
-      return;
-    }
-    leg.seconds = 0.0;
-    for (std::size_t w = 1; w < tr.waypoints.size(); ++w)
-      leg.seconds += time_move(tr.waypoints[w - 1], tr.waypoints[w], speed, accel, 0.0).duration_s;
+    legs[i].seconds = leg_seconds(checker, cell, *legs[i].a, *legs[i].b);
   });
   std::int32_t blocked = 0;
   for (const Leg& leg : legs) {
-    prices.seconds.emplace(leg.key, leg.seconds);
+    prices.seconds[leg.key] = leg.seconds;
     blocked += leg.seconds >= 0.0;
   }
   return blocked;

@@ -131,6 +131,81 @@ TEST(CapsuleMesh, TouchesAgreesWithBruteForceAndWithFcl) {
   EXPECT_LT(hits, decided - 150);
 }
 
+// How far a point lies outside the flat-ended cylinder of axis a–b (< 0 inside).
+double outside_cylinder(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) {
+  const Eigen::Vector3d u = (b - a).normalized();
+  const double s = (p - a).dot(u), length = (b - a).norm();
+  const double rho = ((p - a) - s * u).norm();
+  return std::max({rho - r, -s, s - length});
+}
+
+// The nozzle's exact test: the same answer as FCL's cylinder against the
+// mesh, and as a dense sampling of every triangle, wherever the two are not
+// within a hair of grazing.
+TEST(CapsuleMesh, TouchesCylinderAgreesWithFclAndWithSampling) {
+  const TriMesh mesh = concatenate(make_icosphere(2, 0.1), make_deep_hole());
+  const detail::CapsuleMesh tree(mesh);
+  auto bvh = std::make_shared<fcl::BVHModel<fcl::RSSd>>();
+  bvh->beginModel();
+  for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+    bvh->addTriangle(mesh.vertex(mesh.faces()(f, 0)), mesh.vertex(mesh.faces()(f, 1)), mesh.vertex(mesh.faces()(f, 2)));
+  }
+  bvh->endModel();
+  const fcl::CollisionObjectd surface(bvh, fcl::Transform3d::Identity());
+  fcl::CollisionRequestd request;
+  request.gjk_solver_type = fcl::GST_INDEP;
+  const Eigen::AlignedBox3d box = mesh.bounding_box();
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0), radius(0.003, 0.03);
+  auto inside_box = [&] {
+    Eigen::Vector3d p;
+    for (int k = 0; k < 3; ++k) p[k] = box.min()[k] + (box.max()[k] - box.min()[k]) * (1.4 * unit(rng) - 0.2);
+    return p;
+  };
+  int decided = 0, hits = 0, end_only = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const Eigen::Vector3d a = inside_box();
+    const Eigen::Vector3d b = a + 0.15 * (inside_box() - a);
+    const double r = radius(rng);
+    // The deepest sampled point of any triangle.
+    double deepest = std::numeric_limits<double>::infinity();
+    for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+      const Eigen::Vector3d t0 = mesh.vertex(mesh.faces()(f, 0)), t1 = mesh.vertex(mesh.faces()(f, 1)),
+                            t2 = mesh.vertex(mesh.faces()(f, 2));
+      constexpr int n = 24;
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; i + j <= n; ++j) {
+          const Eigen::Vector3d y = t0 + (t1 - t0) * (static_cast<double>(i) / n) + (t2 - t0) * (static_cast<double>(j) / n);
+          deepest = std::min(deepest, outside_cylinder(y, a, b, r));
+        }
+    }
+    const bool exact = tree.touches_cylinder(a, b, r);
+    // Sampling only finds what lies inside; a miss closer than the grid's spacing is no proof.
+    if (deepest < -1e-4) {
+      ASSERT_TRUE(exact) << "trial " << trial << ": a sampled point is " << -deepest << " m inside";
+    } else if (deepest > 2e-3) {
+      ASSERT_FALSE(exact) << "trial " << trial << ": every sampled point is " << deepest << " m outside or more";
+    } else {
+      continue;
+    }
+    fcl::Transform3d t = fcl::Transform3d::Identity();
+    t.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), b - a).toRotationMatrix();
+    t.translation() = 0.5 * (a + b);
+    const fcl::CollisionObjectd cylinder(std::make_shared<fcl::Cylinderd>(r, (b - a).norm()), t);
+    fcl::CollisionResultd result;
+    fcl::collide(&cylinder, &surface, request, result);
+    EXPECT_EQ(result.isCollision(), exact) << "trial " << trial;
+    ++decided;
+    hits += exact;
+    // The capsule of the same axis touches, the cylinder not: its round ends would have lied.
+    end_only += tree.touches(a, b, r) && !exact;
+  }
+  EXPECT_GT(decided, 450);
+  EXPECT_GT(hits, 100);
+  EXPECT_LT(hits, decided - 100);
+  EXPECT_GT(end_only, 5) << "cases where only the flat ends decide";
+}
+
 TEST(CapsuleMesh, AnEmptyMeshTouchesNothing) {
   const detail::CapsuleMesh tree{TriMesh{}};
   EXPECT_FALSE(tree.touches(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones(), 1.0));

@@ -69,7 +69,8 @@ TEST(JointTour, NeverWorseThanItsSeedAndNeverBelowItsBound) {
     std::iota(order.begin(), order.end(), 0);
     std::shuffle(order.begin(), order.end(), rng);  // a poor seed
     const Sequence seed = seeded(cell, order, nodes);
-    const detail::JointTour tour = detail::order_by_joint_time(cell, seed, nodes, LegPrices{});
+    LegPrices none;
+    const detail::JointTour tour = detail::order_by_joint_time(cell, seed, nodes, none);
     EXPECT_NEAR(tour.seed_cost, seed.cost, 1e-9);
     EXPECT_LT(tour.sequence.cost, 0.7 * seed.cost) << "a shuffled seed leaves much to gain";
     const double bound = detail::joint_tour_lower_bound(cell, order, nodes);
@@ -93,7 +94,7 @@ TEST(JointTour, NeverWorseThanItsSeedAndNeverBelowItsBound) {
     sum += metric(at, cell.home);
     EXPECT_NEAR(sum, tour.sequence.cost, 1e-9);
     // Started from its own result, it finds nothing more to do.
-    const detail::JointTour again = detail::order_by_joint_time(cell, tour.sequence, nodes, LegPrices{});
+    const detail::JointTour again = detail::order_by_joint_time(cell, tour.sequence, nodes, none);
     EXPECT_LE(again.sequence.cost, tour.sequence.cost + 1e-9);
   }
 }
@@ -105,7 +106,8 @@ TEST(JointTour, TheBoundIsBelowTheExhaustiveOptimumOfTinyInstances) {
     const auto nodes = strung_nodes(cell, 6, rng);
     std::vector<std::int32_t> order{3, 0, 5, 1, 4, 2};
     const double optimum = exhaustive(cell, order, nodes);
-    const double found = detail::order_by_joint_time(cell, seeded(cell, order, nodes), nodes, LegPrices{}).sequence.cost;
+    LegPrices none;
+    const double found = detail::order_by_joint_time(cell, seeded(cell, order, nodes), nodes, none).sequence.cost;
     EXPECT_LE(detail::joint_tour_lower_bound(cell, order, nodes), optimum + 1e-9);
     EXPECT_GE(found, optimum - 1e-9);
     EXPECT_LE(found, 1.05 * optimum) << "6 stops: local search lands at or near the optimum";

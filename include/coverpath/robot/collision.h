@@ -64,6 +64,9 @@ class CollisionChecker {
   //! True when the straight joint-space motion a → b is free, checked at
   //! steps of at most the options' `check_step_rad` on every joint, both ends included.
   bool motion_free(const Joints& a, const Joints& b) const;
+  //! The same at most `step_rad` per joint between checks (coarser than the
+  //! planner's: a quick screen, not a proof).
+  bool motion_free(const Joints& a, const Joints& b, double step_rad) const;
 
   std::int64_t checks() const { return checks_.load(); }
   double seconds() const { return 1e-9 * static_cast<double>(nanoseconds_.load()); }

@@ -156,11 +156,71 @@ void CapsuleMesh::visit(const Eigen::Vector3d& a, const Eigen::Vector3d& b, cons
   }
 }
 
+bool cylinder_meets_triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius, const Eigen::Vector3d& t0,
+                             const Eigen::Vector3d& t1, const Eigen::Vector3d& t2) {
+  const Eigen::Vector3d axis = b - a;
+  const double length = axis.norm();
+  if (length <= 1e-300) return point_triangle_distance_squared(a, t0, t1, t2) < radius * radius;
+  const Eigen::Vector3d u = axis / length;
+  // The triangle clipped to the slab 0 <= (p - a)·u <= length: a convex
+  // polygon of at most five corners.
+  std::array<Eigen::Vector3d, 8> poly{t0, t1, t2}, next{};
+  std::size_t count = 3;
+  for (const int side : {0, 1}) {
+    auto inside = [&](const Eigen::Vector3d& p) {
+      const double s = (p - a).dot(u);
+      return side == 0 ? s >= 0.0 : s <= length;
+    };
+    auto level = [&](const Eigen::Vector3d& p) { return (p - a).dot(u) - (side == 0 ? 0.0 : length); };
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+      const Eigen::Vector3d& p = poly[i];
+      const Eigen::Vector3d& q = poly[(i + 1) % count];
+      const bool in_p = inside(p), in_q = inside(q);
+      if (in_p) next[kept++] = p;
+      if (in_p != in_q) {
+        const double lp = level(p), lq = level(q);
+        next[kept++] = p + (q - p) * (lp / (lp - lq));
+      }
+    }
+    count = kept;
+    poly = next;
+    if (count == 0) return false;
+  }
+  const double r2 = radius * radius;
+  // The axis pierces the piece (inside the slab, so within the cylinder's length).
+  const Eigen::Vector3d n = (t1 - t0).cross(t2 - t0);
+  const double along = n.dot(u);
+  if (std::abs(along) > 1e-14 * n.norm()) {
+    const Eigen::Vector3d x = a + u * (n.dot(t0 - a) / along);
+    const double s = (x - a).dot(u);
+    if (s >= 0.0 && s <= length) {
+      const Eigen::Vector3d c0 = (t0 - x).cross(t1 - x), c1 = (t1 - x).cross(t2 - x), c2 = (t2 - x).cross(t0 - x);
+      if (c0.dot(n) >= 0.0 && c1.dot(n) >= 0.0 && c2.dot(n) >= 0.0) return true;
+    }
+  }
+  // Otherwise the piece's nearest point to the axis lies on its boundary;
+  // inside the slab the axis segment stands for the whole line.
+  for (std::size_t i = 0; i < count; ++i) {
+    if (segment_distance_squared(poly[i], poly[(i + 1) % count], a, b) < r2) return true;
+  }
+  return false;
+}
+
 bool CapsuleMesh::touches(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) const {
   const double r2 = radius * radius;
   bool hit = false;
   visit(a, b, radius, [&](const Eigen::Vector3d& t0, const Eigen::Vector3d& t1, const Eigen::Vector3d& t2) {
     hit = segment_triangle_distance_squared(a, b, t0, t1, t2) < r2;
+    return hit;
+  });
+  return hit;
+}
+
+bool CapsuleMesh::touches_cylinder(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) const {
+  bool hit = false;
+  visit(a, b, radius, [&](const Eigen::Vector3d& t0, const Eigen::Vector3d& t1, const Eigen::Vector3d& t2) {
+    hit = cylinder_meets_triangle(a, b, radius, t0, t1, t2);
     return hit;
   });
   return hit;

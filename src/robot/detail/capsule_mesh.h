@@ -24,6 +24,13 @@ double point_triangle_distance_squared(const Eigen::Vector3d& p, const Eigen::Ve
 double segment_triangle_distance_squared(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& t0,
                                          const Eigen::Vector3d& t1, const Eigen::Vector3d& t2);
 
+//! True when triangle t0 t1 t2 comes closer than `radius` to the axis a–b
+//! within the slab between the planes through a and b normal to it: it
+//! meets the flat-ended cylinder (ends included, touching by less than
+//! `radius` counted as meeting, as the capsule test counts it).
+bool cylinder_meets_triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius, const Eigen::Vector3d& t0,
+                             const Eigen::Vector3d& t1, const Eigen::Vector3d& t2);
+
 class CapsuleMesh {
  public:
   explicit CapsuleMesh(const TriMesh& mesh);
@@ -31,6 +38,12 @@ class CapsuleMesh {
   //! True when some triangle comes closer than `radius` to the segment a–b:
   //! the capsule of that axis and radius touches the mesh's surface.
   bool touches(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) const;
+
+  //! True when some triangle comes inside the flat-ended cylinder of axis
+  //! a–b and this radius (the nozzle), exactly: each triangle near the
+  //! capsule of that axis is clipped to the cylinder's slab, and the clipped
+  //! piece is pierced by the axis or has an edge closer than `radius` to it.
+  bool touches_cylinder(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) const;
 
   //! The distance from segment a–b to the surface, or `cap` when it is farther than that.
   double distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double cap) const;

@@ -29,7 +29,7 @@ constexpr double kEps = 1e-9;  // an improvement smaller than this is rounding
 // (local indices 0..n-1 into `kept`), back to home.
 class TourSearch {
  public:
-  TourSearch(const Cell& cell, const Sequence& seed, const std::vector<std::vector<Node>>& nodes, const LegPrices& prices)
+  TourSearch(const Cell& cell, const Sequence& seed, const std::vector<std::vector<Node>>& nodes, LegPrices& prices)
       : metric_(cell), robot_(cell.robot), home_(cell.home), nodes_(nodes), prices_(prices), n_(seed.order.size()) {
     clusters_ = seed.order;
     tour_.resize(n_ + 1);
@@ -44,16 +44,18 @@ class TourSearch {
 
   std::int32_t home() const { return static_cast<std::int32_t>(n_); }
 
-  // Leg time between stops v and w in configurations a and b.
+  // Leg time between stops v and w in configurations a and b, as far as it is known.
   double cost(std::int32_t v, std::int32_t a, std::int32_t w, std::int32_t b) const {
     if (!prices_.seconds.empty()) {
-      const auto it = prices_.seconds.find(LegPrices::key(cluster(v), v == home() ? 0 : a, cluster(w), w == home() ? 0 : b));
+      const auto it = prices_.seconds.find(key(v, a, w, b));
       if (it != prices_.seconds.end() && it->second >= 0.0) return it->second;
+      if (it != prices_.seconds.end() && it->second == LegPrices::kBlocked) {
+        return metric_(q(v, a), q(w, b)) + LegPrices::kBlockedExtraS;
+      }
     }
     return metric_(q(v, a), q(w, b));
   }
   double cost(std::int32_t v, std::int32_t w) const { return cost(v, sel_[v], w, sel_[w]); }
-
   double total() const {
     double sum = 0.0;
     for (std::size_t k = 0; k <= n_; ++k) sum += cost(tour_[k], tour_[(k + 1) % (n_ + 1)]);
@@ -85,25 +87,48 @@ class TourSearch {
   bool two_opt() {
     bool any = false;
     const std::size_t stops = n_ + 1;
+    struct Move {
+      double gain;
+      std::int32_t w;
+    };
+    std::vector<Move> moves;
     for (std::size_t i = 0; i < stops; ++i) {
       const std::int32_t a = tour_[i], b = tour_[(i + 1) % stops];
+      // New legs a–w and b–x, the stretch between them turned round: the
+      // best few by what is known, then (with `free`) their legs checked.
+      moves.clear();
       for (const std::int32_t w : near_[a]) {
-        const std::size_t j = pos_[w];
-        const std::int32_t x = tour_[(j + 1) % stops];
+        const std::int32_t x = tour_[(pos_[w] + 1) % stops];
         if (w == b || x == a) continue;
-        // New legs a–w and b–x (the stretch between them turned round).
         const double gain = cost(a, b) + cost(w, x) - cost(a, w) - cost(b, x);
-        if (gain <= kEps) continue;
-        if (j > i) {
-          std::reverse(tour_.begin() + static_cast<std::ptrdiff_t>(i) + 1, tour_.begin() + static_cast<std::ptrdiff_t>(j) + 1);
-        } else {
-          std::reverse(tour_.begin() + static_cast<std::ptrdiff_t>(j) + 1, tour_.begin() + static_cast<std::ptrdiff_t>(i) + 1);
-        }
-        positions();
-        ++moves_;
-        any = true;
-        break;  // a's successor changed
+        if (gain > kEps) moves.push_back({gain, w});
       }
+      if (moves.empty()) continue;
+      best_first(moves);
+      if (prices_.free) {
+        std::vector<Leg> legs;
+        for (const Move& m : moves) {
+          const std::int32_t x = tour_[(pos_[m.w] + 1) % stops];
+          legs.push_back({a, sel_[a], m.w, sel_[m.w]});
+          legs.push_back({b, sel_[b], x, sel_[x]});
+        }
+        check(legs);
+        for (Move& m : moves) {
+          const std::int32_t x = tour_[(pos_[m.w] + 1) % stops];
+          m.gain = cost(a, b) + cost(m.w, x) - cost(a, m.w) - cost(b, x);
+        }
+        best_first(moves);
+        if (moves.front().gain <= kEps) continue;
+      }
+      const std::size_t j = pos_[moves.front().w];
+      if (j > i) {
+        std::reverse(tour_.begin() + static_cast<std::ptrdiff_t>(i) + 1, tour_.begin() + static_cast<std::ptrdiff_t>(j) + 1);
+      } else {
+        std::reverse(tour_.begin() + static_cast<std::ptrdiff_t>(j) + 1, tour_.begin() + static_cast<std::ptrdiff_t>(i) + 1);
+      }
+      positions();
+      ++moves_;
+      any = true;
     }
     return any;
   }
@@ -114,29 +139,31 @@ class TourSearch {
   bool or_opt() {
     bool any = false;
     const std::size_t stops = n_ + 1;
+    struct Move {
+      double gain;
+      std::int32_t u, v, node;  // between u and v; node: a single viewpoint's configuration there
+      bool turned;
+    };
+    std::vector<Move> moves;
     for (std::size_t length = 1; length <= 3 && length < n_; ++length) {
       for (std::size_t i = 1; i + length <= n_ + 1; ++i) {
         const std::int32_t p = tour_[i - 1], first = tour_[i], last = tour_[i + length - 1];
         const std::int32_t x = tour_[(i + length) % stops];
-        const double removed = cost(p, first) + cost(last, x) - cost(p, x);
-        if (removed <= kEps) continue;
-        double best = removed - kEps;
-        std::int32_t best_u = -1, best_v = -1, best_node = -1;
-        bool best_turned = false;
+        if (cost(p, first) + cost(last, x) - cost(p, x) <= kEps) continue;
         auto inside = [&](std::int32_t s) { return pos_[s] >= i && pos_[s] < i + length; };
+        auto gain = [&](const Move& m) {
+          const std::int32_t in = m.turned ? last : first, out = m.turned ? first : last;
+          const std::int32_t in_node = m.node >= 0 ? m.node : sel_[in], out_node = m.node >= 0 ? m.node : sel_[out];
+          return cost(p, first) + cost(last, x) - cost(p, x) -
+                 (cost(m.u, sel_[m.u], in, in_node) + cost(out, out_node, m.v, sel_[m.v]) - cost(m.u, m.v));
+        };
+        moves.clear();
         auto weigh = [&](std::int32_t u, std::int32_t v) {  // between consecutive stops u, v
           if (inside(u) || inside(v) || (u == p && v == x)) return;
           if (length == 1) {
-            for (std::int32_t c = 0; c < size(first); ++c) {
-              const double added = cost(u, sel_[u], first, c) + cost(first, c, v, sel_[v]) - cost(u, v);
-              if (added < best) best = added, best_u = u, best_v = v, best_node = c, best_turned = false;
-            }
-            return;
-          }
-          for (const bool turned : {false, true}) {
-            const std::int32_t in = turned ? last : first, out = turned ? first : last;
-            const double added = cost(u, in) + cost(out, v) - cost(u, v);
-            if (added < best) best = added, best_u = u, best_v = v, best_node = -1, best_turned = turned;
+            for (std::int32_t c = 0; c < size(first); ++c) moves.push_back({0.0, u, v, c, false});
+          } else {
+            for (const bool turned : {false, true}) moves.push_back({0.0, u, v, -1, turned});
           }
         };
         for (const std::int32_t end : {first, last}) {
@@ -146,16 +173,32 @@ class TourSearch {
             weigh(tour_[(j + stops - 1) % stops], w);
           }
         }
-        if (best_u < 0) continue;
-        // Take the run out, then put it in between best_u and best_v.
+        for (Move& m : moves) m.gain = gain(m);
+        std::erase_if(moves, [](const Move& m) { return m.gain <= kEps; });
+        if (moves.empty()) continue;
+        best_first(moves);
+        if (prices_.free) {
+          std::vector<Leg> legs{{p, sel_[p], x, sel_[x]}};
+          for (const Move& m : moves) {
+            const std::int32_t in = m.turned ? last : first, out = m.turned ? first : last;
+            legs.push_back({m.u, sel_[m.u], in, m.node >= 0 ? m.node : sel_[in]});
+            legs.push_back({out, m.node >= 0 ? m.node : sel_[out], m.v, sel_[m.v]});
+          }
+          check(legs);
+          for (Move& m : moves) m.gain = gain(m);
+          best_first(moves);
+          if (moves.front().gain <= kEps) continue;
+        }
+        const Move& best = moves.front();
+        // Take the run out, then put it in after best.u (best.v follows it,
+        // or home closes the tour after it).
         std::vector<std::int32_t> run(tour_.begin() + static_cast<std::ptrdiff_t>(i),
                                       tour_.begin() + static_cast<std::ptrdiff_t>(i + length));
-        if (best_turned) std::reverse(run.begin(), run.end());
+        if (best.turned) std::reverse(run.begin(), run.end());
         tour_.erase(tour_.begin() + static_cast<std::ptrdiff_t>(i), tour_.begin() + static_cast<std::ptrdiff_t>(i + length));
-        // best_v follows best_u (or home closes the tour after it): in after best_u.
-        const auto at = std::find(tour_.begin(), tour_.end(), best_u) - tour_.begin();
+        const auto at = std::find(tour_.begin(), tour_.end(), best.u) - tour_.begin();
         tour_.insert(tour_.begin() + at + 1, run.begin(), run.end());
-        if (best_node >= 0) sel_[first] = best_node;
+        if (best.node >= 0) sel_[first] = best.node;
         positions();
         ++moves_;
         any = true;
@@ -177,6 +220,39 @@ class TourSearch {
   void find_neighbours() { neighbours(); }
 
  private:
+  // A leg between stops v and w in configurations a and b.
+  struct Leg {
+    std::int32_t v, a, w, b;
+  };
+  static constexpr std::size_t kChecked = 2;  // moves per place whose legs are checked
+
+  // The moves sorted best first (ties in the order found), cut to the few checked.
+  template <typename Move>
+  static void best_first(std::vector<Move>& moves) {
+    std::stable_sort(moves.begin(), moves.end(), [](const Move& x, const Move& y) { return x.gain > y.gain; });
+    if (moves.size() > kChecked) moves.resize(kChecked);
+  }
+
+  // `free` on every leg not checked yet, in parallel (each leg once).
+  void check(const std::vector<Leg>& legs) {
+    std::vector<std::uint64_t> keys;
+    std::vector<Leg> todo;
+    for (const Leg& l : legs) {
+      const std::uint64_t k = key(l.v, l.a, l.w, l.b);
+      if (prices_.seconds.count(k) || std::find(keys.begin(), keys.end(), k) != keys.end()) continue;
+      keys.push_back(k);
+      todo.push_back(l);
+    }
+    std::vector<char> free(todo.size());
+    tbb::parallel_for(std::size_t{0}, todo.size(), [&](std::size_t t) {
+      free[t] = prices_.free(q(todo[t].v, todo[t].a), q(todo[t].w, todo[t].b));
+    });
+    for (std::size_t t = 0; t < todo.size(); ++t) prices_.seconds.emplace(keys[t], free[t] ? LegPrices::kFree : LegPrices::kBlocked);
+  }
+
+  std::uint64_t key(std::int32_t v, std::int32_t a, std::int32_t w, std::int32_t b) const {
+    return LegPrices::key(cluster(v), v == home() ? 0 : a, cluster(w), w == home() ? 0 : b);
+  }
   std::int32_t cluster(std::int32_t v) const { return v == home() ? -1 : clusters_[static_cast<std::size_t>(v)]; }
   std::int32_t size(std::int32_t v) const {
     return v == home() ? 1 : static_cast<std::int32_t>(nodes_[static_cast<std::size_t>(cluster(v))].size());
@@ -222,7 +298,7 @@ class TourSearch {
   const UrModel& robot_;
   Joints home_;
   const std::vector<std::vector<Node>>& nodes_;
-  const LegPrices& prices_;
+  LegPrices& prices_;
   std::size_t n_;
   std::vector<std::int32_t> clusters_;           // local index → cluster id
   std::vector<std::int32_t> tour_;               // stops in order, home first
@@ -235,30 +311,50 @@ class TourSearch {
 }  // namespace
 
 JointTour order_by_joint_time(const Cell& cell, const Sequence& seed, const std::vector<std::vector<Node>>& nodes,
-                              const LegPrices& prices) {
+                              LegPrices& prices, const std::function<std::int32_t(const Sequence&)>& price) {
+  // The first pass runs on what is known (fast, from a seed it may change
+  // everywhere); `free` checks legs only in the passes after it.
+  const std::function<bool(const Joints&, const Joints&)> free = std::move(prices.free);
+  prices.free = nullptr;
   TourSearch search(cell, seed, nodes, prices);
   search.find_neighbours();
   JointTour out;
-  out.seed_cost = search.total();
-  double cost = out.seed_cost;
-  constexpr int kMaxRounds = 200;
-  while (out.rounds < kMaxRounds) {
-    ++out.rounds;
-    const bool moved = search.two_opt() | search.or_opt();
-    search.choose_configurations();
-    const double now = search.total();
-    const bool better = now < cost - kEps;
-    cost = now;
-    if (!moved || !better) break;
+  constexpr int kMaxRounds = 200, kPasses = 6;
+  Sequence best;
+  for (int pass = 0; pass < kPasses; ++pass) {
+    double cost = search.total();
+    for (int round = 0; round < kMaxRounds; ++round) {
+      ++out.rounds;
+      const bool moved = search.two_opt() | search.or_opt();
+      search.choose_configurations();
+      const double now = search.total();
+      const bool better = now < cost - kEps;
+      cost = now;
+      if (!moved || !better) break;
+    }
+    best = search.result(cell, cost);
+    ++out.passes;
+    if (!price || price(best) == 0) break;
+    prices.free = free;
   }
+  prices.free = free;
   out.moves = search.moves();
-  out.sequence = search.result(cell, cost);
+  out.sequence = std::move(best);
+  // Everything priced as it now stands: the seed again, and the better of the two.
+  out.sequence.cost = priced_cost(cell, out.sequence, nodes, prices);
+  out.seed_cost = priced_cost(cell, seed, nodes, prices);
+  if (out.seed_cost < out.sequence.cost) {
+    out.sequence = seed;
+    out.sequence.cost = out.seed_cost;
+  }
   return out;
 }
 
 double priced_cost(const Cell& cell, const Sequence& sequence, const std::vector<std::vector<Node>>& nodes,
                    const LegPrices& prices) {
-  return TourSearch(cell, sequence, nodes, prices).total();
+  LegPrices known = prices;
+  known.free = nullptr;
+  return TourSearch(cell, sequence, nodes, known).total();
 }
 
 double joint_tour_lower_bound(const Cell& cell, const std::vector<std::int32_t>& kept,

@@ -13,6 +13,7 @@
 #include "sequence.h"
 
 #include <cstdint>
+#include <functional>
 #include <unordered_map>
 #include <vector>
 
@@ -22,22 +23,38 @@ namespace coverpath::detail {
 // a blocked straight move costs its detour. Symmetric; home is cluster -1.
 struct LegPrices {
   static std::uint64_t key(std::int32_t cluster_a, std::int32_t node_a, std::int32_t cluster_b, std::int32_t node_b);
-  // Seconds; a negative value: the straight move is free (the metric's time).
+  static constexpr double kFree = -1.0;     // the straight move is free: it costs the metric's time
+  static constexpr double kBlocked = -2.0;  // it is not, and its detour is not priced yet
+  // A blocked leg not priced yet costs its metric time plus this (about
+  // what a retract-and-approach detour adds).
+  static constexpr double kBlockedExtraS = 2.0;
+  // The legs checked so far: seconds, kFree or kBlocked.
   std::unordered_map<std::uint64_t, double> seconds;
+  // Whether the straight move between two configurations (as the nodes hold
+  // them) is free. With it, the search checks every leg a move would add
+  // before it takes the move; without it, legs not in `seconds` cost the
+  // metric's time.
+  std::function<bool(const Joints&, const Joints&)> free;
 };
 
 struct JointTour {
   Sequence sequence;          // the improved order, its configurations and cost (prices included)
-  double seed_cost = 0.0;     // the seed's, priced the same way
+  double seed_cost = 0.0;     // the seed's, priced with everything learnt
   std::int32_t rounds = 0;    // of local search, each ended by the layered graph
+  std::int32_t passes = 0;    // each ended by pricing the result's legs
   std::int32_t moves = 0;     // improving moves taken
 };
 
 // `seed`: the viewpoints in the geodesic tour's order with the layered
 // graph's configurations (`node` filled in). Deterministic and sequential
 // apart from the neighbour lists. Never costs more than the seed.
+// With `price`: after each pass, `price` prices the result's legs (adding
+// them to `prices`) and returns how many it found blocked; while it finds
+// any, another pass runs, with `prices.free` checking every leg a move would
+// add (at most six passes). Returns the better of the result and the seed,
+// both priced with everything learnt. Deterministic for any thread count.
 JointTour order_by_joint_time(const Cell& cell, const Sequence& seed, const std::vector<std::vector<Node>>& nodes,
-                              const LegPrices& prices);
+                              LegPrices& prices, const std::function<std::int32_t(const Sequence&)>& price = {});
 
 // The cost of `sequence` (its order and configurations) with these prices.
 double priced_cost(const Cell& cell, const Sequence& sequence, const std::vector<std::vector<Node>>& nodes,

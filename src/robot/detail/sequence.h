@@ -24,6 +24,7 @@ struct Metric {
   double joint_time(int j, double d) const;
   double operator()(const Joints& a, const Joints& b) const;  // the shorter way round
   double exact(const Joints& a, const Joints& b) const;       // as the joints really move
+  double slowest(const Joints& distance) const;                // the slowest joint's time over these distances
 };
 
 struct Sequence {

@@ -55,12 +55,15 @@ std::vector<std::int32_t> insert_viewpoints(const CollisionChecker& checker, con
                                             const std::vector<std::int32_t>& which, Legs& legs,
                                             const InsertionSearch* search = nullptr);
 
-// Prices the legs of `sequence` (home → … → home) that `prices` lacks: a
+// Prices the legs of `sequence` (home → … → home) that `prices` lacks or
+// holds as kBlocked only: a
 // free straight move as free, a blocked one at its quick transition's time
 // (rest to rest at each waypoint), and one the quick transitions cannot
 // join at the way by home plus kSearchPenaltyS for the search it needs.
 // Parallel over legs. Returns how many legs it found blocked.
 constexpr double kSearchPenaltyS = 2.0;
+// One leg priced so: LegPrices::kFree when the straight move is free.
+double leg_seconds(const CollisionChecker& checker, const Cell& cell, const Joints& a, const Joints& b);
 std::int32_t price_legs(const CollisionChecker& checker, const Cell& cell, const Sequence& sequence, LegPrices& prices);
 
 }  // namespace coverpath::detail
