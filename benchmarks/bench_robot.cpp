@@ -6,7 +6,12 @@
 // - the capsule-against-part test: FCL (GJK per triangle pair, the old way)
 //   against our segment-triangle tree, on the same random capsules;
 // - the whole stage with one setup, as the cell places the part (the old
-//   way), and with `setups: auto` (the planner turns the part over).
+//   way), and with `setups: auto` (the planner turns the part over);
+// - each of those sequenced as the paper does (the geodesic tour's order,
+//   I discrete rotations per ray) and by joint time with the free roll
+//   (issue 15: <= 1.0 s per executed viewpoint on the Bunny with a 0.5 s
+//   dwell, <= 2 % of the legs via home, robot planning <= 3 s).
+// Meshes: the Bunny and the fan shroud, or those named on the command line.
 // Targets: the whole stage <= 10 s on the Bunny (issue 6); with `auto`,
 // every viewpoint kept in at most 2 setups on the Bunny, and the whole plan
 // at most 3x as long as with one setup (issue 13). Needs COVERPATH_TEST_MESHES.
@@ -20,6 +25,9 @@
 #include <chrono>
 #include <limits>
 #include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
 #include <random>
 #include <thread>
 
@@ -99,10 +107,15 @@ void print_stage(const char* label, const coverpath::RobotPlan& p) {
   std::printf("  %s: %zu viewpoints -> %lld reachable, %lld corrected, %lld unrecoverable; kept %zu\n", label,
               p.viewpoints.size(), static_cast<long long>(p.reachable), static_cast<long long>(p.corrected),
               static_cast<long long>(p.unrecoverable), p.order.size());
-  std::printf("    execution %.1f s (sequence lower bound %.1f s); transitions %d straight, %d detours (%d OMPL "
-              "runs, %.2f s), %d failed\n",
-              p.execution_s, p.dp_cost_s, p.transitions.straight, p.transitions.planned, p.transitions.searched,
-              p.transitions.search_seconds, p.transitions.failed);
+  const double legs = std::max(1, p.transitions.straight + p.transitions.planned);
+  std::printf("    execution %.1f s = %.3f s per kept viewpoint; transitions %d straight, %d detours (%d via home, "
+              "%.1f %% of the legs; %d OMPL runs, %.2f s), %d failed\n",
+              p.execution_s, p.execution_s / std::max<std::size_t>(1, p.order.size()), p.transitions.straight,
+              p.transitions.planned, p.transitions.via_home, 100.0 * p.transitions.via_home / legs,
+              p.transitions.searched, p.transitions.search_seconds, p.transitions.failed);
+  std::printf("    sequence %s: moves %.1f s by the metric (tour order %.1f s, lower bound %.1f s)\n",
+              p.ordered_by_joint_time ? "by joint time" : "in tour order", p.dp_cost_s, p.tour_order_cost_s,
+              p.lower_bound_s);
   std::printf("    planning %.2f s = setups %.2f + configurations %.2f + sequence %.2f + transitions %.2f\n", p.seconds,
               p.seconds_setups, p.seconds_configurations, p.seconds_sequence, p.seconds_transitions);
   if (p.choice) {
@@ -117,28 +130,51 @@ void print_stage(const char* label, const coverpath::RobotPlan& p) {
               100.0 * p.collision_seconds / (std::max(1u, std::thread::hardware_concurrency()) * p.seconds));
 }
 
+// The paper's way of sequencing (issue 15's "today"): the geodesic tour's
+// order, I discrete rotations about each ray as nodes of the layered graph.
+coverpath::PlanOptions paper_sequence(coverpath::PlanOptions o) {
+  o.robot.order_by_joint_time = false;
+  o.robot.free_roll = false;
+  return o;
+}
+
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
   const auto dir = coverpath::bench::mesh_dir_or_exit("bench_robot");
-  for (const char* name : {"bun_zipper.ply", "prusa_fan_shroud.stl"}) {
+  std::vector<std::string> names{"bun_zipper.ply", "prusa_fan_shroud.stl"};
+  if (argc > 1) names.assign(argv + 1, argv + argc);
+  for (const std::string& name : names) {
     coverpath::PlanOptions options;  // every stage, the default cell
-    auto start = Clock::now();
-    const coverpath::PlanResult one = coverpath::run_plan(dir / name, options);
-    const double one_s = since(start);
-    compare_capsule_tests(coverpath::place_part(one.input.mesh, options.cell).part_in_base, name);
     coverpath::PlanOptions automatic = options;
     automatic.cell.setup_search.enabled = true;
-    start = Clock::now();
-    const coverpath::PlanResult many = coverpath::run_plan(dir / name, automatic);
-    const double many_s = since(start);
-    print_stage("one setup", *one.robot);
-    print_stage("setups: auto", *many.robot);
-    std::printf("%s: one setup keeps %zu of %zu viewpoints, delivered %.1f %%, plan %.2f s; auto keeps %zu in %zu "
-                "setups, delivered %.1f %%, plan %.2f s (%.2fx)\n",
-                name, one.robot->order.size(), one.robot->viewpoints.size(), one.delivered_coverage->coverage_pct,
-                one_s, many.robot->order.size(), many.robot->setups.size(), many.delivered_coverage->coverage_pct,
-                many_s, many_s / one_s);
+    struct Run {
+      const char* label;
+      coverpath::PlanOptions options;
+      std::optional<coverpath::PlanResult> result;
+      double seconds = 0.0;
+    };
+    std::vector<Run> runs;
+    runs.push_back({"one setup, tour order (before)", paper_sequence(options), {}, 0.0});
+    runs.push_back({"one setup, joint time", options, {}, 0.0});
+    runs.push_back({"setups: auto, tour order (before)", paper_sequence(automatic), {}, 0.0});
+    runs.push_back({"setups: auto, joint time", automatic, {}, 0.0});
+    for (Run& r : runs) {
+      const auto start = Clock::now();
+      r.result.emplace(coverpath::run_plan(dir / name, r.options));
+      r.seconds = since(start);
+    }
+    compare_capsule_tests(coverpath::place_part(runs[0].result->input.mesh, options.cell).part_in_base, name.c_str());
+    std::printf("%s:\n", name.c_str());
+    for (const Run& r : runs) print_stage(r.label, *r.result->robot);
+    for (const Run& r : runs) {
+      const coverpath::RobotPlan& p = *r.result->robot;
+      std::printf("%s, %s: keeps %zu of %zu in %zu setup(s), delivered %.1f %%, execution %.1f s (%.3f s per "
+                  "viewpoint), robot planning %.2f s, whole plan %.2f s\n",
+                  name.c_str(), r.label, p.order.size(), p.viewpoints.size(), p.setups.size(),
+                  r.result->delivered_coverage->coverage_pct, p.execution_s,
+                  p.execution_s / std::max<std::size_t>(1, p.order.size()), p.seconds, r.seconds);
+    }
   }
   return 0;
 }

@@ -1,6 +1,7 @@
 #include "coverpath/robot/robot_io.h"
 
 #include "coverpath/robot/setups.h"
+#include "coverpath/tour/tsp.h"
 
 #include <cstdio>
 
@@ -19,7 +20,17 @@ Json transitions_json(const TransitionCounts& t) {
           {"ompl_runs", t.searched}, {"ompl_time_limited", t.time_limited}, {"ompl_seconds", t.search_seconds},
           {"other_configuration", t.other_configuration}, {"reinserted", t.reinserted},
           {"from_other_setup", t.from_other_setup},
-          {"inserted_by_search", t.inserted_by_search}};
+          {"inserted_by_search", t.inserted_by_search}, {"via_home", t.via_home}};
+}
+
+// How the viewpoints were ordered, and how far from the bound the order is.
+template <typename Plan>
+Json sequence_json(const Plan& p, bool joint_time) {
+  return {{"method", joint_time ? "joint_time" : "tour_order"},
+          {"cost_s", p.dp_cost_s},
+          {"tour_order_cost_s", p.tour_order_cost_s},
+          {"lower_bound_s", p.lower_bound_s},
+          {"gap_pct", p.lower_bound_s > 0.0 ? gap_to_bound_pct(p.dp_cost_s, p.lower_bound_s) : 0.0}};
 }
 
 // One setup's trajectory_msgs/JointTrajectory, with its dwells.
@@ -180,6 +191,7 @@ Json robot_report(const RobotPlan& plan, const Cell& cell) {
             {"kept_viewpoints", plan.order.size()},
             {"transitions", transitions_json(plan.transitions)},
             {"sequence_cost_s", plan.dp_cost_s},
+            {"sequence", sequence_json(plan, plan.ordered_by_joint_time)},
             {"execution_s", plan.execution_s},
             {"collision_checks", plan.collision_checks},
             {"collision_seconds", plan.collision_seconds},
@@ -212,6 +224,7 @@ Json robot_report(const RobotPlan& plan, const Cell& cell) {
                       {"kept_viewpoints", sp.order.size()},
                       {"transitions", transitions_json(sp.transitions)},
                       {"sequence_cost_s", sp.dp_cost_s},
+                      {"sequence", sequence_json(sp, plan.ordered_by_joint_time)},
                       {"execution_s", sp.execution_s},
                       {"planning_seconds", {{"configurations", sp.seconds_configurations},
                                             {"sequence", sp.seconds_sequence},

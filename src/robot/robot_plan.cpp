@@ -217,6 +217,7 @@ TransitionCounts& TransitionCounts::operator+=(const TransitionCounts& o) {
   reinserted += o.reinserted;
   from_other_setup += o.from_other_setup;
   inserted_by_search += o.inserted_by_search;
+  via_home += o.via_home;
   search_seconds += o.search_seconds;
   return *this;
 }
@@ -565,6 +566,11 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     }
     sp.order = std::move(legs.order);
     sp.transitions = legs.counts;
+    for (const std::vector<Joints>& leg : legs.waypoints) {
+      sp.transitions.via_home += leg.size() > 2 && std::any_of(leg.begin() + 1, leg.end() - 1, [&](const Joints& q) {
+        return (q - cell.home).cwiseAbs().maxCoeff() < 1e-12;
+      });
+    }
     sp.seconds_transitions = w.seconds_transitions;
     sp.moves = time_program(legs.waypoints, sp.order, cell.robot.max_velocity * cell.speed_scale,
                             cell.robot.max_acceleration * cell.speed_scale, cell.dwell_s);
@@ -607,6 +613,7 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
                             "planner_time_s safety net before their check budget: this plan may differ from a run " +
                             "on a less busy machine; raise planner_time_s for a reproducible plan");
   }
+  plan.ordered_by_joint_time = options.order_by_joint_time;
   plan.seconds = since(start);
   report(1.0);
   return plan;

@@ -54,6 +54,8 @@ struct TransitionCounts {
   //! Of `reinserted` and `from_other_setup`, those no quick transition could
   //! place, which OMPL searches into or out of their place joined.
   std::int32_t inserted_by_search = 0;
+  //! Legs (among the detours) that pass through the home configuration.
+  std::int32_t via_home = 0;
   double search_seconds = 0.0;    //!< in OMPL
   TransitionCounts& operator+=(const TransitionCounts& o);
 };
@@ -116,6 +118,7 @@ struct RobotPlan {
   double execution_s = 0.0;  //!< all setups' trajectories, dwells included (not the operator's turns)
   double dp_cost_s = 0.0;    //!< summed over the setups
   double tour_order_cost_s = 0.0, lower_bound_s = 0.0;  //!< summed over the setups
+  bool ordered_by_joint_time = false;  //!< RobotOptions::order_by_joint_time (else the tour's order)
   std::int64_t collision_checks = 0;
   double collision_seconds = 0.0;  //!< summed over threads
   double seconds_setups = 0.0;     //!< choosing the setups
