@@ -29,7 +29,9 @@ obstacles:                   # in the world frame; [] for none
   # - {name: fixture, mesh: fixture.stl, units: mm, xyz: [0.3, 0, 0], rpy: [0, 0, 0]}
 
 theta_r: 1.0471975511965976  # largest angle between a used ray and the proxy normal (pi/3)
-rotation_steps: 12           # I in eq. 9: rotations tried about each ray
+rotation_steps: 12           # I in eq. 9: rotations tried about each ray (with free_roll: false)
+free_roll: true              # the round nozzle's turn about the jet moves joint 6 only: hold it, one rotation per ray
+order_by_joint_time: true    # reorder the viewpoints by the arm's joint time (false: the geodesic tour's order)
 dwell_s: 0.5                 # time at each viewpoint
 speed_scale: 1.0             # (0, 1]: scales every joint's speed and acceleration limit
 home: [0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966, -1.5707963267948966, 0]
