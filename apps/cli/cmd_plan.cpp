@@ -232,11 +232,17 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
       }
       if (result.robot) {
         const RobotPlan& r = *result.robot;
-        std::printf("  robot: %s, %lld reachable, %lld corrected, %lld unrecoverable; execution %.1f s, planning %.2f s "
-                    "(%lld collision checks)\n",
+        std::printf("  robot: %s, %lld reachable, %lld corrected, %lld unrecoverable; execution %.1f s (%.2f s per "
+                    "viewpoint executed), planning %.2f s (%lld collision checks)\n",
                     options.cell.robot.name.c_str(), static_cast<long long>(r.reachable),
                     static_cast<long long>(r.corrected), static_cast<long long>(r.unrecoverable), r.execution_s,
-                    r.seconds, static_cast<long long>(r.collision_checks));
+                    r.order.empty() ? 0.0 : r.execution_s / static_cast<double>(r.order.size()), r.seconds,
+                    static_cast<long long>(r.collision_checks));
+        if (r.ordered_by_joint_time && r.lower_bound_s > 0.0) {
+          std::printf("  sequence: by joint time, moves %.1f s (in the tour's order %.1f s; no order of these "
+                      "configurations moves in less than %.1f s)\n",
+                      r.dp_cost_s, r.tour_order_cost_s, r.lower_bound_s);
+        }
         if (uses_setups(options.cell)) {
           std::printf("  setups: %zu", r.setups.size());
           if (r.choice) {
