@@ -16,10 +16,9 @@ namespace coverpath {
 namespace {
 
 // The configuration of the same IK branch with the TCP backed off along the
-// tool axis by 8 cm (none when that pose is out of reach).
-std::optional<Joints> retract(const Cell& cell, const Joints& q) {
-  constexpr double kRetractM = 0.08;
-  const Eigen::Isometry3d flange = forward_kinematics(cell.robot, q) * Eigen::Translation3d(0.0, 0.0, -kRetractM);
+// tool axis by `distance_m` (none when that pose is out of reach).
+std::optional<Joints> retract(const Cell& cell, const Joints& q, double distance_m) {
+  const Eigen::Isometry3d flange = forward_kinematics(cell.robot, q) * Eigen::Translation3d(0.0, 0.0, -distance_m);
   std::optional<Joints> best;
   double best_d = 0.5;  // radians on the worst joint: more is another branch
   for (const Joints& s : inverse_kinematics(cell.robot, flange, q[5])) {
@@ -49,10 +48,13 @@ Transition quick_transition(const CollisionChecker& checker, const Cell& cell, c
     return out;
   }
   // The standoff is relaxed between viewpoints: back off along the tool
-  // axis, cross over, and approach again; or pass by home. Cheap to test,
-  // and what an operator would program; OMPL only when both are blocked.
-  const std::optional<Joints> ra = retract(cell, a), rb = retract(cell, b);
+  // axis (3 cm, then 8 cm: the shorter the quicker), cross over, and
+  // approach again; or pass by home. Cheap to test, and what an operator
+  // would program; OMPL only when all are blocked.
+  const std::optional<Joints> near_a = retract(cell, a, 0.03), near_b = retract(cell, b, 0.03);
+  const std::optional<Joints> ra = retract(cell, a, 0.08), rb = retract(cell, b, 0.08);
   std::vector<std::vector<Joints>> tries;
+  if (near_a && near_b) tries.push_back({a, *near_a, *near_b, b});
   if (ra && rb) tries.push_back({a, *ra, *rb, b});
   tries.push_back({a, ra.value_or(a), cell.home, rb.value_or(b), b});
   for (auto& w : tries) {

@@ -407,7 +407,7 @@ TEST(RobotPlan, SmallBallEndToEndPassesTheDenseRecheck) {
   EXPECT_EQ(dwells, static_cast<int>(plan.order.size()));
   // Speed and acceleration limits hold along the whole timed trajectory.
   const double end = moves.back().start_s + moves.back().duration_s;
-  for (double t = 0.0; t <= end; t += 0.002) {
+  for (double t = 0.0; t <= end; t += 0.001) {
     const JointState s = sample(moves, t);
     for (int j = 0; j < 6; ++j) {
       ASSERT_LE(std::abs(s.velocity[j]), cell.robot.max_velocity[j] * cell.speed_scale * (1 + 1e-9)) << t;
@@ -417,6 +417,16 @@ TEST(RobotPlan, SmallBallEndToEndPassesTheDenseRecheck) {
   EXPECT_NEAR(end, plan.execution_s, 1e-9);
   EXPECT_GT(plan.execution_s, dwells * cell.dwell_s);
   EXPECT_GT(plan.collision_checks, 0);
+  // Ordered by joint time: no worse than the tour's order, no better than the bound;
+  // the round nozzle's roll held, so joint 6 never moves.
+  EXPECT_TRUE(plan.ordered_by_joint_time);
+  EXPECT_LE(plan.dp_cost_s, plan.tour_order_cost_s + 1e-9);
+  EXPECT_GE(plan.dp_cost_s, plan.lower_bound_s - 1e-9);
+  EXPECT_GT(plan.lower_bound_s, 0.0);
+  for (const TimedMove& m : moves) {
+    EXPECT_EQ(m.from[5], cell.home[5]);
+    EXPECT_EQ(m.to[5], cell.home[5]);
+  }
 }
 
 TEST(RobotPlan, APartTheArmCannotClearIsRefusedUpFront) {
@@ -515,8 +525,11 @@ TEST(RobotPlan, TheRetractDetourBacksTheToolOffAlongItsAxis) {
   ASSERT_EQ(t.waypoints.size(), 4u);  // a, a backed off, b backed off, b
   for (const auto& [end, next] : {std::pair{*a, t.waypoints[1]}, std::pair{*b, t.waypoints[2]}}) {
     const Eigen::Isometry3d from = forward_kinematics(cell.robot, end), to = forward_kinematics(cell.robot, next);
-    EXPECT_NEAR((to.translation() - (from.translation() - 0.08 * from.linear().col(2))).norm(), 0.0, 1e-9);
-    EXPECT_GT(to.translation().z(), from.translation().z() + 0.079);  // up, away from the spot below
+    // Backed off along the tool axis by one of the retract distances (3 cm clears the wall here).
+    const double back = (from.translation() - to.translation()).dot(from.linear().col(2));
+    EXPECT_TRUE(std::abs(back - 0.03) < 1e-9 || std::abs(back - 0.08) < 1e-9) << back;
+    EXPECT_NEAR((to.translation() - (from.translation() - back * from.linear().col(2))).norm(), 0.0, 1e-9);
+    EXPECT_GT(to.translation().z(), from.translation().z() + 0.029);  // up, away from the spot below
     EXPECT_NEAR((to.linear() - from.linear()).norm(), 0.0, 1e-9);
   }
   for (std::size_t k = 1; k < t.waypoints.size(); ++k) EXPECT_TRUE(checker.motion_free(t.waypoints[k - 1], t.waypoints[k]));

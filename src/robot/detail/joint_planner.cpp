@@ -59,6 +59,14 @@ JointPlan search(const CollisionChecker& checker, const UrModel& robot, const Jo
     bounds.setLow(j, robot.lower[j]);
     bounds.setHigh(j, robot.upper[j]);
   }
+  // Joint 6 turns only the round wrist and nozzle about their axis, which no
+  // collision sees: with both ends at the same angle (the free roll holds
+  // it) the search keeps it there instead of wandering in a sixth dimension.
+  const bool hold_roll = start[5] == goal[5];
+  if (hold_roll) {
+    bounds.setLow(5, start[5] - 1e-9);
+    bounds.setHigh(5, start[5] + 1e-9);
+  }
   space->setBounds(bounds);
   space->setStateSamplerAllocator(
       [seed](const ob::StateSpace* s) { return std::make_shared<SeededSampler>(s, seed); });
@@ -92,7 +100,10 @@ JointPlan search(const CollisionChecker& checker, const UrModel& robot, const Jo
   if (setup.solve(stop) != ob::PlannerStatus::EXACT_SOLUTION) return plan;
   plan.found_path = true;
   std::vector<Joints> path;
-  for (const ob::State* s : setup.getSolutionPath().getStates()) path.push_back(to_joints(s));
+  for (const ob::State* s : setup.getSolutionPath().getStates()) {
+    path.push_back(to_joints(s));
+    if (hold_roll) path.back()[5] = start[5];
+  }
   path.front() = start;
   path.back() = goal;
   plan.waypoints = shortcut(checker, path);
