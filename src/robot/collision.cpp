@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <optional>
 #include <vector>
 
@@ -55,15 +56,22 @@ std::shared_ptr<fcl::BVHModel<fcl::RSSd>> mesh_bvh(const TriMesh& mesh, const st
 }  // namespace
 
 struct PartModel::Impl {
-  std::shared_ptr<fcl::BVHModel<fcl::RSSd>> bvh;  // FCL's, for the nozzle's flat ends only (see hits_part)
-  std::optional<detail::CapsuleMesh> surface;      // for the exact capsule test
-  std::optional<RayCaster> rays;                   // for the inside test
+  TriMesh mesh;
+  std::optional<detail::CapsuleMesh> surface;  // for the exact capsule, cylinder and box tests
+  std::optional<RayCaster> rays;               // for the inside test
   bool closed = false;
   Eigen::AlignedBox3d box;
+  // FCL's, only for obstacles given as meshes (built the first time one is tested).
+  mutable std::once_flag bvh_once;
+  mutable std::shared_ptr<fcl::BVHModel<fcl::RSSd>> bvh;
+  const std::shared_ptr<fcl::BVHModel<fcl::RSSd>>& fcl_bvh() const {
+    std::call_once(bvh_once, [&] { bvh = mesh_bvh(mesh, "the part"); });
+    return bvh;
+  }
 };
 
 PartModel::PartModel(const TriMesh& part, bool closed) : impl_(std::make_unique<Impl>()) {
-  impl_->bvh = mesh_bvh(part, "the part");
+  impl_->mesh = part;
   impl_->surface.emplace(part);
   impl_->rays.emplace(part);
   impl_->closed = closed;
@@ -76,7 +84,9 @@ struct CollisionChecker::Impl {
   UrModel robot;
   double step = 0.0;
   std::vector<Body> bodies;
-  std::vector<std::pair<std::string, fcl::CollisionObjectd>> world;  // obstacles and the part
+  std::vector<std::pair<std::string, fcl::CollisionObjectd>> world;  // the obstacles
+  std::vector<Obstacle> obstacles;                                   // as the cell gives them, in world's order
+  Eigen::Isometry3d part_pose = Eigen::Isometry3d::Identity();
   std::shared_ptr<const PartModel> model;
   const PartModel::Impl* part = nullptr;
   // Robot base frame → the part's frame; `identity` when the model was built
@@ -116,14 +126,14 @@ struct CollisionChecker::Impl {
     return surface.touches_cylinder(a, b, radius);
   }
 
-  // The first obstacle (not the part, which is last in `world`) that `body`,
+  // The first obstacle that `body`,
   // whose axis runs a → b in the base frame, touches. FCL decides only where
   // the body's box, grown by its radius, meets the obstacle's own box (in
   // the obstacle's frame): most links are far from the table and the holder.
   const std::string* hit_obstacle(const Body& body, const fcl::Transform3d& pose, const Eigen::Vector3d& a,
                                   const Eigen::Vector3d& b) const {
     std::optional<fcl::CollisionObjectd> object;
-    for (std::size_t o = 0; o + 1 < world.size(); ++o) {
+    for (std::size_t o = 0; o < world.size(); ++o) {
       const Eigen::Vector3d la = obstacle_from_base[o] * a, lb = obstacle_from_base[o] * b;
       const Eigen::AlignedBox3d swept(la.cwiseMin(lb).array() - body.radius, la.cwiseMax(lb).array() + body.radius);
       if (!swept.intersects(obstacle_box[o])) continue;
@@ -214,6 +224,7 @@ CollisionChecker::CollisionChecker(const Cell& cell, std::shared_ptr<const PartM
                       std::make_shared<fcl::Cylinderd>(cell.tool.radius_m + margin, cell.tool.length_m),
                       cell.tool.radius_m + margin, chain++, false, true, true});
   for (const Obstacle& o : cell.obstacles) {
+    s.obstacles.push_back(o);
     Geometry g;
     if (o.shape == Obstacle::Shape::kBox) {
       g = std::make_shared<fcl::Boxd>(o.size);
@@ -239,7 +250,7 @@ CollisionChecker::CollisionChecker(const Cell& cell, std::shared_ptr<const PartM
   s.part = &s.model->impl();
   s.identity = part_pose.matrix() == Eigen::Matrix4d::Identity();
   s.to_part = part_pose.inverse();
-  s.world.emplace_back("part", fcl::CollisionObjectd(s.part->bvh, fcl::Transform3d(part_pose.matrix())));
+  s.part_pose = part_pose;
 }
 
 CollisionChecker::~CollisionChecker() = default;
@@ -267,11 +278,25 @@ std::string CollisionChecker::part_contact() const {
     if (!body.fixed || body.frame != 0) continue;
     if (impl_->hits_part(body, body.a, body.b)) return "the arm's " + body.name;
   }
-  for (std::size_t o = 0; o + 1 < world.size(); ++o) {
-    if (world[o].first == "holder") continue;
-    fcl::CollisionResultd result;
-    fcl::collide(&world.back().second, &world[o].second, impl_->request, result);
-    if (result.isCollision()) return "obstacle '" + world[o].first + "'";
+  const Impl& s = *impl_;
+  for (std::size_t o = 0; o < world.size(); ++o) {
+    const Obstacle& obstacle = s.obstacles[o];
+    if (obstacle.name == "holder") continue;
+    // The obstacle in the part's frame, where the part's tree is.
+    const Eigen::Isometry3d in_part = s.to_part * obstacle.pose;
+    bool hit = false;
+    if (obstacle.shape == Obstacle::Shape::kBox) {
+      hit = s.part->surface->touches_box(in_part, 0.5 * obstacle.size);
+    } else if (obstacle.shape == Obstacle::Shape::kCylinder) {
+      const Eigen::Vector3d half(0.0, 0.0, 0.5 * obstacle.length);
+      hit = s.part->surface->touches_cylinder(in_part * -half, in_part * half, obstacle.radius);
+    } else {
+      const fcl::CollisionObjectd part(s.part->fcl_bvh(), fcl::Transform3d(s.part_pose.matrix()));
+      fcl::CollisionResultd result;
+      fcl::collide(&part, &world[o].second, impl_->request, result);
+      hit = result.isCollision();
+    }
+    if (hit) return "obstacle '" + world[o].first + "'";
   }
   return "";
 }

@@ -131,6 +131,29 @@ TEST(CapsuleMesh, TouchesAgreesWithBruteForceAndWithFcl) {
   EXPECT_LT(hits, decided - 150);
 }
 
+// FCL's view of the mesh, the oracle.
+fcl::CollisionObjectd fcl_surface(const TriMesh& mesh) {
+  auto bvh = std::make_shared<fcl::BVHModel<fcl::RSSd>>();
+  bvh->beginModel();
+  for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
+    bvh->addTriangle(mesh.vertex(mesh.faces()(f, 0)), mesh.vertex(mesh.faces()(f, 1)), mesh.vertex(mesh.faces()(f, 2)));
+  }
+  bvh->endModel();
+  return fcl::CollisionObjectd(bvh, fcl::Transform3d::Identity());
+}
+
+// A sphere and a slotted grid, our tree over them and FCL's, for bodies of
+// every shape near the surface.
+class NearTheSurface : public ::testing::Test {
+ protected:
+  NearTheSurface() { request.gjk_solver_type = fcl::GST_INDEP; }
+  const TriMesh mesh = concatenate(make_icosphere(2, 0.1), make_deep_hole());
+  const detail::CapsuleMesh tree{mesh};
+  const fcl::CollisionObjectd surface = fcl_surface(mesh);
+  fcl::CollisionRequestd request;
+  const Eigen::AlignedBox3d box = mesh.bounding_box();
+};
+
 // How far a point lies outside the flat-ended cylinder of axis a–b (< 0 inside).
 double outside_cylinder(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) {
   const Eigen::Vector3d u = (b - a).normalized();
@@ -142,19 +165,7 @@ double outside_cylinder(const Eigen::Vector3d& p, const Eigen::Vector3d& a, cons
 // The nozzle's exact test: the same answer as FCL's cylinder against the
 // mesh, and as a dense sampling of every triangle, wherever the two are not
 // within a hair of grazing.
-TEST(CapsuleMesh, TouchesCylinderAgreesWithFclAndWithSampling) {
-  const TriMesh mesh = concatenate(make_icosphere(2, 0.1), make_deep_hole());
-  const detail::CapsuleMesh tree(mesh);
-  auto bvh = std::make_shared<fcl::BVHModel<fcl::RSSd>>();
-  bvh->beginModel();
-  for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
-    bvh->addTriangle(mesh.vertex(mesh.faces()(f, 0)), mesh.vertex(mesh.faces()(f, 1)), mesh.vertex(mesh.faces()(f, 2)));
-  }
-  bvh->endModel();
-  const fcl::CollisionObjectd surface(bvh, fcl::Transform3d::Identity());
-  fcl::CollisionRequestd request;
-  request.gjk_solver_type = fcl::GST_INDEP;
-  const Eigen::AlignedBox3d box = mesh.bounding_box();
+TEST_F(NearTheSurface, TouchesCylinderAgreesWithFclAndWithSampling) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> unit(0.0, 1.0), radius(0.003, 0.03);
   auto inside_box = [&] {
@@ -204,6 +215,48 @@ TEST(CapsuleMesh, TouchesCylinderAgreesWithFclAndWithSampling) {
   EXPECT_GT(hits, 100);
   EXPECT_LT(hits, decided - 100);
   EXPECT_GT(end_only, 5) << "cases where only the flat ends decide";
+}
+
+// The part against a box obstacle (the table, a fixture): the separating
+// axis test against FCL's box and the mesh, on boxes of every orientation
+// and shape near the surface; and a sampled triangle point inside the box is
+// always found.
+TEST_F(NearTheSurface, TouchesBoxAgreesWithFcl) {
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> unit(0.0, 1.0), side(0.002, 0.08);
+  int hits = 0, trials = 0;
+  for (int trial = 0; trial < 800; ++trial) {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = Eigen::Quaterniond(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5).normalized().toRotationMatrix();
+    for (int k = 0; k < 3; ++k) pose.translation()[k] = box.min()[k] + (box.max()[k] - box.min()[k]) * (1.4 * unit(rng) - 0.2);
+    const Eigen::Vector3d half(side(rng), side(rng), side(rng));
+    const bool exact = tree.touches_box(pose, half);
+    // A sampled point of some triangle strictly inside: it must say so.
+    bool inside = false;
+    const Eigen::Isometry3d to_box = pose.inverse();
+    for (std::int32_t f = 0; f < mesh.num_faces() && !inside; ++f) {
+      const Eigen::Vector3d t0 = mesh.vertex(mesh.faces()(f, 0)), t1 = mesh.vertex(mesh.faces()(f, 1)),
+                            t2 = mesh.vertex(mesh.faces()(f, 2));
+      constexpr int n = 12;
+      for (int i = 0; i <= n && !inside; ++i)
+        for (int j = 0; i + j <= n && !inside; ++j) {
+          const Eigen::Vector3d y = to_box * (t0 + (t1 - t0) * (static_cast<double>(i) / n) + (t2 - t0) * (static_cast<double>(j) / n));
+          inside = (y.cwiseAbs() - half).maxCoeff() < -1e-6;
+        }
+    }
+    if (inside) ASSERT_TRUE(exact) << "trial " << trial;
+    fcl::Transform3d t = fcl::Transform3d::Identity();
+    t.linear() = pose.linear();
+    t.translation() = pose.translation();
+    const fcl::CollisionObjectd object(std::make_shared<fcl::Boxd>(2.0 * half), t);
+    fcl::CollisionResultd result;
+    fcl::collide(&object, &surface, request, result);
+    EXPECT_EQ(result.isCollision(), exact) << "trial " << trial;
+    hits += exact;
+    ++trials;
+  }
+  EXPECT_GT(hits, 100);
+  EXPECT_LT(hits, trials - 100);
 }
 
 TEST(CapsuleMesh, AnEmptyMeshTouchesNothing) {

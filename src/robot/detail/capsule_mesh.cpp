@@ -226,6 +226,39 @@ bool CapsuleMesh::touches_cylinder(const Eigen::Vector3d& a, const Eigen::Vector
   return hit;
 }
 
+bool triangle_meets_box(const Eigen::Vector3d& t0, const Eigen::Vector3d& t1, const Eigen::Vector3d& t2,
+                        const Eigen::Vector3d& half) {
+  // Separated along `axis` when the triangle's projection misses the box's.
+  auto separated = [&](const Eigen::Vector3d& axis) {
+    const double p0 = axis.dot(t0), p1 = axis.dot(t1), p2 = axis.dot(t2);
+    const double r = half.dot(axis.cwiseAbs());
+    return std::min({p0, p1, p2}) > r || std::max({p0, p1, p2}) < -r;
+  };
+  for (int k = 0; k < 3; ++k) {
+    if (separated(Eigen::Vector3d::Unit(k))) return false;
+  }
+  const std::array<Eigen::Vector3d, 3> edges{t1 - t0, t2 - t1, t0 - t2};
+  if (separated(edges[0].cross(edges[1]))) return false;
+  for (const Eigen::Vector3d& e : edges)
+    for (int k = 0; k < 3; ++k) {
+      if (separated(Eigen::Vector3d::Unit(k).cross(e))) return false;
+    }
+  return true;
+}
+
+bool CapsuleMesh::touches_box(const Eigen::Isometry3d& pose, const Eigen::Vector3d& half) const {
+  // The tree's query is a segment grown by a reach: the box's centre grown
+  // by its half-diagonal holds the whole box.
+  const Eigen::Vector3d centre = pose.translation();
+  const Eigen::Isometry3d to_box = pose.inverse();
+  bool hit = false;
+  visit(centre, centre, half.norm(), [&](const Eigen::Vector3d& t0, const Eigen::Vector3d& t1, const Eigen::Vector3d& t2) {
+    hit = triangle_meets_box(to_box * t0, to_box * t1, to_box * t2, half);
+    return hit;
+  });
+  return hit;
+}
+
 double CapsuleMesh::distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double cap) const {
   double best = cap;
   double best2 = cap * cap;

@@ -31,6 +31,12 @@ double segment_triangle_distance_squared(const Eigen::Vector3d& a, const Eigen::
 bool cylinder_meets_triangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius, const Eigen::Vector3d& t0,
                              const Eigen::Vector3d& t1, const Eigen::Vector3d& t2);
 
+//! True when triangle t0 t1 t2 (in the box's frame) meets the axis-aligned
+//! box [−half, half]: no separating axis among the box's three, the
+//! triangle's normal and the nine edge–axis cross products.
+bool triangle_meets_box(const Eigen::Vector3d& t0, const Eigen::Vector3d& t1, const Eigen::Vector3d& t2,
+                        const Eigen::Vector3d& half);
+
 class CapsuleMesh {
  public:
   explicit CapsuleMesh(const TriMesh& mesh);
@@ -44,6 +50,10 @@ class CapsuleMesh {
   //! capsule of that axis is clipped to the cylinder's slab, and the clipped
   //! piece is pierced by the axis or has an edge closer than `radius` to it.
   bool touches_cylinder(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) const;
+
+  //! True when some triangle meets the box of these half-extents placed by
+  //! `pose` (box frame → the mesh's frame), exactly (the separating axis test).
+  bool touches_box(const Eigen::Isometry3d& pose, const Eigen::Vector3d& half) const;
 
   //! The distance from segment a–b to the surface, or `cap` when it is farther than that.
   double distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double cap) const;
