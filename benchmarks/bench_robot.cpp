@@ -16,6 +16,7 @@
 // every viewpoint kept in at most 2 setups on the Bunny, and the whole plan
 // at most 3x as long as with one setup (issue 13). Needs COVERPATH_TEST_MESHES.
 #include "coverpath/pipeline.h"
+#include "coverpath/robot/time_optimal.h"
 #include "bench_support.h"
 #include "robot/detail/capsule_mesh.h"
 
@@ -130,6 +131,43 @@ void print_stage(const char* label, const coverpath::RobotPlan& p) {
               100.0 * p.collision_seconds / (std::max(1u, std::thread::hardware_concurrency()) * p.seconds));
 }
 
+// What time-optimal blending (TOTG, robot/time_optimal.h) would save on the
+// program's detours: each leg with via-points, stopping at each (today)
+// against blended within 0.05 rad of its corners. The blends are not yet
+// checked for collisions nor executed; this is the figure that says what
+// wiring them into the program is worth.
+void compare_blending(const coverpath::RobotPlan& p, const coverpath::Cell& cell) {
+  const coverpath::Joints v = cell.robot.max_velocity * cell.speed_scale, a = cell.robot.max_acceleration * cell.speed_scale;
+  double stops = 0.0, blended = 0.0;
+  int legs = 0;
+  auto start = Clock::now();
+  for (const coverpath::SetupPlan& sp : p.setups) {
+    std::vector<coverpath::Joints> leg;
+    double leg_s = 0.0;
+    auto close = [&] {
+      if (leg.size() > 2) {
+        stops += leg_s;
+        blended += coverpath::TimedPath(coverpath::BlendedPath(leg, 0.05), v, a).duration();
+        ++legs;
+      }
+      leg.clear();
+      leg_s = 0.0;
+    };
+    for (const coverpath::TimedMove& m : sp.moves) {
+      if (m.viewpoint >= 0) {
+        close();
+        continue;
+      }
+      if (leg.empty()) leg.push_back(m.from);
+      leg.push_back(m.to);
+      leg_s += m.duration_s;
+    }
+    close();
+  }
+  std::printf("    blending: %d legs with via-points take %.1f s stopping at each, %.1f s blended within 0.05 rad "
+              "(timed in %.3f s)\n", legs, stops, blended, since(start));
+}
+
 // The paper's way of sequencing (issue 15's "today"): the geodesic tour's
 // order, I discrete rotations about each ray as nodes of the layered graph.
 coverpath::PlanOptions paper_sequence(coverpath::PlanOptions o) {
@@ -166,7 +204,10 @@ int main(int argc, char** argv) {
     }
     compare_capsule_tests(coverpath::place_part(runs[0].result->input.mesh, options.cell).part_in_base, name.c_str());
     std::printf("%s:\n", name.c_str());
-    for (const Run& r : runs) print_stage(r.label, *r.result->robot);
+    for (const Run& r : runs) {
+      print_stage(r.label, *r.result->robot);
+      compare_blending(*r.result->robot, r.options.cell);
+    }
     for (const Run& r : runs) {
       const coverpath::RobotPlan& p = *r.result->robot;
       std::printf("%s, %s: keeps %zu of %zu in %zu setup(s), delivered %.1f %%, execution %.1f s (%.3f s per "

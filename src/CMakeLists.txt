@@ -63,6 +63,7 @@ add_library(coverpath SHARED
   robot/robot_plan.cpp
   robot/sequence.cpp
   robot/setups.cpp
+  robot/time_optimal.cpp
   robot/trajectory.cpp
   robot/transitions.cpp
   robot/detail/capsule_mesh.cpp

@@ -32,6 +32,7 @@ add_executable(coverpath_tests
   robot/kinematics_test.cpp
   robot/joint_tour_test.cpp
   robot/robot_test.cpp
+  robot/time_optimal_test.cpp
   robot/setups_test.cpp
   robot/trajectory_recheck_test.cpp
 )
