@@ -436,7 +436,7 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
       detail::JointTour joint = detail::order_by_joint_time(
           cell, seq, w.nodes, prices, [&](const detail::Sequence& s) { return detail::price_legs(checker, cell, s, prices); });
       seq = std::move(joint.sequence);
-      w.lower_bound_s = detail::joint_tour_lower_bound(cell, kept, w.nodes);
+      w.lower_bound_s = detail::joint_tour_lower_bound(cell, kept, w.nodes, seq.cost);
     }
     for (std::size_t k = 0; k < seq.order.size(); ++k) configure(cell, seq.order[k], seq.configs[k], seq.thetas[k]);
     w.dp_cost_s = seq.cost;

@@ -73,8 +73,8 @@ TEST(JointTour, NeverWorseThanItsSeedAndNeverBelowItsBound) {
     const detail::JointTour tour = detail::order_by_joint_time(cell, seed, nodes, none);
     EXPECT_NEAR(tour.seed_cost, seed.cost, 1e-9);
     EXPECT_LT(tour.sequence.cost, 0.7 * seed.cost) << "a shuffled seed leaves much to gain";
-    const double bound = detail::joint_tour_lower_bound(cell, order, nodes);
-    EXPECT_GT(bound, 0.0);
+    const double bound = detail::joint_tour_lower_bound(cell, order, nodes, tour.sequence.cost);
+    EXPECT_GT(bound, detail::joint_tour_lower_bound(cell, order, nodes)) << "Held-Karp tightens the two-leg bound";
     EXPECT_LE(bound, tour.sequence.cost + 1e-9);
     // Each viewpoint once, in one of its own configurations, unwrapped from its predecessor.
     std::vector<std::int32_t> sorted = tour.sequence.order;
@@ -108,7 +108,11 @@ TEST(JointTour, TheBoundIsBelowTheExhaustiveOptimumOfTinyInstances) {
     const double optimum = exhaustive(cell, order, nodes);
     LegPrices none;
     const double found = detail::order_by_joint_time(cell, seeded(cell, order, nodes), nodes, none).sequence.cost;
-    EXPECT_LE(detail::joint_tour_lower_bound(cell, order, nodes), optimum + 1e-9);
+    const double two_legs = detail::joint_tour_lower_bound(cell, order, nodes);
+    const double held_karp = detail::joint_tour_lower_bound(cell, order, nodes, found);
+    EXPECT_LE(two_legs, optimum + 1e-9);
+    EXPECT_LE(held_karp, optimum + 1e-9);
+    EXPECT_GE(held_karp, two_legs);
     EXPECT_GE(found, optimum - 1e-9);
     EXPECT_LE(found, 1.05 * optimum) << "6 stops: local search lands at or near the optimum";
   }

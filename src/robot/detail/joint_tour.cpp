@@ -1,6 +1,7 @@
 #include "joint_tour.h"
 
 #include "coverpath/robot/kinematics.h"
+#include "coverpath/tour/tsp.h"
 #include "layered_graph.h"
 
 #include <tbb/parallel_for.h>
@@ -357,8 +358,10 @@ double priced_cost(const Cell& cell, const Sequence& sequence, const std::vector
   return TourSearch(cell, sequence, nodes, known).total();
 }
 
-double joint_tour_lower_bound(const Cell& cell, const std::vector<std::int32_t>& kept,
-                              const std::vector<std::vector<Node>>& nodes) {
+namespace {
+
+// Half the sum over the stops of the best configuration's two quickest legs.
+double two_legs_bound(const Cell& cell, const std::vector<std::int32_t>& kept, const std::vector<std::vector<Node>>& nodes) {
   const Metric metric(cell);
   // Every configuration of every stop (home is stop n), with its stop.
   struct Config {
@@ -417,6 +420,40 @@ double joint_tour_lower_bound(const Cell& cell, const std::vector<std::int32_t>&
   double sum = 0.0;
   for (const double b : best) sum += std::isfinite(b) ? b : 0.0;
   return 0.5 * sum;
+}
+
+}  // namespace
+
+double joint_tour_lower_bound(const Cell& cell, const std::vector<std::int32_t>& kept,
+                              const std::vector<std::vector<Node>>& nodes, double upper) {
+  const double two_legs = two_legs_bound(cell, kept, nodes);
+  const std::size_t n = kept.size();
+  if (n < 3 || n > kHeldKarpStops || !(upper > 0.0)) return two_legs;
+  // Between two stops, the quickest of their configurations' legs: any
+  // program is a closed tour over the stops that costs at least these, so
+  // the Held–Karp bound of that TSP bounds it too.
+  const Metric metric(cell);
+  CostMatrix cost = CostMatrix::Zero(static_cast<Eigen::Index>(n + 1), static_cast<Eigen::Index>(n + 1));
+  auto configs = [&](std::size_t v) -> std::vector<const Joints*> {
+    std::vector<const Joints*> out;
+    if (v == n) return {&cell.home};
+    for (const Node& node : nodes[static_cast<std::size_t>(kept[v])]) out.push_back(&node.q);
+    return out;
+  };
+  tbb::parallel_for(std::size_t{0}, n + 1, [&](std::size_t v) {
+    const auto here = configs(v);
+    for (std::size_t w = v + 1; w <= n; ++w) {
+      double best = std::numeric_limits<double>::infinity();
+      for (const Joints* a : here)
+        for (const Joints* b : configs(w)) best = std::min(best, metric(*a, *b));
+      cost(static_cast<Eigen::Index>(v), static_cast<Eigen::Index>(w)) = best;
+    }
+  });
+  for (std::size_t v = 0; v <= n; ++v)
+    for (std::size_t w = 0; w < v; ++w)
+      cost(static_cast<Eigen::Index>(v), static_cast<Eigen::Index>(w)) = cost(static_cast<Eigen::Index>(w), static_cast<Eigen::Index>(v));
+  // A count of steps ends it (the time budget is a net far above it), so the bound is the same on every run.
+  return std::max(two_legs, held_karp_bound(cost, upper, kHeldKarpSteps, 60.0));
 }
 
 }  // namespace coverpath::detail

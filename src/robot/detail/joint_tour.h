@@ -61,11 +61,16 @@ double priced_cost(const Cell& cell, const Sequence& sequence, const std::vector
                    const LegPrices& prices);
 
 // A lower bound on the moves' time of any program through home and one
-// configuration of each of `kept`, in any order: every stop of a tour has
+// configuration of each of `kept`, in any order. Every stop of a tour has
 // two legs, each at least its configuration's quickest to another stop, and
-// each leg is counted at both ends, so half the sum over stops of the best
-// configuration's two quickest legs.
+// each leg is counted at both ends: half the sum over stops of the best
+// configuration's two quickest legs. Up to kHeldKarpStops stops, also the
+// Held–Karp bound (kHeldKarpSteps subgradient steps, `upper` a known
+// program's cost for the step size) of the TSP whose leg between two stops
+// is the quickest of their configurations' legs; the larger of the two.
+constexpr std::size_t kHeldKarpStops = 800;
+constexpr int kHeldKarpSteps = 300;
 double joint_tour_lower_bound(const Cell& cell, const std::vector<std::int32_t>& kept,
-                              const std::vector<std::vector<Node>>& nodes);
+                              const std::vector<std::vector<Node>>& nodes, double upper = 0.0);
 
 }  // namespace coverpath::detail
