@@ -39,8 +39,8 @@ double Metric::slowest(const Joints& d) const {
 
 double Metric::operator()(const Joints& a, const Joints& b) const {
   Joints d = (b - a).cwiseAbs();
-  for (int j = 0; j < 6; ++j)
-    if (wraps[j]) d[j] = std::min(d[j], 2.0 * M_PI - std::fmod(d[j], 2.0 * M_PI));
+  for (int j = 0; j < 6; ++j)  // the other way round is shorter only past half a turn
+    if (wraps[j] && d[j] > M_PI) d[j] = std::min(d[j], 2.0 * M_PI - std::fmod(d[j], 2.0 * M_PI));
   return slowest(d);
 }
 

@@ -231,7 +231,7 @@ std::int32_t price_legs(const CollisionChecker& checker, const Cell& cell, const
   });
   std::int32_t blocked = 0;
   for (const Leg& leg : legs) {
-    prices.seconds[leg.key] = leg.seconds;
+    prices.record(leg.key, leg.seconds);
     blocked += leg.seconds >= 0.0;
   }
   return blocked;

@@ -133,7 +133,7 @@ TEST(JointTour, ALegPricedAsADetourIsAvoided) {
   LegPrices free;
   EXPECT_EQ(detail::order_by_joint_time(cell, seed, nodes, free).sequence.order, order);
   LegPrices blocked;
-  blocked.seconds[LegPrices::key(1, 0, 2, 0)] = 100.0;
+  blocked.record(LegPrices::key(1, 0, 2, 0), 100.0);
   EXPECT_EQ(blocked.seconds.count(LegPrices::key(2, 0, 1, 0)), 1u) << "the key is the same both ways";
   const detail::JointTour tour = detail::order_by_joint_time(cell, seed, nodes, blocked);
   EXPECT_GT(tour.seed_cost, 100.0);

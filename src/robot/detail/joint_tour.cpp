@@ -22,6 +22,16 @@ std::uint64_t LegPrices::key(std::int32_t cluster_a, std::int32_t node_a, std::i
   return (std::min(a, b) << 32) | std::max(a, b);
 }
 
+void LegPrices::record(std::uint64_t key, double value) {
+  seconds[key] = value;
+  if (value == kFree) return;
+  for (const std::uint64_t end : {key >> 32, key & 0xffffffffu}) {
+    const auto i = static_cast<std::size_t>(end >> 10);  // cluster + 1
+    if (i >= dear_.size()) dear_.resize(i + 1, 0);
+    dear_[i] = 1;
+  }
+}
+
 namespace {
 
 constexpr double kEps = 1e-9;  // an improvement smaller than this is rounding
@@ -47,7 +57,7 @@ class TourSearch {
 
   // Leg time between stops v and w in configurations a and b, as far as it is known.
   double cost(std::int32_t v, std::int32_t a, std::int32_t w, std::int32_t b) const {
-    if (!prices_.seconds.empty()) {
+    if (!prices_.plain(cluster(v), cluster(w))) {
       const auto it = prices_.seconds.find(key(v, a, w, b));
       if (it != prices_.seconds.end() && it->second >= 0.0) return it->second;
       if (it != prices_.seconds.end() && it->second == LegPrices::kBlocked) {
@@ -248,7 +258,7 @@ class TourSearch {
     tbb::parallel_for(std::size_t{0}, todo.size(), [&](std::size_t t) {
       free[t] = prices_.free(q(todo[t].v, todo[t].a), q(todo[t].w, todo[t].b));
     });
-    for (std::size_t t = 0; t < todo.size(); ++t) prices_.seconds.emplace(keys[t], free[t] ? LegPrices::kFree : LegPrices::kBlocked);
+    for (std::size_t t = 0; t < todo.size(); ++t) prices_.record(keys[t], free[t] ? LegPrices::kFree : LegPrices::kBlocked);
   }
 
   std::uint64_t key(std::int32_t v, std::int32_t a, std::int32_t w, std::int32_t b) const {

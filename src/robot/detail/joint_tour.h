@@ -28,13 +28,26 @@ struct LegPrices {
   // A blocked leg not priced yet costs its metric time plus this (about
   // what a retract-and-approach detour adds).
   static constexpr double kBlockedExtraS = 2.0;
-  // The legs checked so far: seconds, kFree or kBlocked.
+  // The legs checked so far: seconds, kFree or kBlocked (add with record()).
   std::unordered_map<std::uint64_t, double> seconds;
+  void record(std::uint64_t key, double value);
+  // Neither cluster (home: -1) has a leg that costs more than the metric:
+  // no need to look the leg up.
+  bool plain(std::int32_t cluster_a, std::int32_t cluster_b) const {
+    auto marked = [&](std::int32_t c) {
+      const auto i = static_cast<std::size_t>(c + 1);
+      return i < dear_.size() && dear_[i];
+    };
+    return !marked(cluster_a) || !marked(cluster_b);
+  }
   // Whether the straight move between two configurations (as the nodes hold
   // them) is free. With it, the search checks every leg a move would add
   // before it takes the move; without it, legs not in `seconds` cost the
   // metric's time.
   std::function<bool(const Joints&, const Joints&)> free;
+
+ private:
+  std::vector<std::uint8_t> dear_;  // by cluster + 1: has a leg not kFree
 };
 
 struct JointTour {
