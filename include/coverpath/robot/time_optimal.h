@@ -43,8 +43,8 @@ class BlendedPath {
   struct Piece {
     double start = 0.0, length = 0.0;
     bool arc = false;
-    Joints p, u;          // straight: from p along the unit u
-    Joints c, x, y;       // arc: c + r (x cos θ + y sin θ), θ = (s − start) / r
+    Joints p = Joints::Zero(), u = Joints::Zero();                     // straight: from p along the unit u
+    Joints c = Joints::Zero(), x = Joints::Zero(), y = Joints::Zero();  // arc: c + r (x cos θ + y sin θ), θ = (s − start) / r
     double r = 0.0;
   };
   std::size_t piece_at(double s, bool left) const;
