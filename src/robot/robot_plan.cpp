@@ -433,9 +433,17 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
         return checker.motion_free(a, detail::nearest_equivalent(cell.robot, detail::Metric(cell), a, b),
                                    4.0 * options.check_step_rad);
       };
-      detail::JointTour joint = detail::order_by_joint_time(
-          cell, seq, w.nodes, prices, [&](const detail::Sequence& s) { return detail::price_legs(checker, cell, s, prices); });
-      seq = std::move(joint.sequence);
+      // From the tour's order and from its reverse (the same cost, another
+      // descent), the better of the two local optima; the second run knows
+      // the legs the first checked.
+      const auto price = [&](const detail::Sequence& s) { return detail::price_legs(checker, cell, s, prices); };
+      std::vector<std::int32_t> order(seq.order.rbegin(), seq.order.rend()), node(seq.node.rbegin(), seq.node.rend());
+      const detail::Sequence reversed = detail::unwrapped_sequence(cell, order, node, w.nodes, seq.cost);
+      detail::Sequence forward = detail::order_by_joint_time(cell, seq, w.nodes, prices, price).sequence;
+      detail::Sequence backward = detail::order_by_joint_time(cell, reversed, w.nodes, prices, price).sequence;
+      forward.cost = detail::priced_cost(cell, forward, w.nodes, prices);
+      backward.cost = detail::priced_cost(cell, backward, w.nodes, prices);
+      seq = std::move(backward.cost < forward.cost ? backward : forward);
       w.lower_bound_s = detail::joint_tour_lower_bound(cell, kept, w.nodes, seq.cost);
     }
     for (std::size_t k = 0; k < seq.order.size(); ++k) configure(cell, seq.order[k], seq.configs[k], seq.thetas[k]);

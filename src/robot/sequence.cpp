@@ -39,20 +39,27 @@ double Metric::slowest(const Joints& d) const {
 
 double Metric::operator()(const Joints& a, const Joints& b) const {
   Joints d = (b - a).cwiseAbs();
-  for (int j = 0; j < 6; ++j)  // the other way round is shorter only past half a turn
-    if (wraps[j] && d[j] > M_PI) d[j] = std::min(d[j], 2.0 * M_PI - std::fmod(d[j], 2.0 * M_PI));
+  for (int j = 0; j < 6; ++j) {
+    if (!wraps[j] || d[j] <= M_PI) continue;  // another way round is shorter only past half a turn
+    const double rest = std::fmod(d[j], 2.0 * M_PI);  // the range spans up to two turns: d up to 4π
+    d[j] = std::min(rest, 2.0 * M_PI - rest);
+  }
   return slowest(d);
 }
 
 double Metric::exact(const Joints& a, const Joints& b) const { return slowest((b - a).cwiseAbs()); }
 
 Joints nearest_equivalent(const UrModel& robot, const Metric& metric, const Joints& from, const Joints& q) {
+  // Quickest, and among equally quick ones (the slowest joint decides) the
+  // least total turning: a joint that does not decide the time still takes
+  // the short way, not a full turn (joint 6, held by the free roll, stays put).
   Joints best = q;
-  double best_cost = std::numeric_limits<double>::infinity();
+  double best_cost = std::numeric_limits<double>::infinity(), best_turn = best_cost;
   for (const Joints& e : limit_equivalents(robot, q)) {
-    const double c = metric.exact(from, e);
-    if (c < best_cost) {
+    const double c = metric.exact(from, e), turn = (e - from).cwiseAbs().sum();
+    if (c < best_cost || (c == best_cost && turn < best_turn)) {
       best_cost = c;
+      best_turn = turn;
       best = e;
     }
   }

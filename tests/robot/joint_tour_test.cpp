@@ -143,6 +143,29 @@ TEST(JointTour, ALegPricedAsADetourIsAvoided) {
   EXPECT_NEAR(detail::priced_cost(cell, tour.sequence, nodes, blocked), tour.sequence.cost, 1e-9);
 }
 
+// A joint whose range spans two turns compares the shortest way round even
+// past a full turn, and unwrapping never turns a joint a full turn that the
+// time does not ask for.
+TEST(JointTour, TheMetricTakesTheShortWayAndUnwrappingTheLeastTurning) {
+  const Cell cell = default_cell();
+  const detail::Metric metric(cell);
+  Joints a = Joints::Zero(), b = Joints::Zero();
+  a[0] = 4.0;
+  b[0] = -2.5;  // 6.5 rad apart as given, more than a turn: the nearest equivalent is 6.5 − 2π away
+  EXPECT_NEAR(metric(a, b), metric.joint_time(0, 6.5 - 2.0 * M_PI), 1e-12);
+  EXPECT_NEAR(metric(a, b), metric.exact(a, detail::nearest_equivalent(cell.robot, metric, a, b)), 1e-12);
+  // Joint 1 decides a long move (5.5 rad with no shorter equivalent inside
+  // its limits, slower than joint 6's full turn); joint 6 is at 0 at both
+  // ends, and a full turn of it would take no longer: it must stay.
+  Joints from = cell.home, to = cell.home;
+  from[0] = -6.0;
+  to[0] = -0.5;
+  ASSERT_GT(metric.joint_time(0, 5.5), metric.joint_time(5, 2.0 * M_PI));
+  const Joints q = detail::nearest_equivalent(cell.robot, metric, from, to);
+  EXPECT_EQ(q[5], cell.home[5]);
+  EXPECT_NEAR(q[0], to[0], 1e-12);
+}
+
 // The nozzle is round: with the free roll every configuration holds joint 6
 // at home's angle, and reaches the same tip and jet as the paper's θ = 0
 // rotation of the same branch.

@@ -1,5 +1,6 @@
 #include "joint_tour.h"
 
+#include "coverpath/core/exceptions.h"
 #include "coverpath/robot/kinematics.h"
 #include "coverpath/tour/tsp.h"
 #include "layered_graph.h"
@@ -10,13 +11,19 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <string>
 
 namespace coverpath::detail {
 
 std::uint64_t LegPrices::key(std::int32_t cluster_a, std::int32_t node_a, std::int32_t cluster_b, std::int32_t node_b) {
-  // (cluster + 1) · 1024 + node: home is 0, and a viewpoint has far fewer than 1024 configurations.
+  // (cluster + 1) · 4096 + node in 32 bits: home is 0; a viewpoint has at
+  // most 360 rotations × 8 branches = 2,880 configurations.
   const auto end = [](std::int32_t c, std::int32_t n) {
-    return (static_cast<std::uint64_t>(c + 1) << 10) | static_cast<std::uint64_t>(n);
+    if (n < 0 || n >= (1 << kNodeBits) || c + 1 < 0 || c + 1 >= (1 << (32 - kNodeBits))) {
+      throw Error(ErrorKind::kInternal, "leg price key out of range (cluster " + std::to_string(c) + ", configuration " +
+                                            std::to_string(n) + ")");
+    }
+    return (static_cast<std::uint64_t>(c + 1) << kNodeBits) | static_cast<std::uint64_t>(n);
   };
   const std::uint64_t a = end(cluster_a, node_a), b = end(cluster_b, node_b);
   return (std::min(a, b) << 32) | std::max(a, b);
@@ -26,7 +33,7 @@ void LegPrices::record(std::uint64_t key, double value) {
   seconds[key] = value;
   if (value == kFree) return;
   for (const std::uint64_t end : {key >> 32, key & 0xffffffffu}) {
-    const auto i = static_cast<std::size_t>(end >> 10);  // cluster + 1
+    const auto i = static_cast<std::size_t>(end >> kNodeBits);  // cluster + 1
     if (i >= dear_.size()) dear_.resize(i + 1, 0);
     dear_[i] = 1;
   }

@@ -22,6 +22,7 @@ namespace coverpath::detail {
 // What some legs really take, by their two ends' (cluster, configuration):
 // a blocked straight move costs its detour. Symmetric; home is cluster -1.
 struct LegPrices {
+  static constexpr int kNodeBits = 12;  // of a leg end's 32 bits, the configuration's index
   static std::uint64_t key(std::int32_t cluster_a, std::int32_t node_a, std::int32_t cluster_b, std::int32_t node_b);
   static constexpr double kFree = -1.0;     // the straight move is free: it costs the metric's time
   static constexpr double kBlocked = -2.0;  // it is not, and its detour is not priced yet
