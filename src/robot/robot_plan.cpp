@@ -196,6 +196,30 @@ SetupAssignment assign_setups(const TriMesh& part, const std::shared_ptr<const P
   return out;
 }
 
+// The tour-order sequence reordered by joint time: the legs found blocked
+// priced at their detours, and again while new ones turn up; each leg a
+// later pass would add is screened on a coarse grid before the move is
+// taken. From the tour's order and from its reverse (the same cost, another
+// descent), the better of the two local optima; the second run knows the
+// legs the first checked.
+detail::Sequence joint_time_sequence(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
+                                     const detail::Sequence& seed, const std::vector<std::vector<detail::Node>>& nodes) {
+  detail::LegPrices prices;
+  detail::price_legs(checker, cell, seed, prices);
+  const detail::Metric metric(cell);
+  prices.free = [&](const Joints& a, const Joints& b) {
+    return checker.motion_free(a, detail::nearest_equivalent(cell.robot, metric, a, b), 4.0 * options.check_step_rad);
+  };
+  const auto price = [&](const detail::Sequence& s) { return detail::price_legs(checker, cell, s, prices); };
+  const std::vector<std::int32_t> order(seed.order.rbegin(), seed.order.rend()), node(seed.node.rbegin(), seed.node.rend());
+  const detail::Sequence reversed = detail::unwrapped_sequence(cell, order, node, nodes, seed.cost);
+  detail::Sequence forward = detail::order_by_joint_time(cell, seed, nodes, prices, price).sequence;
+  detail::Sequence backward = detail::order_by_joint_time(cell, reversed, nodes, prices, price).sequence;
+  forward.cost = detail::priced_cost(cell, forward, nodes, prices);
+  backward.cost = detail::priced_cost(cell, backward, nodes, prices);
+  return backward.cost < forward.cost ? backward : forward;
+}
+
 }  // namespace
 
 const char* to_string(RobotStatus status) {
@@ -424,26 +448,7 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     detail::Sequence seq = detail::sequence_configurations(cell, kept, w.nodes, tour.closed);
     w.tour_order_cost_s = seq.cost;
     if (options.order_by_joint_time) {
-      // Reordered, the legs found blocked priced at their detours, and
-      // again while new ones turn up; each leg a later pass would add is
-      // screened on a coarse grid before the move is taken.
-      detail::LegPrices prices;
-      detail::price_legs(checker, cell, seq, prices);
-      prices.free = [&](const Joints& a, const Joints& b) {
-        return checker.motion_free(a, detail::nearest_equivalent(cell.robot, detail::Metric(cell), a, b),
-                                   4.0 * options.check_step_rad);
-      };
-      // From the tour's order and from its reverse (the same cost, another
-      // descent), the better of the two local optima; the second run knows
-      // the legs the first checked.
-      const auto price = [&](const detail::Sequence& s) { return detail::price_legs(checker, cell, s, prices); };
-      std::vector<std::int32_t> order(seq.order.rbegin(), seq.order.rend()), node(seq.node.rbegin(), seq.node.rend());
-      const detail::Sequence reversed = detail::unwrapped_sequence(cell, order, node, w.nodes, seq.cost);
-      detail::Sequence forward = detail::order_by_joint_time(cell, seq, w.nodes, prices, price).sequence;
-      detail::Sequence backward = detail::order_by_joint_time(cell, reversed, w.nodes, prices, price).sequence;
-      forward.cost = detail::priced_cost(cell, forward, w.nodes, prices);
-      backward.cost = detail::priced_cost(cell, backward, w.nodes, prices);
-      seq = std::move(backward.cost < forward.cost ? backward : forward);
+      seq = joint_time_sequence(checker, cell, options, seq, w.nodes);
       w.lower_bound_s = detail::joint_tour_lower_bound(cell, kept, w.nodes, seq.cost);
     }
     for (std::size_t k = 0; k < seq.order.size(); ++k) configure(cell, seq.order[k], seq.configs[k], seq.thetas[k]);

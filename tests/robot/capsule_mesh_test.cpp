@@ -64,6 +64,14 @@ TEST(CapsuleMesh, DegenerateTrianglesAreTheirEdges) {
   EXPECT_TRUE(std::isfinite(detail::segment_triangle_distance_squared(p, p, t0, t0, t0)));
 }
 
+// A random point of the box grown by a fifth of its size on every side.
+Eigen::Vector3d near_box(const Eigen::AlignedBox3d& box, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Eigen::Vector3d p;
+  for (int k = 0; k < 3; ++k) p[k] = box.min()[k] + (box.max()[k] - box.min()[k]) * (1.4 * unit(rng) - 0.2);
+  return p;
+}
+
 TEST(CapsuleMesh, TouchesAgreesWithBruteForceAndWithFcl) {
   // A sphere and a grid with a slot, so capsules meet convex, flat and
   // concave surface. The tree also gets zero-area faces along existing edges
@@ -95,16 +103,11 @@ TEST(CapsuleMesh, TouchesAgreesWithBruteForceAndWithFcl) {
 
   const Eigen::AlignedBox3d box = mesh.bounding_box();
   std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> unit(0.0, 1.0), radius(0.002, 0.03);
-  auto inside_box = [&] {
-    Eigen::Vector3d p;
-    for (int k = 0; k < 3; ++k) p[k] = box.min()[k] + (box.max()[k] - box.min()[k]) * (1.4 * unit(rng) - 0.2);
-    return p;
-  };
+  std::uniform_real_distribution<double> radius(0.002, 0.03);
   int decided = 0, hits = 0;
   for (int trial = 0; trial < 1500; ++trial) {
-    const Eigen::Vector3d a = inside_box();
-    const Eigen::Vector3d b = a + 0.1 * (inside_box() - a);
+    const Eigen::Vector3d a = near_box(box, rng);
+    const Eigen::Vector3d b = a + 0.1 * (near_box(box, rng) - a);
     const double r = radius(rng);
     double brute = std::numeric_limits<double>::infinity();
     for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
@@ -167,16 +170,11 @@ double outside_cylinder(const Eigen::Vector3d& p, const Eigen::Vector3d& a, cons
 // within a hair of grazing.
 TEST_F(NearTheSurface, TouchesCylinderAgreesWithFclAndWithSampling) {
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> unit(0.0, 1.0), radius(0.003, 0.03);
-  auto inside_box = [&] {
-    Eigen::Vector3d p;
-    for (int k = 0; k < 3; ++k) p[k] = box.min()[k] + (box.max()[k] - box.min()[k]) * (1.4 * unit(rng) - 0.2);
-    return p;
-  };
+  std::uniform_real_distribution<double> radius(0.003, 0.03);
   int decided = 0, hits = 0, end_only = 0;
   for (int trial = 0; trial < 600; ++trial) {
-    const Eigen::Vector3d a = inside_box();
-    const Eigen::Vector3d b = a + 0.15 * (inside_box() - a);
+    const Eigen::Vector3d a = near_box(box, rng);
+    const Eigen::Vector3d b = a + 0.15 * (near_box(box, rng) - a);
     const double r = radius(rng);
     // The deepest sampled point of any triangle.
     double deepest = std::numeric_limits<double>::infinity();
@@ -228,7 +226,7 @@ TEST_F(NearTheSurface, TouchesBoxAgreesWithFcl) {
   for (int trial = 0; trial < 800; ++trial) {
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.linear() = Eigen::Quaterniond(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5).normalized().toRotationMatrix();
-    for (int k = 0; k < 3; ++k) pose.translation()[k] = box.min()[k] + (box.max()[k] - box.min()[k]) * (1.4 * unit(rng) - 0.2);
+    pose.translation() = near_box(box, rng);
     const Eigen::Vector3d half(side(rng), side(rng), side(rng));
     const bool exact = tree.touches_box(pose, half);
     // A sampled point of some triangle strictly inside: it must say so.
@@ -244,7 +242,9 @@ TEST_F(NearTheSurface, TouchesBoxAgreesWithFcl) {
           inside = (y.cwiseAbs() - half).maxCoeff() < -1e-6;
         }
     }
-    if (inside) ASSERT_TRUE(exact) << "trial " << trial;
+    if (inside) {
+      ASSERT_TRUE(exact) << "trial " << trial;
+    }
     fcl::Transform3d t = fcl::Transform3d::Identity();
     t.linear() = pose.linear();
     t.translation() = pose.translation();

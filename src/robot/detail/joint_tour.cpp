@@ -47,7 +47,7 @@ constexpr double kEps = 1e-9;  // an improvement smaller than this is rounding
 // (local indices 0..n-1 into `kept`), back to home.
 class TourSearch {
  public:
-  TourSearch(const Cell& cell, const Sequence& seed, const std::vector<std::vector<Node>>& nodes, LegPrices& prices)
+  TourSearch(const Cell& cell, const Sequence& seed, const std::vector<std::vector<Node>>& nodes, const LegPrices& prices)
       : metric_(cell), robot_(cell.robot), home_(cell.home), nodes_(nodes), prices_(prices), n_(seed.order.size()) {
     clusters_ = seed.order;
     tour_.resize(n_ + 1);
@@ -123,7 +123,7 @@ class TourSearch {
       }
       if (moves.empty()) continue;
       best_first(moves);
-      if (prices_.free) {
+      if (learn_) {
         std::vector<Leg> legs;
         for (const Move& m : moves) {
           const std::int32_t x = tour_[(pos_[m.w] + 1) % stops];
@@ -195,7 +195,7 @@ class TourSearch {
         std::erase_if(moves, [](const Move& m) { return m.gain <= kEps; });
         if (moves.empty()) continue;
         best_first(moves);
-        if (prices_.free) {
+        if (learn_) {
           std::vector<Leg> legs{{p, sel_[p], x, sel_[x]}};
           for (const Move& m : moves) {
             const std::int32_t in = m.turned ? last : first, out = m.turned ? first : last;
@@ -236,6 +236,9 @@ class TourSearch {
 
   std::int32_t moves() const { return moves_; }
   void find_neighbours() { neighbours(); }
+  // From now on, check every leg a move would add with `prices.free` (the
+  // same prices this search reads) before taking the move.
+  void check_legs(LegPrices& prices) { learn_ = &prices; }
 
  private:
   // A leg between stops v and w in configurations a and b.
@@ -263,9 +266,9 @@ class TourSearch {
     }
     std::vector<char> free(todo.size());
     tbb::parallel_for(std::size_t{0}, todo.size(), [&](std::size_t t) {
-      free[t] = prices_.free(q(todo[t].v, todo[t].a), q(todo[t].w, todo[t].b));
+      free[t] = learn_->free(q(todo[t].v, todo[t].a), q(todo[t].w, todo[t].b));
     });
-    for (std::size_t t = 0; t < todo.size(); ++t) prices_.record(keys[t], free[t] ? LegPrices::kFree : LegPrices::kBlocked);
+    for (std::size_t t = 0; t < todo.size(); ++t) learn_->record(keys[t], free[t] ? LegPrices::kFree : LegPrices::kBlocked);
   }
 
   std::uint64_t key(std::int32_t v, std::int32_t a, std::int32_t w, std::int32_t b) const {
@@ -316,7 +319,8 @@ class TourSearch {
   const UrModel& robot_;
   Joints home_;
   const std::vector<std::vector<Node>>& nodes_;
-  LegPrices& prices_;
+  const LegPrices& prices_;
+  LegPrices* learn_ = nullptr;  // with check_legs: where the legs a move would add are checked and recorded
   std::size_t n_;
   std::vector<std::int32_t> clusters_;           // local index → cluster id
   std::vector<std::int32_t> tour_;               // stops in order, home first
@@ -332,8 +336,6 @@ JointTour order_by_joint_time(const Cell& cell, const Sequence& seed, const std:
                               LegPrices& prices, const std::function<std::int32_t(const Sequence&)>& price) {
   // The first pass runs on what is known (fast, from a seed it may change
   // everywhere); `free` checks legs only in the passes after it.
-  const std::function<bool(const Joints&, const Joints&)> free = std::move(prices.free);
-  prices.free = nullptr;
   TourSearch search(cell, seed, nodes, prices);
   search.find_neighbours();
   JointTour out;
@@ -353,9 +355,8 @@ JointTour order_by_joint_time(const Cell& cell, const Sequence& seed, const std:
     best = search.result(cell, cost);
     ++out.passes;
     if (!price || price(best) == 0) break;
-    prices.free = free;
+    if (prices.free) search.check_legs(prices);
   }
-  prices.free = free;
   out.moves = search.moves();
   out.sequence = std::move(best);
   // Everything priced as it now stands: the seed again, and the better of the two.
@@ -370,9 +371,7 @@ JointTour order_by_joint_time(const Cell& cell, const Sequence& seed, const std:
 
 double priced_cost(const Cell& cell, const Sequence& sequence, const std::vector<std::vector<Node>>& nodes,
                    const LegPrices& prices) {
-  LegPrices known = prices;
-  known.free = nullptr;
-  return TourSearch(cell, sequence, nodes, known).total();
+  return TourSearch(cell, sequence, nodes, prices).total();
 }
 
 namespace {
