@@ -10,13 +10,15 @@
 // - each of those sequenced as the paper does (the geodesic tour's order,
 //   I discrete rotations per ray) and by joint time with the free roll
 //   (issue 15: <= 1.0 s per executed viewpoint on the Bunny with a 0.5 s
-//   dwell, <= 2 % of the legs via home, robot planning <= 3 s).
+//   dwell, <= 2 % of the legs via home, robot planning <= 3 s);
+// - the motion rest to rest (the paper's) against time-optimal and blended,
+//   with the 0.5 s dwell (the detours' via-points) and with none (the
+//   nozzle passing every viewpoint on the move).
 // Meshes: the Bunny and the fan shroud, or those named on the command line.
 // Targets: the whole stage <= 10 s on the Bunny (issue 6); with `auto`,
 // every viewpoint kept in at most 2 setups on the Bunny, and the whole plan
 // at most 3x as long as with one setup (issue 13). Needs COVERPATH_TEST_MESHES.
 #include "coverpath/pipeline.h"
-#include "coverpath/robot/time_optimal.h"
 #include "bench_support.h"
 #include "robot/detail/capsule_mesh.h"
 
@@ -131,48 +133,24 @@ void print_stage(const char* label, const coverpath::RobotPlan& p) {
               100.0 * p.collision_seconds / (std::max(1u, std::thread::hardware_concurrency()) * p.seconds));
 }
 
-// What time-optimal blending (TOTG, robot/time_optimal.h) would save on the
-// program's detours: each leg with via-points, stopping at each (today)
-// against blended within 0.05 rad of its corners. The blends are not yet
-// checked for collisions nor executed; this is the figure that says what
-// wiring them into the program is worth.
-void compare_blending(const coverpath::RobotPlan& p, const coverpath::Cell& cell) {
-  const coverpath::Joints v = cell.robot.max_velocity * cell.speed_scale, a = cell.robot.max_acceleration * cell.speed_scale;
-  double stops = 0.0, blended = 0.0;
-  int legs = 0;
-  auto start = Clock::now();
-  for (const coverpath::SetupPlan& sp : p.setups) {
-    std::vector<coverpath::Joints> leg;
-    double leg_s = 0.0;
-    auto close = [&] {
-      if (leg.size() > 2) {
-        stops += leg_s;
-        blended += coverpath::TimedPath(coverpath::BlendedPath(leg, 0.05), v, a).duration();
-        ++legs;
-      }
-      leg.clear();
-      leg_s = 0.0;
-    };
-    for (const coverpath::TimedMove& m : sp.moves) {
-      if (m.viewpoint >= 0) {
-        close();
-        continue;
-      }
-      if (leg.empty()) leg.push_back(m.from);
-      leg.push_back(m.to);
-      leg_s += m.duration_s;
-    }
-    close();
-  }
-  std::printf("    blending: %d legs with via-points take %.1f s stopping at each, %.1f s blended within 0.05 rad "
-              "(timed in %.3f s)\n", legs, stops, blended, since(start));
+// How the program was timed (robot/time_optimal.h): its execution beside the
+// same legs stopping at every waypoint, and what checking and timing the
+// blends cost.
+void print_motion(const coverpath::RobotPlan& p) {
+  std::printf("    motion %s: %.1f s, rest to rest %.1f s (%.1f %% quicker); %d corners blended, %d kept sharp "
+              "(their blend collides); timed in %.2f s\n",
+              p.blend_rad > 0.0 ? "blended" : "rest to rest", p.execution_s, p.rest_to_rest_s,
+              100.0 * (1.0 - p.execution_s / std::max(1e-9, p.rest_to_rest_s)), p.blended_corners, p.sharp_corners,
+              p.seconds_motion);
 }
 
 // The paper's way of sequencing (issue 15's "today"): the geodesic tour's
-// order, I discrete rotations about each ray as nodes of the layered graph.
+// order, I discrete rotations about each ray as nodes of the layered graph,
+// and a stop at every waypoint.
 coverpath::PlanOptions paper_sequence(coverpath::PlanOptions o) {
   o.robot.order_by_joint_time = false;
   o.robot.free_roll = false;
+  o.robot.blend_rad = 0.0;
   return o;
 }
 
@@ -197,6 +175,13 @@ int main(int argc, char** argv) {
     runs.push_back({"one setup, joint time", options, {}, 0.0});
     runs.push_back({"setups: auto, tour order (before)", paper_sequence(automatic), {}, 0.0});
     runs.push_back({"setups: auto, joint time", automatic, {}, 0.0});
+    // Passing the viewpoints without a dwell: rest to rest, and blended through them.
+    coverpath::PlanOptions passing = automatic;
+    passing.cell.dwell_s = 0.0;
+    coverpath::PlanOptions passing_stops = passing;
+    passing_stops.robot.blend_rad = 0.0;
+    runs.push_back({"setups: auto, dwell 0, rest to rest", passing_stops, {}, 0.0});
+    runs.push_back({"setups: auto, dwell 0, blended through", passing, {}, 0.0});
     for (Run& r : runs) {
       const auto start = Clock::now();
       r.result.emplace(coverpath::run_plan(dir / name, r.options));
@@ -206,7 +191,7 @@ int main(int argc, char** argv) {
     std::printf("%s:\n", name.c_str());
     for (const Run& r : runs) {
       print_stage(r.label, *r.result->robot);
-      compare_blending(*r.result->robot, r.options.cell);
+      print_motion(*r.result->robot);
     }
     for (const Run& r : runs) {
       const coverpath::RobotPlan& p = *r.result->robot;

@@ -58,6 +58,7 @@ add_library(coverpath SHARED
   robot/collision.cpp
   robot/configurations.cpp
   robot/kinematics.cpp
+  robot/motion.cpp
   robot/placement.cpp
   robot/robot_io.cpp
   robot/robot_plan.cpp

@@ -356,6 +356,7 @@ CellFile read_cell_file(const std::filesystem::path& path) {
   cell.speed_scale = r.number("speed_scale", cell.speed_scale, 0.0, 1.0, true);
   cell.home = r.vector<6>("home", cell.home);
   robot.check_step_rad = r.number("check_step_rad", robot.check_step_rad, 1e-4, 0.2);
+  robot.blend_rad = r.number("blend_rad", robot.blend_rad, 0.0, 1.0);
   robot.planner_time_s = r.number("planner_time_s", robot.planner_time_s, 0.01, 600.0);
   robot.planner_checks = r.integer("planner_checks", robot.planner_checks, 100, 100000000);
   robot.insertion_searches = r.integer("insertion_searches", robot.insertion_searches, 0, 1000000);

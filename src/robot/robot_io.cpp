@@ -33,6 +33,16 @@ Json sequence_json(const Plan& p, bool joint_time) {
           {"gap_pct", p.lower_bound_s > 0.0 ? gap_to_bound_pct(p.dp_cost_s, p.lower_bound_s) : 0.0}};
 }
 
+// How the motion was timed: blended time-optimal paths, against stopping at every waypoint.
+template <typename Plan>
+Json motion_json(const Plan& p, double blend_rad) {
+  return {{"method", blend_rad > 0.0 ? "time_optimal_blended" : "rest_to_rest"},
+          {"blend_rad", blend_rad},
+          {"blended_corners", p.blended_corners},
+          {"sharp_corners", p.sharp_corners},
+          {"rest_to_rest_s", p.rest_to_rest_s}};
+}
+
 // One setup's trajectory_msgs/JointTrajectory, with its dwells.
 Json trajectory_json(const SetupPlan& setup, const Cell& cell) {
   Json j;
@@ -193,11 +203,13 @@ Json robot_report(const RobotPlan& plan, const Cell& cell) {
             {"sequence_cost_s", plan.dp_cost_s},
             {"sequence", sequence_json(plan, plan.ordered_by_joint_time)},
             {"execution_s", plan.execution_s},
+            {"motion", motion_json(plan, plan.blend_rad)},
             {"collision_checks", plan.collision_checks},
             {"collision_seconds", plan.collision_seconds},
             {"checks_per_second", plan.collision_seconds > 0 ? plan.collision_checks / plan.collision_seconds : 0.0},
             {"planning_seconds", {{"configurations", plan.seconds_configurations}, {"sequence", plan.seconds_sequence},
-                                  {"transitions", plan.seconds_transitions}, {"total", plan.seconds}}},
+                                  {"transitions", plan.seconds_transitions}, {"motion", plan.seconds_motion},
+                                  {"total", plan.seconds}}},
             {"warnings", plan.warnings}};
   if (!uses_setups(cell)) return j;
   j["planning_seconds"]["setups"] = plan.seconds_setups;
@@ -226,9 +238,11 @@ Json robot_report(const RobotPlan& plan, const Cell& cell) {
                       {"sequence_cost_s", sp.dp_cost_s},
                       {"sequence", sequence_json(sp, plan.ordered_by_joint_time)},
                       {"execution_s", sp.execution_s},
+                      {"motion", motion_json(sp, plan.blend_rad)},
                       {"planning_seconds", {{"configurations", sp.seconds_configurations},
                                             {"sequence", sp.seconds_sequence},
-                                            {"transitions", sp.seconds_transitions}}}});
+                                            {"transitions", sp.seconds_transitions},
+                                            {"motion", sp.seconds_motion}}}});
     if (sp.placement.searched) {
       const PlacementResult& p = sp.placement;
       setups.back()["placement"] = {{"position_m", json_vec3(p.position_m)},

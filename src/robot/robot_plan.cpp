@@ -9,6 +9,7 @@
 #include "coverpath/robot/setups.h"
 #include "detail/configurations.h"
 #include "detail/joint_tour.h"
+#include "detail/motion.h"
 #include "detail/placement.h"
 #include "detail/sequence.h"
 #include "detail/transitions.h"
@@ -585,8 +586,13 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
       });
     }
     sp.seconds_transitions = w.seconds_transitions;
-    sp.moves = time_program(legs.waypoints, sp.order, cell.robot.max_velocity * cell.speed_scale,
-                            cell.robot.max_acceleration * cell.speed_scale, cell.dwell_s);
+    const auto t_motion = Clock::now();
+    detail::TimedProgram timed = detail::time_blended(*w.checker, cell, options, legs.waypoints, sp.order);
+    sp.seconds_motion = since(t_motion);
+    sp.moves = std::move(timed.moves);
+    sp.rest_to_rest_s = timed.rest_to_rest_s;
+    sp.blended_corners = timed.blended;
+    sp.sharp_corners = timed.kept_sharp;
     sp.execution_s = sp.moves.empty() ? 0.0 : sp.moves.back().start_s + sp.moves.back().duration_s;
     sp.instruction = setup_instruction(s, sp.setup, sp.part_pose, previous_pose);
     if (sp.placement.searched) {
@@ -605,12 +611,16 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
     plan.order.insert(plan.order.end(), sp.order.begin(), sp.order.end());
     plan.transitions += sp.transitions;
     plan.execution_s += sp.execution_s;
+    plan.rest_to_rest_s += sp.rest_to_rest_s;
+    plan.blended_corners += sp.blended_corners;
+    plan.sharp_corners += sp.sharp_corners;
     plan.dp_cost_s += sp.dp_cost_s;
     plan.tour_order_cost_s += sp.tour_order_cost_s;
     plan.lower_bound_s += sp.lower_bound_s;
     plan.seconds_configurations += sp.seconds_configurations;
     plan.seconds_sequence += sp.seconds_sequence;
     plan.seconds_transitions += sp.seconds_transitions;
+    plan.seconds_motion += sp.seconds_motion;
   }
   for (const RobotViewpoint& r : plan.viewpoints) {
     plan.reachable += r.status == RobotStatus::kReachable;
@@ -627,6 +637,7 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
                             "on a less busy machine; raise planner_time_s for a reproducible plan");
   }
   plan.ordered_by_joint_time = options.order_by_joint_time;
+  plan.blend_rad = options.blend_rad;
   plan.seconds = since(start);
   report(1.0);
   return plan;

@@ -1,5 +1,7 @@
 #include "coverpath/robot/trajectory.h"
 
+#include "coverpath/robot/time_optimal.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -72,6 +74,7 @@ JointState sample(const std::vector<TimedMove>& moves, double t) {
   auto it = std::upper_bound(moves.begin(), moves.end(), t,
                              [](double value, const TimedMove& m) { return value < m.start_s; });
   const TimedMove& m = it == moves.begin() ? moves.front() : *std::prev(it);
+  if (m.path) return m.path->sample(m.path_start_s + std::clamp(t - m.start_s, 0.0, m.duration_s));
   double s = 0, ds = 0, dds = 0;
   profile(m, t - m.start_s, s, ds, dds);
   const Joints delta = m.to - m.from;
@@ -85,7 +88,14 @@ std::vector<double> sample_times(const std::vector<TimedMove>& moves, double max
   std::vector<double> times;
   for (const TimedMove& m : moves) {
     std::vector<double> corners{0.0, m.duration_s};
-    if (m.s_acceleration > 0.0) {
+    if (m.path) {  // its knots within the stretch
+      const std::vector<double>& knots = m.path->knots();
+      for (auto k = std::upper_bound(knots.begin(), knots.end(), m.path_start_s + 1e-12);
+           k != knots.end() && *k < m.path_start_s + m.duration_s - 1e-12; ++k) {
+        corners.push_back(*k - m.path_start_s);
+      }
+      std::sort(corners.begin(), corners.end());
+    } else if (m.s_acceleration > 0.0) {
       const double ta = std::min(m.s_velocity / m.s_acceleration, 0.5 * m.duration_s);
       corners.insert(corners.begin() + 1, {ta, m.duration_s - ta});
     }

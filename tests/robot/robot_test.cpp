@@ -2,6 +2,7 @@
 // each checked by a property that could fail.
 #include "coverpath/core/exceptions.h"
 #include "coverpath/geodesic/cluster_geodesics.h"
+#include "coverpath/robot/robot_io.h"
 #include "coverpath/robot/robot_plan.h"
 #include "robot/detail/layered_graph.h"
 #include "robot/detail/segment_distance.h"
@@ -354,10 +355,8 @@ using test::SmallRun;
 // Every move of the trajectory, re-checked 10× finer than the planner's step.
 void expect_dense_free(const std::vector<TimedMove>& moves, const Cell& cell, const CollisionChecker& checker) {
   for (const TimedMove& m : moves) {
-    const double span = (m.to - m.from).cwiseAbs().maxCoeff();
-    const int steps = std::max(1, static_cast<int>(std::ceil(span / (0.1 * RobotOptions{}.check_step_rad))));
-    for (int k = 0; k <= steps; ++k) {
-      const Joints q = m.from + (m.to - m.from) * (static_cast<double>(k) / steps);
+    for (const Joints& q : test::dense_configurations(moves, m, 0.1 * RobotOptions{}.check_step_rad,
+                                                      cell.robot.max_velocity.maxCoeff())) {
       ASSERT_FALSE(checker.in_collision(q)) << checker.explain(q) << " at t " << m.start_s;
       for (int j = 0; j < 6; ++j) {
         ASSERT_GE(q[j], cell.robot.lower[j] - 1e-12);
@@ -427,6 +426,64 @@ TEST(RobotPlan, SmallBallEndToEndPassesTheDenseRecheck) {
     EXPECT_EQ(m.from[5], cell.home[5]);
     EXPECT_EQ(m.to[5], cell.home[5]);
   }
+}
+
+// With dwell_s 0 the program is one time-optimal path per setup that passes
+// every viewpoint without stopping, exactly (1e-6 m at the TCP) at the time
+// its zero dwell marks; quicker than stopping at each, inside every limit at
+// 1 ms, free under the dense re-check, and the same bytes each run.
+TEST(RobotPlan, WithNoDwellTheNozzlePassesEveryViewpointWithoutStopping) {
+  const SmallRun run = small_run(0.03, 24);
+  Cell cell = default_cell();
+  cell.dwell_s = 0.0;
+  const RobotPlan plan = plan_robot(run.part, run.view, run.tour, cell, kClosed);
+  ASSERT_EQ(plan.setups.size(), 1u);
+  const SetupPlan& sp = plan.setups.front();
+  const std::vector<TimedMove>& moves = sp.moves;
+  ASSERT_GT(sp.order.size(), 12u);
+  EXPECT_GT(sp.blended_corners, static_cast<std::int32_t>(sp.order.size()) / 2);
+  EXPECT_LT(sp.execution_s, 0.95 * sp.rest_to_rest_s);
+  const PlacedPart placed = place_part(run.part, cell);
+  const CollisionChecker checker(placed.cell, placed.part_in_base, kClosed);
+  expect_dense_free(moves, cell, checker);
+  int passes = 0, moving = 0;
+  for (const TimedMove& m : moves) {
+    if (m.viewpoint < 0) continue;
+    ++passes;
+    EXPECT_EQ(m.duration_s, 0.0);
+    const RobotViewpoint& r = plan.viewpoints[m.viewpoint];
+    const JointState s = sample(moves, m.start_s);
+    EXPECT_LE((s.position - r.configuration).norm(), 1e-9);
+    const Eigen::Isometry3d tcp = forward_kinematics(cell.robot, s.position) * Eigen::Translation3d(0, 0, cell.tool.length_m);
+    EXPECT_NEAR((tcp.translation() - sp.part_pose * r.chosen_position).norm(), 0.0, 1e-6);
+    EXPECT_NEAR((tcp.linear().col(2) - sp.part_pose.linear() * r.chosen_direction).norm(), 0.0, 1e-6);
+    moving += s.velocity.norm() > 1e-3;
+  }
+  EXPECT_EQ(passes, static_cast<int>(sp.order.size()));
+  EXPECT_GT(moving, passes / 2) << "most viewpoints are passed on the move";
+  for (double t = 0.0; t <= sp.execution_s; t += 0.001) {
+    const JointState s = sample(moves, t);
+    for (int j = 0; j < 6; ++j) {
+      ASSERT_LE(std::abs(s.velocity[j]), cell.robot.max_velocity[j] * cell.speed_scale * (1 + 1e-9)) << t;
+      ASSERT_LE(std::abs(s.acceleration[j]), cell.robot.max_acceleration[j] * cell.speed_scale * (1 + 1e-9)) << t;
+    }
+  }
+  EXPECT_NEAR((sample(moves, sp.execution_s).position - cell.home).norm(), 0.0, 1e-9);
+  // The published points: increasing times, and the same for a second run.
+  const std::vector<double> times = sample_times(moves, kTrajectoryPointGapS);
+  EXPECT_TRUE(std::is_sorted(times.begin(), times.end()));
+  const RobotPlan again = plan_robot(run.part, run.view, run.tour, cell, kClosed);
+  const std::vector<double> times_again = sample_times(again.setups.front().moves, kTrajectoryPointGapS);
+  ASSERT_EQ(times, times_again);
+  for (const double t : times) {
+    ASSERT_EQ(sample(moves, t).position, sample(again.setups.front().moves, t).position);
+  }
+  // Rest to rest (blend_rad 0) is the same legs, stopping at every waypoint.
+  RobotOptions rest = kClosed;
+  rest.blend_rad = 0.0;
+  const RobotPlan stops = plan_robot(run.part, run.view, run.tour, cell, rest);
+  EXPECT_NEAR(stops.execution_s, sp.rest_to_rest_s, 1e-9);
+  EXPECT_EQ(stops.setups.front().blended_corners, 0);
 }
 
 TEST(RobotPlan, APartTheArmCannotClearIsRefusedUpFront) {

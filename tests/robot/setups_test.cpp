@@ -280,9 +280,8 @@ void expect_each_setup_holds(const RobotPlan& plan, const TriMesh& part, const C
     EXPECT_NEAR((sp.moves.front().from - cell.home).norm(), 0.0, 1e-12);
     EXPECT_NEAR((sp.moves.back().to - cell.home).norm(), 0.0, 1e-12);
     for (const TimedMove& m : sp.moves) {
-      const int steps = std::max(1, static_cast<int>(std::ceil((m.to - m.from).cwiseAbs().maxCoeff() / (0.1 * kClosed.check_step_rad))));
-      for (int k = 0; k <= steps; ++k) {
-        const Joints q = m.from + (m.to - m.from) * (static_cast<double>(k) / steps);
+      for (const Joints& q : test::dense_configurations(sp.moves, m, 0.1 * kClosed.check_step_rad,
+                                                        cell.robot.max_velocity.maxCoeff())) {
         ASSERT_FALSE(checker.in_collision(q)) << "setup " << s << ": " << checker.explain(q);
       }
       if (m.viewpoint < 0) continue;

@@ -282,8 +282,8 @@ TriMesh plan_part(const PlanRun& run) {
 // collision pass covers [0, until_s].
 void expect_plan_independently_sound(const PlanRun& run, const std::string& label,
                                      test::RecheckResult* result = nullptr,
-                                     double until_s = std::numeric_limits<double>::infinity()) {
-  const Cell cell = default_cell();
+                                     double until_s = std::numeric_limits<double>::infinity(),
+                                     const Cell& cell = default_cell()) {
   const TriMesh part = plan_part(run);
   const test::TrajectoryRecheck model(cell, part);
   const test::TrajectoryFile file = test::read_trajectory_json(run.out / "trajectory.json");
@@ -302,9 +302,15 @@ void expect_plan_independently_sound(const PlanRun& run, const std::string& labe
   EXPECT_LE(file.velocities.front().norm() + file.velocities.back().norm(), 1e-12);
 
   // Constant acceleration between points reproduces every next position, and
-  // each published acceleration belongs to an interval beside it.
-  EXPECT_LE(motion.worst_position_gap_rad(), 1e-10);
-  EXPECT_LE(motion.worst_acceleration_gap(), 1e-9);
+  // each published acceleration belongs to an interval beside it: exactly on
+  // straight moves. On a blend the acceleration turns continuously; the
+  // points are published so that the model stays within 1e-6 rad of the path
+  // (TimedPath::knots; the re-check's travel counts the rest), and the
+  // published acceleration, the path's own, and an interval's constant one
+  // are each within 5 % of the limit of the knots' model between them.
+  const bool blended = report["robot"]["motion"]["blended_corners"].get<int>() > 0;
+  EXPECT_LE(motion.worst_position_gap_rad(), blended ? 1.5e-6 : 1e-10);
+  EXPECT_LE(motion.worst_acceleration_gap(), blended ? 0.1 * cell.robot.max_acceleration.maxCoeff() : 1e-9);
   // Limits, the extremes inside intervals included.
   EXPECT_LE(motion.worst_velocity_ratio(cell.robot.max_velocity * cell.speed_scale), 1.0 + 1e-9);
   EXPECT_LE(motion.worst_acceleration_ratio(cell.robot.max_acceleration * cell.speed_scale), 1.0 + 1e-9);
@@ -332,7 +338,7 @@ void expect_plan_independently_sound(const PlanRun& run, const std::string& labe
     for (std::size_t i = 0; i < file.times.size(); ++i) {
       if (file.times[i] < d.start_s - 1e-12 || file.times[i] > d.start_s + d.duration_s + 1e-12) continue;
       EXPECT_LE((file.positions[i] - q).cwiseAbs().maxCoeff(), 1e-12) << "dwell " << k;
-      EXPECT_LE(file.velocities[i].cwiseAbs().maxCoeff(), 1e-12) << "dwell " << k;
+      if (d.duration_s > 0.0) EXPECT_LE(file.velocities[i].cwiseAbs().maxCoeff(), 1e-12) << "dwell " << k;
     }
     ASSERT_TRUE(by_cluster.contains(d.cluster));
     const nlohmann::json& v = *by_cluster[d.cluster];
@@ -392,6 +398,24 @@ const PlanRun& ball_plan() {
     return plan_with_cli(mesh, "--units m --clusters 24 --paper");  // 24 viewpoints: fast
   }();
   return run;
+}
+
+// With dwell_s 0 the program is one blended time-optimal path that passes
+// each viewpoint on the move: the independent model finds it free, its tip
+// at each viewpoint's pose at the instant the file gives, and every limit kept.
+TEST(TrajectoryRecheck, BallPassedWithoutDwellingIsIndependentlyCollisionFree) {
+  test::TempDir dir;
+  const fs::path mesh = dir / "ball.ply", cell_file = dir / "cell.yaml";
+  test::write_ply_binary(mesh, test::make_icosphere(3, 0.03));
+  test::write_text(cell_file, "dwell_s: 0\n");
+  const PlanRun run = plan_with_cli(mesh, "--units m --clusters 24 --paper --cell " + cell_file.string());
+  ASSERT_EQ(run.code, 0) << run.log;
+  const nlohmann::json report = read_json(run.out / "report.json");
+  EXPECT_GT(report["robot"]["motion"]["blended_corners"].get<int>(), 12);
+  EXPECT_LT(report["robot"]["execution_s"].get<double>(), report["robot"]["motion"]["rest_to_rest_s"].get<double>());
+  Cell cell = default_cell();
+  cell.dwell_s = 0.0;
+  expect_plan_independently_sound(run, "ball, no dwell", nullptr, std::numeric_limits<double>::infinity(), cell);
 }
 
 TEST(TrajectoryRecheck, BallTrajectoryIsIndependentlyCollisionFree) {

@@ -14,4 +14,17 @@ SmallRun small_run(double radius, int clusters) {
   return r;
 }
 
+std::vector<Joints> dense_configurations(const std::vector<TimedMove>& moves, const TimedMove& m, double step_rad,
+                                         double fastest_rad_s) {
+  const double span = m.path ? m.duration_s * fastest_rad_s : (m.to - m.from).cwiseAbs().maxCoeff();
+  const int steps = std::max(1, static_cast<int>(std::ceil(span / step_rad)));
+  std::vector<Joints> out;
+  out.reserve(static_cast<std::size_t>(steps) + 1);
+  for (int k = 0; k <= steps; ++k) {
+    const double f = static_cast<double>(k) / steps;
+    out.push_back(m.path ? sample(moves, m.start_s + f * m.duration_s).position : Joints(m.from + (m.to - m.from) * f));
+  }
+  return out;
+}
+
 }  // namespace coverpath::test

@@ -25,6 +25,13 @@ struct RobotOptions {
   //! search, legs found blocked priced at their detours). false: the
   //! geodesic tour's order, as the paper's Algorithm 2.
   bool order_by_joint_time = true;
+  //! How far (joint space, Euclidean) the motion may cut a via-point's
+  //! corner: a detour's via-points are blended into a time-optimal path
+  //! (Kunz & Stilman's circular blends, TOPP-RA timing), each blend checked
+  //! like a motion and kept sharp where it collides. With dwell_s 0 the
+  //! nozzle also passes the viewpoints without stopping, the blends there
+  //! going exactly through them. 0: rest to rest at every waypoint.
+  double blend_rad = 0.05;
   double check_step_rad = 0.0174532925199433;  //!< collision checks along motions: at most 1° per joint
   //! Wall-time safety net per OMPL search. A search ends by its budget of
   //! collision checks, the same on every machine; this net only stops one

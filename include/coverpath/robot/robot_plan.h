@@ -84,10 +84,14 @@ struct SetupPlan {
   std::vector<TimedMove> moves;     //!< home → viewpoints (with dwells) → home, from t = 0
   TransitionCounts transitions;
   double execution_s = 0.0;  //!< the trajectory's duration, dwells included
+  double rest_to_rest_s = 0.0;       //!< the same legs stopping at every waypoint (without blend_rad)
+  std::int32_t blended_corners = 0;  //!< via-points (and with dwell_s 0 viewpoints) the motion blends through
+  std::int32_t sharp_corners = 0;    //!< corners whose blend collided, so the motion stops there
   double dp_cost_s = 0.0;    //!< the sequence's moves by the time metric, detours priced (synchronised transition times)
   double tour_order_cost_s = 0.0;  //!< the same for the geodesic tour's order (the layered graph's optimum)
   double lower_bound_s = 0.0;      //!< no order of these configurations moves in less (joint_tour_lower_bound)
   double seconds_configurations = 0.0, seconds_sequence = 0.0, seconds_transitions = 0.0;
+  double seconds_motion = 0.0;  //!< timing the program (blends checked and timed)
 };
 
 //! One pose `setups: auto` weighed.
@@ -116,6 +120,9 @@ struct RobotPlan {
   std::int64_t reachable = 0, corrected = 0, unrecoverable = 0;
   TransitionCounts transitions;            //!< over all setups
   double execution_s = 0.0;  //!< all setups' trajectories, dwells included (not the operator's turns)
+  double rest_to_rest_s = 0.0;  //!< summed over the setups (SetupPlan)
+  std::int32_t blended_corners = 0, sharp_corners = 0;
+  double blend_rad = 0.0;       //!< the options' blend_rad the motion was timed with
   double dp_cost_s = 0.0;    //!< summed over the setups
   double tour_order_cost_s = 0.0, lower_bound_s = 0.0;  //!< summed over the setups
   bool ordered_by_joint_time = false;  //!< RobotOptions::order_by_joint_time (else the tour's order)
@@ -124,6 +131,7 @@ struct RobotPlan {
   double seconds_setups = 0.0;     //!< choosing the setups
   double seconds_placement = 0.0;  //!< searching where the part stands (`part.position: auto`)
   double seconds_configurations = 0.0, seconds_sequence = 0.0, seconds_transitions = 0.0, seconds = 0.0;
+  double seconds_motion = 0.0;     //!< timing the programs
   std::vector<std::string> warnings;
 };
 

@@ -27,6 +27,28 @@ class BlendedPath {
   //! from its corner; 0 keeps every corner sharp. A blend also uses at most
   //! half of each segment beside it. Repeated waypoints count once.
   BlendedPath(const std::vector<Joints>& waypoints, double max_deviation_rad);
+  //! Per waypoint: its own largest deviation (0: sharp), and whether the
+  //! path must pass through it (`through`, may be empty: none). A through
+  //! corner's blend passes exactly through the waypoint at the arc's middle:
+  //! the straight pieces beside it move out by at most its deviation, to
+  //! virtual corners found by a fixed-point iteration; where that does not
+  //! settle to 1e-12 rad the corner stays sharp.
+  BlendedPath(const std::vector<Joints>& waypoints, const std::vector<double>& deviation_rad,
+              const std::vector<char>& through);
+
+  //! A stretch of the path and the waypoints (indices into those given)
+  //! whose blends shape it: made sharp, the stretch is the straight segment
+  //! between the given waypoints again.
+  struct Span {
+    double start = 0.0, end = 0.0;
+    std::size_t first = 0, last = 0;
+    bool arc = false;
+  };
+  std::vector<Span> spans() const;
+  //! Where the path is closest to (for a through or sharp corner: at) given waypoint i.
+  double waypoint_s(std::size_t i) const { return waypoint_s_[i]; }
+  //! How many corners are blended (a through corner counts once).
+  std::size_t blends() const { return blends_; }
 
   double length() const { return length_; }
   Joints position(double s) const;
@@ -46,11 +68,13 @@ class BlendedPath {
     Joints p = Joints::Zero(), u = Joints::Zero();                     // straight: from p along the unit u
     Joints c = Joints::Zero(), x = Joints::Zero(), y = Joints::Zero();  // arc: c + r (x cos θ + y sin θ), θ = (s − start) / r
     double r = 0.0;
+    std::size_t first = 0, last = 0;  // the given waypoints that shape it
   };
   std::size_t piece_at(double s, bool left) const;
   std::vector<Piece> pieces_;
-  std::vector<double> breaks_, sharp_;
+  std::vector<double> breaks_, sharp_, waypoint_s_;
   double length_ = 0.0;
+  std::size_t blends_ = 0;
 };
 
 //! The fastest rest-to-rest timing of a path, sampled at any time.
@@ -65,12 +89,21 @@ class TimedPath {
   double duration() const { return times_.empty() ? 0.0 : times_.back(); }
   const BlendedPath& path() const { return path_; }
   JointState sample(double t) const;
-  //! The grid's times (a publishing schedule that follows every change of acceleration).
+  //! The grid's times.
   const std::vector<double>& times() const { return times_; }
+  //! When the motion is at s (exact at grid points: every break of the path).
+  double time_at(double s) const;
+  //! A publishing schedule: times between which one constant acceleration
+  //! per joint (the velocity change over the time) stays within 1e-6 rad of
+  //! the motion and within 5 % of each joint's limit of its acceleration.
+  //! A straight piece needs only its profile's corners.
+  const std::vector<double>& knots() const { return knots_; }
 
  private:
+  void find_knots(const Joints& max_acceleration);
   BlendedPath path_;
   std::vector<double> s_, x_, u_, times_;  // per grid point: s, ṡ²; per interval: s̈; time at each point
+  std::vector<double> knots_;
 };
 
 }  // namespace coverpath

@@ -8,17 +8,24 @@
 
 #include "coverpath/robot/kinematics.h"
 
+#include <memory>
 #include <vector>
 
 namespace coverpath {
 
+class TimedPath;
+
 //! One piece of a timed path: a straight joint-space move (or a dwell when
-//! from == to) along q(t) = from + (to − from)·s(t − start).
+//! from == to) along q(t) = from + (to − from)·s(t − start); or, with
+//! `path`, the stretch of a time-optimal blended motion (time_optimal.h)
+//! from its time `path_start_s` on, from and to then its ends.
 struct TimedMove {
   Joints from = Joints::Zero(), to = Joints::Zero();
   double start_s = 0.0, duration_s = 0.0;
   double s_velocity = 0.0, s_acceleration = 0.0;  //!< the trapezoid of s ∈ [0, 1] (peak ds/dt, |d²s/dt²|)
   std::int32_t viewpoint = -1;                     //!< for a dwell: the cluster id; -1 otherwise
+  std::shared_ptr<const TimedPath> path;           //!< shared by the stretches of one motion
+  double path_start_s = 0.0;
 };
 
 struct JointState {

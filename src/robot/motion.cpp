@@ -1,0 +1,161 @@
+#include "detail/motion.h"
+
+#include "coverpath/robot/time_optimal.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <memory>
+
+namespace coverpath::detail {
+namespace {
+
+// The timing grid's spacing on straight pieces (blends take a hundredth of
+// their radius): exact there but at the profile's switches.
+constexpr double kGridRad = 5e-3;
+
+// A stretch of motion from rest to rest: its waypoints and, per waypoint,
+// the viewpoint it passes without stopping (-1: none).
+struct Run {
+  std::vector<Joints> waypoints;
+  std::vector<std::int32_t> passes;
+  std::size_t first_leg = 0, legs = 0;
+};
+
+// The run's blended path with every blend that collides made sharp (and
+// the blends beside it redone), or null when no corner could be blended.
+std::shared_ptr<const TimedPath> blend(const CollisionChecker& checker, const Run& run, double deviation_rad,
+                                       double step_rad, const Joints& speed, const Joints& accel,
+                                       std::int32_t& kept_sharp, std::atomic<std::int64_t>& checks) {
+  const std::size_t n = run.waypoints.size();
+  if (n < 3) return nullptr;
+  std::vector<double> deviation(n, deviation_rad);
+  deviation[0] = deviation[n - 1] = 0.0;
+  std::vector<char> through(n, 0);
+  for (std::size_t i = 0; i < n; ++i) through[i] = run.passes[i] >= 0;
+  // Each round makes at least one more corner sharp, and with every corner
+  // sharp the path is the planned legs again: at most n rounds.
+  for (std::size_t round = 0; round <= n; ++round) {
+    BlendedPath path(run.waypoints, deviation, through);
+    if (path.blends() == 0) return nullptr;
+    const std::vector<BlendedPath::Span> spans = path.spans();
+    std::vector<char> hit(spans.size(), 0);
+    tbb::parallel_for(std::size_t{0}, spans.size(), [&](std::size_t k) {
+      const BlendedPath::Span& span = spans[k];
+      // Arc length bounds every joint's change: samples at most step_rad apart on each.
+      const int pieces = std::max(1, static_cast<int>(std::ceil((span.end - span.start) / step_rad)));
+      for (int i = 0; i <= pieces && !hit[k]; ++i) {
+        hit[k] = checker.in_collision(path.position(span.start + (span.end - span.start) * i / pieces));
+      }
+      checks += pieces + 1;
+    });
+    bool any = false;
+    for (std::size_t k = 0; k < spans.size(); ++k) {
+      if (!hit[k]) continue;
+      any = true;
+      for (std::size_t i = spans[k].first; i <= spans[k].last; ++i) {
+        if (i > 0 && i + 1 < n && deviation[i] > 0.0) {
+          deviation[i] = 0.0;
+          ++kept_sharp;
+        }
+      }
+    }
+    if (!any) return std::make_shared<const TimedPath>(std::move(path), speed, accel, kGridRad);
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+TimedProgram time_blended(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
+                          const std::vector<std::vector<Joints>>& legs, const std::vector<std::int32_t>& viewpoints) {
+  const Joints speed = cell.robot.max_velocity * cell.speed_scale, accel = cell.robot.max_acceleration * cell.speed_scale;
+  TimedProgram out;
+  std::vector<TimedMove> rest = time_program(legs, viewpoints, speed, accel, cell.dwell_s);
+  out.rest_to_rest_s = rest.empty() ? 0.0 : rest.back().start_s + rest.back().duration_s;
+  if (options.blend_rad <= 0.0) {
+    out.moves = std::move(rest);
+    return out;
+  }
+  // The runs: each leg on its own when the nozzle dwells at its viewpoint,
+  // else every leg in one, passing the viewpoints.
+  std::vector<Run> runs;
+  for (std::size_t leg = 0; leg < legs.size(); ++leg) {
+    if (runs.empty() || cell.dwell_s > 0.0) {
+      runs.emplace_back();
+      runs.back().first_leg = leg;
+    }
+    Run& run = runs.back();
+    for (std::size_t w = run.waypoints.empty() ? 0 : 1; w < legs[leg].size(); ++w) {
+      run.waypoints.push_back(legs[leg][w]);
+      run.passes.push_back(-1);
+    }
+    ++run.legs;
+    if (cell.dwell_s <= 0.0 && leg < viewpoints.size()) run.passes.back() = viewpoints[leg];
+  }
+  // Legs by run, in the rest-to-rest moves: where each leg's moves start.
+  std::vector<std::size_t> leg_move(legs.size() + 1, 0);
+  for (std::size_t leg = 0, m = 0; leg < legs.size(); ++leg) {
+    leg_move[leg] = m;
+    m += legs[leg].size() > 0 ? legs[leg].size() - 1 : 0;
+    if (leg < viewpoints.size()) ++m;  // its dwell
+  }
+  leg_move[legs.size()] = rest.size();
+  std::atomic<std::int64_t> checks{0};
+  double t = 0.0;
+  auto shifted = [&](TimedMove m) {
+    m.start_s = t;
+    t += m.duration_s;
+    out.moves.push_back(std::move(m));
+  };
+  for (const Run& run : runs) {
+    const std::size_t begin = leg_move[run.first_leg], end = leg_move[run.first_leg + run.legs];
+    // The rest-to-rest moves of the run, its last dwell left out (it follows the run either way).
+    std::size_t moves_end = end;
+    if (moves_end > begin && rest[moves_end - 1].viewpoint >= 0 && rest[moves_end - 1].duration_s > 0.0) --moves_end;
+    double rest_s = 0.0;
+    for (std::size_t m = begin; m < moves_end; ++m) rest_s += rest[m].duration_s;
+    std::shared_ptr<const TimedPath> timed;
+    if (run.waypoints.size() > 2) {
+      std::int32_t sharp = 0;
+      timed = blend(checker, run, options.blend_rad, options.check_step_rad, speed, accel, sharp, checks);
+      out.kept_sharp += sharp;
+      if (timed && timed->duration() >= rest_s) timed.reset();
+    }
+    if (!timed) {
+      for (std::size_t m = begin; m < end; ++m) shifted(rest[m]);
+      continue;
+    }
+    out.blended += static_cast<std::int32_t>(timed->path().blends());
+    // The path's stretches between the viewpoints it passes, each followed by
+    // its (zero) dwell; then the run's own dwell.
+    double from = 0.0;
+    auto stretch = [&](double until) {
+      if (until <= from && from > 0.0) return;
+      TimedMove m;
+      m.path = timed;
+      m.path_start_s = from;
+      m.duration_s = until - from;
+      m.from = timed->sample(from).position;
+      m.to = timed->sample(until).position;
+      shifted(std::move(m));
+      from = until;
+    };
+    for (std::size_t i = 0; i < run.waypoints.size(); ++i) {
+      if (run.passes[i] < 0) continue;
+      stretch(timed->time_at(timed->path().waypoint_s(i)));
+      TimedMove dwell;
+      dwell.from = dwell.to = run.waypoints[i];
+      dwell.viewpoint = run.passes[i];
+      shifted(std::move(dwell));
+    }
+    stretch(timed->duration());
+    for (std::size_t m = moves_end; m < end; ++m) shifted(rest[m]);
+  }
+  out.checks = checks.load();
+  return out;
+}
+
+}  // namespace coverpath::detail
