@@ -32,7 +32,8 @@ theta_r: 1.0471975511965976  # largest angle between a used ray and the proxy no
 rotation_steps: 12           # I in eq. 9: rotations tried about each ray (with free_roll: false)
 free_roll: true              # the round nozzle's turn about the jet moves joint 6 only: hold it, one rotation per ray
 order_by_joint_time: true    # reorder the viewpoints by the arm's joint time (false: the geodesic tour's order)
-dwell_s: 0.5                 # time at each viewpoint
+dwell_s: 0.5                 # time at each viewpoint (0: the nozzle passes each on the move)
+blend_rad: 0.05              # how far a blend may cut a via-point's corner (joint space); 0: stop at every waypoint
 speed_scale: 1.0             # (0, 1]: scales every joint's speed and acceleration limit
 home: [0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966, -1.5707963267948966, 0]
 check_step_rad: 0.0174532925199433   # collision checks along motions: at most 1 degree per joint

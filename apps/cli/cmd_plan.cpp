@@ -243,6 +243,11 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                       "configurations moves in less than %.1f s)\n",
                       r.dp_cost_s, r.tour_order_cost_s, r.lower_bound_s);
         }
+        if (r.blend_rad > 0.0) {
+          std::printf("  motion: time-optimal, %d corners passed without stopping", r.blended_corners);
+          if (r.sharp_corners > 0) std::printf(" (%d kept sharp: their blend collides)", r.sharp_corners);
+          std::printf("; %.1f s stopping at every waypoint\n", r.rest_to_rest_s);
+        }
         if (uses_setups(options.cell)) {
           std::printf("  setups: %zu", r.setups.size());
           if (r.choice) {

@@ -4,6 +4,7 @@
 #include "coverpath/geodesic/cluster_geodesics.h"
 #include "coverpath/robot/robot_io.h"
 #include "coverpath/robot/robot_plan.h"
+#include "robot/detail/joint_planner.h"
 #include "robot/detail/layered_graph.h"
 #include "robot/detail/segment_distance.h"
 #include "robot/detail/transitions.h"
@@ -803,6 +804,62 @@ TEST(RobotPlan, AnObstacleInTheWayForcesADetourThatPassesTheRecheck) {
   const Transition again = searched_transition(checker, cell, kOpen, a, b, 11);
   ASSERT_EQ(again.waypoints.size(), searched.waypoints.size());
   for (std::size_t k = 0; k < again.waypoints.size(); ++k) EXPECT_EQ(again.waypoints[k], searched.waypoints[k]);
+}
+
+// The searched path's shortcut is the quickest by time: on the path through
+// the box above with every segment split in three, it matches the best of
+// every subsequence of waypoints whose jumps are free, by exhaustion.
+TEST(RobotPlan, TheSearchedPathsShortcutIsTheQuickestByTime) {
+  Cell cell = bare_cell();
+  const TriMesh far = test::make_icosphere(1, 0.01);
+  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  const Joints a = cell.home;
+  Joints b = a, mid = a;
+  b[0] += 2.0;
+  mid[0] += 1.0;
+  box_at_wrist(cell, mid);
+  const CollisionChecker checker(cell, away, kOpen);
+  const Transition searched = searched_transition(checker, cell, kOpen, a, b, 11);
+  ASSERT_TRUE(searched.found);
+  std::vector<Joints> path{searched.waypoints.front()};
+  for (std::size_t k = 1; k < searched.waypoints.size(); ++k) {
+    for (const double f : {1.0 / 3.0, 2.0 / 3.0, 1.0}) {
+      path.push_back(searched.waypoints[k - 1] + f * (searched.waypoints[k] - searched.waypoints[k - 1]));
+    }
+  }
+  ASSERT_LE(path.size(), 16u);
+  const Joints& v = cell.robot.max_velocity;
+  const Joints& acc = cell.robot.max_acceleration;
+  auto seconds = [&](const std::vector<Joints>& w) {
+    double t = 0.0;
+    for (std::size_t k = 1; k < w.size(); ++k) t += time_move(w[k - 1], w[k], v, acc, 0.0).duration_s;
+    return t;
+  };
+  const std::vector<Joints> quick = detail::quickest_shortcut(checker, path, v, acc);
+  EXPECT_EQ(quick.front(), path.front());
+  EXPECT_EQ(quick.back(), path.back());
+  for (std::size_t k = 1; k < quick.size(); ++k) EXPECT_TRUE(checker.motion_free(quick[k - 1], quick[k]));
+  EXPECT_LE(seconds(quick), seconds(searched.waypoints) + 1e-12);
+  // Every subsequence, its jumps free (pairs checked once).
+  const std::size_t n = path.size();
+  std::vector<std::vector<char>> free(n, std::vector<char>(n, 0));
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) free[i][j] = j == i + 1 || checker.motion_free(path[i], path[j]);
+  double best = 1e300;
+  for (std::uint32_t mask = 0; mask < (1u << (n - 2)); ++mask) {
+    std::vector<std::size_t> keep{0};
+    for (std::size_t k = 1; k + 1 < n; ++k)
+      if (mask & (1u << (k - 1))) keep.push_back(k);
+    keep.push_back(n - 1);
+    double t = 0.0;
+    bool ok = true;
+    for (std::size_t k = 1; k < keep.size() && ok; ++k) {
+      ok = free[keep[k - 1]][keep[k]];
+      t += time_move(path[keep[k - 1]], path[keep[k]], v, acc, 0.0).duration_s;
+    }
+    if (ok) best = std::min(best, t);
+  }
+  EXPECT_NEAR(seconds(quick), best, 1e-12);
 }
 
 }  // namespace

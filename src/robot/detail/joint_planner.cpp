@@ -6,9 +6,13 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
 
+#include "coverpath/robot/trajectory.h"
+
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <mutex>
+#include <numeric>
 
 namespace coverpath::detail {
 namespace {
@@ -32,20 +36,6 @@ class SeededSampler : public ob::RealVectorStateSampler {
     rng_.setLocalSeed(seed);
   }
 };
-
-// Greedy shortcutting: from each kept waypoint jump to the farthest one the
-// straight move reaches. Deterministic (OMPL's simplifier draws random numbers).
-std::vector<Joints> shortcut(const CollisionChecker& checker, const std::vector<Joints>& path) {
-  std::vector<Joints> out{path.front()};
-  std::size_t i = 0;
-  while (i + 1 < path.size()) {
-    std::size_t j = path.size() - 1;
-    while (j > i + 1 && !checker.motion_free(path[i], path[j])) --j;
-    out.push_back(path[j]);
-    i = j;
-  }
-  return out;
-}
 
 // One RRTConnect run at OMPL resolution `step_rad`; every segment of the
 // shortcut result re-checked with the checker's own step.
@@ -106,7 +96,7 @@ JointPlan search(const CollisionChecker& checker, const UrModel& robot, const Jo
   }
   path.front() = start;
   path.back() = goal;
-  plan.waypoints = shortcut(checker, path);
+  plan.waypoints = quickest_shortcut(checker, path, robot.max_velocity, robot.max_acceleration);
   plan.solved = true;
   for (std::size_t k = 1; k < plan.waypoints.size() && plan.solved; ++k) {
     plan.solved = checker.motion_free(plan.waypoints[k - 1], plan.waypoints[k]);
@@ -116,6 +106,43 @@ JointPlan search(const CollisionChecker& checker, const UrModel& robot, const Jo
 }
 
 }  // namespace
+
+std::vector<Joints> quickest_shortcut(const CollisionChecker& checker, const std::vector<Joints>& path,
+                                     const Joints& max_velocity, const Joints& max_acceleration) {
+  const std::size_t n = path.size();
+  if (n <= 2) return path;
+  auto seconds = [&](std::size_t i, std::size_t j) {
+    return time_move(path[i], path[j], max_velocity, max_acceleration, 0.0).duration_s;
+  };
+  // best[j]: the quickest way from the start to waypoint j by straight jumps
+  // between the path's waypoints. The jumps into j are tried quickest first,
+  // so the first free one is the best and the rest need no check.
+  std::vector<double> best(n, 0.0);
+  std::vector<std::size_t> from(n, 0);
+  std::vector<std::size_t> order;
+  for (std::size_t j = 1; j < n; ++j) {
+    order.resize(j);
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::vector<double> via(j);
+    for (std::size_t i = 0; i < j; ++i) via[i] = best[i] + seconds(i, j);
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return via[a] != via[b] ? via[a] < via[b] : a < b; });
+    for (const std::size_t i : order) {
+      // The path's own step (i = j − 1) is the search's, checked at its resolution.
+      if (i + 1 == j || checker.motion_free(path[i], path[j])) {
+        best[j] = via[i];
+        from[j] = i;
+        break;
+      }
+    }
+  }
+  std::vector<Joints> out;
+  for (std::size_t j = n - 1;; j = from[j]) {
+    out.push_back(path[j]);
+    if (j == 0) break;
+  }
+  std::reverse(out.begin(), out.end());
+  return out;
+}
 
 JointPlan plan_joint_motion(const CollisionChecker& checker, const UrModel& robot, const Joints& start,
                             const Joints& goal, double check_step_rad, double range_rad, std::int64_t check_budget, double time_s,

@@ -20,8 +20,16 @@ struct JointPlan {
   bool time_limited = false;
 };
 
+//! The quickest path through a subsequence of `path`'s waypoints (both ends
+//! kept): straight jumps between them where motion_free, each costing its
+//! rest-to-rest time under these limits (time_move), the fewest collision
+//! checks by trying the quickest jumps first. Consecutive waypoints count as
+//! joined. Deterministic.
+std::vector<Joints> quickest_shortcut(const CollisionChecker& checker, const std::vector<Joints>& path,
+                                     const Joints& max_velocity, const Joints& max_acceleration);
+
 //! RRTConnect from `start` to `goal` inside the joint limits with the
-//! checker's validity test, then greedy shortcutting; every segment of the
+//! checker's validity test, then the quickest shortcut (by time, not joint distance); every segment of the
 //! result is re-checked with CollisionChecker::motion_free. Reproducible for a
 //! seed (its own sampler; `check_budget` collision checks end a failing search),
 //! with RRTConnect steps of at most `range_rad` (L2 in joint space),
