@@ -5,7 +5,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <memory>
 
@@ -28,7 +27,7 @@ struct Run {
 // the blends beside it redone), or null when no corner could be blended.
 std::shared_ptr<const TimedPath> blend(const CollisionChecker& checker, const Run& run, double deviation_rad,
                                        double step_rad, const Joints& speed, const Joints& accel,
-                                       std::int32_t& kept_sharp, std::atomic<std::int64_t>& checks) {
+                                       std::int32_t& kept_sharp) {
   const std::size_t n = run.waypoints.size();
   if (n < 3) return nullptr;
   std::vector<double> deviation(n, deviation_rad);
@@ -44,14 +43,19 @@ std::shared_ptr<const TimedPath> blend(const CollisionChecker& checker, const Ru
     std::vector<char> hit(spans.size(), 0);
     tbb::parallel_for(std::size_t{0}, spans.size(), [&](std::size_t k) {
       const BlendedPath::Span& span = spans[k];
+      if (!span.arc) {
+        // A straight piece as the planner checks one (a sharp-ended piece is
+        // a planned leg's segment, and gets the same verdict).
+        hit[k] = !checker.motion_free(path.position(span.start), path.position(span.end));
+        return;
+      }
       // Arc length bounds every joint's change: samples at most step_rad apart on each.
       const int pieces = std::max(1, static_cast<int>(std::ceil((span.end - span.start) / step_rad)));
       for (int i = 0; i <= pieces && !hit[k]; ++i) {
         hit[k] = checker.in_collision(path.position(span.start + (span.end - span.start) * i / pieces));
       }
-      checks += pieces + 1;
     });
-    bool any = false;
+    bool any = false, changed = false;
     for (std::size_t k = 0; k < spans.size(); ++k) {
       if (!hit[k]) continue;
       any = true;
@@ -59,9 +63,11 @@ std::shared_ptr<const TimedPath> blend(const CollisionChecker& checker, const Ru
         if (i > 0 && i + 1 < n && deviation[i] > 0.0) {
           deviation[i] = 0.0;
           ++kept_sharp;
+          changed = true;
         }
       }
     }
+    if (any && !changed) return nullptr;  // what collides is no blend's: stop at every waypoint as planned
     if (!any) return std::make_shared<const TimedPath>(std::move(path), speed, accel, kGridRad);
   }
   return nullptr;
@@ -103,7 +109,6 @@ TimedProgram time_blended(const CollisionChecker& checker, const Cell& cell, con
     if (leg < viewpoints.size()) ++m;  // its dwell
   }
   leg_move[legs.size()] = rest.size();
-  std::atomic<std::int64_t> checks{0};
   double t = 0.0;
   auto shifted = [&](TimedMove m) {
     m.start_s = t;
@@ -120,7 +125,7 @@ TimedProgram time_blended(const CollisionChecker& checker, const Cell& cell, con
     std::shared_ptr<const TimedPath> timed;
     if (run.waypoints.size() > 2) {
       std::int32_t sharp = 0;
-      timed = blend(checker, run, options.blend_rad, options.check_step_rad, speed, accel, sharp, checks);
+      timed = blend(checker, run, options.blend_rad, options.check_step_rad, speed, accel, sharp);
       out.kept_sharp += sharp;
       if (timed && timed->duration() >= rest_s) timed.reset();
     }
@@ -154,7 +159,6 @@ TimedProgram time_blended(const CollisionChecker& checker, const Cell& cell, con
     stretch(timed->duration());
     for (std::size_t m = moves_end; m < end; ++m) shifted(rest[m]);
   }
-  out.checks = checks.load();
   return out;
 }
 

@@ -4,8 +4,10 @@
 #include "coverpath/geodesic/cluster_geodesics.h"
 #include "coverpath/robot/robot_io.h"
 #include "coverpath/robot/robot_plan.h"
+#include "coverpath/robot/time_optimal.h"
 #include "robot/detail/joint_planner.h"
 #include "robot/detail/layered_graph.h"
+#include "robot/detail/motion.h"
 #include "robot/detail/segment_distance.h"
 #include "robot/detail/transitions.h"
 #include "support/fixtures.h"
@@ -173,6 +175,13 @@ Cell bare_cell() {
 }
 
 // An 8 cm box around the wrist (joint 5) of the arm in configuration q.
+// A tiny part 3 m away: a cell where only the arm, the table and the
+// obstacles matter.
+TriMesh far_away_part() {
+  const TriMesh far = test::make_icosphere(1, 0.01);
+  return TriMesh(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+}
+
 void box_at_wrist(Cell& cell, const Joints& q) {
   Obstacle box;
   box.name = "box";
@@ -185,8 +194,7 @@ void box_at_wrist(Cell& cell, const Joints& q) {
 // and UR10e's capsules, once scaled by reach, met at the wrist), and each
 // wrist capsule is thinner than the forearm's.
 TEST(Collision, EveryModelIsFreeAtItsDefaultHome) {
-  const TriMesh far = test::make_icosphere(1, 0.01);
-  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  const TriMesh away = far_away_part();
   for (const char* name : {"ur3e", "ur5e", "ur10e"}) {
     Cell cell = default_cell();
     cell.robot = ur_model(name);
@@ -205,8 +213,7 @@ TEST(Collision, EveryModelIsFreeAtItsDefaultHome) {
 }
 
 TEST(Collision, TableBoxPartAndInsideTests) {
-  const TriMesh far = test::make_icosphere(1, 0.01);
-  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  const TriMesh away = far_away_part();
   const Cell table = default_cell();
   const CollisionChecker with_table(table, away, kClosed);
   EXPECT_FALSE(with_table.in_collision(table.home)) << with_table.explain(table.home);
@@ -237,8 +244,7 @@ TEST(Collision, TableBoxPartAndInsideTests) {
 // margin off a link's surface collides, one two margins off does not touch
 // that link.
 TEST(Collision, TheMarginPadsEveryLinkAgainstObstacles) {
-  const TriMesh far = test::make_icosphere(1, 0.01);
-  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  const TriMesh away = far_away_part();
   const Cell bare = bare_cell();
   const auto frames = joint_frames(bare.robot, bare.home);
   const double margin = bare.collision_margin_m;
@@ -553,8 +559,7 @@ TEST(RobotPlan, OutOfReachViewpointsAreUnrecoverableNotACrash) {
 // (up, away from what it points at) clears it.
 TEST(RobotPlan, TheRetractDetourBacksTheToolOffAlongItsAxis) {
   Cell cell = bare_cell();
-  const TriMesh far = test::make_icosphere(1, 0.01);
-  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  const TriMesh away = far_away_part();
   Obstacle wall;
   wall.name = "wall";
   wall.size = Eigen::Vector3d(0.01, 0.30, 0.15);
@@ -598,8 +603,7 @@ TEST(RobotPlan, TheRetractDetourBacksTheToolOffAlongItsAxis) {
 // legs say which; with no other, it is dropped.
 TEST(RobotPlan, ALegThatCannotReachTheChosenConfigurationTakesAnotherOne) {
   Cell cell = bare_cell();
-  const TriMesh far = test::make_icosphere(1, 0.01);
-  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  const TriMesh away = far_away_part();
   Joints blocked = cell.home, other = cell.home, first = cell.home;
   blocked[0] += 1.0;
   other[0] -= 1.0;
@@ -644,8 +648,7 @@ TEST(RobotPlan, ALegThatCannotReachTheChosenConfigurationTakesAnotherOne) {
 // it takes it the same way.
 TEST(RobotPlan, AViewpointDroppedOnTheWayIsPlacedElsewhereInTheProgram) {
   Cell cell = bare_cell();
-  const TriMesh far = test::make_icosphere(1, 0.01);
-  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  const TriMesh away = far_away_part();
   auto swung = [&](double base, double spin) {
     Joints q = cell.home;
     q[0] += base;
@@ -707,8 +710,7 @@ TEST(RobotPlan, AViewpointDroppedOnTheWayIsPlacedElsewhereInTheProgram) {
 // insertion, whose legs pass the recheck, and only while its budget lasts.
 TEST(RobotPlan, AViewpointNoQuickTransitionReachesIsPlacedBySearching) {
   Cell cell = bare_cell();
-  const TriMesh far = test::make_icosphere(1, 0.01);
-  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  const TriMesh away = far_away_part();
   Joints target = cell.home, mid = cell.home;
   target[0] += 2.0;
   mid[0] += 1.0;
@@ -762,8 +764,7 @@ TEST(RobotPlan, AViewpointNoQuickTransitionReachesIsPlacedBySearching) {
 
 TEST(RobotPlan, AnObstacleInTheWayForcesADetourThatPassesTheRecheck) {
   Cell cell = bare_cell();
-  const TriMesh far = test::make_icosphere(1, 0.01);
-  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  const TriMesh away = far_away_part();
   const Joints a = cell.home;
   Joints b = a;
   b[0] += 2.0;  // swing the base
@@ -806,13 +807,54 @@ TEST(RobotPlan, AnObstacleInTheWayForcesADetourThatPassesTheRecheck) {
   for (std::size_t k = 0; k < again.waypoints.size(); ++k) EXPECT_EQ(again.waypoints[k], searched.waypoints[k]);
 }
 
+// A blend that would cut into an obstacle is made sharp. An L in joint
+// space (the base turns, then the elbow), and a pebble where the wide blend
+// of its corner puts the nozzle, clear of the L's own legs. However far the
+// corner may be cut, the timed motion stays free under the dense re-check
+// and is never slower than stopping; the wide blend keeps the corner sharp,
+// a narrow one that misses the pebble blends it.
+TEST(RobotPlan, ABlendThatCollidesIsKeptSharp) {
+  Cell cell = bare_cell();
+  const TriMesh away = far_away_part();
+  const Joints a = cell.home;
+  Joints corner = a;
+  corner[0] += 2.0;
+  Joints b = corner;
+  b[2] -= 1.4;
+  const std::vector<Joints> via{a, corner, b};
+  const BlendedPath wide(via, 0.6);
+  const Joints cut = wide.position(wide.waypoint_s(1));
+  ASSERT_GT((cut - corner).norm(), 0.25);
+  auto clear = [&](const CollisionChecker& c) { return c.motion_free(a, corner) && c.motion_free(corner, b); };
+  ASSERT_TRUE(clear(CollisionChecker(cell, away, kOpen)));
+  Obstacle pebble;
+  pebble.name = "pebble";
+  pebble.size = Eigen::Vector3d::Constant(0.01);
+  pebble.pose.translation() = forward_kinematics(cell.robot, cut) * Eigen::Vector3d(0, 0, cell.tool.length_m - 0.005);
+  cell.obstacles.push_back(pebble);
+  const CollisionChecker checker(cell, away, kOpen);
+  ASSERT_TRUE(checker.in_collision(cut)) << checker.explain(cut);
+  ASSERT_TRUE(clear(checker));
+  cell.dwell_s = 0.5;
+  for (const double blend : {0.02, 0.6}) {
+    RobotOptions options = kOpen;
+    options.blend_rad = blend;
+    const detail::TimedProgram timed = detail::time_blended(checker, cell, options, {via}, {});
+    EXPECT_LE(timed.moves.back().start_s + timed.moves.back().duration_s, timed.rest_to_rest_s + 1e-12) << blend;
+    expect_dense_free(timed.moves, cell, checker);
+    EXPECT_NEAR((sample(timed.moves, 0.0).position - a).norm(), 0.0, 1e-12);
+    EXPECT_NEAR((timed.moves.back().to - b).norm(), 0.0, 1e-9);
+    EXPECT_EQ(timed.kept_sharp, blend > 0.1 ? 1 : 0) << blend;
+    EXPECT_EQ(timed.blended, blend > 0.1 ? 0 : 1) << blend;
+  }
+}
+
 // The searched path's shortcut is the quickest by time: on the path through
 // the box above with every segment split in three, it matches the best of
 // every subsequence of waypoints whose jumps are free, by exhaustion.
 TEST(RobotPlan, TheSearchedPathsShortcutIsTheQuickestByTime) {
   Cell cell = bare_cell();
-  const TriMesh far = test::make_icosphere(1, 0.01);
-  const TriMesh away(far.vertices().rowwise() + Eigen::RowVector3d(3, 3, 3), far.faces());
+  const TriMesh away = far_away_part();
   const Joints a = cell.home;
   Joints b = a, mid = a;
   b[0] += 2.0;

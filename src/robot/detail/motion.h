@@ -18,7 +18,6 @@ struct TimedProgram {
   double rest_to_rest_s = 0.0;     // the same legs stopping at every waypoint
   std::int32_t blended = 0;        // corners blended in the moves
   std::int32_t kept_sharp = 0;     // corners whose blend was found to collide, so the motion stops there
-  std::int64_t checks = 0;         // collision checks spent on the blends
 };
 
 // `legs` home → … → home as connect_legs gives them, `viewpoints` the
