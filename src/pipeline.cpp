@@ -583,8 +583,9 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
   }
   timings["total"] = total;
   report["timings_s"] = timings;
-  write_file_atomic(out_dir / "report.json", dump_json(report));
+  // report.json last: when it is there, every other artifact is too.
   write_file_atomic(out_dir / "report.html", plan_report_html(result, options, report));
+  write_file_atomic(out_dir / "report.json", dump_json(report));
 }
 
 }  // namespace coverpath

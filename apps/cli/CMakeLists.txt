@@ -1,4 +1,4 @@
-add_executable(coverpath_cli main.cpp progress.cpp cmd_info.cpp cmd_plan.cpp cmd_bench.cpp)
+add_executable(coverpath_cli main.cpp progress.cpp stop.cpp cmd_info.cpp cmd_plan.cpp cmd_bench.cpp)
 set_target_properties(coverpath_cli PROPERTIES OUTPUT_NAME coverpath)
 coverpath_target_defaults(coverpath_cli)
 target_link_libraries(coverpath_cli PRIVATE coverpath::coverpath CLI11::CLI11 spdlog::spdlog TBB::tbb)

@@ -5,10 +5,13 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <condition_variable>
+#include <filesystem>
 #include <functional>
 #include <mutex>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 namespace coverpath::cli {
@@ -19,8 +22,9 @@ struct GlobalFlags {
   int threads = 0;  // --threads: worker threads (0: every core)
 };
 
-// A progress bar on stderr, drawn only for a terminal, without --quiet, and
-// only once a stage has run for more than a second.
+// Progress on stderr without --quiet: for a terminal a bar, once a stage has
+// run for more than a second; otherwise (a log) a line every 5 s once a
+// stage has run for 2 s.
 class Progress {
  public:
   explicit Progress(const GlobalFlags& flags);
@@ -29,12 +33,32 @@ class Progress {
 
  private:
   void clear_line();
-  bool enabled_ = false;
-  bool drawn_ = false;
+  void tick();
+  bool enabled_ = false, terminal_ = false;
+  bool drawn_ = false, finished_ = false, stopping_ = false;
+  int lines_ = 0;  // printed for this stage, without a terminal
+  double fraction_ = 0.0;
   std::string stage_;
-  std::chrono::steady_clock::time_point stage_start_, last_draw_;
+  std::chrono::steady_clock::time_point stage_start_, last_draw_, last_line_;
   std::mutex mutex_;  // stages report from worker threads
+  std::condition_variable wake_;
+  std::thread ticker_;
 };
+
+// Stopping safely (stop.cpp). SIGINT and SIGTERM end the process within a
+// moment, with exit code 130 or 143, never half-way through writing a file.
+// While a command writes into an output folder, the folder holds the marker
+// kIncompleteMarker, which says how the run ended when it did not finish.
+inline constexpr const char* kIncompleteMarker = "INCOMPLETE.txt";
+// Called first in main(), before any thread is started.
+void install_stop_handling();
+// Puts the marker into `dir` (and removes an earlier run's report.json).
+void begin_output(const std::filesystem::path& dir, const std::string& command);
+// The stage now running, for the marker.
+void note_stage(std::string_view stage);
+// Removes the marker when the run finished (`error` empty) or failed before
+// writing any artifact; otherwise the marker says what failed.
+void end_output(bool wrote_artifacts, const std::string& error);
 
 // Each subcommand file defines one of these; main.cpp calls them in order.
 // The returned function runs the command and returns its exit code.

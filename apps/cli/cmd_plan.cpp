@@ -132,7 +132,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                      "build configured with -DCOVERPATH_GPL_GEODESIC=ON, which makes the binary GPL-3)")
         ->check(CLI::IsMember({"own", "cgal"}));
   }
-  return [args, &flags, stages, name, robot, view, command]() {
+  auto run_command = [args, &flags, stages, name, robot, view, command](bool& writing) -> int {
     PlanOptions options;
     options.read = args->input.read_options();
     options.segment = args->segment.resolved();
@@ -172,9 +172,12 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     }
     // Refuse a bad output folder before any work is done.
     prepare_output_dir(args->out, args->force);
+    begin_output(args->out, name);
     Progress progress(flags);
-    const PlanResult result =
-        run_plan(args->input.path, options, [&](std::string_view stage, double f) { progress.update(stage, f); });
+    const PlanResult result = run_plan(args->input.path, options, [&](std::string_view stage, double f) {
+      note_stage(stage);
+      progress.update(stage, f);
+    });
     if (result.segmentation) {
       for (const auto& w : result.segmentation->warnings) spdlog::warn("segment: {}", w);
     }
@@ -192,7 +195,9 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     }
     spdlog::info("{}: {} faces, units {} ({})", result.input.path.string(), result.input.mesh.num_faces(),
                  to_string(result.input.units), result.input.units_reason);
+    writing = true;
     write_plan_artifacts(result, options, args->out);
+    end_output(true, "");
     if (!flags.quiet) {
       std::printf("coverpath %s: %s (%d faces, %s)\n", name, result.input.path.c_str(), result.input.mesh.num_faces(),
                   result.input.units_reason.c_str());
@@ -284,6 +289,17 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                   std::filesystem::absolute(out_dir / "report.html").lexically_normal().c_str());
     }
     return 0;
+  };
+  // A failure after the output folder was prepared leaves the marker only
+  // where some artifact was already written.
+  return [run_command]() {
+    bool writing = false;
+    try {
+      return run_command(writing);
+    } catch (const std::exception& e) {
+      end_output(writing, e.what());
+      throw;
+    }
   };
 }
 

@@ -16,6 +16,7 @@
 
 int main(int argc, char** argv) {
   using namespace coverpath;
+  cli::install_stop_handling();
   CLI::App app{
       "coverpath: geometry-aware coverage path planning on 3D surfaces.\n"
       "Segments a part's mesh into nozzle-sized clusters, plans viewpoints, a geodesic\n"

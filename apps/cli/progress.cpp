@@ -6,15 +6,42 @@
 
 namespace coverpath::cli {
 
-Progress::Progress(const GlobalFlags& flags) : enabled_(!flags.quiet && ::isatty(STDERR_FILENO) == 1) {}
+Progress::Progress(const GlobalFlags& flags) : enabled_(!flags.quiet), terminal_(::isatty(STDERR_FILENO) == 1) {
+  if (enabled_ && !terminal_) ticker_ = std::thread([this] { tick(); });
+}
 
-Progress::~Progress() { clear_line(); }
+Progress::~Progress() {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  if (ticker_.joinable()) ticker_.join();
+  clear_line();
+}
 
 void Progress::clear_line() {
   if (drawn_) {
     std::fprintf(stderr, "\r\033[K");
     std::fflush(stderr);
     drawn_ = false;
+  }
+}
+
+// Without a terminal (a log file, a pipe, a batch system): a line every 5 s
+// once a stage has run for 2 s, whether or not the stage reports fractions,
+// so a log shows where a long job is.
+void Progress::tick() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (!wake_.wait_for(lock, std::chrono::milliseconds(250), [this] { return stopping_; })) {
+    const auto now = std::chrono::steady_clock::now();
+    if (stage_.empty() || finished_ || now - stage_start_ < std::chrono::seconds(2)) continue;
+    if (lines_ > 0 && now - last_line_ < std::chrono::seconds(5)) continue;
+    last_line_ = now;
+    ++lines_;
+    std::fprintf(stderr, "coverpath: %s %d %% (%.0f s)\n", stage_.c_str(), static_cast<int>(fraction_ * 100),
+                 std::chrono::duration<double>(now - stage_start_).count());
+    std::fflush(stderr);
   }
 }
 
@@ -26,8 +53,12 @@ void Progress::update(std::string_view stage, double fraction) {
     clear_line();
     stage_ = stage;
     stage_start_ = now;
+    lines_ = 0;
   }
-  if (fraction >= 1.0) {
+  fraction_ = fraction;
+  finished_ = fraction >= 1.0;
+  if (!terminal_) return;  // the ticker writes
+  if (finished_) {
     clear_line();
     return;
   }

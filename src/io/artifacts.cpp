@@ -20,7 +20,13 @@ namespace {
 
 }  // namespace
 
+std::recursive_mutex& artifact_write_lock() {
+  static std::recursive_mutex lock;
+  return lock;
+}
+
 void write_file_atomic(const fs::path& path, std::string_view bytes) {
+  const std::lock_guard<std::recursive_mutex> hold(artifact_write_lock());
   static std::atomic<unsigned> counter{0};
   const fs::path tmp = path.parent_path() /
                        ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +

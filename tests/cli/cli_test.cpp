@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <fcntl.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -15,6 +17,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 
 namespace coverpath {
 namespace {
@@ -517,6 +520,98 @@ void expect_same_artifacts(const fs::path& a, const fs::path& b) {
 
 // docs/artifacts.md: the same input and seed give the same bytes, for any
 // thread count. The Bunny through every stage, on one thread and on two.
+// SIGTERM at moments through a plan (of about a second): the run ends
+// within a second with exit code 143, and its folder holds only whole
+// artifacts (no temporary file, every JSON parses, every PLY header ends)
+// and the marker that says it was stopped, without report.json; a run that
+// had finished holds report.json and no marker.
+TEST_F(Cli, ASignalEndsAPlanAtOnceAndLeavesOnlyWholeArtifacts) {
+  const fs::path mesh = dir / "ball.ply";
+  test::write_ply_binary(mesh, test::make_icosphere(4, 0.05));
+  const std::string cli = test::cli_path().string();
+  int stopped = 0;
+  for (const int ms : {20, 80, 160, 300, 450, 600, 800}) {
+    // The folder of an earlier plan, run again with --force: its report.json
+    // must not outlive the new run's start.
+    const fs::path out = dir / ("out" + std::to_string(ms));
+    fs::create_directory(out);
+    test::write_text(out / "report.json", "{}");
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, STDOUT_FILENO);
+      ::dup2(null, STDERR_FILENO);
+      ::execl(cli.c_str(), "coverpath", "plan", mesh.c_str(), "--units", "m", "--clusters", "120", "--force", "-o",
+              out.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+    ::kill(pid, SIGTERM);
+    const auto sent = std::chrono::steady_clock::now();
+    int status = 0;
+    while (::waitpid(pid, &status, WNOHANG) == 0) {
+      if (std::chrono::steady_clock::now() - sent > std::chrono::seconds(10)) {
+        ::kill(pid, SIGKILL);
+        ::waitpid(pid, &status, 0);
+        FAIL() << "still running 10 s after SIGTERM at " << ms << " ms";
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+    if (WIFSIGNALED(status)) {
+      // Before main() (the loader still at work): nothing can have started.
+      EXPECT_EQ(test::read_text(out / "report.json"), "{}") << "ended by signal " << WTERMSIG(status) << " at " << ms;
+      continue;
+    }
+    ASSERT_TRUE(WIFEXITED(status));
+    const int code = WEXITSTATUS(status);
+    ASSERT_TRUE(code == 143 || code == 0) << code << " at " << ms << " ms";
+    if (code == 143) {
+      ++stopped;
+      EXPECT_LT(took, 1.0) << ms;
+      if (fs::exists(out / "INCOMPLETE.txt")) {
+        EXPECT_NE(test::read_text(out / "INCOMPLETE.txt").find("stopped by SIGTERM"), std::string::npos);
+        EXPECT_FALSE(fs::exists(out / "report.json")) << ms;
+      } else {  // stopped before it began: the folder as it was
+        EXPECT_EQ(test::read_text(out / "report.json"), "{}") << ms;
+      }
+    } else {
+      EXPECT_FALSE(fs::exists(out / "INCOMPLETE.txt")) << ms;
+      EXPECT_TRUE(fs::exists(out / "report.json")) << ms;
+    }
+    if (!fs::exists(out)) continue;
+    for (const auto& entry : fs::directory_iterator(out)) {
+      const std::string name = entry.path().filename().string();
+      EXPECT_NE(name.front(), '.') << "a temporary file is left: " << name;
+      const std::string text = test::read_text(entry.path());
+      if (entry.path().extension() == ".json") {
+        EXPECT_NO_THROW((void)nlohmann::json::parse(text)) << name << " at " << ms << " ms";
+      } else if (entry.path().extension() == ".ply") {
+        EXPECT_NE(text.find("end_header"), std::string::npos) << name;
+      }
+    }
+  }
+  EXPECT_GE(stopped, 3);
+}
+
+// A run that finishes leaves no marker, nor does one that fails before
+// writing any artifact.
+TEST_F(Cli, TheMarkerSaysWhetherTheFolderIsAWholePlan) {
+  const fs::path mesh = dir / "ball.ply";
+  test::write_ply_binary(mesh, test::make_icosphere(3, 0.03));
+  const CliRun done = run("-q plan " + mesh.string() + " --units m --clusters 24 --paper -o " + (dir / "out").string(), dir);
+  ASSERT_EQ(done.code, 0) << done.err;
+  EXPECT_TRUE(fs::exists(dir / "out" / "report.json"));
+  EXPECT_FALSE(fs::exists(dir / "out" / "INCOMPLETE.txt"));
+  // Refused after the folder was prepared (the cell), before any artifact: nothing left behind.
+  test::write_text(dir / "bad.yaml", "dwell_s: -1\n");
+  const CliRun bad = run("-q plan " + mesh.string() + " --units m --clusters 24 --cell " + (dir / "bad.yaml").string() +
+                             " -o " + (dir / "fresh").string(), dir);
+  EXPECT_NE(bad.code, 0);
+  EXPECT_TRUE(!fs::exists(dir / "fresh") || fs::is_empty(dir / "fresh"));
+}
+
 TEST_F(Cli, PlanArtifactsAreByteIdenticalOnOneAndTwoThreads) {
   const fs::path catalogue = test::catalogue_dir();
   if (catalogue.empty()) GTEST_SKIP() << test::kNoCatalogue;

@@ -4,6 +4,7 @@
 //! and files that appear whole or not at all.
 
 #include <filesystem>
+#include <mutex>
 #include <string>
 #include <string_view>
 
@@ -13,6 +14,11 @@ namespace coverpath {
 //! flushed and fsync'ed, then renamed over `path`. Readers see the old file or
 //! the new one, never a part. Throws OutputError (kOutputFailed) naming the path.
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes);
+
+//! Held by write_file_atomic from creating its temporary file to renaming
+//! it: whoever holds it knows that no artifact is half-written (the CLI's
+//! stop on SIGINT or SIGTERM takes it before ending the process).
+std::recursive_mutex& artifact_write_lock();
 
 //! Makes `dir` ready to receive a run's artifacts: creates it (and parents) if
 //! missing; refuses a non-empty folder unless `force` (OutputError, kOutputExists),
