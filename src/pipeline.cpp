@@ -207,6 +207,40 @@ void use_paper_method(PlanOptions& options) {
   options.coverage_target_pct = 0.0;
 }
 
+void preflight(const LoadedMesh& input, const PlanOptions& options) {
+  const TriMesh& mesh = input.mesh;
+  const std::string name = input.path.string();
+  // A part whose units were guessed as metres and that is then far coarser
+  // than the nozzle (more than two footprints per face): most often a
+  // unit-less export of a part drawn in mm, which would ask for thousands of
+  // clusters the faces cannot hold. Given units (--units m) plan it anyway,
+  // one cluster per face.
+  if (options.read.units == Units::kAuto && input.units == Units::kMetres && options.segmentation_file.empty() &&
+      options.segment.num_clusters == 0 && !options.stages.empty() && *options.stages.rbegin() != Stage::kMesh) {
+    const CcvtOptions segment = segment_options(options);
+    const std::int32_t wanted =
+        clusters_for_nozzle(segment.clusters_per_disc * mesh.total_area(), segment.nozzle_radius_m);
+    if (wanted > 2 * static_cast<std::int64_t>(mesh.num_faces())) {
+      char text[700];
+      std::snprintf(text, sizeof text,
+                    "%s: read as metres (%s), the part is %.3g m across and has %d faces for %d nozzle footprints "
+                    "of radius %.3g mm: far coarser than the nozzle, so no plan can follow it. If it was drawn in "
+                    "millimetres, pass --units mm; to plan it in metres anyway, one cluster per face, pass "
+                    "--units m; or remesh it finer",
+                    name.c_str(), input.units_reason.c_str(), mesh.diagonal(), mesh.num_faces(), wanted,
+                    1e3 * segment.nozzle_radius_m);
+      throw RefusedError(text);
+    }
+  }
+  // A part larger across than the arm reaches: much of it stays out of reach
+  // in every pose, and the searches for what is left take minutes.
+  if (options.runs(Stage::kRobot) && !options.beyond_reach) {
+    if (const std::string w = arm_reach_warning(mesh, options.cell); !w.empty()) {
+      throw RefusedError(name + ": " + w + "; or pass --beyond-reach to plan what the arm reaches");
+    }
+  }
+}
+
 PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& options,
                     const ProgressFn& progress) {
   PlanResult result;
@@ -220,6 +254,9 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     report_progress(progress, "read mesh", 1.0);
   }
   result.repaired_report = options.read.repair ? analyze_mesh(result.input.mesh) : result.input.report;
+  // Jobs that cannot make sense are refused before the expensive stages,
+  // each in well under a second.
+  preflight(result.input, options);
   // A cell the part does not fit is refused before the expensive stages.
   RobotOptions robot_options = options.robot;
   robot_options.part_closed = result.repaired_report.closed;

@@ -73,6 +73,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     std::string start;
     std::string geodesic = "own";
     bool open = false;
+    bool beyond_reach = false;
     double coverage_target_pct = 99.5;
     std::string coverage_method = "shape";
     bool paper = false;
@@ -119,6 +120,8 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
   }
   if (robot) {
     command->add_option("--cell", args->cell_file, "Robot cell YAML (docs/robot.md; default: the paper's UR3e cell)");
+    command->add_flag("--beyond-reach", args->beyond_reach,
+                      "Plan a part larger across than the arm reaches (refused otherwise): what the arm reaches");
   }
   if (tour) {
     command->add_flag("--open", args->open, "Plan an open path instead of a closed tour");
@@ -157,6 +160,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
       options.robot = file.robot;
     }
     options.segmentation_file = args->segmentation_file;
+    options.beyond_reach = args->beyond_reach;
     options.tour.closed = !args->open;
     if (args->geodesic == "cgal") {
 #ifdef COVERPATH_HAVE_CGAL_GEODESIC

@@ -73,6 +73,9 @@ struct PlanOptions {
   ViewOptions view;  //!< the cap angle and jet visibility; r_c and r_s come from `nozzle`
   Cell cell = default_cell();  //!< the robot cell (read_cell_file for --cell)
   RobotOptions robot;          //!< the robot stage's planner settings (a cell file may set them); part_closed comes from the mesh
+  //! Plan a part larger across than the arm reaches (arm_reach_warning)
+  //! instead of refusing it: what the arm reaches is planned, with a warning.
+  bool beyond_reach = false;
   std::set<Stage> stages = {Stage::kMesh, Stage::kSegment, Stage::kTour, Stage::kView, Stage::kRobot};
   bool runs(Stage stage) const { return stages.contains(stage); }
 };
@@ -149,6 +152,14 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
 //! clusters.ply; path.json and path.ply; viewpoints.json and viewpoints.ply;
 //! trajectory.json, trajectory.csv and toolpath.yaml; and report.html, the
 //! page that shows them all (docs/artifacts.md).
+//! Refuses (RefusedError) a job that cannot make sense, in well under a
+//! second: a part whose units were guessed as metres and that is then far
+//! coarser than the nozzle (more than two footprints per face, when the
+//! cluster count comes from the nozzle; given units plan it), and with the
+//! robot stage a part larger across than the arm reaches (unless
+//! `beyond_reach`). run_plan calls it after reading the mesh.
+void preflight(const LoadedMesh& input, const PlanOptions& options);
+
 void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                           const std::filesystem::path& out_dir);
 

@@ -18,6 +18,7 @@ const char* to_string(ErrorKind kind) {
     case ErrorKind::kOutputFailed: return "output_failed";
     case ErrorKind::kInvalidOption: return "invalid_option";
     case ErrorKind::kBadCell: return "bad_cell";
+    case ErrorKind::kRefused: return "refused";
   }
   return "unknown";
 }

@@ -29,6 +29,7 @@ enum class ErrorKind : int {
   kOutputFailed = 21,     //!< an output could not be written
   kInvalidOption = 22,    //!< an algorithm option is out of its range
   kBadCell = 23,          //!< the robot cell file is unreadable, malformed or has a bad key
+  kRefused = 24,          //!< the job cannot make sense for this part as given (coarser than the nozzle, beyond the arm's reach)
 };
 
 //! Exit code of the command-line tool for an error kind.
@@ -64,6 +65,13 @@ class OutputError : public Error {
 class CellError : public Error {
  public:
   explicit CellError(const std::string& message) : Error(ErrorKind::kBadCell, message) {}
+};
+
+//! Thrown before any expensive stage for a job that cannot make sense: the
+//! message names the reason and the fix.
+class RefusedError : public Error {
+ public:
+  explicit RefusedError(const std::string& message) : Error(ErrorKind::kRefused, message) {}
 };
 
 //! Thrown for an option value outside its documented range.
