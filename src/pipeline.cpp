@@ -1,5 +1,8 @@
 #include "coverpath/pipeline.h"
 
+#include <sys/resource.h>
+#include <time.h>
+
 #include "coverpath/core/exceptions.h"
 #include "coverpath/io/artifacts.h"
 #include "coverpath/io/json.h"
@@ -138,15 +141,33 @@ DeliveryOptions delivery_options(const PlanOptions& options, const TriMesh& mesh
           .offset_m = options.view.surface_offset_rel * mesh.diagonal()};
 }
 
-// A stage that runs twice (before and after the fill-in) sums its times.
+// The process's CPU time (every thread) and its peak resident memory so far.
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // Linux: kilobytes
+}
+
+// A stage that runs twice (before and after the fill-in) sums its times. Its
+// CPU time is what the process spent since the stage recorded before it ended.
 void add_timing(PlanResult& result, const std::string& stage, double seconds) {
+  const double cpu = process_cpu_seconds(), spent = cpu - result.cpu_mark_s;
+  result.cpu_mark_s = cpu;
   for (StageTiming& t : result.timings) {
     if (t.stage == stage) {
       t.seconds += seconds;
+      t.cpu_seconds += spent;
+      t.peak_rss_mb = peak_rss_mb();
       return;
     }
   }
-  result.timings.push_back({stage, seconds});
+  result.timings.push_back({stage, seconds, spent, peak_rss_mb()});
 }
 
 void report_progress(const ProgressFn& progress, std::string_view stage, double fraction) {
@@ -244,13 +265,14 @@ void preflight(const LoadedMesh& input, const PlanOptions& options) {
 PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& options,
                     const ProgressFn& progress) {
   PlanResult result;
+  result.cpu_mark_s = process_cpu_seconds();
   check_one_nozzle(options);
   if (options.runs(Stage::kView)) check_view_options(view_options(options));
   {
     report_progress(progress, "read mesh", 0.0);
     Stopwatch watch;
     result.input = read_mesh(mesh_path, options.read);
-    result.timings.push_back({"read_mesh", watch.seconds()});
+    add_timing(result, "read_mesh", watch.seconds());
     report_progress(progress, "read mesh", 1.0);
   }
   result.repaired_report = options.read.repair ? analyze_mesh(result.input.mesh) : result.input.report;
@@ -279,7 +301,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
       seg.metrics = segmentation_metrics(result.input.mesh, seg.face_cluster, seg.clusters, options.nozzle.footprint_m2(),
                                          options.nozzle.max_angle_rad);
     }
-    result.timings.push_back({"segment", watch.seconds()});
+    add_timing(result, "segment", watch.seconds());
     result.ccvt_clusters = static_cast<std::int32_t>(result.segmentation->clusters.size());
     report_progress(progress, "segment", 1.0);
   }
@@ -468,7 +490,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     report_progress(progress, "tour", 0.0);
     Stopwatch tour_watch;
     result.tour = coverage_tour(result.input.mesh, *result.segmentation, *result.geodesics, options.tour);
-    result.timings.push_back({"tour", tour_watch.seconds()});
+    add_timing(result, "tour", tour_watch.seconds());
     report_progress(progress, "tour", 1.0);
   }
   if (robot) {
@@ -477,7 +499,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     if (!caster) caster.emplace(result.input.mesh);
     result.robot = plan_robot(result.input.mesh, *result.view, *result.tour, options.cell, robot_options,
                               [&](double f) { report_progress(progress, "robot", f); }, &*caster);
-    result.timings.push_back({"robot", watch.seconds()});
+    add_timing(result, "robot", watch.seconds());
     report_progress(progress, "robot", 1.0);
     // What the program really blows: the executed viewpoints, with the rays
     // the arm uses.
@@ -491,7 +513,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
                                                result.discs->distances, shots, delivery);
     result.delivered_coverage = coverage_metrics(result.input.mesh, result.delivered_counts,
                                                  static_cast<std::int64_t>(shots.size()));
-    result.timings.push_back({"delivered_coverage", delivered_watch.seconds()});
+    add_timing(result, "delivered_coverage", delivered_watch.seconds());
   }
   return result;
 }
@@ -620,6 +642,14 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
   }
   timings["total"] = total;
   report["timings_s"] = timings;
+  Json resources = Json::object();
+  double peak = 0.0;
+  for (const auto& t : result.timings) {
+    resources[t.stage] = {{"cpu_seconds", t.cpu_seconds}, {"peak_rss_mb", t.peak_rss_mb}};
+    peak = std::max(peak, t.peak_rss_mb);
+  }
+  resources["peak_rss_mb"] = peak;
+  report["resources"] = resources;
   // report.json last: when it is there, every other artifact is too.
   write_file_atomic(out_dir / "report.html", plan_report_html(result, options, report));
   write_file_atomic(out_dir / "report.json", dump_json(report));

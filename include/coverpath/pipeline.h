@@ -86,10 +86,13 @@ void use_coverage_method(PlanOptions& options, CoverageMethod method);
 //! The paper's method exactly: m = A/σe, no feature edges, no fill-in.
 void use_paper_method(PlanOptions& options);
 
-//! Wall time of one stage.
+//! Wall time of one stage, the process's CPU time in it (every thread) and
+//! its peak resident memory by its end.
 struct StageTiming {
   std::string stage;
   double seconds = 0.0;
+  double cpu_seconds = 0.0;
+  double peak_rss_mb = 0.0;
 };
 
 struct PlanResult {
@@ -131,6 +134,7 @@ struct PlanResult {
   std::optional<CoverageMetrics> delivered_coverage;
   std::vector<std::int32_t> delivered_counts;
   std::vector<StageTiming> timings;
+  double cpu_mark_s = 0.0;  //!< the process's CPU time when the last stage was recorded
 };
 
 //! The area share (%) the planned viewpoints blow or that no nozzle pose can

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <limits>
 #include <map>
 #include <set>
@@ -442,6 +443,107 @@ TEST_F(Cli, PlanTakesAPartWithInjectedDefectsAsItIs) {
   EXPECT_GT(report["robot"]["kept_viewpoints"].get<int>(), 0);
 }
 
+// The defect matrix (issue 16): a 4 cm ball in mm with one defect at a
+// time, then all of them together. `plan` on each either finishes with
+// artifacts whose figures hold (finite, shares within [0, 100], report.json
+// and no marker) or stops with a documented error naming the file; never a
+// signal, an internal error or a hang (60 s).
+TEST_F(Cli, EveryInjectedDefectPlansOrIsRefusedClearly) {
+  const TriMesh ball = test::make_icosphere(3, 20.0);
+  const double r = 20.0;
+  auto with = [](const TriMesh& a, const Vertices& v, const Faces& f) {
+    Vertices vv = a.vertices();
+    Faces ff = a.faces();
+    const auto base = static_cast<std::int32_t>(vv.rows());
+    vv.conservativeResize(vv.rows() + v.rows(), 3);
+    vv.bottomRows(v.rows()) = v;
+    ff.conservativeResize(ff.rows() + f.rows(), 3);
+    ff.bottomRows(f.rows()) = f.array() + base;
+    return TriMesh(vv, ff);
+  };
+  auto keep_faces = [](const TriMesh& m, const std::function<bool(const Eigen::Vector3d&)>& keep, bool flip) {
+    Faces f(m.num_faces(), 3);
+    std::int32_t n = 0;
+    for (std::int32_t k = 0; k < m.num_faces(); ++k) {
+      const Eigen::Vector3d c = (m.vertices().row(m.faces()(k, 0)) + m.vertices().row(m.faces()(k, 1)) +
+                                 m.vertices().row(m.faces()(k, 2))).transpose() / 3.0;
+      const bool in = keep(c);
+      if (!flip && !in) continue;
+      f.row(n) = m.faces().row(k);
+      if (flip && !in) std::swap(f(n, 1), f(n, 2));  // `keep` false: turned over
+      ++n;
+    }
+    f.conservativeResize(n, 3);
+    return TriMesh(m.vertices(), f);
+  };
+  // Hundreds of tiny pieces: 300 triangles of 0.1 mm beside the ball.
+  Vertices crumbs_v(900, 3);
+  Faces crumbs_f(300, 3);
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::RowVector3d at(30.0 + 0.5 * (k % 20), 0.5 * (k / 20), 0.0);
+    crumbs_v.row(3 * k) = at;
+    crumbs_v.row(3 * k + 1) = at + Eigen::RowVector3d(0.1, 0.0, 0.0);
+    crumbs_v.row(3 * k + 2) = at + Eigen::RowVector3d(0.0, 0.1, 0.0);
+    crumbs_f.row(k) << 3 * k, 3 * k + 1, 3 * k + 2;
+  }
+  // A second ball touching the first at one vertex (a non-manifold vertex).
+  const Eigen::RowVector3d top = ball.vertices().row(0);
+  const Vertices touching = ((-ball.vertices()).rowwise() + 2.0 * top);
+  const std::vector<std::pair<std::string, TriMesh>> cases = {
+      {"duplicate faces", test::inject_defects(ball, {.duplicates = 0.1}).mesh},
+      {"zero-area and needle faces", test::inject_defects(ball, {.slivers = 0.1}).mesh},
+      {"non-manifold fins", test::inject_defects(ball, {.fins = 0.05}).mesh},
+      {"a non-manifold vertex", with(ball, touching, ball.faces())},
+      {"300 tiny components", with(ball, crumbs_v, crumbs_f)},
+      {"an inverted patch", keep_faces(ball, [&](const Eigen::Vector3d& c) { return c.x() < 0.5 * r; }, true)},
+      {"an open boundary", keep_faces(ball, [&](const Eigen::Vector3d& c) { return c.z() < 0.8 * r; }, false)},
+      {"self-intersections", with(ball, ball.vertices().rowwise() + Eigen::RowVector3d(0.5 * r, 0.0, 0.0), ball.faces())},
+      {"1 km away", TriMesh(ball.vertices().rowwise() + Eigen::RowVector3d(1e6, 0.0, 0.0), ball.faces())},
+      {"scaled by 1e-3", TriMesh(ball.vertices() * 1e-3, ball.faces())},
+      {"scaled by 1e3", TriMesh(ball.vertices() * 1e3, ball.faces())},
+      {"everything at once",
+       test::inject_defects(with(keep_faces(keep_faces(ball, [&](const Eigen::Vector3d& c) { return c.z() < 0.8 * r; },
+                                                       false),
+                                            [&](const Eigen::Vector3d& c) { return c.x() < 0.5 * r; }, true),
+                                 crumbs_v, crumbs_f),
+                            {.duplicates = 0.05, .fins = 0.02, .slivers = 0.05, .seed = 3})
+           .mesh},
+  };
+  const std::set<int> documented{10, 11, 12, 13, 14, 15, 16, 17, 20, 21, 22, 23, 24};
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+#ifdef COVERPATH_TEST_SANITIZED
+    if (k % 3 != 0 && k + 1 != cases.size()) continue;  // the sanitizers are slow: a third, and everything at once
+#endif
+    const auto& [defect, mesh] = cases[k];
+    SCOPED_TRACE(defect);
+    const fs::path file = dir / ("defect" + std::to_string(k) + ".ply"), out = dir / ("defect" + std::to_string(k));
+    test::write_ply_binary(file, mesh);
+    const CliRun run_result = run("-q plan " + file.string() + " -o " + out.string(), dir, "timeout -s KILL 60 ");
+    const int code = run_result.code;
+    std::printf("[defects] %-28s %6d faces: exit %d%s%s\n", defect.c_str(), mesh.num_faces(), code,
+                code == 0 ? "" : ", ", code == 0 ? "" : run_result.err.substr(0, 160).c_str());
+    if (code != 0) {
+      EXPECT_TRUE(documented.contains(code)) << code << ": " << run_result.err;
+      EXPECT_NE(run_result.err.find(file.string()), std::string::npos) << run_result.err;
+      EXPECT_EQ(run_result.err.find("internal error"), std::string::npos) << run_result.err;
+      continue;
+    }
+    ASSERT_TRUE(fs::exists(out / "report.json"));
+    EXPECT_FALSE(fs::exists(out / "INCOMPLETE.txt"));
+    const auto report = nlohmann::json::parse(test::read_text(out / "report.json"));
+    for (const char* key : {"coverage_pct", "overlap_pct", "planned_coverage_pct", "delivered_coverage_pct"}) {
+      ASSERT_TRUE(report["metrics"].contains(key)) << key;
+      const double v = report["metrics"][key].get<double>();
+      EXPECT_TRUE(std::isfinite(v) && v >= 0.0 && v <= 100.0) << key << " " << v;
+    }
+    EXPECT_TRUE(std::isfinite(report["tour"]["length_m"].get<double>()));
+    EXPECT_TRUE(std::isfinite(report["robot"]["execution_s"].get<double>()));
+    for (const char* name : {"trajectory.json", "viewpoints.json", "path.json", "segmentation.json"}) {
+      EXPECT_TRUE(nlohmann::json::accept(test::read_text(out / name))) << name;
+    }
+  }
+}
+
 TEST_F(Cli, RepairedRunsIndexTheFilesFaces) {
   const TriMesh ball = test::make_icosphere(2, 20.0);  // mm
   Faces faces(ball.num_faces() + 2, 3);
@@ -472,7 +574,7 @@ void drop_wall_times(nlohmann::json& j) {
   if (j.is_object()) {
     for (auto it = j.begin(); it != j.end();) {
       const std::string& key = it.key();
-      if (key == "timings_s" || key == "seconds" || key == "checks_per_second" ||
+      if (key == "timings_s" || key == "resources" || key == "seconds" || key == "checks_per_second" ||
           (key.size() > 8 && key.compare(key.size() - 8, 8, "_seconds") == 0)) {
         it = j.erase(it);
       } else {
