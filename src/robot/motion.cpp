@@ -79,10 +79,9 @@ TimedProgram time_blended(const CollisionChecker& checker, const Cell& cell, con
                           const std::vector<std::vector<Joints>>& legs, const std::vector<std::int32_t>& viewpoints) {
   const Joints speed = cell.robot.max_velocity * cell.speed_scale, accel = cell.robot.max_acceleration * cell.speed_scale;
   TimedProgram out;
-  std::vector<TimedMove> rest = time_program(legs, viewpoints, speed, accel, cell.dwell_s);
-  out.rest_to_rest_s = rest.empty() ? 0.0 : rest.back().start_s + rest.back().duration_s;
   if (options.blend_rad <= 0.0) {
-    out.moves = std::move(rest);
+    out.moves = time_program(legs, viewpoints, speed, accel, cell.dwell_s);
+    out.rest_to_rest_s = out.moves.empty() ? 0.0 : out.moves.back().start_s + out.moves.back().duration_s;
     return out;
   }
   // The runs: each leg on its own when the nozzle dwells at its viewpoint,
@@ -101,14 +100,6 @@ TimedProgram time_blended(const CollisionChecker& checker, const Cell& cell, con
     ++run.legs;
     if (cell.dwell_s <= 0.0 && leg < viewpoints.size()) run.passes.back() = viewpoints[leg];
   }
-  // Legs by run, in the rest-to-rest moves: where each leg's moves start.
-  std::vector<std::size_t> leg_move(legs.size() + 1, 0);
-  for (std::size_t leg = 0, m = 0; leg < legs.size(); ++leg) {
-    leg_move[leg] = m;
-    m += legs[leg].size() > 0 ? legs[leg].size() - 1 : 0;
-    if (leg < viewpoints.size()) ++m;  // its dwell
-  }
-  leg_move[legs.size()] = rest.size();
   double t = 0.0;
   auto shifted = [&](TimedMove m) {
     m.start_s = t;
@@ -116,21 +107,28 @@ TimedProgram time_blended(const CollisionChecker& checker, const Cell& cell, con
     out.moves.push_back(std::move(m));
   };
   for (const Run& run : runs) {
-    const std::size_t begin = leg_move[run.first_leg], end = leg_move[run.first_leg + run.legs];
-    // The rest-to-rest moves of the run, its last dwell left out (it follows the run either way).
-    std::size_t moves_end = end;
-    if (moves_end > begin && rest[moves_end - 1].viewpoint >= 0 && rest[moves_end - 1].duration_s > 0.0) --moves_end;
-    double rest_s = 0.0;
-    for (std::size_t m = begin; m < moves_end; ++m) rest_s += rest[m].duration_s;
+    // The run rest to rest, as time_program times the whole program: its
+    // legs, each followed by its viewpoint's dwell.
+    const auto first = legs.begin() + static_cast<std::ptrdiff_t>(run.first_leg);
+    const std::vector<std::vector<Joints>> run_legs(first, first + static_cast<std::ptrdiff_t>(run.legs));
+    const std::size_t dwell_from = std::min(run.first_leg, viewpoints.size());
+    const std::size_t dwell_to = std::min(run.first_leg + run.legs, viewpoints.size());
+    const std::vector<std::int32_t> run_viewpoints(viewpoints.begin() + static_cast<std::ptrdiff_t>(dwell_from),
+                                                   viewpoints.begin() + static_cast<std::ptrdiff_t>(dwell_to));
+    std::vector<TimedMove> rest = time_program(run_legs, run_viewpoints, speed, accel, cell.dwell_s);
+    const double rest_s = rest.empty() ? 0.0 : rest.back().start_s + rest.back().duration_s;
+    out.rest_to_rest_s += rest_s;
+    // Its last dwell follows the run either way.
+    const bool ends_dwelling = !rest.empty() && rest.back().viewpoint >= 0 && rest.back().duration_s > 0.0;
     std::shared_ptr<const TimedPath> timed;
     if (run.waypoints.size() > 2) {
       std::int32_t sharp = 0;
       timed = blend(checker, run, options.blend_rad, options.check_step_rad, speed, accel, sharp);
       out.kept_sharp += sharp;
-      if (timed && timed->duration() >= rest_s) timed.reset();
+      if (timed && timed->duration() >= rest_s - (ends_dwelling ? rest.back().duration_s : 0.0)) timed.reset();
     }
     if (!timed) {
-      for (std::size_t m = begin; m < end; ++m) shifted(rest[m]);
+      for (TimedMove& m : rest) shifted(std::move(m));
       continue;
     }
     out.blended += static_cast<std::int32_t>(timed->path().blends());
@@ -138,7 +136,7 @@ TimedProgram time_blended(const CollisionChecker& checker, const Cell& cell, con
     // its (zero) dwell; then the run's own dwell.
     double from = 0.0;
     auto stretch = [&](double until) {
-      if (until <= from && from > 0.0) return;
+      if (until <= from) return;
       TimedMove m;
       m.path = timed;
       m.path_start_s = from;
@@ -157,7 +155,7 @@ TimedProgram time_blended(const CollisionChecker& checker, const Cell& cell, con
       shifted(std::move(dwell));
     }
     stretch(timed->duration());
-    for (std::size_t m = moves_end; m < end; ++m) shifted(rest[m]);
+    if (ends_dwelling) shifted(rest.back());
   }
   return out;
 }

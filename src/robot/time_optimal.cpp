@@ -94,16 +94,22 @@ BlendedPath::BlendedPath(const std::vector<Joints>& given, const std::vector<dou
   }
   std::vector<Corner> corners(n);
   for (std::size_t i = 1; i + 1 < n; ++i) corners[i] = corner(p[i - 1], p[i], p[i + 1], dev[i]);
-  // A through corner whose neighbours moved after it settled may miss by a
-  // little: sharp too (checked on the corners as built).
-  for (std::size_t i = 1; i + 1 < n; ++i) {
-    const Corner& c = corners[i];
-    if (!thr[i] || c.cut <= 0.0) continue;
-    if ((p[i] - c.offset * (c.in - c.out).normalized() - w[i]).norm() > 1e-12) {
+  // A through corner whose blend misses its waypoint on the corners as built
+  // (its neighbours moved after it settled, or one was made sharp here) is
+  // made sharp for good and its neighbours' blends are redone, until every
+  // through blend passes its waypoint: each round sharpens one more corner.
+  for (bool again = true; again;) {
+    again = false;
+    for (std::size_t i = 1; i + 1 < n; ++i) {
+      const Corner& c = corners[i];
+      if (!thr[i] || c.cut <= 0.0) continue;
+      if ((p[i] - c.offset * (c.in - c.out).normalized() - w[i]).norm() <= 1e-12) continue;
+      dev[i] = 0.0;
       corners[i] = Corner{};
       p[i] = w[i];
       for (std::size_t k : {i - 1, i + 1})
         if (k > 0 && k + 1 < n) corners[k] = corner(p[k - 1], p[k], p[k + 1], dev[k]);
+      again = true;
     }
   }
   std::vector<double> at(n, 0.0);  // per corner: s at it (the blend's middle)
