@@ -11,7 +11,9 @@ JOBS      ?= 2
 DEMO_OUT  ?= demo-out
 CLI       := $(BUILD)/apps/cli/coverpath
 
-.PHONY: all deps build demo test test-asan bench mutants install clean
+FUZZ_SECONDS ?= 60
+
+.PHONY: all deps build demo test test-asan fuzz fuzz-seeds bench mutants install clean
 
 all: build
 
@@ -35,6 +37,19 @@ test-asan: deps
 	@cmake --build --preset asan -j $(JOBS)
 	@ctest --preset asan -j $(JOBS)
 
+# libFuzzer on every input reader (clang-14, ASan + UBSan), FUZZ_SECONDS each,
+# two at a time; FUZZ="ply cell" for some. Findings land in build-fuzz/findings/
+# and fail the target. docs/testing.md, "Fuzzing".
+fuzz: deps
+	@cmake --preset fuzz >/dev/null
+	@cmake --build --preset fuzz -j $(JOBS) | grep -v '^\[[0-9]*/[0-9]*\] ' || true
+	@test -x build-fuzz/fuzz/fuzz_start || { echo "make fuzz: the harnesses did not build" >&2; exit 1; }
+	@scripts/fuzz --seconds $(FUZZ_SECONDS) $(FUZZ)
+
+# Writes the seed corpora (fuzz/corpus/*/seed-*) from the test code's fixtures.
+fuzz-seeds: build
+	@COVERPATH_FUZZ_SEEDS_OUT=fuzz/corpus $(BUILD)/tests/coverpath_tests --gtest_filter='FuzzSeeds.*' --gtest_brief=1
+
 bench: build
 	@for b in $(BUILD)/benchmarks/bench_*; do echo "== $$b"; COVERPATH_TEST_MESHES=$${COVERPATH_TEST_MESHES:-../shared/meshes} $$b; done
 
@@ -49,4 +64,4 @@ install: build
 	@cmake --install $(BUILD) --prefix $(or $(PREFIX),/usr/local)
 
 clean:
-	rm -rf build build-asan .deps $(DEMO_OUT)
+	rm -rf build build-asan build-fuzz .deps $(DEMO_OUT)

@@ -5,6 +5,9 @@ find_package(TBB REQUIRED CONFIG)
 find_package(CGAL REQUIRED CONFIG)
 find_package(assimp REQUIRED CONFIG)
 find_package(OpenSSL REQUIRED)
+# minizip (zlib's contrib, which Assimp reads 3MF zips with) checks a 3MF's
+# zip before Assimp parses it (io/detail/preflight.cpp).
+find_library(COVERPATH_MINIZIP minizip REQUIRED)
 find_package(embree 3 REQUIRED CONFIG)
 find_package(NLopt REQUIRED CONFIG)
 find_package(nlohmann_json 3.10 REQUIRED CONFIG)
@@ -21,6 +24,10 @@ if(COVERPATH_BUILD_TESTS)
 endif()
 if(COVERPATH_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED CONFIG)
+endif()
+
+if(COVERPATH_FUZZ)
+  return()  # the readers need neither the report viewer nor its npm packages
 endif()
 
 # The report viewer (web/): three.js and esbuild from the npm registry, pinned

@@ -1,3 +1,36 @@
+# The readers of what a user hands over (meshes, cell files, segmentation
+# JSON, option text): the fuzz build builds these alone (fuzz/).
+set(COVERPATH_INPUT_SOURCES
+  core/exceptions.cpp
+  core/tri_mesh.cpp
+  io/json.cpp
+  io/mesh_report.cpp
+  io/read_mesh.cpp
+  io/repair_mesh.cpp
+  io/detail/assimp_reader.cpp
+  io/detail/cgal_soup_reader.cpp
+  io/detail/preflight.cpp
+  robot/cell.cpp
+  robot/kinematics.cpp
+  segment/ccvt.cpp
+  segment/segmentation_io.cpp
+  tour/tour_start.cpp)
+
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.h.in
+               ${PROJECT_BINARY_DIR}/include/coverpath/version.h @ONLY)
+
+if(COVERPATH_FUZZ)
+  add_library(coverpath STATIC ${COVERPATH_INPUT_SOURCES})
+  add_library(coverpath::coverpath ALIAS coverpath)
+  coverpath_target_defaults(coverpath)
+  target_include_directories(coverpath PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/include)
+  target_link_libraries(coverpath
+    PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+    PRIVATE TBB::tbb CGAL::CGAL assimp::assimp ${COVERPATH_MINIZIP} OpenSSL::Crypto Threads::Threads yaml-cpp)
+  target_compile_definitions(coverpath PRIVATE CGAL_LICENSE_ERROR)
+  return()
+endif()
+
 # The report viewer: web/src bundled by esbuild (three.js included, minified,
 # licence comments kept), then the bundle, page template and style embedded
 # as byte arrays (report/detail/assets.h).
@@ -24,24 +57,12 @@ add_custom_command(
   COMMENT "Embedding the report viewer"
   VERBATIM)
 
-configure_file(${PROJECT_SOURCE_DIR}/cmake/version.h.in
-               ${PROJECT_BINARY_DIR}/include/coverpath/version.h @ONLY)
-
 add_library(coverpath SHARED
-  core/exceptions.cpp
-  core/tri_mesh.cpp
+  ${COVERPATH_INPUT_SOURCES}
   io/artifacts.cpp
-  io/json.cpp
-  io/mesh_report.cpp
-  io/read_mesh.cpp
-  io/repair_mesh.cpp
-  io/detail/assimp_reader.cpp
-  io/detail/cgal_soup_reader.cpp
-  io/detail/preflight.cpp
   geodesic/cluster_geodesics.cpp
   geodesic/geodesic_disc.cpp
   geodesic/wavefront_geodesic.cpp
-  segment/ccvt.cpp
   tour/coverage_tour.cpp
   tour/tour_io.cpp
   tour/tsp.cpp
@@ -54,10 +75,8 @@ add_library(coverpath SHARED
   metrics/coverage.cpp
   metrics/delivered_coverage.cpp
   metrics/table1.cpp
-  robot/cell.cpp
   robot/collision.cpp
   robot/configurations.cpp
-  robot/kinematics.cpp
   robot/motion.cpp
   robot/placement.cpp
   robot/robot_io.cpp
@@ -72,7 +91,6 @@ add_library(coverpath SHARED
   robot/detail/joint_planner.cpp
   robot/detail/joint_tour.cpp
   robot/detail/layered_graph.cpp
-  segment/segmentation_io.cpp
   pipeline.cpp
   report/html_report.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/report/report_assets.cpp
@@ -89,7 +107,7 @@ target_include_directories(coverpath PUBLIC
 list(GET OMPL_LIBRARIES 0 COVERPATH_OMPL_LIBRARY)
 target_link_libraries(coverpath
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE TBB::tbb CGAL::CGAL assimp::assimp OpenSSL::Crypto Threads::Threads embree NLopt::nlopt
+  PRIVATE TBB::tbb CGAL::CGAL assimp::assimp ${COVERPATH_MINIZIP} OpenSSL::Crypto Threads::Threads embree NLopt::nlopt
           yaml-cpp fcl ${COVERPATH_OMPL_LIBRARY})
 # OMPL 1.5 exports variables, not a target; its headers are only seen by
 # robot/detail/joint_planner.cpp.

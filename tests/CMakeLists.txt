@@ -3,7 +3,7 @@ include(GoogleTest)
 add_library(coverpath_test_support STATIC support/fixtures.cpp support/small_run.cpp support/trajectory_recheck.cpp)
 coverpath_target_defaults(coverpath_test_support)
 target_include_directories(coverpath_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(coverpath_test_support PUBLIC coverpath::coverpath GTest::gtest PRIVATE embree TBB::tbb)
+target_link_libraries(coverpath_test_support PUBLIC coverpath::coverpath GTest::gtest PRIVATE embree TBB::tbb assimp::assimp)
 target_compile_definitions(coverpath_test_support PRIVATE
   COVERPATH_CLI_PATH="$<TARGET_FILE:coverpath_cli>")
 
@@ -12,6 +12,8 @@ add_executable(coverpath_tests
   io/artifacts_test.cpp
   io/bad_input_test.cpp
   io/catalogue_test.cpp
+  io/fuzz_findings_test.cpp
+  io/fuzz_seeds_test.cpp
   io/mesh_report_test.cpp
   io/read_mesh_test.cpp
   cli/cli_test.cpp
@@ -37,7 +39,7 @@ add_executable(coverpath_tests
   robot/trajectory_recheck_test.cpp
 )
 coverpath_target_defaults(coverpath_tests)
-target_link_libraries(coverpath_tests PRIVATE coverpath_test_support coverpath_cgal_geodesic CGAL::CGAL GTest::gtest_main assimp::assimp TBB::tbb fcl OpenSSL::Crypto)
+target_link_libraries(coverpath_tests PRIVATE coverpath_test_support coverpath_cgal_geodesic CGAL::CGAL GTest::gtest_main assimp::assimp ${COVERPATH_MINIZIP} TBB::tbb fcl OpenSSL::Crypto)
 # White-box tests of a few internals (robot/detail) against their library oracles.
 target_include_directories(coverpath_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(coverpath_tests PRIVATE COVERPATH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -23,40 +23,6 @@ namespace coverpath::cli {
 
 namespace {
 
-// "--start 12" (a cluster id) or "--start 0.01,0.02,0.1" (a point in metres).
-TourStart parse_start(const std::string& text) {
-  TourStart start;
-  if (text.find(',') == std::string::npos) {
-    std::size_t used = 0;
-    try {
-      start.cluster = std::stoi(text, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != text.size() || start.cluster < 0) {
-      throw OptionError("--start must be a cluster id or a point x,y,z, not '" + text + "'");
-    }
-    return start;
-  }
-  std::array<double, 3> xyz{};
-  std::size_t at = 0;
-  for (int k = 0; k < 3; ++k) {
-    const std::size_t comma = text.find(',', at);
-    const std::string part = text.substr(at, comma == std::string::npos ? std::string::npos : comma - at);
-    try {
-      std::size_t used = 0;
-      xyz[k] = std::stod(part, &used);
-      if (used != part.size()) throw std::invalid_argument(part);
-    } catch (const std::exception&) {
-      throw OptionError("--start point must be x,y,z in metres, not '" + text + "'");
-    }
-    if ((k < 2) != (comma != std::string::npos)) throw OptionError("--start point must have three coordinates");
-    at = comma + 1;
-  }
-  start.point = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
-  return start;
-}
-
 Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char* name, const char* help,
                             std::set<Stage> stages) {
   const bool robot = stages.contains(Stage::kRobot);
@@ -172,7 +138,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     }
     if (!args->start.empty()) {
       if (!args->open) throw OptionError("--start needs --open: a closed tour has no start");
-      options.tour.start = parse_start(args->start);
+      options.tour.start = parse_tour_start(args->start);
     }
     // Refuse a bad output folder before any work is done.
     prepare_output_dir(args->out, args->force);

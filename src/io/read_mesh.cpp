@@ -207,35 +207,46 @@ LoadedMesh read_mesh(const fs::path& path, const ReadOptions& options) {
   detail::PolygonSoup soup;
   bool ok = false;
   std::string library_error;
-  switch (out.format) {
-    case MeshFormat::kStl: {
-      const bool binary = detail::preflight_stl(path, out.file_bytes);
-      ok = detail::read_stl_cgal(path, binary, soup);
-      break;
-    }
-    case MeshFormat::kPly:
-      detail::preflight_ply(path, out.file_bytes);
-      ok = detail::read_ply_cgal(path, soup);
-      break;
-    case MeshFormat::kOff:
-      detail::preflight_off(path, out.file_bytes);
-      ok = detail::read_off_cgal(path, soup);
-      break;
-    case MeshFormat::kObj:
-      detail::preflight_text(path);
-      ok = detail::read_obj_cgal(path, soup);
-      break;
-    case MeshFormat::kThreeMf:
-      ok = detail::read_assimp(path, soup, library_error);
-      break;
-    case MeshFormat::kOther:
-      if (!detail::assimp_supports(path)) {
-        fail(ErrorKind::kUnsupportedFormat, path,
-             "unknown mesh format '" + path.extension().string() +
-                 "'; coverpath reads .stl .ply .obj .off .3mf and the formats Assimp knows");
+  // The parsers are libraries: whatever they throw becomes an InputError
+  // naming the file, so no input takes the process down.
+  try {
+    switch (out.format) {
+      case MeshFormat::kStl: {
+        const bool binary = detail::preflight_stl(path, out.file_bytes);
+        ok = detail::read_stl_cgal(path, binary, soup);
+        break;
       }
-      ok = detail::read_assimp(path, soup, library_error);
-      break;
+      case MeshFormat::kPly:
+        detail::preflight_ply(path, out.file_bytes);
+        ok = detail::read_ply_cgal(path, soup);
+        break;
+      case MeshFormat::kOff:
+        detail::preflight_off(path, out.file_bytes);
+        ok = detail::read_off_cgal(path, soup);
+        break;
+      case MeshFormat::kObj:
+        detail::preflight_text(path);
+        ok = detail::read_obj_cgal(path, soup);
+        break;
+      case MeshFormat::kThreeMf:
+        detail::preflight_3mf(path);
+        ok = detail::read_assimp(path, soup, library_error);
+        break;
+      case MeshFormat::kOther:
+        if (!detail::assimp_supports(path)) {
+          fail(ErrorKind::kUnsupportedFormat, path,
+               "unknown mesh format '" + path.extension().string() +
+                   "'; coverpath reads .stl .ply .obj .off .3mf and the formats Assimp knows");
+        }
+        ok = detail::read_assimp(path, soup, library_error);
+        break;
+    }
+  } catch (const Error&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    fail(ErrorKind::kSizeLimit, path, "needs more memory than there is to parse; is a count in it corrupt?");
+  } catch (const std::exception& e) {
+    fail(ErrorKind::kMalformedFile, path, std::string("is not a valid ") + to_string(out.format) + " file: the parser failed (" + e.what() + ")");
   }
   if (!ok && library_error.empty() && !soup.library_messages.empty()) {
     // The parser's last words name the problem best ("invalid face index").

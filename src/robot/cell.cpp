@@ -29,7 +29,8 @@ class Reader {
   }
 
   [[noreturn]] void fail(const std::string& key, const std::string& problem) const {
-    const std::string where = prefix_ + key;
+    std::string where = prefix_ + key;
+    if (key.empty() && !where.empty() && where.back() == '.') where.pop_back();  // the map itself
     throw CellError(file_.string() + ": " + (where.empty() ? "the file" : "'" + where + "'") + " " + problem +
                     "; see docs/robot.md for the cell format");
   }
@@ -112,6 +113,7 @@ class Reader {
   // Call last: every key must have been asked for.
   void done() const {
     for (const auto& entry : node_) {
+      if (!entry.first.IsScalar()) fail("", "has a key that is a list or a map, not a name");
       const std::string key = entry.first.as<std::string>();
       if (!known_.contains(key)) {
         std::string list;
@@ -282,6 +284,10 @@ void read_setups(const std::filesystem::path& path, Reader& r, Cell& cell) {
 
 }  // namespace
 
+namespace {
+CellFile read_cell_keys(const std::filesystem::path& path, const YAML::Node& root);
+}  // namespace
+
 Cell read_cell(const std::filesystem::path& path) { return read_cell_file(path).cell; }
 
 CellFile read_cell_file(const std::filesystem::path& path) {
@@ -295,6 +301,18 @@ CellFile read_cell_file(const std::filesystem::path& path) {
   } catch (const YAML::Exception& e) {
     throw CellError(path.string() + ": not valid YAML (" + e.what() + "); see docs/robot.md for the cell format");
   }
+  try {
+    return read_cell_keys(path, root);
+  } catch (const YAML::Exception& e) {
+    // A node of an unexpected kind deep in the file (a map where a list
+    // belongs): yaml-cpp names the line and column.
+    throw CellError(path.string() + ": " + e.what() + "; see docs/robot.md for the cell format");
+  }
+}
+
+namespace {
+
+CellFile read_cell_keys(const std::filesystem::path& path, const YAML::Node& root) {
   CellFile file{default_cell(), RobotOptions{}};
   Cell& cell = file.cell;
   RobotOptions& robot = file.robot;
@@ -370,5 +388,7 @@ CellFile read_cell_file(const std::filesystem::path& path) {
   }
   return file;
 }
+
+}  // namespace
 
 }  // namespace coverpath

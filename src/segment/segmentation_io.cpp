@@ -124,11 +124,24 @@ Segmentation segmentation_from_json(const std::filesystem::path& path, const Tri
       const auto n = jc.at("normal").get<std::array<double, 3>>();
       const auto b = jc.at("generator_barycentric").get<std::array<double, 3>>();
       cl.generator = Eigen::Vector3d(g[0], g[1], g[2]);
-      cl.normal = Eigen::Vector3d(n[0], n[1], n[2]).normalized();
+      const Eigen::Vector3d normal(n[0], n[1], n[2]);
       cl.generator_barycentric = Eigen::Vector3d(b[0], b[1], b[2]);
+      const std::string name = "cluster " + std::to_string(c);
+      if (!normal.allFinite() || !(normal.norm() > 1e-6)) fail(name + " has a normal that is not a direction");
+      cl.normal = normal.normalized();
       const auto file_face = jc.at("generator_face").get<std::int64_t>();
-      if (file_face < 0 || file_face >= file_faces || to_mesh[file_face] < 0) fail("cluster " + std::to_string(c) + " has an invalid generator_face");
+      if (file_face < 0 || file_face >= file_faces || to_mesh[file_face] < 0) fail(name + " has an invalid generator_face");
       cl.generator_face = to_mesh[file_face];
+      // The generator must be the point its barycentrics give on its face.
+      const Eigen::Vector3d& w = cl.generator_barycentric;
+      const auto corners = mesh.faces().row(cl.generator_face);
+      const Eigen::Vector3d on_face =
+          w[0] * mesh.vertex(corners[0]) + w[1] * mesh.vertex(corners[1]) + w[2] * mesh.vertex(corners[2]);
+      const double slack = 1e-6 * std::max(mesh.diagonal(), 1e-9);
+      if (!w.allFinite() || w.minCoeff() < -1e-6 || std::abs(w.sum() - 1.0) > 1e-6 || !cl.generator.allFinite() ||
+          !((cl.generator - on_face).norm() <= slack)) {
+        fail(name + "'s generator is not the point its generator_barycentric give on its generator_face");
+      }
       cl.fill_in = jc.value("fill_in", false);
       cl.standoff_m = jc.value("standoff_m", 0.0);
       if (!(cl.standoff_m >= 0.0) || !std::isfinite(cl.standoff_m)) {

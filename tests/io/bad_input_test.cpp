@@ -131,10 +131,10 @@ TEST_F(BadInput, FaceIndexOutOfRange) {
                    "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
   expect_error(dir / "index.ply", ErrorKind::kInvalidMesh, "refers to vertex 7");
   test::write_text(dir / "index.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n");
-  // CGAL's OFF scanner checks the range itself and rejects the file.
-  expect_error(dir / "index.off", ErrorKind::kMalformedFile, "face index out of range");
+  // CGAL casts OFF indices unchecked: the preflight checks them first.
+  expect_error(dir / "index.off", ErrorKind::kMalformedFile, "names vertex 9, not one of the file's 3");
   test::write_text(dir / "negative.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 -4\n");
-  expect_error(dir / "negative.off", ErrorKind::kMalformedFile, "not a valid off file");
+  expect_error(dir / "negative.off", ErrorKind::kMalformedFile, "names vertex -4");
 }
 
 TEST_F(BadInput, NanAndInfCoordinates) {
@@ -181,7 +181,7 @@ TEST_F(BadInput, NotAMesh) {
   test::write_text(dir / "binary.obj", std::string("v 0 0 0\n\0\0\0", 11));
   expect_error(dir / "binary.obj", ErrorKind::kMalformedFile, "binary data");
   test::write_text(dir / "bad.3mf", "not a zip archive");
-  expect_error(dir / "bad.3mf", ErrorKind::kMalformedFile, "not a valid 3mf file");
+  expect_error(dir / "bad.3mf", ErrorKind::kMalformedFile, "is not a zip archive");
 }
 
 TEST_F(BadInput, BrokenAsciiFiles) {

@@ -3,8 +3,6 @@
 #include "coverpath/core/exceptions.h"
 #include "support/fixtures.h"
 
-#include <assimp/Exporter.hpp>
-#include <assimp/scene.h>
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -101,35 +99,7 @@ TEST(ReadMesh, ObjPolygonsAreTriangulated) {
 TEST(ReadMesh, ThreeMfThroughAssimp) {
   test::TempDir dir;
   const TriMesh cube = test::make_cube(0.02);
-  // Build a one-mesh scene and let Assimp's own exporter write the 3MF.
-  aiScene scene;
-  // Assimp's 3MF exporter writes the root's children only.
-  scene.mRootNode = new aiNode();
-  aiNode* part = new aiNode("part");
-  part->mNumMeshes = 1;
-  part->mMeshes = new unsigned[1]{0};
-  scene.mRootNode->addChildren(1, &part);
-  scene.mNumMeshes = 1;
-  scene.mMeshes = new aiMesh*[1]{new aiMesh()};
-  scene.mNumMaterials = 1;
-  scene.mMaterials = new aiMaterial*[1]{new aiMaterial()};
-  aiMesh* mesh = scene.mMeshes[0];
-  mesh->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
-  mesh->mNumVertices = static_cast<unsigned>(cube.num_vertices());
-  mesh->mVertices = new aiVector3D[mesh->mNumVertices];
-  for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
-    mesh->mVertices[i] = aiVector3D(static_cast<float>(cube.vertices()(i, 0)), static_cast<float>(cube.vertices()(i, 1)),
-                                    static_cast<float>(cube.vertices()(i, 2)));
-  }
-  mesh->mNumFaces = static_cast<unsigned>(cube.num_faces());
-  mesh->mFaces = new aiFace[mesh->mNumFaces];
-  for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
-    mesh->mFaces[f].mNumIndices = 3;
-    mesh->mFaces[f].mIndices = new unsigned[3];
-    for (int k = 0; k < 3; ++k) mesh->mFaces[f].mIndices[k] = static_cast<unsigned>(cube.faces()(f, k));
-  }
-  Assimp::Exporter exporter;
-  ASSERT_EQ(exporter.Export(&scene, "3mf", (dir / "cube.3mf").string()), AI_SUCCESS) << exporter.GetErrorString();
+  test::write_3mf(dir / "cube.3mf", cube);
   const LoadedMesh loaded = read_mesh(dir / "cube.3mf");
   EXPECT_EQ(loaded.format, MeshFormat::kThreeMf);
   EXPECT_EQ(loaded.mesh.num_faces(), 12);

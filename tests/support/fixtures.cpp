@@ -1,5 +1,7 @@
 #include "fixtures.h"
 
+#include <assimp/Exporter.hpp>
+#include <assimp/scene.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -249,6 +251,40 @@ void write_obj(const fs::path& path, const TriMesh& mesh) {
   }
   for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
     out << "f " << mesh.faces()(f, 0) + 1 << ' ' << mesh.faces()(f, 1) + 1 << ' ' << mesh.faces()(f, 2) + 1 << '\n';
+  }
+}
+
+void write_3mf(const std::filesystem::path& path, const TriMesh& mesh) {
+  // Build a one-mesh scene and let Assimp's own exporter write the 3MF.
+  aiScene scene;
+  // Assimp's 3MF exporter writes the root's children only.
+  scene.mRootNode = new aiNode();
+  aiNode* part = new aiNode("part");
+  part->mNumMeshes = 1;
+  part->mMeshes = new unsigned[1]{0};
+  scene.mRootNode->addChildren(1, &part);
+  scene.mNumMeshes = 1;
+  scene.mMeshes = new aiMesh*[1]{new aiMesh()};
+  scene.mNumMaterials = 1;
+  scene.mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  aiMesh* out = scene.mMeshes[0];
+  out->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+  out->mNumVertices = static_cast<unsigned>(mesh.num_vertices());
+  out->mVertices = new aiVector3D[out->mNumVertices];
+  for (unsigned i = 0; i < out->mNumVertices; ++i) {
+    out->mVertices[i] = aiVector3D(static_cast<float>(mesh.vertices()(i, 0)), static_cast<float>(mesh.vertices()(i, 1)),
+                                    static_cast<float>(mesh.vertices()(i, 2)));
+  }
+  out->mNumFaces = static_cast<unsigned>(mesh.num_faces());
+  out->mFaces = new aiFace[out->mNumFaces];
+  for (unsigned f = 0; f < out->mNumFaces; ++f) {
+    out->mFaces[f].mNumIndices = 3;
+    out->mFaces[f].mIndices = new unsigned[3];
+    for (int k = 0; k < 3; ++k) out->mFaces[f].mIndices[k] = static_cast<unsigned>(mesh.faces()(f, k));
+  }
+  Assimp::Exporter exporter;
+  if (exporter.Export(&scene, "3mf", path.string()) != AI_SUCCESS) {
+    throw std::runtime_error("Assimp could not write " + path.string() + ": " + exporter.GetErrorString());
   }
 }
 

@@ -55,6 +55,8 @@ void write_ply_ascii(const std::filesystem::path& path, const TriMesh& mesh);
 void write_ply_binary(const std::filesystem::path& path, const TriMesh& mesh);
 void write_obj(const std::filesystem::path& path, const TriMesh& mesh);
 void write_off(const std::filesystem::path& path, const TriMesh& mesh);
+// 3MF through Assimp's own exporter (single precision, as 3MF holds).
+void write_3mf(const std::filesystem::path& path, const TriMesh& mesh);
 void write_text(const std::filesystem::path& path, const std::string& text);
 std::string read_text(const std::filesystem::path& path);
 

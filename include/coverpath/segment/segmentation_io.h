@@ -21,7 +21,8 @@ Json segmentation_to_json(const Segmentation& seg, const CcvtOptions& options,
 //! repair), keeping its labels, generators and normals and recomputing areas,
 //! face counts, parts and neighbours from the labels. Throws InputError naming
 //! `path` when the file does not parse, does not match the mesh, or a
-//! generator does not lie in its own cluster.
+//! generator is not on its own face in its own cluster, or a normal is not a
+//! direction.
 Segmentation segmentation_from_json(const std::filesystem::path& path, const TriMesh& mesh,
                                     std::span<const std::int32_t> original_face = {},
                                     std::int64_t num_file_faces = -1);

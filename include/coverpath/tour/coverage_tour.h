@@ -18,6 +18,11 @@ struct TourStart {
   std::optional<Eigen::Vector3d> point = std::nullopt;  //!< metres, in the part's frame
 };
 
+//! `--start`'s text: "12" (a cluster id) or "0.01,0.02,0.1" (a point in
+//! metres). Throws OptionError, quoting the text, for anything else,
+//! including a negative id and a coordinate that is not finite.
+TourStart parse_tour_start(const std::string& text);
+
 struct TourOptions {
   bool closed = true;                //!< closed tour; false: an open path
   TourStart start = {};              //!< open path: where it starts (none: the best start)

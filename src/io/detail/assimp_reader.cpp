@@ -5,6 +5,24 @@
 #include <assimp/scene.h>
 #include <assimp/version.h>
 
+#include <stdexcept>
+#include <string>
+
+// Debian's Assimp 5.2 is built with ASSIMP_BUILD_DEBUG, so its internal
+// checks (ai_assert) call Assimp::aiAssertViolation, which prints and aborts
+// the process: a damaged 3MF would take the planner down. This definition
+// takes the place of the library's (the dynamic linker binds the first
+// definition it meets, and libcoverpath loads before libassimp), and throws
+// instead; read_mesh turns that into an InputError naming the file. Assimp
+// 5.2 has no setAiAssertHandler to do this through. The fuzz harness of 3MF
+// (fuzz/corpus/3mf/regression-*) checks that it holds.
+namespace Assimp {
+void aiAssertViolation(const char* failed_expression, const char* file, int line) {
+  throw std::runtime_error(std::string("Assimp's check '") + failed_expression + "' failed (" + file + ":" +
+                           std::to_string(line) + ")");
+}
+}  // namespace Assimp
+
 namespace coverpath::detail {
 
 bool assimp_supports(const std::filesystem::path& path) {

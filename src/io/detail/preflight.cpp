@@ -2,12 +2,18 @@
 
 #include "coverpath/core/exceptions.h"
 
+#include <minizip/unzip.h>
+
 #include <algorithm>
 #include <array>
+#include <cctype>
+#include <cmath>
 #include <cstring>
 #include <fstream>
+#include <iomanip>
 #include <limits>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -26,6 +32,17 @@ std::string read_prefix(const fs::path& path, std::size_t n) {
   in.read(bytes.data(), static_cast<std::streamsize>(n));
   bytes.resize(static_cast<std::size_t>(in.gcount()));
   return bytes;
+}
+
+// A count as the file wrote it: whole numbers up to 1e18 exactly, larger
+// ones (a corrupt header may say 1e109) in scientific notation.
+std::string count_text(long double count) {
+  if (count >= 0 && count < 1e18L && count == std::floor(count)) {
+    return std::to_string(static_cast<unsigned long long>(count));
+  }
+  std::ostringstream out;
+  out << std::setprecision(4) << static_cast<double>(count);
+  return out.str();
 }
 
 std::string human_bytes(long double bytes) {
@@ -90,56 +107,158 @@ bool preflight_stl(const fs::path& path, std::uintmax_t file_bytes) {
   return true;
 }
 
+namespace {
+
+struct PlyProperty {
+  bool list = false;
+  std::size_t size = 0;        // bytes of the scalar, or of each list item
+  std::size_t count_size = 0;  // lists: bytes of the count
+  bool count_signed = false;
+};
+struct PlyElement {
+  std::string name;
+  long double count = 0;
+  std::size_t min_bytes = 0;  // binary: fixed scalars + list counts
+  std::vector<PlyProperty> properties;
+};
+
+// Walks the body of a PLY whose lists have 32-bit counts: CGAL sizes each list
+// by its count before reading it, so one corrupt count is a huge allocation.
+// A face cannot have more corners than there are vertices, and no list more
+// items than the file has bytes. Stops quietly where the file ends early (the
+// parser then names the truncation).
+void check_ply_lists(const fs::path& path, std::size_t body, const std::string& format,
+                     const std::vector<PlyElement>& elements, std::uintmax_t file_bytes) {
+  long double vertices = 0;
+  for (const PlyElement& e : elements) {
+    if (e.name == "vertex" || e.name == "vertices") vertices = e.count;
+  }
+  std::ifstream in(path, std::ios::binary);
+  in.seekg(static_cast<std::streamoff>(body));
+  const bool ascii = format == "ascii";
+  const bool swap = format == "binary_big_endian";
+  auto read_count = [&](const PlyProperty& p, long double& count) {
+    if (ascii) return static_cast<bool>(in >> count);
+    std::array<unsigned char, 8> bytes{};
+    if (!in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(p.count_size))) return false;
+    if (swap) std::reverse(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(p.count_size));
+    std::uint64_t raw = 0;
+    for (std::size_t b = 0; b < p.count_size; ++b) raw |= static_cast<std::uint64_t>(bytes[b]) << (8 * b);
+    const bool negative = p.count_signed && (raw >> (8 * p.count_size - 1)) != 0;
+    count = negative ? -1.0L : static_cast<long double>(raw);
+    return true;
+  };
+  auto skip = [&](long double items, std::size_t size) {
+    if (!ascii) return static_cast<bool>(in.ignore(static_cast<std::streamsize>(items * static_cast<long double>(size))));
+    std::string token;
+    for (long double i = 0; i < items; ++i) {
+      if (!(in >> token)) return false;
+    }
+    return true;
+  };
+  for (const PlyElement& e : elements) {
+    const bool faces = e.name == "face" || e.name == "faces";
+    const long double limit = faces ? std::max(vertices, 3.0L) : static_cast<long double>(file_bytes);
+    for (long double item = 0; item < e.count; ++item) {
+      for (const PlyProperty& p : e.properties) {
+        if (!p.list) {
+          if (!skip(1, p.size)) return;
+          continue;
+        }
+        long double count = 0;
+        if (!read_count(p, count)) return;
+        if (count < 0 || count != std::floor(count) || count > limit) {
+          fail(ErrorKind::kMalformedFile, path,
+               "PLY " + e.name + " " + count_text(item) + " has a list of " + count_text(count) + " items" +
+                   (faces ? ", more corners than the file's " + count_text(vertices) + " vertices"
+                          : ", more than the file holds"));
+        }
+        if (!skip(count, p.size)) return;
+      }
+    }
+  }
+}
+
+}  // namespace
+
 void preflight_ply(const fs::path& path, std::uintmax_t file_bytes) {
   const std::string head = read_prefix(path, 1 << 16);
   if (head.rfind("ply", 0) != 0) {
     fail(ErrorKind::kMalformedFile, path, "does not start with 'ply': not a PLY file");
   }
-  const std::size_t end = head.find("end_header");
-  if (end == std::string::npos) {
-    fail(ErrorKind::kMalformedFile, path, "has no 'end_header' in its first 64 KiB: not a valid PLY header");
-  }
-  std::istringstream lines(head.substr(0, end));
+  // Line by line as CGAL's reader takes the header: the format on line 2,
+  // then one keyword per line up to the line whose keyword is end_header;
+  // the body starts after that line's newline.
+  std::istringstream lines(head);
   std::string line, format;
-  struct Element {
-    std::string name;
-    long double count = 0;
-    std::size_t min_bytes = 0;  // binary: fixed scalars + list counts
-    std::size_t properties = 0;
-  };
-  std::vector<Element> elements;
+  std::vector<PlyElement> elements;
   bool has_face = false;
+  int line_number = 0;
+  std::size_t body = std::string::npos;
+  std::size_t offset = 0;
   while (std::getline(lines, line)) {
+    ++line_number;
+    offset += line.size() + 1;
     std::istringstream words(line);
     std::string keyword;
     words >> keyword;
-    if (keyword == "format") {
-      words >> format;
-    } else if (keyword == "element") {
-      Element e;
+    if (line_number == 1) continue;  // "ply", checked above
+    if (line_number == 2) {
+      std::string version;
+      if (keyword != "format" || !(words >> format >> version)) {
+        fail(ErrorKind::kMalformedFile, path, "PLY line 2 is not 'format <ascii|binary_little_endian|binary_big_endian> 1.0'");
+      }
+      continue;
+    }
+    if (keyword.empty()) {
+      fail(ErrorKind::kMalformedFile, path, "PLY header line " + std::to_string(line_number) + " is empty");
+    }
+    if (keyword == "end_header") {
+      body = std::min(offset, head.size());  // a last line without its newline
+      break;
+    }
+    if (keyword == "element") {
+      PlyElement e;
       std::string count;
       words >> e.name >> count;
       try {
         std::size_t used = 0;
         e.count = std::stold(count, &used);
-        if (used != count.size() || e.count < 0) throw std::invalid_argument(count);
+        if (used != count.size() || !(e.count >= 0) || e.count != std::floor(e.count)) throw std::invalid_argument(count);
       } catch (const std::exception&) {
         fail(ErrorKind::kMalformedFile, path, "PLY element '" + e.name + "' has an invalid count '" + count + "'");
       }
       has_face = has_face || e.name == "face" || e.name == "faces";
       elements.push_back(e);
-    } else if (keyword == "property" && !elements.empty()) {
+    } else if (keyword == "property") {
+      if (elements.empty()) {
+        fail(ErrorKind::kMalformedFile, path,
+             "PLY header line " + std::to_string(line_number) + " declares a property before any 'element'");
+      }
       std::string type;
       words >> type;
-      ++elements.back().properties;
+      PlyProperty property;
       if (type == "list") {
-        std::string count_type;
-        words >> count_type;
-        elements.back().min_bytes += ply_scalar_size(count_type);
+        std::string count_type, item_type;
+        words >> count_type >> item_type;
+        property.list = true;
+        property.count_size = ply_scalar_size(count_type);
+        property.count_signed = count_type.find('u') == std::string::npos;
+        property.size = ply_scalar_size(item_type);
+        elements.back().min_bytes += property.count_size;
       } else {
-        elements.back().min_bytes += ply_scalar_size(type);
+        property.size = ply_scalar_size(type);
+        elements.back().min_bytes += property.size;
       }
+      if (property.size == 0 || (property.list && property.count_size == 0)) {
+        fail(ErrorKind::kMalformedFile, path,
+             "PLY header line " + std::to_string(line_number) + " has a property of an unknown type: '" + line + "'");
+      }
+      elements.back().properties.push_back(property);
     }
+  }
+  if (body == std::string::npos) {
+    fail(ErrorKind::kMalformedFile, path, "has no 'end_header' line in its first 64 KiB: not a valid PLY header");
   }
   if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian") {
     fail(ErrorKind::kMalformedFile, path, "PLY format '" + format + "' is not ascii or binary");
@@ -149,20 +268,99 @@ void preflight_ply(const fs::path& path, std::uintmax_t file_bytes) {
   }
   long double needed = 0;
   std::string what;
-  for (const Element& e : elements) {
+  for (const PlyElement& e : elements) {
     if (e.count > std::numeric_limits<std::int32_t>::max()) {
       fail(ErrorKind::kSizeLimit, path,
-           "PLY header declares " + std::to_string(static_cast<unsigned long long>(e.count)) + " " + e.name +
+           "PLY header declares " + count_text(e.count) + " " + e.name +
                " elements, beyond coverpath's 2^31 limit");
     }
     // ASCII items take at least two characters per property ("0 ").
-    const std::size_t per_item = format == "ascii" ? 2 * std::max<std::size_t>(e.properties, 1) : e.min_bytes;
+    const std::size_t per_item = format == "ascii" ? 2 * std::max<std::size_t>(e.properties.size(), 1) : e.min_bytes;
     needed += e.count * static_cast<long double>(per_item);
-    what += (what.empty() ? "" : " and ") + std::to_string(static_cast<unsigned long long>(e.count)) + " " + e.name +
+    what += (what.empty() ? "" : " and ") + count_text(e.count) + " " + e.name +
             " elements";
   }
   if (needed > static_cast<long double>(file_bytes)) fail_claim(path, what, needed, file_bytes);
+  // Lists counted by 8 or 16 bits cannot ask for much; wider counts are
+  // checked item by item before CGAL allocates them.
+  const bool wide_lists = std::any_of(elements.begin(), elements.end(), [](const PlyElement& e) {
+    return std::any_of(e.properties.begin(), e.properties.end(),
+                       [](const PlyProperty& p) { return p.list && p.count_size > 2; });
+  });
+  if (wide_lists) check_ply_lists(path, body, format, elements, file_bytes);
 }
+
+namespace {
+
+// ASCII OFF: CGAL sizes each face by the count that starts its line before it
+// reads the corners, so a count of 4e9 is an allocation of 32 GB, and casts
+// each index to an unsigned size unchecked. A face cannot have more corners
+// than the file has vertices, and each index must name one: check both,
+// skipping the header and the vertex lines.
+void check_off_faces(const fs::path& path, std::int64_t num_vertices, std::int64_t num_faces) {
+  std::ifstream in(path, std::ios::binary);
+  // As CGAL's scanner reads: skip blanks and '#' comment lines, then a vertex
+  // or a face is the rest of that line, comment removed. So the first item
+  // may share the line of the counts.
+  auto skip_comments = [&] {
+    for (int c = in.peek(); c != EOF; c = in.peek()) {
+      if (c == '#') {
+        in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+      } else if (std::isspace(c)) {
+        in.get();
+      } else {
+        break;
+      }
+    }
+  };
+  std::string line;
+  auto next_line = [&](std::istringstream& words) {
+    skip_comments();
+    if (!std::getline(in, line)) return false;
+    const std::size_t hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
+    words.clear();
+    words.str(line);
+    return true;
+  };
+  // The magic and the three counts, each after blanks or comments.
+  std::string token;
+  for (int k = 0; k < 4; ++k) {
+    skip_comments();
+    if (!(in >> token)) return;
+  }
+  std::istringstream words;
+  for (std::int64_t v = 0; v < num_vertices; ++v) {
+    if (!next_line(words)) return;  // truncated: the parser names it
+  }
+  for (std::int64_t f = 0; f < num_faces; ++f) {
+    if (!next_line(words)) return;
+    long double corners = 0;
+    if (!(words >> corners)) return;
+    if (corners < 0 || corners != std::floor(corners)) {
+      fail(ErrorKind::kMalformedFile, path,
+           "OFF face " + std::to_string(f) + " starts with '" + count_text(corners) +
+               "' where its number of corners belongs");
+    }
+    if (corners > static_cast<long double>(std::max<std::int64_t>(num_vertices, 3))) {
+      fail(ErrorKind::kMalformedFile, path,
+           "OFF face " + std::to_string(f) + " claims " + count_text(corners) +
+               " corners, more than the file's " + std::to_string(num_vertices) + " vertices");
+    }
+    // CGAL casts each index to an unsigned size without a check.
+    for (long double k = 0; k < corners; ++k) {
+      long double index = 0;
+      if (!(words >> index)) break;  // on the next line, or missing: the parser decides
+      if (index < 0 || index != std::floor(index) || index >= static_cast<long double>(num_vertices)) {
+        fail(ErrorKind::kMalformedFile, path,
+             "OFF face " + std::to_string(f) + " names vertex " + count_text(index) + ", not one of the file's " +
+                 std::to_string(num_vertices) + " (0 to " + std::to_string(num_vertices - 1) + ")");
+      }
+    }
+  }
+}
+
+}  // namespace
 
 void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
   const std::string head = read_prefix(path, 4096);
@@ -176,16 +374,20 @@ void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
   std::string token;
   long double counts[2] = {-1, -1};
   int got = 0;
+  bool binary = false;
   while (got < 2 && words >> token) {
     if (token[0] == '#') {
       std::getline(words, token);
       continue;
     }
-    if (token == "BINARY") continue;
+    if (token == "BINARY" && got == 0) {
+      binary = true;
+      continue;
+    }
     try {
       std::size_t used = 0;
       counts[got] = std::stold(token, &used);
-      if (used != token.size() || counts[got] < 0) throw std::invalid_argument(token);
+      if (used != token.size() || !(counts[got] >= 0) || counts[got] != std::floor(counts[got])) throw std::invalid_argument(token);
       ++got;
     } catch (const std::exception&) {
       fail(ErrorKind::kMalformedFile, path, "OFF header has an invalid count '" + token + "'");
@@ -200,15 +402,62 @@ void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
   const long double needed = 6.0L * counts[0] + 8.0L * counts[1];
   if (needed > static_cast<long double>(file_bytes)) {
     fail_claim(path,
-               std::to_string(static_cast<unsigned long long>(counts[0])) + " vertices and " +
-                   std::to_string(static_cast<unsigned long long>(counts[1])) + " faces",
+               count_text(counts[0]) + " vertices and " +
+                   count_text(counts[1]) + " faces",
                needed, file_bytes);
+  }
+  if (!binary) {
+    check_off_faces(path, static_cast<std::int64_t>(counts[0]), static_cast<std::int64_t>(counts[1]));
   }
 }
 
 void preflight_text(const fs::path& path) {
   if (looks_binary(read_prefix(path, 4096))) {
     fail(ErrorKind::kMalformedFile, path, "contains binary data: not a text OBJ file");
+  }
+}
+
+void preflight_3mf(const fs::path& path) {
+  // A 3MF is a zip of XML parts. Assimp asserts (aborts the process) on an
+  // entry whose checksum is wrong, and inflates every part it reads in memory:
+  // read each entry once here, checking its checksum and the total size.
+  constexpr std::uint64_t kMaxInflatedBytes = 4ull << 30;
+  const std::unique_ptr<void, int (*)(unzFile)> zip(unzOpen64(path.c_str()), unzClose);
+  if (!zip) fail(ErrorKind::kMalformedFile, path, "is not a zip archive, so not a 3MF file (a 3MF is a zip of XML parts)");
+  std::uint64_t inflated = 0;
+  bool has_model = false;
+  std::vector<char> buffer(1 << 16);
+  for (int status = unzGoToFirstFile(zip.get()); status != UNZ_END_OF_LIST_OF_FILE; status = unzGoToNextFile(zip.get())) {
+    if (status != UNZ_OK) fail(ErrorKind::kMalformedFile, path, "has a broken zip directory; the 3MF was cut short or damaged");
+    std::array<char, 512> name{};
+    unz_file_info64 info{};
+    if (unzGetCurrentFileInfo64(zip.get(), &info, name.data(), name.size() - 1, nullptr, 0, nullptr, 0) != UNZ_OK) {
+      fail(ErrorKind::kMalformedFile, path, "has a broken zip directory entry");
+    }
+    const std::string entry(name.data());
+    has_model = has_model || (entry.size() > 6 && entry.compare(entry.size() - 6, 6, ".model") == 0);
+    if (unzOpenCurrentFile(zip.get()) != UNZ_OK) {
+      fail(ErrorKind::kMalformedFile, path, "has a zip part '" + entry + "' that cannot be opened (encrypted or an unknown compression)");
+    }
+    for (;;) {
+      const int got = unzReadCurrentFile(zip.get(), buffer.data(), static_cast<unsigned>(buffer.size()));
+      if (got < 0) {
+        unzCloseCurrentFile(zip.get());
+        fail(ErrorKind::kMalformedFile, path, "has a zip part '" + entry + "' whose data is damaged");
+      }
+      if (got == 0) break;
+      inflated += static_cast<std::uint64_t>(got);
+      if (inflated > kMaxInflatedBytes) {
+        unzCloseCurrentFile(zip.get());
+        fail(ErrorKind::kSizeLimit, path, "inflates to more than 4 GiB; coverpath does not read 3MF files that large");
+      }
+    }
+    if (unzCloseCurrentFile(zip.get()) != UNZ_OK) {
+      fail(ErrorKind::kMalformedFile, path, "has a zip part '" + entry + "' whose checksum is wrong: the file is damaged");
+    }
+  }
+  if (!has_model) {
+    fail(ErrorKind::kMalformedFile, path, "holds no 3D model part (such as 3D/3dmodel.model): not a 3MF package");
   }
 }
 

@@ -16,6 +16,9 @@ bool preflight_stl(const std::filesystem::path& path, std::uintmax_t file_bytes)
 void preflight_ply(const std::filesystem::path& path, std::uintmax_t file_bytes);
 // Checks the OFF counts fit the file (CGAL allocates them up front).
 void preflight_off(const std::filesystem::path& path, std::uintmax_t file_bytes);
+// Reads every part of a 3MF's zip once, checking its checksum and the
+// inflated size (Assimp aborts on a bad checksum).
+void preflight_3mf(const std::filesystem::path& path);
 // Checks that a text format (OBJ) is text.
 void preflight_text(const std::filesystem::path& path);
 
