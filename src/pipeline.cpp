@@ -9,6 +9,7 @@
 #include "coverpath/report/html_report.h"
 #include "coverpath/segment/segmentation_io.h"
 #include "coverpath/tour/tour_io.h"
+#include "coverpath/view/candidate_rays.h"
 #include "coverpath/robot/robot_io.h"
 #include "coverpath/view/view_io.h"
 #include "coverpath/version.h"
@@ -228,7 +229,28 @@ void use_paper_method(PlanOptions& options) {
   options.coverage_target_pct = 0.0;
 }
 
-void preflight(const LoadedMesh& input, const PlanOptions& options) {
+WorkEstimate estimate_work(const TriMesh& mesh, const PlanOptions& options) {
+  WorkEstimate work;
+  const CcvtOptions segment = segment_options(options);
+  work.viewpoints = segment.num_clusters > 0
+                        ? segment.num_clusters
+                        : clusters_for_nozzle(segment.clusters_per_disc * mesh.total_area(), segment.nozzle_radius_m);
+  // One face holds at most one cluster.
+  work.viewpoints = std::min<std::int64_t>(work.viewpoints, mesh.num_faces());
+  const ViewOptions view = view_options(options);
+  work.candidate_rays = static_cast<std::int32_t>(
+      candidate_rays({.standoff_m = view.standoff_m, .nozzle_radius_m = view.nozzle_radius_m,
+                      .cap_angle_rad = view.cap_angle_rad})
+          .centres.size());
+  work.rotations = options.robot.free_roll ? 1 : options.robot.rotation_steps;
+  const SetupSearch& search = options.cell.setup_search;
+  work.setup_candidates = search.enabled ? 1 + search.resting_poses * search.turns
+                                         : std::max<std::int32_t>(1, static_cast<std::int32_t>(options.cell.setups.size()));
+  work.ray_poses = static_cast<double>(work.viewpoints) * work.candidate_rays * work.rotations * work.setup_candidates;
+  return work;
+}
+
+std::optional<WorkEstimate> preflight(const LoadedMesh& input, const PlanOptions& options) {
   const TriMesh& mesh = input.mesh;
   const std::string name = input.path.string();
   // A part whose units were guessed as metres and that is then far coarser
@@ -260,6 +282,22 @@ void preflight(const LoadedMesh& input, const PlanOptions& options) {
       throw RefusedError(name + ": " + w + "; or pass --beyond-reach to plan what the arm reaches");
     }
   }
+  if (!options.runs(Stage::kRobot)) return std::nullopt;
+  // A job whose robot stage would run for hours: said now, not after them.
+  const WorkEstimate work = estimate_work(mesh, options);
+  if (work.ray_poses > options.max_work) {
+    char text[900];
+    std::snprintf(text, sizeof text,
+                  "%s: the robot stage may have to weigh %.3g ray poses (%lld viewpoints x %d candidate rays x %d "
+                  "rotations x %d setup candidates), more than the budget of %.3g (the Bunny's demo plan weighs 0.54 "
+                  "million). Check --units (%s); use fewer setup candidates ('setup_search' in the cell file), "
+                  "'free_roll: true' or fewer --clusters; or raise the budget with --max-work %.3g",
+                  name.c_str(), work.ray_poses, static_cast<long long>(work.viewpoints), work.candidate_rays,
+                  work.rotations, work.setup_candidates, options.max_work, input.units_reason.c_str(),
+                  std::ceil(work.ray_poses * 1.01));
+    throw RefusedError(text);
+  }
+  return work;
 }
 
 PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& options,
@@ -278,7 +316,7 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
   result.repaired_report = options.read.repair ? analyze_mesh(result.input.mesh) : result.input.report;
   // Jobs that cannot make sense are refused before the expensive stages,
   // each in well under a second.
-  preflight(result.input, options);
+  result.work = preflight(result.input, options);
   // A cell the part does not fit is refused before the expensive stages.
   RobotOptions robot_options = options.robot;
   robot_options.part_closed = result.repaired_report.closed;
@@ -650,6 +688,12 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
   }
   resources["peak_rss_mb"] = peak;
   report["resources"] = resources;
+  if (result.work) {
+    const WorkEstimate& w = *result.work;
+    report["preflight"] = {{"viewpoints_estimate", w.viewpoints}, {"candidate_rays", w.candidate_rays},
+                           {"rotations", w.rotations}, {"setup_candidates", w.setup_candidates},
+                           {"ray_poses", w.ray_poses}, {"max_work", options.max_work}};
+  }
   // report.json last: when it is there, every other artifact is too.
   write_file_atomic(out_dir / "report.html", plan_report_html(result, options, report));
   write_file_atomic(out_dir / "report.json", dump_json(report));

@@ -40,6 +40,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     std::string geodesic = "own";
     bool open = false;
     bool beyond_reach = false;
+    double max_work = 2e7;
     double coverage_target_pct = 99.5;
     std::string coverage_method = "shape";
     bool paper = false;
@@ -88,6 +89,11 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     command->add_option("--cell", args->cell_file, "Robot cell YAML (docs/robot.md; default: the paper's UR3e cell)");
     command->add_flag("--beyond-reach", args->beyond_reach,
                       "Plan a part larger across than the arm reaches (refused otherwise): what the arm reaches");
+    command->add_option("--max-work", args->max_work,
+                        "Refuse a job whose robot stage may weigh more ray poses than this (viewpoints x candidate rays "
+                        "x rotations x setup candidates; report.json preflight)")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
   }
   if (tour) {
     command->add_flag("--open", args->open, "Plan an open path instead of a closed tour");
@@ -127,6 +133,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     }
     options.segmentation_file = args->segmentation_file;
     options.beyond_reach = args->beyond_reach;
+    options.max_work = args->max_work;
     options.tour.closed = !args->open;
     if (args->geodesic == "cgal") {
 #ifdef COVERPATH_HAVE_CGAL_GEODESIC

@@ -76,6 +76,9 @@ struct PlanOptions {
   //! Plan a part larger across than the arm reaches (arm_reach_warning)
   //! instead of refusing it: what the arm reaches is planned, with a warning.
   bool beyond_reach = false;
+  //! The most work the robot stage may face before the job is refused, in
+  //! ray poses (WorkEstimate); --max-work raises it.
+  double max_work = 2e7;
   std::set<Stage> stages = {Stage::kMesh, Stage::kSegment, Stage::kTour, Stage::kView, Stage::kRobot};
   bool runs(Stage stage) const { return stages.contains(stage); }
 };
@@ -94,6 +97,22 @@ struct StageTiming {
   double cpu_seconds = 0.0;
   double peak_rss_mb = 0.0;
 };
+
+//! What the robot stage may have to evaluate at worst, known before any
+//! stage runs: every viewpoint's every candidate ray in every rotation in
+//! every setup candidate is one inverse kinematics and its collision checks
+//! (a ray pose), at worst: the cheap tests skip most. The Bunny's demo plan
+//! (`setups: auto`) weighs 0.54 million and its robot stage takes 3 s.
+struct WorkEstimate {
+  std::int64_t viewpoints = 0;       //!< the clusters the segmentation will make (before the fill-in)
+  std::int32_t candidate_rays = 0;   //!< N_c per viewpoint
+  std::int32_t rotations = 0;        //!< per ray: 1 with free_roll, else rotation_steps
+  std::int32_t setup_candidates = 0; //!< setups weighed (`auto`: the cell's own and every resting pose and turn)
+  double ray_poses = 0.0;            //!< the product
+};
+
+//! The estimate for `mesh` planned with `options` (through the robot stage).
+WorkEstimate estimate_work(const TriMesh& mesh, const PlanOptions& options);
 
 struct PlanResult {
   LoadedMesh input;
@@ -133,6 +152,7 @@ struct PlanResult {
   //! Delivered coverage (with the robot): the executed viewpoints, the rays used.
   std::optional<CoverageMetrics> delivered_coverage;
   std::vector<std::int32_t> delivered_counts;
+  std::optional<WorkEstimate> work;  //!< with the robot stage: what preflight weighed
   std::vector<StageTiming> timings;
   double cpu_mark_s = 0.0;  //!< the process's CPU time when the last stage was recorded
 };
@@ -161,8 +181,10 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
 //! coarser than the nozzle (more than two footprints per face, when the
 //! cluster count comes from the nozzle; given units plan it), and with the
 //! robot stage a part larger across than the arm reaches (unless
-//! `beyond_reach`). run_plan calls it after reading the mesh.
-void preflight(const LoadedMesh& input, const PlanOptions& options);
+//! `beyond_reach`) and a job whose WorkEstimate exceeds `max_work`. Returns
+//! the estimate when the robot stage runs. run_plan calls it after reading
+//! the mesh.
+std::optional<WorkEstimate> preflight(const LoadedMesh& input, const PlanOptions& options);
 
 void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                           const std::filesystem::path& out_dir);

@@ -739,6 +739,32 @@ TEST_F(Cli, ImpossibleJobsAreRefusedAtOnce) {
     const auto [r, seconds] = timed("-q segment " + large + " -o " + (dir / "e").string());
     EXPECT_EQ(r.code, 0) << r.err;  // no robot stage: its size is no reason to refuse
   }
+  // More work than the budget: a 6 cm ball with the paper's eight-rotation
+  // search in 25 setup candidates, against a budget set low.
+  test::write_ply_binary(dir / "ball.ply", test::make_icosphere(3, 0.03));
+  test::write_text(dir / "search.yaml", "free_roll: false\nrotation_steps: 8\nsetups: auto\n");
+  const std::string ball = (dir / "ball.ply").string() + " --units m --cell " + (dir / "search.yaml").string();
+  {
+    const auto [r, seconds] = timed("robot " + ball + " --max-work 5000 -o " + (dir / "f").string());
+    EXPECT_EQ(r.code, exit_code(ErrorKind::kRefused)) << r.err;
+    EXPECT_NE(r.err.find("x 8 rotations x 25 setup candidates"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--max-work"), std::string::npos) << r.err;
+    EXPECT_TRUE(!fs::exists(dir / "f") || fs::is_empty(dir / "f"));
+    std::printf("[preflight] work beyond --max-work refused in %.3f s\n", seconds);
+  }
+  {
+    // Within the budget it plans, and report.json says what was weighed.
+    const auto [r, seconds] = timed("-q robot " + (dir / "ball.ply").string() + " --units m --clusters 12 -o " +
+                                    (dir / "g").string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    const nlohmann::json report = nlohmann::json::parse(test::read_text(dir / "g" / "report.json"));
+    const nlohmann::json& weighed = report.at("preflight");
+    EXPECT_EQ(weighed.at("viewpoints_estimate").get<int>(), 12);
+    EXPECT_EQ(weighed.at("rotations").get<int>(), 1);  // free roll
+    EXPECT_EQ(weighed.at("setup_candidates").get<int>(), 1);
+    EXPECT_DOUBLE_EQ(weighed.at("ray_poses").get<double>(), 12.0 * weighed.at("candidate_rays").get<double>());
+    EXPECT_LE(weighed.at("ray_poses").get<double>(), weighed.at("max_work").get<double>());
+  }
 }
 
 // A run that finishes leaves no marker, nor does one that fails before

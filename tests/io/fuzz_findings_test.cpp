@@ -55,6 +55,11 @@ TEST(FuzzFindings, PlyHeaders) {
   test::write_text(dir / "nan.ply", "ply\nformat ascii 1.0\nelement vertex nan\nproperty float x\n"
                                     "element face 1\nproperty list uchar int vertex_indices\nend_header\n");
   expect_mesh_error(dir / "nan.ply", "element 'vertex' has an invalid count 'nan'");
+  // 26 million items with no properties: CGAL looped over them for minutes.
+  test::write_text(dir / "empty.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 25989493\n" +
+                                          std::string(kPlyVertices) +
+                                          "element face 1\nproperty list uchar int vertex_indices\nend_header\n");
+  expect_mesh_error(dir / "empty.ply", "element 'vertex' declares 25989493 items but no properties");
   test::write_text(dir / "type.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty quad x\n"
                                      "element face 1\nproperty list uchar int vertex_indices\nend_header\n");
   expect_mesh_error(dir / "type.ply", "unknown type");

@@ -274,6 +274,11 @@ void preflight_ply(const fs::path& path, std::uintmax_t file_bytes) {
            "PLY header declares " + count_text(e.count) + " " + e.name +
                " elements, beyond coverpath's 2^31 limit");
     }
+    // CGAL loops over every item, so 2e7 items of nothing take minutes.
+    if (e.properties.empty() && e.count > 0) {
+      fail(ErrorKind::kMalformedFile, path,
+           "PLY element '" + e.name + "' declares " + count_text(e.count) + " items but no properties");
+    }
     // ASCII items take at least two characters per property ("0 ").
     const std::size_t per_item = format == "ascii" ? 2 * std::max<std::size_t>(e.properties.size(), 1) : e.min_bytes;
     needed += e.count * static_cast<long double>(per_item);
