@@ -1,5 +1,6 @@
 // The command-line tool as a user meets it: exit codes, messages, outputs.
 #include "coverpath/core/exceptions.h"
+#include "coverpath/io/read_mesh.h"
 #include "support/fixtures.h"
 
 #include <gtest/gtest.h>
@@ -443,14 +444,12 @@ TEST_F(Cli, PlanTakesAPartWithInjectedDefectsAsItIs) {
   EXPECT_GT(report["robot"]["kept_viewpoints"].get<int>(), 0);
 }
 
-// The defect matrix (issue 16): a 4 cm ball in mm with one defect at a
-// time, then all of them together. `plan` on each either finishes with
-// artifacts whose figures hold (finite, shares within [0, 100], report.json
-// and no marker) or stops with a documented error naming the file; never a
-// signal, an internal error or a hang (60 s).
-TEST_F(Cli, EveryInjectedDefectPlansOrIsRefusedClearly) {
-  const TriMesh ball = test::make_icosphere(3, 20.0);
-  const double r = 20.0;
+// The defects of the defect matrix, injected into `clean` one at a time and
+// then all at once; sizes are taken from its bounding box, so any part will do.
+std::vector<std::pair<std::string, TriMesh>> defect_cases(const TriMesh& clean) {
+  const Eigen::AlignedBox3d box = clean.bounding_box();
+  const double r = 0.5 * box.sizes().maxCoeff();
+  const Eigen::Vector3d mid = box.center();
   auto with = [](const TriMesh& a, const Vertices& v, const Faces& f) {
     Vertices vv = a.vertices();
     Faces ff = a.faces();
@@ -465,9 +464,7 @@ TEST_F(Cli, EveryInjectedDefectPlansOrIsRefusedClearly) {
     Faces f(m.num_faces(), 3);
     std::int32_t n = 0;
     for (std::int32_t k = 0; k < m.num_faces(); ++k) {
-      const Eigen::Vector3d c = (m.vertices().row(m.faces()(k, 0)) + m.vertices().row(m.faces()(k, 1)) +
-                                 m.vertices().row(m.faces()(k, 2))).transpose() / 3.0;
-      const bool in = keep(c);
+      const bool in = keep(m.centroid(k));
       if (!flip && !in) continue;
       f.row(n) = m.faces().row(k);
       if (flip && !in) std::swap(f(n, 1), f(n, 2));  // `keep` false: turned over
@@ -476,73 +473,146 @@ TEST_F(Cli, EveryInjectedDefectPlansOrIsRefusedClearly) {
     f.conservativeResize(n, 3);
     return TriMesh(m.vertices(), f);
   };
-  // Hundreds of tiny pieces: 300 triangles of 0.1 mm beside the ball.
+  // Hundreds of tiny pieces: 300 triangles of 1/200 of the part beside it.
+  const double crumb = r / 100.0;
   Vertices crumbs_v(900, 3);
   Faces crumbs_f(300, 3);
   for (int k = 0; k < 300; ++k) {
-    const Eigen::RowVector3d at(30.0 + 0.5 * (k % 20), 0.5 * (k / 20), 0.0);
+    const Eigen::RowVector3d at = box.max().transpose() + Eigen::RowVector3d(0.5 * r + 5 * crumb * (k % 20), 5 * crumb * (k / 20), 0.0);
     crumbs_v.row(3 * k) = at;
-    crumbs_v.row(3 * k + 1) = at + Eigen::RowVector3d(0.1, 0.0, 0.0);
-    crumbs_v.row(3 * k + 2) = at + Eigen::RowVector3d(0.0, 0.1, 0.0);
+    crumbs_v.row(3 * k + 1) = at + Eigen::RowVector3d(crumb, 0.0, 0.0);
+    crumbs_v.row(3 * k + 2) = at + Eigen::RowVector3d(0.0, crumb, 0.0);
     crumbs_f.row(k) << 3 * k, 3 * k + 1, 3 * k + 2;
   }
-  // A second ball touching the first at one vertex (a non-manifold vertex).
-  const Eigen::RowVector3d top = ball.vertices().row(0);
-  const Vertices touching = ((-ball.vertices()).rowwise() + 2.0 * top);
-  const std::vector<std::pair<std::string, TriMesh>> cases = {
-      {"duplicate faces", test::inject_defects(ball, {.duplicates = 0.1}).mesh},
-      {"zero-area and needle faces", test::inject_defects(ball, {.slivers = 0.1}).mesh},
-      {"non-manifold fins", test::inject_defects(ball, {.fins = 0.05}).mesh},
-      {"a non-manifold vertex", with(ball, touching, ball.faces())},
-      {"300 tiny components", with(ball, crumbs_v, crumbs_f)},
-      {"an inverted patch", keep_faces(ball, [&](const Eigen::Vector3d& c) { return c.x() < 0.5 * r; }, true)},
-      {"an open boundary", keep_faces(ball, [&](const Eigen::Vector3d& c) { return c.z() < 0.8 * r; }, false)},
-      {"self-intersections", with(ball, ball.vertices().rowwise() + Eigen::RowVector3d(0.5 * r, 0.0, 0.0), ball.faces())},
-      {"1 km away", TriMesh(ball.vertices().rowwise() + Eigen::RowVector3d(1e6, 0.0, 0.0), ball.faces())},
-      {"scaled by 1e-3", TriMesh(ball.vertices() * 1e-3, ball.faces())},
-      {"scaled by 1e3", TriMesh(ball.vertices() * 1e3, ball.faces())},
+  // A copy mirrored through the highest vertex: it touches the part there
+  // alone (a non-manifold vertex).
+  Eigen::Index highest = 0;
+  clean.vertices().col(2).maxCoeff(&highest);
+  const Eigen::RowVector3d top = clean.vertices().row(highest);
+  const Vertices touching = ((-clean.vertices()).rowwise() + 2.0 * top);
+  auto inverted = [&](const Eigen::Vector3d& c) { return c.x() < mid.x() + 0.5 * r; };
+  auto open = [&](const Eigen::Vector3d& c) { return c.z() < box.max().z() - 0.2 * box.sizes().z(); };
+  return {
+      {"duplicate faces", test::inject_defects(clean, {.duplicates = 0.1}).mesh},
+      {"zero-area and needle faces", test::inject_defects(clean, {.slivers = 0.1}).mesh},
+      {"non-manifold fins", test::inject_defects(clean, {.fins = 0.05}).mesh},
+      {"a non-manifold vertex", with(clean, touching, clean.faces())},
+      {"300 tiny components", with(clean, crumbs_v, crumbs_f)},
+      {"an inverted patch", keep_faces(clean, inverted, true)},
+      {"an open boundary", keep_faces(clean, open, false)},
+      {"self-intersections", with(clean, clean.vertices().rowwise() + Eigen::RowVector3d(0.5 * r, 0.0, 0.0), clean.faces())},
+      {"1 km away", TriMesh(clean.vertices().rowwise() + Eigen::RowVector3d(1e6, 0.0, 0.0), clean.faces())},
+      {"scaled by 1e-3", TriMesh(clean.vertices() * 1e-3, clean.faces())},
+      {"scaled by 1e3", TriMesh(clean.vertices() * 1e3, clean.faces())},
       {"everything at once",
-       test::inject_defects(with(keep_faces(keep_faces(ball, [&](const Eigen::Vector3d& c) { return c.z() < 0.8 * r; },
-                                                       false),
-                                            [&](const Eigen::Vector3d& c) { return c.x() < 0.5 * r; }, true),
-                                 crumbs_v, crumbs_f),
+       test::inject_defects(with(keep_faces(keep_faces(clean, open, false), inverted, true), crumbs_v, crumbs_f),
                             {.duplicates = 0.05, .fins = 0.02, .slivers = 0.05, .seed = 3})
            .mesh},
   };
-  const std::set<int> documented{10, 11, 12, 13, 14, 15, 16, 17, 20, 21, 22, 23, 24};
+}
+
+// Every figure in report.json is true or absent (issue 16): no null but
+// where docs/artifacts.md says one stands for "undefined" (a genus of a
+// mesh that is not a closed surface), every share of area in [0, 100],
+// every time and count non-negative. Returns the paths that break it.
+std::vector<std::string> report_problems(const nlohmann::json& node, const std::string& path = "",
+                                         const std::string& key = "") {
+  std::vector<std::string> problems;
+  if (node.is_object()) {
+    for (const auto& [k, v] : node.items()) {
+      const auto sub = report_problems(v, path + "." + k, k);
+      problems.insert(problems.end(), sub.begin(), sub.end());
+    }
+    return problems;
+  }
+  if (node.is_array()) {
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      const auto sub = report_problems(node[i], path + "[" + std::to_string(i) + "]", key);
+      problems.insert(problems.end(), sub.begin(), sub.end());
+    }
+    return problems;
+  }
+  auto ends = [&](const std::string& tail) { return key.size() >= tail.size() && key.compare(key.size() - tail.size(), tail.size(), tail) == 0; };
+  if (node.is_null()) {
+    if (key != "genus") problems.push_back(path + " is null");
+    return problems;
+  }
+  if (!node.is_number()) return problems;
+  const double v = node.get<double>();
+  // A relative spread or a gap to a bound may pass 100 %.
+  const bool share = ends("_pct") && key != "rsd_pct" && key != "gap_pct" && key != "tour_gap_pct";
+  if (share && !(v >= 0.0 && v <= 100.0)) problems.push_back(path + " = " + std::to_string(v) + " is not a share");
+  if ((ends("_s") || ends("seconds") || key.rfind("num_", 0) == 0 || ends("_count") || ends("_faces")) && !(v >= 0.0)) {
+    problems.push_back(path + " = " + std::to_string(v) + " is negative");
+  }
+  return problems;
+}
+
+// `plan` on `mesh` (written as `file`, numbers in mm) either finishes within
+// `seconds` with artifacts whose figures hold (finite, shares within
+// [0, 100], report.json and no marker) or stops with a documented error
+// naming the file; never a signal, an internal error or a hang.
+void expect_plan_or_clear_refusal(const std::string& defect, const TriMesh& mesh, const fs::path& file,
+                                  const fs::path& out, const test::TempDir& dir, int seconds) {
+  static const std::set<int> documented{10, 11, 12, 13, 14, 15, 16, 17, 20, 21, 22, 23, 24};
+  test::write_ply_binary(file, mesh);
+  const auto start = std::chrono::steady_clock::now();
+  const CliRun run_result =
+      run("-q plan " + file.string() + " -o " + out.string(), dir, "timeout -s KILL " + std::to_string(seconds) + " ");
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const int code = run_result.code;
+  std::printf("[defects] %-28s %7d faces: exit %d in %.1f s%s%s\n", defect.c_str(), mesh.num_faces(), code, took,
+              code == 0 ? "" : ", ", code == 0 ? "" : run_result.err.substr(0, 160).c_str());
+  if (code != 0) {
+    EXPECT_TRUE(documented.contains(code)) << code << ": " << run_result.err;
+    EXPECT_NE(run_result.err.find(file.string()), std::string::npos) << run_result.err;
+    EXPECT_EQ(run_result.err.find("internal error"), std::string::npos) << run_result.err;
+    return;
+  }
+  ASSERT_TRUE(fs::exists(out / "report.json"));
+  EXPECT_FALSE(fs::exists(out / "INCOMPLETE.txt"));
+  const auto report = nlohmann::json::parse(test::read_text(out / "report.json"));
+  for (const std::string& problem : report_problems(report)) ADD_FAILURE() << "report.json: " << problem;
+  for (const char* key : {"coverage_pct", "overlap_pct", "planned_coverage_pct", "delivered_coverage_pct"}) {
+    ASSERT_TRUE(report["metrics"].contains(key)) << key;
+    const double v = report["metrics"][key].get<double>();
+    EXPECT_TRUE(std::isfinite(v) && v >= 0.0 && v <= 100.0) << key << " " << v;
+  }
+  EXPECT_TRUE(std::isfinite(report["tour"]["length_m"].get<double>()));
+  EXPECT_TRUE(std::isfinite(report["robot"]["execution_s"].get<double>()));
+  for (const char* name : {"trajectory.json", "viewpoints.json", "path.json", "segmentation.json"}) {
+    EXPECT_TRUE(nlohmann::json::accept(test::read_text(out / name))) << name;
+  }
+}
+
+// The defect matrix (issue 16): a 4 cm ball in mm with one defect at a
+// time, then all of them together, each within 60 s.
+TEST_F(Cli, EveryInjectedDefectPlansOrIsRefusedClearly) {
+  const auto cases = defect_cases(test::make_icosphere(3, 20.0));
   for (std::size_t k = 0; k < cases.size(); ++k) {
 #ifdef COVERPATH_TEST_SANITIZED
     if (k % 3 != 0 && k + 1 != cases.size()) continue;  // the sanitizers are slow: a third, and everything at once
 #endif
     const auto& [defect, mesh] = cases[k];
     SCOPED_TRACE(defect);
-    const fs::path file = dir / ("defect" + std::to_string(k) + ".ply"), out = dir / ("defect" + std::to_string(k));
-    test::write_ply_binary(file, mesh);
-    const CliRun run_result = run("-q plan " + file.string() + " -o " + out.string(), dir, "timeout -s KILL 60 ");
-    const int code = run_result.code;
-    std::printf("[defects] %-28s %6d faces: exit %d%s%s\n", defect.c_str(), mesh.num_faces(), code,
-                code == 0 ? "" : ", ", code == 0 ? "" : run_result.err.substr(0, 160).c_str());
-    if (code != 0) {
-      EXPECT_TRUE(documented.contains(code)) << code << ": " << run_result.err;
-      EXPECT_NE(run_result.err.find(file.string()), std::string::npos) << run_result.err;
-      EXPECT_EQ(run_result.err.find("internal error"), std::string::npos) << run_result.err;
-      continue;
-    }
-    ASSERT_TRUE(fs::exists(out / "report.json"));
-    EXPECT_FALSE(fs::exists(out / "INCOMPLETE.txt"));
-    const auto report = nlohmann::json::parse(test::read_text(out / "report.json"));
-    for (const char* key : {"coverage_pct", "overlap_pct", "planned_coverage_pct", "delivered_coverage_pct"}) {
-      ASSERT_TRUE(report["metrics"].contains(key)) << key;
-      const double v = report["metrics"][key].get<double>();
-      EXPECT_TRUE(std::isfinite(v) && v >= 0.0 && v <= 100.0) << key << " " << v;
-    }
-    EXPECT_TRUE(std::isfinite(report["tour"]["length_m"].get<double>()));
-    EXPECT_TRUE(std::isfinite(report["robot"]["execution_s"].get<double>()));
-    for (const char* name : {"trajectory.json", "viewpoints.json", "path.json", "segmentation.json"}) {
-      EXPECT_TRUE(nlohmann::json::accept(test::read_text(out / name))) << name;
-    }
+    expect_plan_or_clear_refusal(defect, mesh, dir / ("defect" + std::to_string(k) + ".ply"),
+                                 dir / ("defect" + std::to_string(k)), dir, 60);
   }
 }
+
+#ifndef COVERPATH_TEST_SANITIZED  // a whole plan of a printed part: minutes under the sanitizers
+// The same on a real printed part (8,202 faces, mm): every defect at once.
+TEST_F(Cli, ASharedPartWithEveryDefectPlansOrIsRefusedClearly) {
+  const fs::path catalogue = test::catalogue_dir();
+  if (catalogue.empty()) GTEST_SKIP() << test::kNoCatalogue;
+  const LoadedMesh part = read_mesh(catalogue / "prusa_x_end_motor.stl", {.units = Units::kMillimetres});
+  const TriMesh mm(part.mesh.vertices() * 1e3, part.mesh.faces());
+  const auto cases = defect_cases(mm);
+  const auto& [defect, mesh] = cases.back();
+  ASSERT_EQ(defect, "everything at once");
+  expect_plan_or_clear_refusal("x_end_motor, " + defect, mesh, dir / "part.ply", dir / "part", dir, 240);
+}
+#endif
 
 TEST_F(Cli, RepairedRunsIndexTheFilesFaces) {
   const TriMesh ball = test::make_icosphere(2, 20.0);  // mm
