@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -854,7 +855,7 @@ TEST_F(Cli, TheMarkerSaysWhetherTheFolderIsAWholePlan) {
   EXPECT_TRUE(!fs::exists(dir / "fresh") || fs::is_empty(dir / "fresh"));
 }
 
-TEST_F(Cli, PlanArtifactsAreByteIdenticalOnOneAndTwoThreads) {
+TEST_F(Cli, PlanArtifactsAreByteIdenticalOnOneAndTwoThreadsAndUnderLoad) {
   const fs::path catalogue = test::catalogue_dir();
   if (catalogue.empty()) GTEST_SKIP() << test::kNoCatalogue;
 #ifdef COVERPATH_TEST_SANITIZED
@@ -872,6 +873,22 @@ TEST_F(Cli, PlanArtifactsAreByteIdenticalOnOneAndTwoThreads) {
   const CliRun two = run("-q --threads 2 plan" + nets + bunny + " -o " + (dir / "two").string(), dir);
   ASSERT_EQ(two.code, 0) << two.err;
   expect_same_artifacts(dir / "one", dir / "two");
+  {
+    // Under heavy load: as many spinning threads as cores beside the plan.
+    std::atomic<bool> busy{true};
+    std::vector<std::thread> load;
+    for (unsigned k = 0; k < std::max(2u, std::thread::hardware_concurrency()); ++k) {
+      load.emplace_back([&busy] {
+        volatile double x = 1.0;
+        while (busy.load(std::memory_order_relaxed)) x = x * 1.0000001 + 1e-9;
+      });
+    }
+    const CliRun loaded = run("-q --threads 2 plan" + nets + bunny + " -o " + (dir / "loaded").string(), dir);
+    busy = false;
+    for (std::thread& t : load) t.join();
+    ASSERT_EQ(loaded.code, 0) << loaded.err;
+    expect_same_artifacts(dir / "one", dir / "loaded");
+  }
   // And the comparison can fail: a different seed is a different plan.
   const CliRun other = run("-q plan --seed 2 " + bunny + " -o " + (dir / "seed2").string(), dir);
   ASSERT_EQ(other.code, 0) << other.err;
