@@ -35,3 +35,8 @@ target_link_libraries(bench_report PRIVATE coverpath::coverpath)
 add_executable(bench_geodesic bench_geodesic.cpp)
 coverpath_target_defaults(bench_geodesic)
 target_link_libraries(bench_geodesic PRIVATE coverpath::coverpath coverpath_cgal_geodesic TBB::tbb)
+
+# A dense scan with defects (igea cut 1-to-4), planned whole: memory per stage.
+add_executable(bench_big_scan bench_big_scan.cpp)
+coverpath_target_defaults(bench_big_scan)
+target_link_libraries(bench_big_scan PRIVATE coverpath::coverpath)

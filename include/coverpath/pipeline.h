@@ -171,11 +171,6 @@ CoverageMetrics unblowable_share(const PlanResult& result);
 PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& options = {},
                     const ProgressFn& progress = {});
 
-//! Writes the run's artifacts into `out_dir` (prepared with prepare_output_dir):
-//! report.json, and per stage that ran its files: segmentation.json and
-//! clusters.ply; path.json and path.ply; viewpoints.json and viewpoints.ply;
-//! trajectory.json, trajectory.csv and toolpath.yaml; and report.html, the
-//! page that shows them all (docs/artifacts.md).
 //! Refuses (RefusedError) a job that cannot make sense, in well under a
 //! second: a part whose units were guessed as metres and that is then far
 //! coarser than the nozzle (more than two footprints per face, when the
@@ -186,6 +181,11 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
 //! the mesh.
 std::optional<WorkEstimate> preflight(const LoadedMesh& input, const PlanOptions& options);
 
+//! Writes the run's artifacts into `out_dir` (prepared with prepare_output_dir):
+//! report.json, and per stage that ran its files: segmentation.json and
+//! clusters.ply; path.json and path.ply; viewpoints.json and viewpoints.ply;
+//! trajectory.json, trajectory.csv and toolpath.yaml; and report.html, the
+//! page that shows them all (docs/artifacts.md).
 void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                           const std::filesystem::path& out_dir);
 

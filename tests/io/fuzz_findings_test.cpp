@@ -95,6 +95,9 @@ TEST(FuzzFindings, OffFaces) {
   expect_mesh_error(dir / "negative.off", "starts with '-118' where its number of corners belongs");
   test::write_text(dir / "nan.off", "OFF\nnan 1 0\n0 0 0\n");
   expect_mesh_error(dir / "nan.off", "OFF header has an invalid count 'nan'");
+  // CGAL doubled an edge count of 2^31 - 1 in an int.
+  test::write_text(dir / "edges.off", "OFF\n3 1 2147483647\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  expect_mesh_error(dir / "edges.off", "declares 2147483647 edges, more than 2^30");
   test::write_text(dir / "index.off", vertices + "3 0 1 -1\n");
   expect_mesh_error(dir / "index.off", "names vertex -1");
   // A face may start on the line of the counts, as CGAL reads it.

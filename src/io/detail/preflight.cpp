@@ -377,10 +377,10 @@ void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
   }
   // Skip comment lines between the magic and the counts.
   std::string token;
-  long double counts[2] = {-1, -1};
+  long double counts[3] = {-1, -1, -1};  // vertices, faces, edges
   int got = 0;
   bool binary = false;
-  while (got < 2 && words >> token) {
+  while (got < 3 && words >> token) {
     if (token[0] == '#') {
       std::getline(words, token);
       continue;
@@ -403,6 +403,10 @@ void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
     fail(ErrorKind::kSizeLimit, path, "OFF header declares more than 2^31 vertices or faces");
   }
   if (counts[1] == 0) fail(ErrorKind::kEmptyMesh, path, "OFF header declares 0 faces");
+  // CGAL doubles the edge count in an int (the half-edges): keep it in range.
+  if (got == 3 && counts[2] > static_cast<long double>(std::numeric_limits<std::int32_t>::max() / 2)) {
+    fail(ErrorKind::kMalformedFile, path, "OFF header declares " + count_text(counts[2]) + " edges, more than 2^30");
+  }
   // Text: a vertex takes at least "0 0 0\n", a face at least "3 0 1 2\n"; binary more.
   const long double needed = 6.0L * counts[0] + 8.0L * counts[1];
   if (needed > static_cast<long double>(file_bytes)) {
