@@ -556,8 +556,10 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
   return result;
 }
 
-void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
-                          const std::filesystem::path& out_dir) {
+std::vector<std::pair<std::string, std::string>> plan_artifacts(const PlanResult& result,
+                                                                const PlanOptions& options) {
+  std::vector<std::pair<std::string, std::string>> files;
+  auto add = [&files](const char* name, std::string bytes) { files.emplace_back(name, std::move(bytes)); };
   Json report;
   report["tool"] = "coverpath";
   report["version"] = kVersion;
@@ -573,8 +575,8 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
     const Segmentation& seg = *result.segmentation;
     const Json j = segmentation_to_json(seg, segment_options(options), file_faces(result.input, options),
                                         result.input.report.num_faces);
-    write_file_atomic(out_dir / "segmentation.json", dump_json(j));
-    write_file_atomic(out_dir / "clusters.ply", clusters_ply(result.input.mesh, seg));
+    add("segmentation.json", dump_json(j));
+    add("clusters.ply", clusters_ply(result.input.mesh, seg));
     report["parameters"]["segment"] = j["parameters"];
     report["parameters"]["segment"]["metric"] = to_string(options.segment.metric);
     report["parameters"]["segment"]["num_clusters"] = options.segment.num_clusters;
@@ -588,8 +590,8 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
   }
   if (result.tour) {
     const Json j = tour_to_json(*result.tour, *result.geodesics, options.tour, file_faces(result.input, options));
-    write_file_atomic(out_dir / "path.json", dump_json(j));
-    write_file_atomic(out_dir / "path.ply", tour_ply(*result.tour));
+    add("path.json", dump_json(j));
+    add("path.ply", tour_ply(*result.tour));
     report["parameters"]["tour"] = j["parameters"];
     const ClusterGeodesics& g = *result.geodesics;
     report["tour"] = {{"length_m", result.tour->length_m},
@@ -611,8 +613,8 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
     const ViewOptions view = view_options(options);
     Json viewpoints = viewpoints_to_json(v, view);
     if (result.robot) add_robot_to_viewpoints(viewpoints, *result.robot, options.cell);
-    write_file_atomic(out_dir / "viewpoints.json", dump_json(viewpoints));
-    write_file_atomic(out_dir / "viewpoints.ply", viewpoints_ply(v));
+    add("viewpoints.json", dump_json(viewpoints));
+    add("viewpoints.ply", viewpoints_ply(v));
     report["parameters"]["view"] = {{"standoff_m", view.standoff_m},
                                     {"min_standoff_m", std::min(options.nozzle.min_standoff_m, view.standoff_m)},
                                     {"nozzle_radius_m", view.nozzle_radius_m},
@@ -658,9 +660,9 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
   }
   if (result.robot) {
     const RobotPlan& r = *result.robot;
-    write_file_atomic(out_dir / "trajectory.json", dump_json(trajectory_to_json(r, options.cell)));
-    write_file_atomic(out_dir / "trajectory.csv", trajectory_csv(r, options.cell));
-    write_file_atomic(out_dir / "toolpath.yaml", toolpath_yaml(r, options.cell));
+    add("trajectory.json", dump_json(trajectory_to_json(r, options.cell)));
+    add("trajectory.csv", trajectory_csv(r, options.cell));
+    add("toolpath.yaml", toolpath_yaml(r, options.cell));
     report["parameters"]["robot"] = {{"cell", options.cell.source.empty() ? std::string("default") : options.cell.source.string()},
                                      {"robot", options.cell.robot.name},
                                      {"theta_r_rad", options.robot.theta_r_rad},
@@ -695,8 +697,14 @@ void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
                            {"ray_poses", w.ray_poses}, {"max_work", options.max_work}};
   }
   // report.json last: when it is there, every other artifact is too.
-  write_file_atomic(out_dir / "report.html", plan_report_html(result, options, report));
-  write_file_atomic(out_dir / "report.json", dump_json(report));
+  add("report.html", plan_report_html(result, options, report));
+  add("report.json", dump_json(report));
+  return files;
+}
+
+void write_plan_artifacts(const PlanResult& result, const PlanOptions& options,
+                          const std::filesystem::path& out_dir) {
+  for (const auto& [name, bytes] : plan_artifacts(result, options)) write_file_atomic(out_dir / name, bytes);
 }
 
 }  // namespace coverpath

@@ -181,6 +181,11 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
 //! the mesh.
 std::optional<WorkEstimate> preflight(const LoadedMesh& input, const PlanOptions& options);
 
+//! The run's artifacts as file name and bytes, in the order
+//! write_plan_artifacts writes them (report.html, then report.json, last).
+std::vector<std::pair<std::string, std::string>> plan_artifacts(const PlanResult& result,
+                                                                const PlanOptions& options);
+
 //! Writes the run's artifacts into `out_dir` (prepared with prepare_output_dir):
 //! report.json, and per stage that ran its files: segmentation.json and
 //! clusters.ply; path.json and path.ply; viewpoints.json and viewpoints.ply;

@@ -1,0 +1,253 @@
+"""pytest suite of the Python bindings (run by `make test` through CTest).
+
+Each test asserts a property that could fail. Meshes are generated here.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import coverpath
+
+
+def icosphere(subdivisions, radius):
+    """An icosphere as (V, F), built here so that the tests need no file."""
+    t = (1.0 + 5.0 ** 0.5) / 2.0
+    v = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t),
+         (0, -1, -t), (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
+    f = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4), (11, 10, 2),
+         (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8), (3, 8, 9), (4, 9, 5),
+         (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+    v = [np.array(p, dtype=float) / np.linalg.norm(p) for p in v]
+    for _ in range(subdivisions):
+        middle = {}
+
+        def mid(a, b):
+            key = (min(a, b), max(a, b))
+            if key not in middle:
+                p = v[a] + v[b]
+                v.append(p / np.linalg.norm(p))
+                middle[key] = len(v) - 1
+            return middle[key]
+
+        f = [tri for a, b, c in f for tri in
+             ((a, mid(a, b), mid(c, a)), (b, mid(b, c), mid(a, b)), (c, mid(c, a), mid(b, c)),
+              (mid(a, b), mid(b, c), mid(c, a)))]
+    return np.array(v) * radius, np.array(f, dtype=np.int32)
+
+
+def write_ply(path, V, F):
+    with open(path, "w") as out:
+        out.write("ply\nformat ascii 1.0\nelement vertex %d\nproperty double x\nproperty double y\n"
+                  "property double z\nelement face %d\nproperty list uchar int vertex_indices\nend_header\n"
+                  % (len(V), len(F)))
+        for p in V:
+            out.write("%.17g %.17g %.17g\n" % tuple(p))
+        for t in F:
+            out.write("3 %d %d %d\n" % tuple(t))
+
+
+@pytest.fixture
+def ball(tmp_path):
+    V, F = icosphere(3, 0.03)
+    path = tmp_path / "ball.ply"
+    write_ply(path, V, F)
+    return path, V, F
+
+
+def test_arrays_round_trip_and_views_copy_nothing(ball):
+    path, V, F = ball
+    mesh = coverpath.read_mesh(str(path), units="m")
+    assert mesh.num_faces == len(F) and mesh.num_vertices == len(V)
+    np.testing.assert_array_equal(mesh.F, F)
+    np.testing.assert_allclose(mesh.V, V, rtol=0, atol=1e-15)
+    assert mesh.V.dtype == np.float64 and mesh.F.dtype == np.int32
+    # Each access is a view on the mesh's own memory, not a copy.
+    assert np.shares_memory(mesh.V, mesh.V) and np.shares_memory(mesh.F, mesh.F)
+    assert mesh.V.base is not None and not mesh.V.flags.writeable
+    # From arrays and back.
+    again = coverpath.Mesh(mesh.V, mesh.F)
+    np.testing.assert_array_equal(again.V, mesh.V)
+    np.testing.assert_array_equal(again.F, mesh.F)
+    assert again.report["faces"] == len(F) and again.report["closed"] is True
+    assert abs(again.area_m2 - mesh.area_m2) < 1e-15
+
+
+def test_a_view_outlives_its_mesh(ball):
+    path, V, _ = ball
+    vertices = coverpath.read_mesh(str(path), units="m").V
+    import gc
+
+    gc.collect()
+    np.testing.assert_allclose(vertices, V, rtol=0, atol=1e-15)
+
+
+def test_bad_arrays_are_value_errors():
+    V, F = icosphere(1, 0.03)
+    with pytest.raises(ValueError, match=r"V must have shape \(n, 3\), not \(42, 2\)"):
+        coverpath.Mesh(V[:, :2], F)
+    with pytest.raises(ValueError, match="F must hold integer vertex indices"):
+        coverpath.Mesh(V, F.astype(np.float64))
+    with pytest.raises(ValueError, match="V must hold numbers"):
+        coverpath.Mesh(V.astype(str), F)
+    with pytest.raises(ValueError, match="F names vertex 99, but V has 42 vertices"):
+        bad = F.copy()
+        bad[0, 0] = 99
+        coverpath.Mesh(V, bad)
+    with pytest.raises(ValueError, match="non-finite"):
+        nan = V.copy()
+        nan[3, 1] = np.nan
+        coverpath.Mesh(nan, F)
+    with pytest.raises(ValueError, match="indices in"):
+        coverpath.Mesh(V, -F)
+    # Any integer type of face indices is taken.
+    assert coverpath.Mesh(V, F.astype(np.int64)).num_faces == len(F)
+
+
+def test_the_same_segmentation_as_the_command_line(ball, tmp_path):
+    path, _, _ = ball
+    cli = os.environ["COVERPATH_CLI"]
+    out = tmp_path / "cli"
+    subprocess.run([cli, "-q", "segment", str(path), "--units", "m", "--clusters", "9", "--seed", "4", "-o", str(out)],
+                   check=True)
+    from_cli = json.loads((out / "segmentation.json").read_text())
+    seg = coverpath.segment(coverpath.read_mesh(str(path), units="m"), num_clusters=9, seed=4)
+    np.testing.assert_array_equal(seg.labels, np.array(from_cli["face_cluster"], dtype=np.int32))
+    ours = seg.to_dict()
+    for key in ("face_cluster", "clusters", "parameters", "metrics"):
+        assert ours[key] == from_cli[key], key
+    assert seg.num_clusters == 9 and seg.labels.max() == 8
+    # And a different seed is a different segmentation: the comparison can fail.
+    other = coverpath.segment(coverpath.read_mesh(str(path), units="m"), num_clusters=9, seed=5)
+    assert not np.array_equal(other.labels, seg.labels)
+
+
+def test_each_error_kind_is_its_exception_class(tmp_path, ball):
+    path, _, _ = ball
+    with pytest.raises(coverpath.InputError) as missing:
+        coverpath.read_mesh(str(tmp_path / "nope.stl"))
+    assert missing.value.kind == "file_not_found" and missing.value.exit_code == 10
+    assert "nope.stl" in str(missing.value)
+    (tmp_path / "bad.yaml").write_text("dwell_s: -1\n")
+    with pytest.raises(coverpath.CellError, match="dwell_s"):
+        coverpath.plan(str(path), units="m", cell=str(tmp_path / "bad.yaml"))
+    with pytest.raises(coverpath.OptionError):
+        coverpath.read_mesh(str(path), units="furlongs")
+    with pytest.raises(coverpath.OptionError):
+        coverpath.segment(coverpath.read_mesh(str(path), units="m"), alpha2=3.0)
+    with pytest.raises(coverpath.RefusedError, match="--max-work"):
+        coverpath.plan(str(path), units="m", max_work=10)
+    assert issubclass(coverpath.RefusedError, coverpath.Error) and issubclass(coverpath.Error, RuntimeError)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'clusterz'"):
+        coverpath.segment(coverpath.read_mesh(str(path), units="m"), clusterz=3)
+
+
+def test_segment_releases_the_gil():
+    V, F = icosphere(6, 0.05)  # 81,920 faces: long enough to watch
+    mesh = coverpath.Mesh(V, F)
+    ticks = []
+    done = threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.001)
+
+    worker = threading.Thread(target=count)
+    worker.start()
+    start = time.perf_counter()
+    seg = coverpath.segment(mesh, num_clusters=200, seed=1)
+    end = time.perf_counter()
+    done.set()
+    worker.join()
+    during = [t for t in ticks if start < t < end]
+    print("segment took %.2f s; the other thread ticked %d times meanwhile" % (end - start, len(during)))
+    assert seg.num_clusters == 200
+    assert len(during) >= 5
+
+
+def test_progress_reaches_python_and_can_stop_the_work():
+    V, F = icosphere(4, 0.03)
+    mesh = coverpath.Mesh(V, F)
+    seen = []
+    coverpath.segment(mesh, num_clusters=40, progress=lambda stage, f: seen.append((stage, f)))
+    assert seen and all(stage == "segment" and 0.0 <= f <= 1.0 for stage, f in seen)
+
+    class Stop(Exception):
+        pass
+
+    def stop(stage, fraction):
+        raise Stop()
+
+    with pytest.raises(Stop):
+        coverpath.segment(mesh, num_clusters=40, progress=stop)
+
+
+def test_ctrl_c_stops_a_long_stage(tmp_path):
+    script = tmp_path / "long.py"
+    script.write_text(
+        "import sys, numpy as np\n"
+        "sys.path.insert(0, %r)\n"
+        "from test_coverpath import icosphere\n"
+        "import coverpath\n"
+        "V, F = icosphere(6, 0.05)\n"
+        "mesh = coverpath.Mesh(V, F)\n"
+        "print('started', flush=True)\n"
+        "try:\n"
+        "    for seed in range(1, 1000):  # minutes of segmentation, nearly all of it in C++\n"
+        "        coverpath.segment(mesh, num_clusters=300, seed=seed)\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted', flush=True)\n"
+        "    sys.exit(3)\n"
+        "sys.exit(0)\n" % os.path.dirname(__file__))
+    child = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True,
+                             env=dict(os.environ))
+    assert child.stdout.readline().strip() == "started"
+    time.sleep(1.0)
+    child.send_signal(signal.SIGINT)
+    sent = time.perf_counter()
+    try:
+        code = child.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        child.kill()
+        raise
+    took = time.perf_counter() - sent
+    print("stopped %.2f s after SIGINT" % took)  # printed, not asserted; a hang fails at 30 s
+    assert code == 3 and child.stdout.read().strip() == "interrupted"
+
+
+def test_plan_gives_the_artifacts_of_the_command_line(ball, tmp_path):
+    path, _, _ = ball
+    plan = coverpath.plan(str(path), units="m", num_clusters=12, seed=2)
+    report = plan.to_dict()
+    assert report["tool"] == "coverpath"
+    assert report["preflight"]["viewpoints_estimate"] == 12
+    assert 0.0 <= report["metrics"]["delivered_coverage_pct"] <= 100.0
+    assert plan.artifact_names[-1] == "report.json"
+    assert plan.labels.shape == (plan.to_dict()["mesh"]["faces"],)
+    assert plan.viewpoint_tips.shape[1] == 3 and plan.tour_polyline.shape[1] == 3
+    setups = plan.trajectories()
+    assert setups and setups[0]["positions"].shape[1] == 6
+    assert np.all(np.diff(setups[0]["time_s"]) >= 0)
+    plan.write(str(tmp_path / "py"))
+    cli = os.environ["COVERPATH_CLI"]
+    subprocess.run([cli, "-q", "plan", str(path), "--units", "m", "--clusters", "12", "--seed", "2", "-o",
+                    str(tmp_path / "cli")], check=True)
+    for name in ("segmentation.json", "path.json", "viewpoints.json", "trajectory.json", "toolpath.yaml"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+
+
+def test_open3d_interop(ball):
+    open3d = pytest.importorskip("open3d", reason="Debian's python3-open3d is not installed")
+    path, _, _ = ball
+    mesh = coverpath.read_mesh(str(path), units="m")
+    back = coverpath.Mesh.from_open3d(mesh.to_open3d())
+    np.testing.assert_array_equal(back.F, mesh.F)
+    assert isinstance(mesh.to_open3d(), open3d.geometry.TriangleMesh)
