@@ -300,6 +300,12 @@ std::optional<WorkEstimate> preflight(const LoadedMesh& input, const PlanOptions
   return work;
 }
 
+namespace {
+
+PlanResult run_stages(PlanResult result, const PlanOptions& options, const ProgressFn& progress);
+
+}  // namespace
+
 PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& options,
                     const ProgressFn& progress) {
   PlanResult result;
@@ -313,6 +319,22 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
     add_timing(result, "read_mesh", watch.seconds());
     report_progress(progress, "read mesh", 1.0);
   }
+  return run_stages(std::move(result), options, progress);
+}
+
+PlanResult run_plan(LoadedMesh input, const PlanOptions& options, const ProgressFn& progress) {
+  PlanResult result;
+  result.cpu_mark_s = process_cpu_seconds();
+  check_one_nozzle(options);
+  if (options.runs(Stage::kView)) check_view_options(view_options(options));
+  result.input = std::move(input);
+  add_timing(result, "read_mesh", 0.0);
+  return run_stages(std::move(result), options, progress);
+}
+
+namespace {
+
+PlanResult run_stages(PlanResult result, const PlanOptions& options, const ProgressFn& progress) {
   result.repaired_report = options.read.repair ? analyze_mesh(result.input.mesh) : result.input.report;
   // Jobs that cannot make sense are refused before the expensive stages,
   // each in well under a second.
@@ -555,6 +577,8 @@ PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& o
   }
   return result;
 }
+
+}  // namespace
 
 std::vector<std::pair<std::string, std::string>> plan_artifacts(const PlanResult& result,
                                                                 const PlanOptions& options) {

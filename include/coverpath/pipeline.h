@@ -170,6 +170,10 @@ CoverageMetrics unblowable_share(const PlanResult& result);
 //! Throws coverpath::Error.
 PlanResult run_plan(const std::filesystem::path& mesh_path, const PlanOptions& options = {},
                     const ProgressFn& progress = {});
+//! The same on a mesh already read (or built in memory): `input` as
+//! read_mesh returns it, read with `options.read` (its units and repair are
+//! then the artifacts' account of it; read_mesh's time counts as 0).
+PlanResult run_plan(LoadedMesh input, const PlanOptions& options, const ProgressFn& progress = {});
 
 //! Refuses (RefusedError) a job that cannot make sense, in well under a
 //! second: a part whose units were guessed as metres and that is then far

@@ -112,7 +112,7 @@ def segment(
     unreach_angle_rad: float = ...,
 ) -> Segmentation: ...
 def plan(
-    path: _Path,
+    part: Union[_Path, Mesh],
     *,
     cell: Optional[_Path] = None,
     units: str = "auto",

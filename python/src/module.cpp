@@ -62,6 +62,7 @@ py::array rows_of(const std::vector<Eigen::Vector3d>& points) {
 // The mesh a user holds: the C++ mesh and what was said about it.
 struct Mesh {
   std::shared_ptr<const LoadedMesh> loaded;
+  bool repaired = false;  //!< read with repair=True: the artifacts index the file's faces
   const TriMesh& mesh() const { return loaded->mesh; }
 };
 
@@ -239,11 +240,17 @@ Stage parse_stage(const std::string& name) {
   throw OptionError("stages are 'segment', 'tour', 'view' and 'robot', not '" + name + "'");
 }
 
-Plan plan(const std::filesystem::path& path, const py::object& cell, const std::string& units, bool repair,
+Plan plan(const py::object& part, const py::object& cell, const std::string& units, bool repair,
           const std::vector<std::string>& stages, bool paper, double coverage_target_pct, bool beyond_reach,
           double max_work, const py::object& progress, const py::kwargs& kwargs) {
   PlanOptions options;
-  options.read = {.units = parse_units(units), .repair = repair};
+  const Mesh* mesh = py::isinstance<Mesh>(part) ? &part.cast<const Mesh&>() : nullptr;
+  if (mesh != nullptr && (repair || units != "auto")) {
+    throw OptionError("plan(mesh): units and repair belong to read_mesh; pass them there, or pass a file path");
+  }
+  options.read = mesh != nullptr ? ReadOptions{.units = mesh->loaded->units, .repair = mesh->repaired}
+                                 : ReadOptions{.units = parse_units(units), .repair = repair};
+  const std::filesystem::path path = mesh != nullptr ? std::filesystem::path() : part.cast<std::filesystem::path>();
   options.stages = {Stage::kMesh};
   for (const std::string& s : stages) {
     // A stage's prerequisites run too, as on the command line.
@@ -279,7 +286,8 @@ Plan plan(const std::filesystem::path& path, const py::object& cell, const std::
   Plan out;
   {
     py::gil_scoped_release release;
-    PlanResult result = run_plan(path, options, [&report](std::string_view stage, double f) { report(stage, f); });
+    const ProgressFn hear = [&report](std::string_view stage, double f) { report(stage, f); };
+    PlanResult result = mesh != nullptr ? run_plan(*mesh->loaded, options, hear) : run_plan(path, options, hear);
     out.files = plan_artifacts(result, options);
     out.result = std::make_shared<const PlanResult>(std::move(result));
   }
@@ -377,7 +385,7 @@ PYBIND11_MODULE(_coverpath, m) {
           py::gil_scoped_release release;
           loaded = std::make_shared<LoadedMesh>(read_mesh(path, options));
         }
-        return Mesh{std::move(loaded)};
+        return Mesh{std::move(loaded), repair};
       },
       py::arg("path"), py::arg("units") = "auto", py::arg("repair") = false,
       "Reads STL, PLY, OBJ, OFF or 3MF into metres (units: auto, m, mm, cm, in)");
@@ -479,11 +487,11 @@ PYBIND11_MODULE(_coverpath, m) {
           },
           py::arg("out_dir"), py::arg("force") = false, "Writes every artifact into `out_dir`, report.json last");
 
-  m.def("plan", &plan, py::arg("path"), py::kw_only(), py::arg("cell") = py::none(), py::arg("units") = "auto",
+  m.def("plan", &plan, py::arg("part"), py::kw_only(), py::arg("cell") = py::none(), py::arg("units") = "auto",
         py::arg("repair") = false,
         py::arg("stages") = std::vector<std::string>{"segment", "tour", "view", "robot"}, py::arg("paper") = false,
         py::arg("coverage_target_pct") = 99.5, py::arg("beyond_reach") = false, py::arg("max_work") = 2e7,
         py::arg("progress") = py::none(),
-        "The pipeline on a mesh file, as `coverpath plan` runs it (docs/cli.md). `cell` is a cell YAML path; "
+        "The pipeline on a mesh file or a Mesh, as `coverpath plan` runs it (docs/cli.md). `cell` is a cell YAML path; "
         "segmentation keywords as segment(). The GIL is released while it runs; Ctrl-C stops it.");
 }

@@ -242,6 +242,12 @@ def test_plan_gives_the_artifacts_of_the_command_line(ball, tmp_path):
                     str(tmp_path / "cli")], check=True)
     for name in ("segmentation.json", "path.json", "viewpoints.json", "trajectory.json", "toolpath.yaml"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    # A Mesh in memory plans as its file does.
+    from_arrays = coverpath.plan(coverpath.Mesh(*icosphere(3, 0.03)), num_clusters=12, seed=2)
+    for name in ("segmentation.json", "path.json", "viewpoints.json", "trajectory.json"):
+        assert from_arrays.artifact(name) == plan.artifact(name), name
+    with pytest.raises(coverpath.OptionError, match="belong to read_mesh"):
+        coverpath.plan(coverpath.Mesh(*icosphere(1, 0.03)), units="mm")
 
 
 def test_open3d_interop(ball):

@@ -98,6 +98,11 @@ TEST(FuzzFindings, OffFaces) {
   // CGAL doubled an edge count of 2^31 - 1 in an int.
   test::write_text(dir / "edges.off", "OFF\n3 1 2147483647\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   expect_mesh_error(dir / "edges.off", "declares 2147483647 edges, more than 2^30");
+  // BINARY on its own line: CGAL reads the counts as big-endian integers
+  // from the next line, here "4 1 " (875,569,440 vertices), and overflowed
+  // an int estimating the half-edges.
+  test::write_text(dir / "binary.off", "OFF\n# a\nBINARY\n4 1 0\nNA X# a q0\n0 1 0\n4 0 1 2 0\n");
+  expect_mesh_error(dir / "binary.off", "vertices and", ErrorKind::kSizeLimit);
   test::write_text(dir / "index.off", vertices + "3 0 1 -1\n");
   expect_mesh_error(dir / "index.off", "names vertex -1");
   // A face may start on the line of the counts, as CGAL reads it.

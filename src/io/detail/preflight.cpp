@@ -386,8 +386,24 @@ void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
       continue;
     }
     if (token == "BINARY" && got == 0) {
+      // CGAL then reads the three counts as big-endian 32-bit integers,
+      // right after the end of this line.
       binary = true;
-      continue;
+      const auto at = static_cast<std::size_t>(words.tellg());
+      const std::size_t eol = head.find('\n', at);
+      if (eol == std::string::npos || eol + 13 > head.size()) {
+        fail(ErrorKind::kMalformedFile, path, "binary OFF header is cut short before its counts");
+      }
+      for (int k = 0; k < 3; ++k) {
+        std::uint32_t raw = 0;
+        for (int b = 0; b < 4; ++b) raw = (raw << 8) | static_cast<unsigned char>(head[eol + 1 + 4 * k + b]);
+        counts[k] = static_cast<long double>(static_cast<std::int32_t>(raw));
+        if (counts[k] < 0) {
+          fail(ErrorKind::kMalformedFile, path, "binary OFF header has a negative count (" + count_text(counts[k]) + ")");
+        }
+      }
+      got = 3;
+      break;
     }
     try {
       std::size_t used = 0;
@@ -403,6 +419,12 @@ void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
     fail(ErrorKind::kSizeLimit, path, "OFF header declares more than 2^31 vertices or faces");
   }
   if (counts[1] == 0) fail(ErrorKind::kEmptyMesh, path, "OFF header declares 0 faces");
+  // CGAL estimates the half-edges as 2.1 (V + F + 10) in an int.
+  if (counts[0] + counts[1] > 1e9L) {
+    fail(ErrorKind::kSizeLimit, path,
+         "OFF header declares " + count_text(counts[0]) + " vertices and " + count_text(counts[1]) +
+             " faces, more than a billion together");
+  }
   // CGAL doubles the edge count in an int (the half-edges): keep it in range.
   if (got == 3 && counts[2] > static_cast<long double>(std::numeric_limits<std::int32_t>::max() / 2)) {
     fail(ErrorKind::kMalformedFile, path, "OFF header declares " + count_text(counts[2]) + " edges, more than 2^30");
