@@ -103,6 +103,12 @@ TEST(FuzzFindings, OffFaces) {
   // an int estimating the half-edges.
   test::write_text(dir / "binary.off", "OFF\n# a\nBINARY\n4 1 0\nNA X# a q0\n0 1 0\n4 0 1 2 0\n");
   expect_mesh_error(dir / "binary.off", "vertices and", ErrorKind::kSizeLimit);
+  // STOFF vertices carry texture coordinates, which CGAL indexed past a
+  // short line (a read out of bounds).
+  test::write_text(dir / "texture.off", "STOFF\n3 1 0\n0 0 0\n1 0 0 0.5 0.5\n0 1 0 1 1\n3 0 1 2\n");
+  expect_mesh_error(dir / "texture.off", "OFF vertex 0 has 3 numbers; a vertex of 'STOFF' needs at least 5");
+  test::write_text(dir / "textured.off", "STOFF\n3 1 0\n0 0 0 0 0\n1 0 0 0.5 0.5\n0 1 0 1 1\n3 0 1 2\n");
+  EXPECT_EQ(read_mesh(dir / "textured.off").mesh.num_faces(), 1);
   test::write_text(dir / "index.off", vertices + "3 0 1 -1\n");
   expect_mesh_error(dir / "index.off", "names vertex -1");
   // A face may start on the line of the counts, as CGAL reads it.

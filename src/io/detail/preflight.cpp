@@ -302,7 +302,8 @@ namespace {
 // each index to an unsigned size unchecked. A face cannot have more corners
 // than the file has vertices, and each index must name one: check both,
 // skipping the header and the vertex lines.
-void check_off_faces(const fs::path& path, std::int64_t num_vertices, std::int64_t num_faces) {
+void check_off_faces(const fs::path& path, const std::string& magic, std::int64_t num_vertices,
+                     std::int64_t num_faces) {
   std::ifstream in(path, std::ios::binary);
   // As CGAL's scanner reads: skip blanks and '#' comment lines, then a vertex
   // or a face is the rest of that line, comment removed. So the first item
@@ -335,8 +336,25 @@ void check_off_faces(const fs::path& path, std::int64_t num_vertices, std::int64
     if (!(in >> token)) return;
   }
   std::istringstream words;
+  // The numbers a vertex line needs by the magic's prefixes ([ST][C][N][4]OFF):
+  // CGAL indexes the texture coordinates past the colour unchecked, so a
+  // short line of an STOFF reads out of bounds.
+  const bool textures = magic.rfind("ST", 0) == 0;
+  const std::string flags = magic.substr(textures ? 2 : 0, magic.size() - 3 - (textures ? 2 : 0));
+  const bool homogeneous = flags.find('4') != std::string::npos;
+  const std::size_t needed = (homogeneous ? 4 : 3) + (flags.find('N') != std::string::npos ? 3 : 0) +
+                             (textures ? (homogeneous ? 3 : 2) : 0);
+  const bool dimension_given = flags.find('n') != std::string::npos;  // nOFF: the check does not apply
   for (std::int64_t v = 0; v < num_vertices; ++v) {
     if (!next_line(words)) return;  // truncated: the parser names it
+    if (dimension_given) continue;
+    std::size_t numbers = 0;
+    for (double x = 0; words >> x;) ++numbers;
+    if (numbers < needed) {
+      fail(ErrorKind::kMalformedFile, path,
+           "OFF vertex " + std::to_string(v) + " has " + std::to_string(numbers) + " numbers; a vertex of '" + magic +
+               "' needs at least " + std::to_string(needed));
+    }
   }
   for (std::int64_t f = 0; f < num_faces; ++f) {
     if (!next_line(words)) return;
@@ -438,7 +456,7 @@ void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
                needed, file_bytes);
   }
   if (!binary) {
-    check_off_faces(path, static_cast<std::int64_t>(counts[0]), static_cast<std::int64_t>(counts[1]));
+    check_off_faces(path, magic, static_cast<std::int64_t>(counts[0]), static_cast<std::int64_t>(counts[1]));
   }
 }
 
