@@ -398,9 +398,15 @@ void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
   long double counts[3] = {-1, -1, -1};  // vertices, faces, edges
   int got = 0;
   bool binary = false;
+  // nOFF gives the dimension before the counts.
+  bool dimension_pending = magic.find('n') != std::string::npos;
   while (got < 3 && words >> token) {
     if (token[0] == '#') {
       std::getline(words, token);
+      continue;
+    }
+    if (dimension_pending && token != "BINARY") {
+      dimension_pending = false;
       continue;
     }
     if (token == "BINARY" && got == 0) {
