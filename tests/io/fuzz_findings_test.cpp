@@ -109,6 +109,32 @@ TEST(FuzzFindings, OffFaces) {
   expect_mesh_error(dir / "texture.off", "OFF vertex 0 has 3 numbers; a vertex of 'STOFF' needs at least 5");
   test::write_text(dir / "textured.off", "STOFF\n3 1 0\n0 0 0 0 0\n1 0 0 0.5 0.5\n0 1 0 1 1\n3 0 1 2\n");
   EXPECT_EQ(read_mesh(dir / "textured.off").mesh.num_faces(), 1);
+  // COFF colours: CGAL indexed its colour map with a negative number and
+  // cast out-of-range values to bytes (UB).
+  const std::string coff = "COFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2";
+  test::write_text(dir / "index-colour.off", coff + " -10\n");
+  expect_mesh_error(dir / "index-colour.off", "OFF face 0 has a colour of 1 numbers");
+  test::write_text(dir / "big-colour.off", coff + " 300 0 0\n");
+  expect_mesh_error(dir / "big-colour.off", "OFF face 0 has a colour of 3 numbers");
+  test::write_text(dir / "two-colour.off", coff + " 0.5 0.5\n");
+  expect_mesh_error(dir / "two-colour.off", "OFF face 0 has a colour of 2 numbers");
+  test::write_text(dir / "vertex-colour.off", "COFF\n3 1 0\n0 0 0 -0.5 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  expect_mesh_error(dir / "vertex-colour.off", "OFF vertex 0 has a colour of 3 numbers");
+  for (const char* fine : {" 255 0 128\n", " 0.5 0.25 1 1\n", " 7\n", "\n"}) {
+    test::write_text(dir / "coloured.off", coff + fine);
+    EXPECT_EQ(read_mesh(dir / "coloured.off").mesh.num_faces(), 1) << fine;
+  }
+  test::write_text(dir / "empty-face.off", "COFF\n0 1 12 0 -10\n");
+  expect_mesh_error(dir / "empty-face.off", "OFF face 0 has 0 corners");
+  // A binary OFF is refused: CGAL's binary reader trusts every count in it.
+  std::string binary_off = "OFF BINARY\n";
+  for (const std::uint32_t n : {3u, 1u, 0u}) {
+    for (int b = 3; b >= 0; --b) binary_off += static_cast<char>((n >> (8 * b)) & 0xff);
+  }
+  binary_off += std::string(3 * 12 + 4 * 4, '\0');
+  test::write_text(dir / "sound-binary.off", binary_off);
+  expect_mesh_error(dir / "sound-binary.off", "is a binary OFF, which coverpath does not read",
+                    ErrorKind::kUnsupportedFormat);
   test::write_text(dir / "index.off", vertices + "3 0 1 -1\n");
   expect_mesh_error(dir / "index.off", "names vertex -1");
   // A face may start on the line of the counts, as CGAL reads it.

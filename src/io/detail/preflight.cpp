@@ -331,11 +331,32 @@ void check_off_faces(const fs::path& path, const std::string& magic, std::int64_
   };
   // The magic and the three counts, each after blanks or comments.
   std::string token;
-  for (int k = 0; k < 4; ++k) {
+  const int header_tokens = magic.find('n') != std::string::npos ? 5 : 4;  // nOFF: and the dimension
+  for (int k = 0; k < header_tokens; ++k) {
     skip_comments();
     if (!(in >> token)) return;
   }
   std::istringstream words;
+  // CGAL takes what follows a COFF item's numbers as its colour: one number
+  // indexes its colour map (a negative one reads before it), three or four
+  // are 0-255 integers or 0-1 fractions (anything else overflows its cast to
+  // a byte), two reads past the line.
+  const bool colours = magic.find('C') != std::string::npos;
+  auto check_colour = [&](const std::vector<double>& c, const std::string& item) {
+    if (!colours || c.empty()) return;
+    bool sound = false;
+    if (c.size() == 1) {
+      sound = c[0] >= 0.0 && c[0] <= 1e9;
+    } else if (c.size() == 3 || c.size() == 4) {
+      const bool integers = std::all_of(c.begin(), c.begin() + 3, [](double x) { return x == std::floor(x); });
+      sound = std::all_of(c.begin(), c.begin() + 3, [&](double x) { return x >= 0.0 && x <= (integers ? 255.0 : 1.0); });
+    }
+    if (!sound) {
+      fail(ErrorKind::kMalformedFile, path,
+           "OFF " + item + " has a colour of " + std::to_string(c.size()) +
+               " numbers that is not a colour-map index, 0-255 integers or 0-1 fractions");
+    }
+  };
   // The numbers a vertex line needs by the magic's prefixes ([ST][C][N][4]OFF):
   // CGAL indexes the texture coordinates past the colour unchecked, so a
   // short line of an STOFF reads out of bounds.
@@ -348,13 +369,14 @@ void check_off_faces(const fs::path& path, const std::string& magic, std::int64_
   for (std::int64_t v = 0; v < num_vertices; ++v) {
     if (!next_line(words)) return;  // truncated: the parser names it
     if (dimension_given) continue;
-    std::size_t numbers = 0;
-    for (double x = 0; words >> x;) ++numbers;
-    if (numbers < needed) {
+    std::vector<double> numbers;
+    for (double x = 0; words >> x;) numbers.push_back(x);
+    if (numbers.size() < needed) {
       fail(ErrorKind::kMalformedFile, path,
-           "OFF vertex " + std::to_string(v) + " has " + std::to_string(numbers) + " numbers; a vertex of '" + magic +
-               "' needs at least " + std::to_string(needed));
+           "OFF vertex " + std::to_string(v) + " has " + std::to_string(numbers.size()) + " numbers; a vertex of '" +
+               magic + "' needs at least " + std::to_string(needed));
     }
+    check_colour({numbers.begin() + static_cast<std::ptrdiff_t>(needed), numbers.end()}, "vertex " + std::to_string(v));
   }
   for (std::int64_t f = 0; f < num_faces; ++f) {
     if (!next_line(words)) return;
@@ -365,21 +387,33 @@ void check_off_faces(const fs::path& path, const std::string& magic, std::int64_
            "OFF face " + std::to_string(f) + " starts with '" + count_text(corners) +
                "' where its number of corners belongs");
     }
+    if (corners < 3) {
+      fail(ErrorKind::kMalformedFile, path,
+           "OFF face " + std::to_string(f) + " has " + count_text(corners) + " corners; a face needs at least 3");
+    }
     if (corners > static_cast<long double>(std::max<std::int64_t>(num_vertices, 3))) {
       fail(ErrorKind::kMalformedFile, path,
            "OFF face " + std::to_string(f) + " claims " + count_text(corners) +
                " corners, more than the file's " + std::to_string(num_vertices) + " vertices");
     }
     // CGAL casts each index to an unsigned size without a check.
+    bool complete = true;
     for (long double k = 0; k < corners; ++k) {
       long double index = 0;
-      if (!(words >> index)) break;  // on the next line, or missing: the parser decides
+      if (!(words >> index)) {  // missing: the parser names it
+        complete = false;
+        break;
+      }
       if (index < 0 || index != std::floor(index) || index >= static_cast<long double>(num_vertices)) {
         fail(ErrorKind::kMalformedFile, path,
              "OFF face " + std::to_string(f) + " names vertex " + count_text(index) + ", not one of the file's " +
                  std::to_string(num_vertices) + " (0 to " + std::to_string(num_vertices - 1) + ")");
       }
     }
+    if (!complete) continue;
+    std::vector<double> colour;
+    for (double x = 0; words >> x;) colour.push_back(x);
+    check_colour(colour, "face " + std::to_string(f));
   }
 }
 
@@ -461,7 +495,13 @@ void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
                    count_text(counts[1]) + " faces",
                needed, file_bytes);
   }
-  if (!binary) {
+  if (binary) {
+    // CGAL's binary OFF reader trusts every count, corner and colour it reads.
+    fail(ErrorKind::kUnsupportedFormat, path,
+         "is a binary OFF, which coverpath does not read; convert it to ASCII OFF, PLY or STL (meshlab, "
+         "or any mesh tool, does)");
+  }
+  {
     check_off_faces(path, magic, static_cast<std::int64_t>(counts[0]), static_cast<std::int64_t>(counts[1]));
   }
 }
