@@ -98,11 +98,15 @@ TEST(FuzzFindings, OffFaces) {
   // CGAL doubled an edge count of 2^31 - 1 in an int.
   test::write_text(dir / "edges.off", "OFF\n3 1 2147483647\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   expect_mesh_error(dir / "edges.off", "declares 2147483647 edges, more than 2^30");
-  // BINARY on its own line: CGAL reads the counts as big-endian integers
-  // from the next line, here "4 1 " (875,569,440 vertices), and overflowed
-  // an int estimating the half-edges.
+  // BINARY on its own line, or run into other letters: CGAL reads the
+  // counts as big-endian integers from the next line ("4 1 " is 875,569,440
+  // vertices) and overflowed an int estimating the half-edges.
   test::write_text(dir / "binary.off", "OFF\n# a\nBINARY\n4 1 0\nNA X# a q0\n0 1 0\n4 0 1 2 0\n");
-  expect_mesh_error(dir / "binary.off", "vertices and", ErrorKind::kSizeLimit);
+  expect_mesh_error(dir / "binary.off", "is a binary OFF", ErrorKind::kUnsupportedFormat);
+  test::write_text(dir / "binary-n.off", "nOFF BINARY-1OFF\n42 80 0\n");
+  expect_mesh_error(dir / "binary-n.off", "is a binary OFF", ErrorKind::kUnsupportedFormat);
+  test::write_text(dir / "billion.off", "OFF\n600000000 600000000 0\n");
+  expect_mesh_error(dir / "billion.off", "more than a billion together", ErrorKind::kSizeLimit);
   // STOFF vertices carry texture coordinates, which CGAL indexed past a
   // short line (a read out of bounds).
   test::write_text(dir / "texture.off", "STOFF\n3 1 0\n0 0 0\n1 0 0 0.5 0.5\n0 1 0 1 1\n3 0 1 2\n");

@@ -431,7 +431,6 @@ void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
   std::string token;
   long double counts[3] = {-1, -1, -1};  // vertices, faces, edges
   int got = 0;
-  bool binary = false;
   // nOFF gives the dimension before the counts.
   bool dimension_pending = magic.find('n') != std::string::npos;
   while (got < 3 && words >> token) {
@@ -439,29 +438,17 @@ void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
       std::getline(words, token);
       continue;
     }
-    if (dimension_pending && token != "BINARY") {
+    // CGAL reads the letters after the magic as a keyword: "BINARY-1" is
+    // BINARY too. Its binary reader trusts every count, corner and colour.
+    if (got == 0 && token.rfind("BINARY", 0) == 0 &&
+        (token.size() == 6 || !std::isalnum(static_cast<unsigned char>(token[6])))) {
+      fail(ErrorKind::kUnsupportedFormat, path,
+           "is a binary OFF, which coverpath does not read; convert it to ASCII OFF, PLY or STL (meshlab, "
+           "or any mesh tool, does)");
+    }
+    if (dimension_pending) {
       dimension_pending = false;
       continue;
-    }
-    if (token == "BINARY" && got == 0) {
-      // CGAL then reads the three counts as big-endian 32-bit integers,
-      // right after the end of this line.
-      binary = true;
-      const auto at = static_cast<std::size_t>(words.tellg());
-      const std::size_t eol = head.find('\n', at);
-      if (eol == std::string::npos || eol + 13 > head.size()) {
-        fail(ErrorKind::kMalformedFile, path, "binary OFF header is cut short before its counts");
-      }
-      for (int k = 0; k < 3; ++k) {
-        std::uint32_t raw = 0;
-        for (int b = 0; b < 4; ++b) raw = (raw << 8) | static_cast<unsigned char>(head[eol + 1 + 4 * k + b]);
-        counts[k] = static_cast<long double>(static_cast<std::int32_t>(raw));
-        if (counts[k] < 0) {
-          fail(ErrorKind::kMalformedFile, path, "binary OFF header has a negative count (" + count_text(counts[k]) + ")");
-        }
-      }
-      got = 3;
-      break;
     }
     try {
       std::size_t used = 0;
@@ -494,12 +481,6 @@ void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
                count_text(counts[0]) + " vertices and " +
                    count_text(counts[1]) + " faces",
                needed, file_bytes);
-  }
-  if (binary) {
-    // CGAL's binary OFF reader trusts every count, corner and colour it reads.
-    fail(ErrorKind::kUnsupportedFormat, path,
-         "is a binary OFF, which coverpath does not read; convert it to ASCII OFF, PLY or STL (meshlab, "
-         "or any mesh tool, does)");
   }
   {
     check_off_faces(path, magic, static_cast<std::int64_t>(counts[0]), static_cast<std::int64_t>(counts[1]));
