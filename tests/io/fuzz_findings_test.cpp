@@ -105,6 +105,11 @@ TEST(FuzzFindings, OffFaces) {
   expect_mesh_error(dir / "binary.off", "is a binary OFF", ErrorKind::kUnsupportedFormat);
   test::write_text(dir / "binary-n.off", "nOFF BINARY-1OFF\n42 80 0\n");
   expect_mesh_error(dir / "binary-n.off", "is a binary OFF", ErrorKind::kUnsupportedFormat);
+  // nOFF's dimension "1-111": CGAL read 1, then -111 vertices.
+  test::write_text(dir / "dimension.off", "nOFF\n#0.\n1-111  \n1 1");
+  expect_mesh_error(dir / "dimension.off", "gives the dimension '1-111'");
+  test::write_text(dir / "n3.off", "nOFF 3\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_EQ(read_mesh(dir / "n3.off").mesh.num_faces(), 1);
   test::write_text(dir / "billion.off", "OFF\n600000000 600000000 0\n");
   expect_mesh_error(dir / "billion.off", "more than a billion together", ErrorKind::kSizeLimit);
   // STOFF vertices carry texture coordinates, which CGAL indexed past a

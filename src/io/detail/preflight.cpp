@@ -447,6 +447,10 @@ void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
            "or any mesh tool, does)");
     }
     if (dimension_pending) {
+      if (token != "3") {
+        fail(ErrorKind::kMalformedFile, path,
+             "nOFF header gives the dimension '" + token + "'; coverpath reads meshes in 3 dimensions");
+      }
       dimension_pending = false;
       continue;
     }
