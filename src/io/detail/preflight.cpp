@@ -365,10 +365,8 @@ void check_off_faces(const fs::path& path, const std::string& magic, std::int64_
   const bool homogeneous = flags.find('4') != std::string::npos;
   const std::size_t needed = (homogeneous ? 4 : 3) + (flags.find('N') != std::string::npos ? 3 : 0) +
                              (textures ? (homogeneous ? 3 : 2) : 0);
-  const bool dimension_given = flags.find('n') != std::string::npos;  // nOFF: the check does not apply
   for (std::int64_t v = 0; v < num_vertices; ++v) {
-    if (!next_line(words)) return;  // truncated: the parser names it
-    if (dimension_given) continue;
+    if (!next_line(words)) return;  // truncated: the parser names it (nOFF's dimension is 3: as OFF)
     std::vector<double> numbers;
     for (double x = 0; words >> x;) numbers.push_back(x);
     if (numbers.size() < needed) {
