@@ -133,6 +133,9 @@ TEST(FuzzFindings, OffFaces) {
     test::write_text(dir / "coloured.off", coff + fine);
     EXPECT_EQ(read_mesh(dir / "coloured.off").mesh.num_faces(), 1) << fine;
   }
+  // Fewer indices than corners: CGAL counted the shortfall as colours.
+  test::write_text(dir / "short-face.off", "COFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n4 0 1 2\n");
+  expect_mesh_error(dir / "short-face.off", "OFF face 0 lists 3 of its 4 corners on its line");
   test::write_text(dir / "empty-face.off", "COFF\n0 1 12 0 -10\n");
   expect_mesh_error(dir / "empty-face.off", "OFF face 0 has 0 corners");
   // A binary OFF is refused: CGAL's binary reader trusts every count in it.

@@ -395,12 +395,12 @@ void check_off_faces(const fs::path& path, const std::string& magic, std::int64_
                " corners, more than the file's " + std::to_string(num_vertices) + " vertices");
     }
     // CGAL casts each index to an unsigned size without a check.
-    bool complete = true;
     for (long double k = 0; k < corners; ++k) {
       long double index = 0;
-      if (!(words >> index)) {  // missing: the parser names it
-        complete = false;
-        break;
+      if (!(words >> index)) {  // CGAL reads a face from its own line
+        fail(ErrorKind::kMalformedFile, path,
+             "OFF face " + std::to_string(f) + " lists " + count_text(k) + " of its " + count_text(corners) +
+                 " corners on its line");
       }
       if (index < 0 || index != std::floor(index) || index >= static_cast<long double>(num_vertices)) {
         fail(ErrorKind::kMalformedFile, path,
@@ -408,7 +408,6 @@ void check_off_faces(const fs::path& path, const std::string& magic, std::int64_
                  std::to_string(num_vertices) + " (0 to " + std::to_string(num_vertices - 1) + ")");
       }
     }
-    if (!complete) continue;
     std::vector<double> colour;
     for (double x = 0; words >> x;) colour.push_back(x);
     check_colour(colour, "face " + std::to_string(f));
