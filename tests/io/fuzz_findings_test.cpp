@@ -112,12 +112,14 @@ TEST(FuzzFindings, OffFaces) {
   EXPECT_EQ(read_mesh(dir / "n3.off").mesh.num_faces(), 1);
   test::write_text(dir / "billion.off", "OFF\n600000000 600000000 0\n");
   expect_mesh_error(dir / "billion.off", "more than a billion together", ErrorKind::kSizeLimit);
-  // STOFF vertices carry texture coordinates, which CGAL indexed past a
-  // short line (a read out of bounds).
+  // STOFF vertices carry texture coordinates, which CGAL reads out of
+  // bounds, on a short line and (under ASan) on a sound one: refused.
   test::write_text(dir / "texture.off", "STOFF\n3 1 0\n0 0 0\n1 0 0 0.5 0.5\n0 1 0 1 1\n3 0 1 2\n");
-  expect_mesh_error(dir / "texture.off", "OFF vertex 0 has 3 numbers; a vertex of 'STOFF' needs at least 5");
+  expect_mesh_error(dir / "texture.off", "is an STOFF (with texture coordinates)", ErrorKind::kUnsupportedFormat);
   test::write_text(dir / "textured.off", "STOFF\n3 1 0\n0 0 0 0 0\n1 0 0 0.5 0.5\n0 1 0 1 1\n3 0 1 2\n");
-  EXPECT_EQ(read_mesh(dir / "textured.off").mesh.num_faces(), 1);
+  expect_mesh_error(dir / "textured.off", "which coverpath does not read", ErrorKind::kUnsupportedFormat);
+  test::write_text(dir / "normals.off", "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0\n3 0 1 2\n");
+  expect_mesh_error(dir / "normals.off", "OFF vertex 2 has 3 numbers; a vertex of 'NOFF' needs at least 6");
   // COFF colours: CGAL indexed its colour map with a negative number and
   // cast out-of-range values to bytes (UB).
   const std::string coff = "COFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2";

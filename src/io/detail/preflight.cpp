@@ -424,6 +424,12 @@ void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
   if (magic.size() < 3 || magic.compare(magic.size() - 3, 3, "OFF") != 0) {
     fail(ErrorKind::kMalformedFile, path, "does not start with 'OFF': not an OFF file");
   }
+  if (magic.rfind("ST", 0) == 0) {
+    // CGAL's reading of texture coordinates runs out of bounds even on sound files.
+    fail(ErrorKind::kUnsupportedFormat, path,
+         "is an " + magic + " (with texture coordinates), which coverpath does not read; drop the ST and the "
+         "texture coordinates, or convert it to PLY or STL");
+  }
   // Skip comment lines between the magic and the counts.
   std::string token;
   long double counts[3] = {-1, -1, -1};  // vertices, faces, edges
