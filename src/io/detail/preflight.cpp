@@ -366,7 +366,10 @@ void check_off_faces(const fs::path& path, const std::string& magic, std::int64_
   const std::size_t needed = (homogeneous ? 4 : 3) + (flags.find('N') != std::string::npos ? 3 : 0) +
                              (textures ? (homogeneous ? 3 : 2) : 0);
   for (std::int64_t v = 0; v < num_vertices; ++v) {
-    if (!next_line(words)) return;  // truncated: the parser names it (nOFF's dimension is 3: as OFF)
+    if (!next_line(words)) {  // CGAL scans a colour on the empty line it then reads
+      fail(ErrorKind::kMalformedFile, path,
+           "ends after " + std::to_string(v) + " of its " + std::to_string(num_vertices) + " vertices: it is cut short");
+    }
     std::vector<double> numbers;
     for (double x = 0; words >> x;) numbers.push_back(x);
     if (numbers.size() < needed) {
@@ -377,7 +380,10 @@ void check_off_faces(const fs::path& path, const std::string& magic, std::int64_
     check_colour({numbers.begin() + static_cast<std::ptrdiff_t>(needed), numbers.end()}, "vertex " + std::to_string(v));
   }
   for (std::int64_t f = 0; f < num_faces; ++f) {
-    if (!next_line(words)) return;
+    if (!next_line(words)) {
+      fail(ErrorKind::kMalformedFile, path,
+           "ends after " + std::to_string(f) + " of its " + std::to_string(num_faces) + " faces: it is cut short");
+    }
     long double corners = 0;
     if (!(words >> corners)) return;
     if (corners < 0 || corners != std::floor(corners)) {
