@@ -357,14 +357,11 @@ void check_off_faces(const fs::path& path, const std::string& magic, std::int64_
                " numbers that is not a colour-map index, 0-255 integers or 0-1 fractions");
     }
   };
-  // The numbers a vertex line needs by the magic's prefixes ([ST][C][N][4]OFF):
-  // CGAL indexes the texture coordinates past the colour unchecked, so a
-  // short line of an STOFF reads out of bounds.
-  const bool textures = magic.rfind("ST", 0) == 0;
-  const std::string flags = magic.substr(textures ? 2 : 0, magic.size() - 3 - (textures ? 2 : 0));
-  const bool homogeneous = flags.find('4') != std::string::npos;
-  const std::size_t needed = (homogeneous ? 4 : 3) + (flags.find('N') != std::string::npos ? 3 : 0) +
-                             (textures ? (homogeneous ? 3 : 2) : 0);
+  // The numbers a vertex line needs by the magic's prefixes ([C][N][4][n]OFF;
+  // STOFF is refused before this): CGAL indexes them unchecked.
+  const std::string flags = magic.substr(0, magic.size() - 3);
+  const std::size_t needed =
+      (flags.find('4') != std::string::npos ? 4 : 3) + (flags.find('N') != std::string::npos ? 3 : 0);
   for (std::int64_t v = 0; v < num_vertices; ++v) {
     if (!next_line(words)) {  // CGAL scans a colour on the empty line it then reads
       fail(ErrorKind::kMalformedFile, path,
@@ -495,9 +492,7 @@ void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
                    count_text(counts[1]) + " faces",
                needed, file_bytes);
   }
-  {
-    check_off_faces(path, magic, static_cast<std::int64_t>(counts[0]), static_cast<std::int64_t>(counts[1]));
-  }
+  check_off_faces(path, magic, static_cast<std::int64_t>(counts[0]), static_cast<std::int64_t>(counts[1]));
 }
 
 void preflight_text(const fs::path& path) {
