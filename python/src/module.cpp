@@ -302,6 +302,8 @@ const std::string& artifact(const Plan& p, const std::string& name) {
   throw py::key_error("this plan has no " + name + " (its stages did not make it)");
 }
 
+py::object plan_report(const Plan& p) { return py::module_::import("json").attr("loads")(artifact(p, "report.json")); }
+
 }  // namespace
 }  // namespace coverpath::python
 
@@ -431,11 +433,8 @@ PYBIND11_MODULE(_coverpath, m) {
         "fraction)` is called as it goes. The GIL is released while it runs.");
 
   py::class_<Plan>(m, "Plan", "The result of plan(): report and artifacts")
-      .def_property_readonly(
-          "report", [](const Plan& p) { return py::module_::import("json").attr("loads")(artifact(p, "report.json")); },
-          "report.json's content")
-      .def("to_dict", [](const Plan& p) { return py::module_::import("json").attr("loads")(artifact(p, "report.json")); },
-           "report.json's content")
+      .def_property_readonly("report", &plan_report, "report.json's content")
+      .def("to_dict", &plan_report, "report.json's content")
       .def(
           "artifact",
           [](const Plan& p, const std::string& name) { return py::bytes(artifact(p, name)); }, py::arg("name"),
