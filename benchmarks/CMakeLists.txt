@@ -2,6 +2,8 @@
 add_executable(bench_io bench_io.cpp)
 coverpath_target_defaults(bench_io)
 target_link_libraries(bench_io PRIVATE coverpath::coverpath benchmark::benchmark)
+# The OFF parsers are internal (io/detail): coverpath's beside CGAL's.
+target_include_directories(bench_io PRIVATE ${PROJECT_SOURCE_DIR}/src)
 
 # Segmentation, with CGAL's VSA as a reference (CGAL stays in this one file).
 add_executable(bench_segment bench_segment.cpp)

@@ -9,6 +9,7 @@ set(COVERPATH_INPUT_SOURCES
   io/repair_mesh.cpp
   io/detail/assimp_reader.cpp
   io/detail/cgal_soup_reader.cpp
+  io/detail/off_reader.cpp
   io/detail/preflight.cpp
   robot/cell.cpp
   robot/kinematics.cpp

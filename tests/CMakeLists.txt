@@ -15,6 +15,7 @@ add_executable(coverpath_tests
   io/fuzz_findings_test.cpp
   io/fuzz_seeds_test.cpp
   io/mesh_report_test.cpp
+  io/off_reader_test.cpp
   io/read_mesh_test.cpp
   cli/cli_test.cpp
   segment/ccvt_test.cpp

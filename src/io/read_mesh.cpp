@@ -221,8 +221,8 @@ LoadedMesh read_mesh(const fs::path& path, const ReadOptions& options) {
         ok = detail::read_ply_cgal(path, soup);
         break;
       case MeshFormat::kOff:
-        detail::preflight_off(path, out.file_bytes);
-        ok = detail::read_off_cgal(path, soup);
+        detail::read_off(path, out.file_bytes, soup);
+        ok = true;
         break;
       case MeshFormat::kObj:
         detail::preflight_text(path);

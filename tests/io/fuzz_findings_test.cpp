@@ -94,10 +94,11 @@ TEST(FuzzFindings, OffFaces) {
   test::write_text(dir / "negative.off", vertices + "-118 0 1 2\n");
   expect_mesh_error(dir / "negative.off", "starts with '-118' where its number of corners belongs");
   test::write_text(dir / "nan.off", "OFF\nnan 1 0\n0 0 0\n");
-  expect_mesh_error(dir / "nan.off", "OFF header has an invalid count 'nan'");
-  // CGAL doubled an edge count of 2^31 - 1 in an int.
+  expect_mesh_error(dir / "nan.off", "line 2: the OFF header's vertex count 'nan' is not a whole number");
+  // CGAL doubled an edge count of 2^31 - 1 in an int; coverpath's reader
+  // does not use the edge count.
   test::write_text(dir / "edges.off", "OFF\n3 1 2147483647\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
-  expect_mesh_error(dir / "edges.off", "declares 2147483647 edges, more than 2^30");
+  EXPECT_EQ(read_mesh(dir / "edges.off").mesh.num_faces(), 1);
   // BINARY on its own line, or run into other letters: CGAL reads the
   // counts as big-endian integers from the next line ("4 1 " is 875,569,440
   // vertices) and overflowed an int estimating the half-edges.
@@ -111,30 +112,29 @@ TEST(FuzzFindings, OffFaces) {
   test::write_text(dir / "n3.off", "nOFF 3\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   EXPECT_EQ(read_mesh(dir / "n3.off").mesh.num_faces(), 1);
   test::write_text(dir / "billion.off", "OFF\n600000000 600000000 0\n");
-  expect_mesh_error(dir / "billion.off", "more than a billion together", ErrorKind::kSizeLimit);
-  // STOFF vertices carry texture coordinates, which CGAL reads out of
-  // bounds, on a short line and (under ASan) on a sound one: refused.
+  expect_mesh_error(dir / "billion.off", "600000000 vertices and 600000000 faces", ErrorKind::kSizeLimit);
+  // STOFF vertices carry texture coordinates, which CGAL read out of bounds
+  // even on a sound file. coverpath's reader skips them, and still wants them.
   test::write_text(dir / "texture.off", "STOFF\n3 1 0\n0 0 0\n1 0 0 0.5 0.5\n0 1 0 1 1\n3 0 1 2\n");
-  expect_mesh_error(dir / "texture.off", "is an STOFF (with texture coordinates)", ErrorKind::kUnsupportedFormat);
+  expect_mesh_error(dir / "texture.off", "line 3: OFF vertex 0 has 3 numbers; a vertex of 'STOFF' needs at least 5");
   test::write_text(dir / "textured.off", "STOFF\n3 1 0\n0 0 0 0 0\n1 0 0 0.5 0.5\n0 1 0 1 1\n3 0 1 2\n");
-  expect_mesh_error(dir / "textured.off", "which coverpath does not read", ErrorKind::kUnsupportedFormat);
+  EXPECT_EQ(read_mesh(dir / "textured.off").mesh.num_faces(), 1);
   test::write_text(dir / "normals.off", "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0\n3 0 1 2\n");
   expect_mesh_error(dir / "normals.off", "OFF vertex 2 has 3 numbers; a vertex of 'NOFF' needs at least 6");
   // COFF colours: CGAL indexed its colour map with a negative number and
-  // cast out-of-range values to bytes (UB).
+  // cast out-of-range values to bytes (UB). coverpath does not use colours:
+  // any up to four numbers read, words and a fifth number are refused.
   const std::string coff = "COFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2";
-  test::write_text(dir / "index-colour.off", coff + " -10\n");
-  expect_mesh_error(dir / "index-colour.off", "OFF face 0 has a colour of 1 numbers");
-  test::write_text(dir / "big-colour.off", coff + " 300 0 0\n");
-  expect_mesh_error(dir / "big-colour.off", "OFF face 0 has a colour of 3 numbers");
-  test::write_text(dir / "two-colour.off", coff + " 0.5 0.5\n");
-  expect_mesh_error(dir / "two-colour.off", "OFF face 0 has a colour of 2 numbers");
-  test::write_text(dir / "vertex-colour.off", "COFF\n3 1 0\n0 0 0 -0.5 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
-  expect_mesh_error(dir / "vertex-colour.off", "OFF vertex 0 has a colour of 3 numbers");
-  for (const char* fine : {" 255 0 128\n", " 0.5 0.25 1 1\n", " 7\n", "\n"}) {
+  for (const char* fine : {" -10\n", " 300 0 0\n", " 0.5 0.5\n", " 255 0 128\n", " 0.5 0.25 1 1\n", " 7\n", "\n"}) {
     test::write_text(dir / "coloured.off", coff + fine);
     EXPECT_EQ(read_mesh(dir / "coloured.off").mesh.num_faces(), 1) << fine;
   }
+  test::write_text(dir / "vertex-colour.off", "COFF\n3 1 0\n0 0 0 -0.5 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_EQ(read_mesh(dir / "vertex-colour.off").mesh.num_faces(), 1);
+  test::write_text(dir / "five-colour.off", coff + " 1 2 3 4 5\n");
+  expect_mesh_error(dir / "five-colour.off", "line 6: OFF face 0 has 5 numbers after its 3 corners");
+  test::write_text(dir / "word-colour.off", coff + " red\n");
+  expect_mesh_error(dir / "word-colour.off", "OFF face 0 has 'red' after its corners");
   // Fewer indices than corners: CGAL counted the shortfall as colours.
   test::write_text(dir / "short-face.off", "COFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n4 0 1 2\n");
   expect_mesh_error(dir / "short-face.off", "OFF face 0 lists 3 of its 4 corners on its line");

@@ -26,6 +26,11 @@ bool read_off_cgal(const std::filesystem::path& path, PolygonSoup& soup);
 bool read_obj_cgal(const std::filesystem::path& path, PolygonSoup& soup);
 bool read_stl_cgal(const std::filesystem::path& path, bool stl_binary, PolygonSoup& soup);
 
+// ASCII OFF, read by coverpath's own parser (off_reader.cpp); throws
+// InputError naming the line for anything it cannot read. read_off_cgal is
+// kept as its test oracle.
+void read_off(const std::filesystem::path& path, std::uintmax_t file_bytes, PolygonSoup& soup);
+
 // Assimp, for 3MF and any other format it knows. On failure returns false and
 // puts Assimp's message into `error`.
 bool read_assimp(const std::filesystem::path& path, PolygonSoup& soup, std::string& error);

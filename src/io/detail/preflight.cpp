@@ -20,11 +20,8 @@
 
 namespace coverpath::detail {
 namespace fs = std::filesystem;
-namespace {
 
-[[noreturn]] void fail(ErrorKind kind, const fs::path& path, const std::string& problem) {
-  throw InputError(kind, path.string() + ": " + problem);
-}
+namespace {
 
 std::string read_prefix(const fs::path& path, std::size_t n) {
   std::ifstream in(path, std::ios::binary);
@@ -32,6 +29,21 @@ std::string read_prefix(const fs::path& path, std::size_t n) {
   in.read(bytes.data(), static_cast<std::streamsize>(n));
   bytes.resize(static_cast<std::size_t>(in.gcount()));
   return bytes;
+}
+
+std::string human_bytes(long double bytes) {
+  std::ostringstream s;
+  s.precision(3);
+  if (bytes >= 1e9L) s << bytes / 1e9L << " GB";
+  else if (bytes >= 1e6L) s << bytes / 1e6L << " MB";
+  else s << static_cast<std::uint64_t>(bytes) << " bytes";
+  return s.str();
+}
+
+}  // namespace
+
+[[noreturn]] void fail(ErrorKind kind, const fs::path& path, const std::string& problem) {
+  throw InputError(kind, path.string() + ": " + problem);
 }
 
 // A count as the file wrote it: whole numbers up to 1e18 exactly, larger
@@ -45,15 +57,6 @@ std::string count_text(long double count) {
   return out.str();
 }
 
-std::string human_bytes(long double bytes) {
-  std::ostringstream s;
-  s.precision(3);
-  if (bytes >= 1e9L) s << bytes / 1e9L << " GB";
-  else if (bytes >= 1e6L) s << bytes / 1e6L << " MB";
-  else s << static_cast<std::uint64_t>(bytes) << " bytes";
-  return s.str();
-}
-
 // A header that claims more data than the file holds: a plainly cut file is
 // "truncated"; a claim far beyond the file (a corrupt or hostile count) is a
 // size-limit error, so neither ever reaches an allocation.
@@ -65,6 +68,8 @@ std::string human_bytes(long double bytes) {
            human_bytes(static_cast<long double>(have)) +
            (absurd ? "; the count is corrupt" : "; the file is truncated, export it again"));
 }
+
+namespace {
 
 bool looks_binary(const std::string& bytes) {
   return std::any_of(bytes.begin(), bytes.end(), [](char c) { return c == '\0'; });
@@ -293,206 +298,6 @@ void preflight_ply(const fs::path& path, std::uintmax_t file_bytes) {
                        [](const PlyProperty& p) { return p.list && p.count_size > 2; });
   });
   if (wide_lists) check_ply_lists(path, body, format, elements, file_bytes);
-}
-
-namespace {
-
-// ASCII OFF: CGAL sizes each face by the count that starts its line before it
-// reads the corners, so a count of 4e9 is an allocation of 32 GB, and casts
-// each index to an unsigned size unchecked. A face cannot have more corners
-// than the file has vertices, and each index must name one: check both,
-// skipping the header and the vertex lines.
-void check_off_faces(const fs::path& path, const std::string& magic, std::int64_t num_vertices,
-                     std::int64_t num_faces) {
-  std::ifstream in(path, std::ios::binary);
-  // As CGAL's scanner reads: skip blanks and '#' comment lines, then a vertex
-  // or a face is the rest of that line, comment removed. So the first item
-  // may share the line of the counts.
-  auto skip_comments = [&] {
-    for (int c = in.peek(); c != EOF; c = in.peek()) {
-      if (c == '#') {
-        in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
-      } else if (std::isspace(c)) {
-        in.get();
-      } else {
-        break;
-      }
-    }
-  };
-  std::string line;
-  auto next_line = [&](std::istringstream& words) {
-    skip_comments();
-    if (!std::getline(in, line)) return false;
-    const std::size_t hash = line.find('#');
-    if (hash != std::string::npos) line.erase(hash);
-    words.clear();
-    words.str(line);
-    return true;
-  };
-  // The magic and the three counts, each after blanks or comments.
-  std::string token;
-  const int header_tokens = magic.find('n') != std::string::npos ? 5 : 4;  // nOFF: and the dimension
-  for (int k = 0; k < header_tokens; ++k) {
-    skip_comments();
-    if (!(in >> token)) return;
-  }
-  std::istringstream words;
-  // CGAL takes what follows a COFF item's numbers as its colour: one number
-  // indexes its colour map (a negative one reads before it), three or four
-  // are 0-255 integers or 0-1 fractions (anything else overflows its cast to
-  // a byte), two reads past the line.
-  const bool colours = magic.find('C') != std::string::npos;
-  auto check_colour = [&](const std::vector<double>& c, const std::string& item) {
-    if (!colours || c.empty()) return;
-    bool sound = false;
-    if (c.size() == 1) {
-      sound = c[0] >= 0.0 && c[0] <= 1e9;
-    } else if (c.size() == 3 || c.size() == 4) {
-      const bool integers = std::all_of(c.begin(), c.begin() + 3, [](double x) { return x == std::floor(x); });
-      sound = std::all_of(c.begin(), c.begin() + 3, [&](double x) { return x >= 0.0 && x <= (integers ? 255.0 : 1.0); });
-    }
-    if (!sound) {
-      fail(ErrorKind::kMalformedFile, path,
-           "OFF " + item + " has a colour of " + std::to_string(c.size()) +
-               " numbers that is not a colour-map index, 0-255 integers or 0-1 fractions");
-    }
-  };
-  // The numbers a vertex line needs by the magic's prefixes ([C][N][4][n]OFF;
-  // STOFF is refused before this): CGAL indexes them unchecked.
-  const std::string flags = magic.substr(0, magic.size() - 3);
-  const std::size_t needed =
-      (flags.find('4') != std::string::npos ? 4 : 3) + (flags.find('N') != std::string::npos ? 3 : 0);
-  for (std::int64_t v = 0; v < num_vertices; ++v) {
-    if (!next_line(words)) {  // CGAL scans a colour on the empty line it then reads
-      fail(ErrorKind::kMalformedFile, path,
-           "ends after " + std::to_string(v) + " of its " + std::to_string(num_vertices) + " vertices: it is cut short");
-    }
-    std::vector<double> numbers;
-    for (double x = 0; words >> x;) numbers.push_back(x);
-    if (numbers.size() < needed) {
-      fail(ErrorKind::kMalformedFile, path,
-           "OFF vertex " + std::to_string(v) + " has " + std::to_string(numbers.size()) + " numbers; a vertex of '" +
-               magic + "' needs at least " + std::to_string(needed));
-    }
-    check_colour({numbers.begin() + static_cast<std::ptrdiff_t>(needed), numbers.end()}, "vertex " + std::to_string(v));
-  }
-  for (std::int64_t f = 0; f < num_faces; ++f) {
-    if (!next_line(words)) {
-      fail(ErrorKind::kMalformedFile, path,
-           "ends after " + std::to_string(f) + " of its " + std::to_string(num_faces) + " faces: it is cut short");
-    }
-    long double corners = 0;
-    if (!(words >> corners)) return;
-    if (corners < 0 || corners != std::floor(corners)) {
-      fail(ErrorKind::kMalformedFile, path,
-           "OFF face " + std::to_string(f) + " starts with '" + count_text(corners) +
-               "' where its number of corners belongs");
-    }
-    if (corners < 3) {
-      fail(ErrorKind::kMalformedFile, path,
-           "OFF face " + std::to_string(f) + " has " + count_text(corners) + " corners; a face needs at least 3");
-    }
-    if (corners > static_cast<long double>(std::max<std::int64_t>(num_vertices, 3))) {
-      fail(ErrorKind::kMalformedFile, path,
-           "OFF face " + std::to_string(f) + " claims " + count_text(corners) +
-               " corners, more than the file's " + std::to_string(num_vertices) + " vertices");
-    }
-    // CGAL casts each index to an unsigned size without a check.
-    for (long double k = 0; k < corners; ++k) {
-      long double index = 0;
-      if (!(words >> index)) {  // CGAL reads a face from its own line
-        fail(ErrorKind::kMalformedFile, path,
-             "OFF face " + std::to_string(f) + " lists " + count_text(k) + " of its " + count_text(corners) +
-                 " corners on its line");
-      }
-      if (index < 0 || index != std::floor(index) || index >= static_cast<long double>(num_vertices)) {
-        fail(ErrorKind::kMalformedFile, path,
-             "OFF face " + std::to_string(f) + " names vertex " + count_text(index) + ", not one of the file's " +
-                 std::to_string(num_vertices) + " (0 to " + std::to_string(num_vertices - 1) + ")");
-      }
-    }
-    std::vector<double> colour;
-    for (double x = 0; words >> x;) colour.push_back(x);
-    check_colour(colour, "face " + std::to_string(f));
-  }
-}
-
-}  // namespace
-
-void preflight_off(const fs::path& path, std::uintmax_t file_bytes) {
-  const std::string head = read_prefix(path, 4096);
-  std::istringstream words(head);
-  std::string magic;
-  words >> magic;
-  if (magic.size() < 3 || magic.compare(magic.size() - 3, 3, "OFF") != 0) {
-    fail(ErrorKind::kMalformedFile, path, "does not start with 'OFF': not an OFF file");
-  }
-  if (magic.rfind("ST", 0) == 0) {
-    // CGAL's reading of texture coordinates runs out of bounds even on sound files.
-    fail(ErrorKind::kUnsupportedFormat, path,
-         "is an " + magic + " (with texture coordinates), which coverpath does not read; drop the ST and the "
-         "texture coordinates, or convert it to PLY or STL");
-  }
-  // Skip comment lines between the magic and the counts.
-  std::string token;
-  long double counts[3] = {-1, -1, -1};  // vertices, faces, edges
-  int got = 0;
-  // nOFF gives the dimension before the counts.
-  bool dimension_pending = magic.find('n') != std::string::npos;
-  while (got < 3 && words >> token) {
-    if (token[0] == '#') {
-      std::getline(words, token);
-      continue;
-    }
-    // CGAL reads the letters after the magic as a keyword: "BINARY-1" is
-    // BINARY too. Its binary reader trusts every count, corner and colour.
-    if (got == 0 && token.rfind("BINARY", 0) == 0 &&
-        (token.size() == 6 || !std::isalnum(static_cast<unsigned char>(token[6])))) {
-      fail(ErrorKind::kUnsupportedFormat, path,
-           "is a binary OFF, which coverpath does not read; convert it to ASCII OFF, PLY or STL (meshlab, "
-           "or any mesh tool, does)");
-    }
-    if (dimension_pending) {
-      if (token != "3") {
-        fail(ErrorKind::kMalformedFile, path,
-             "nOFF header gives the dimension '" + token + "'; coverpath reads meshes in 3 dimensions");
-      }
-      dimension_pending = false;
-      continue;
-    }
-    try {
-      std::size_t used = 0;
-      counts[got] = std::stold(token, &used);
-      if (used != token.size() || !(counts[got] >= 0) || counts[got] != std::floor(counts[got])) throw std::invalid_argument(token);
-      ++got;
-    } catch (const std::exception&) {
-      fail(ErrorKind::kMalformedFile, path, "OFF header has an invalid count '" + token + "'");
-    }
-  }
-  if (got < 2) fail(ErrorKind::kMalformedFile, path, "OFF header lacks the vertex and face counts");
-  if (counts[0] > std::numeric_limits<std::int32_t>::max() || counts[1] > std::numeric_limits<std::int32_t>::max()) {
-    fail(ErrorKind::kSizeLimit, path, "OFF header declares more than 2^31 vertices or faces");
-  }
-  if (counts[1] == 0) fail(ErrorKind::kEmptyMesh, path, "OFF header declares 0 faces");
-  // CGAL estimates the half-edges as 2.1 (V + F + 10) in an int.
-  if (counts[0] + counts[1] > 1e9L) {
-    fail(ErrorKind::kSizeLimit, path,
-         "OFF header declares " + count_text(counts[0]) + " vertices and " + count_text(counts[1]) +
-             " faces, more than a billion together");
-  }
-  // CGAL doubles the edge count in an int (the half-edges): keep it in range.
-  if (got == 3 && counts[2] > static_cast<long double>(std::numeric_limits<std::int32_t>::max() / 2)) {
-    fail(ErrorKind::kMalformedFile, path, "OFF header declares " + count_text(counts[2]) + " edges, more than 2^30");
-  }
-  // Text: a vertex takes at least "0 0 0\n", a face at least "3 0 1 2\n"; binary more.
-  const long double needed = 6.0L * counts[0] + 8.0L * counts[1];
-  if (needed > static_cast<long double>(file_bytes)) {
-    fail_claim(path,
-               count_text(counts[0]) + " vertices and " +
-                   count_text(counts[1]) + " faces",
-               needed, file_bytes);
-  }
-  check_off_faces(path, magic, static_cast<std::int64_t>(counts[0]), static_cast<std::int64_t>(counts[1]));
 }
 
 void preflight_text(const fs::path& path) {
