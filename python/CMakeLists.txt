@@ -13,9 +13,9 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.10 REQUIRED CONFIG)
 
 set(COVERPATH_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/coverpath)
-pybind11_add_module(coverpath_python MODULE src/module.cpp)
+pybind11_add_module(coverpath_python MODULE src/module.cpp src/stages.cpp)
 coverpath_target_defaults(coverpath_python)
-target_link_libraries(coverpath_python PRIVATE coverpath::coverpath)
+target_link_libraries(coverpath_python PRIVATE coverpath::coverpath coverpath_cgal_geodesic)
 set_target_properties(coverpath_python PROPERTIES
   OUTPUT_NAME _coverpath
   LIBRARY_OUTPUT_DIRECTORY ${COVERPATH_PYTHON_DIR}

@@ -125,4 +125,6 @@ target_compile_definitions(coverpath PRIVATE CGAL_LICENSE_ERROR)
 # outside the library, which links no GPL code.
 add_library(coverpath_cgal_geodesic STATIC geodesic/cgal_geodesic.cpp)
 coverpath_target_defaults(coverpath_cgal_geodesic)
+# Linked into the Python module too (a shared object).
+set_target_properties(coverpath_cgal_geodesic PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(coverpath_cgal_geodesic PUBLIC coverpath::coverpath PRIVATE CGAL::CGAL)

@@ -3,6 +3,11 @@
     import coverpath
     mesh = coverpath.read_mesh("part.stl")           # V, F as numpy arrays, metres
     seg = coverpath.segment(mesh, seed=1)            # labels per face, generators
+    geo = coverpath.cluster_geodesics(mesh, seg)     # stage by stage...
+    tour = coverpath.tour(mesh, seg, geo)
+    view = coverpath.plan_viewpoints(mesh, seg)
+    robot = coverpath.plan_robot(mesh, view, tour, cell="cell.yaml")
+    coverpath.metrics(mesh, seg, viewpoints=view, robot=robot)["delivered"]
     plan = coverpath.plan("part.stl", cell="cell.yaml")
     plan.report["metrics"]["delivered_coverage_pct"]
     plan.write("out")                                # the artifacts `coverpath plan` writes
@@ -19,22 +24,32 @@ import numpy as _np
 from ._coverpath import (  # noqa: F401
     CellError,
     Error,
+    Geodesics,
     InputError,
     Mesh,
     OptionError,
     OutputError,
     Plan,
     RefusedError,
+    RobotPlan,
     Segmentation,
+    Tour,
+    Viewpoints,
     __version__,
+    cluster_geodesics,
+    metrics,
     plan,
+    plan_robot,
+    plan_viewpoints,
     read_mesh,
     segment,
+    tour,
 )
 
 __all__ = [
-    "CellError", "Error", "InputError", "Mesh", "OptionError", "OutputError", "Plan", "RefusedError",
-    "Segmentation", "__version__", "plan", "read_mesh", "segment",
+    "CellError", "Error", "Geodesics", "InputError", "Mesh", "OptionError", "OutputError", "Plan", "RefusedError",
+    "RobotPlan", "Segmentation", "Tour", "Viewpoints", "__version__", "cluster_geodesics", "metrics", "plan",
+    "plan_robot", "plan_viewpoints", "read_mesh", "segment", "tour",
 ]
 
 

@@ -257,3 +257,68 @@ def test_open3d_interop(ball):
     back = coverpath.Mesh.from_open3d(mesh.to_open3d())
     np.testing.assert_array_equal(back.F, mesh.F)
     assert isinstance(mesh.to_open3d(), open3d.geometry.TriangleMesh)
+
+
+def test_stage_by_stage_gives_what_the_command_line_gives(ball, tmp_path):
+    path, _, F = ball
+    mesh = coverpath.read_mesh(str(path), units="m")
+    seg = coverpath.segment(mesh, num_clusters=10, seed=3)
+    seg.write(str(tmp_path / "segmentation.json"))
+    geodesics = coverpath.cluster_geodesics(mesh, seg)
+    pairs = geodesics.pairs
+    assert pairs.shape[1] == 2 and np.all(pairs[:, 0] < pairs[:, 1])
+    assert np.all(geodesics.lengths_m > 0.0)
+    first = geodesics.path(0)
+    np.testing.assert_allclose(first[0], seg.generators[pairs[0, 0]], atol=1e-12)
+    np.testing.assert_allclose(first[-1], seg.generators[pairs[0, 1]], atol=1e-12)
+    # On a sphere no path is shorter than the chord.
+    assert geodesics.lengths_m[0] >= np.linalg.norm(first[-1] - first[0]) - 1e-12
+    tour = coverpath.tour(mesh, seg, geodesics)
+    assert sorted(tour.order) == list(range(10))
+    assert tour.length_m >= tour.lower_bound_m - 1e-12
+    view = coverpath.plan_viewpoints(mesh, seg)
+    assert len(view) == 10
+    np.testing.assert_allclose(np.linalg.norm(view.positions - view.surface_points, axis=1), 0.05, rtol=1e-9)  # r_s
+    np.testing.assert_allclose(np.linalg.norm(view.directions, axis=1), 1.0, rtol=1e-12)
+    robot = coverpath.plan_robot(mesh, view, tour)
+    assert robot.reachable + robot.corrected + robot.unrecoverable == 10
+    trajectory = robot.trajectory(0)
+    assert trajectory["positions"].shape == (len(trajectory["time_s"]), 6)
+    assert np.all(np.diff(trajectory["time_s"]) >= 0)
+    metrics = coverpath.metrics(mesh, seg, viewpoints=view, robot=robot)
+    assert metrics["per_face"]["delivered"].shape == (len(F),)
+    assert 0.0 < metrics["delivered"]["coverage_pct"] <= metrics["planned"]["coverage_pct"] + 1e-9
+
+    # The command line on the same segmentation, without fill-in viewpoints.
+    cli = os.environ["COVERPATH_CLI"]
+    out = tmp_path / "cli"
+    subprocess.run([cli, "-q", "plan", str(path), "--units", "m", "--segmentation", str(tmp_path / "segmentation.json"),
+                    "--coverage-target", "0", "-o", str(out)], check=True)
+    assert json.loads((out / "path.json").read_text()) == tour.to_dict()
+    assert json.loads((out / "trajectory.json").read_text()) == robot.to_dict()
+    from_cli = json.loads((out / "viewpoints.json").read_text())["viewpoints"]
+    np.testing.assert_array_equal(np.array([v["position"] for v in from_cli]), view.positions)
+    report = json.loads((out / "report.json").read_text())["metrics"]
+    assert report["coverage_pct"] == pytest.approx(metrics["coverage"]["coverage_pct"], abs=1e-9)
+    assert report["planned_coverage_pct"] == pytest.approx(metrics["planned"]["coverage_pct"], abs=1e-9)
+    assert report["delivered_coverage_pct"] == pytest.approx(metrics["delivered"]["coverage_pct"], abs=1e-9)
+
+
+def test_stages_refuse_results_of_another_mesh_or_segmentation(ball):
+    path, V, F = ball
+    mesh = coverpath.read_mesh(str(path), units="m")
+    seg = coverpath.segment(mesh, num_clusters=6, seed=1)
+    other_seg = coverpath.segment(mesh, num_clusters=6, seed=2)
+    geodesics = coverpath.cluster_geodesics(mesh, seg)
+    with pytest.raises(ValueError, match="another segmentation"):
+        coverpath.tour(mesh, other_seg, geodesics)
+    with pytest.raises(ValueError, match="another mesh"):
+        coverpath.plan_viewpoints(coverpath.Mesh(V, F), seg)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'standof_m'"):
+        coverpath.plan_viewpoints(mesh, seg, standof_m=0.02)
+    with pytest.raises(coverpath.OptionError, match="kernel must be"):
+        coverpath.cluster_geodesics(mesh, seg, kernel="fast")
+    # CGAL's kernel, the oracle, gives the same lengths.
+    cgal = coverpath.cluster_geodesics(mesh, seg, kernel="cgal")
+    np.testing.assert_array_equal(cgal.pairs, geodesics.pairs)
+    np.testing.assert_allclose(cgal.lengths_m, geodesics.lengths_m, rtol=1e-6)
