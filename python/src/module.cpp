@@ -63,19 +63,35 @@ py::array_t<T, py::array::c_style | py::array::forcecast> checked_rows(const py:
   return rows;
 }
 
+// The arrays a mesh reads in place, released under the GIL whichever thread
+// lets go of the mesh last.
+struct HeldArrays {
+  py::object vertices, faces;
+};
+
 Mesh mesh_from_arrays(const py::handle& v_object, const py::handle& f_object) {
   const auto v = checked_rows<double>(v_object, "V", "numbers (float64)");
   const auto f = checked_rows<std::int32_t>(f_object, "F", "integer vertex indices (int32)");
-  auto loaded = std::make_shared<LoadedMesh>();
-  Vertices vertices = Eigen::Map<const Vertices>(v.data(), v.shape(0), 3);
-  Faces faces = Eigen::Map<const Faces>(f.data(), f.shape(0), 3);
+  const VerticesView vertices(v.data(), v.shape(0), 3);
+  const FacesView faces(f.data(), f.shape(0), 3);
   if (faces.rows() == 0) throw py::value_error("F has no faces: coverpath needs a triangle mesh");
   if (faces.maxCoeff() >= vertices.rows()) {
     throw py::value_error("F names vertex " + std::to_string(faces.maxCoeff()) + ", but V has " +
                           std::to_string(vertices.rows()) + " vertices");
   }
+  // The mesh reads the arrays where they are (float64 and int32, C order:
+  // no copy; others were converted once above), so they must not change
+  // under it: they become read-only.
+  for (const py::array& a : {py::array(v), py::array(f)}) {
+    py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  }
+  std::shared_ptr<const void> owner(new HeldArrays{v, f}, [](const HeldArrays* held) {
+    py::gil_scoped_acquire gil;
+    delete held;
+  });
+  auto loaded = std::make_shared<LoadedMesh>();
   try {
-    loaded->mesh = TriMesh(std::move(vertices), std::move(faces));
+    loaded->mesh = TriMesh(vertices, faces, std::move(owner));
   } catch (const Error& e) {
     throw py::value_error(std::string("V, F: ") + e.what());
   }
@@ -268,8 +284,8 @@ PYBIND11_MODULE(_coverpath, m) {
 
   py::class_<Mesh>(m, "Mesh", "A triangle mesh in metres: V (#V x 3 float64) and F (#F x 3 int32)")
       .def(py::init(&mesh_from_arrays), py::arg("V"), py::arg("F"),
-           "A mesh from arrays in metres; V is copied once into the mesh, and a bad shape, dtype or index is a "
-           "ValueError")
+           "A mesh from arrays in metres, read in place: float64 V and int32 F in C order are not copied (others "
+           "are converted once) and become read-only. A bad shape, dtype or index is a ValueError")
       .def_property_readonly(
           "V", [](const py::object& self) {
             const Mesh& mesh = self.cast<const Mesh&>();

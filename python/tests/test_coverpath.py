@@ -78,6 +78,37 @@ def test_arrays_round_trip_and_views_copy_nothing(ball):
     np.testing.assert_array_equal(again.F, mesh.F)
     assert again.report["faces"] == len(F) and again.report["closed"] is True
     assert abs(again.area_m2 - mesh.area_m2) < 1e-15
+    # float64 and int32 arrays in C order are read in place, and made read-only.
+    V2, F2 = np.array(V, dtype=np.float64), np.array(F, dtype=np.int32)
+    in_place = coverpath.Mesh(V2, F2)
+    assert np.shares_memory(in_place.V, V2) and np.shares_memory(in_place.F, F2)
+    assert not V2.flags.writeable and not F2.flags.writeable
+    with pytest.raises(ValueError, match="read-only"):
+        V2[0, 0] = 1.0
+    # Other dtypes are converted once: the caller's array stays as it was.
+    F64 = np.array(F, dtype=np.int64)
+    converted = coverpath.Mesh(np.array(V), F64)
+    assert not np.shares_memory(converted.F, F64) and F64.flags.writeable
+    np.testing.assert_array_equal(converted.F, F)
+
+
+def test_a_million_faces_from_numpy_are_not_copied():
+    n = 708  # an n x n grid of squares, two triangles each: 1,002,528 faces
+    x, y = np.meshgrid(np.linspace(0.0, 0.2, n + 1), np.linspace(0.0, 0.2, n + 1))
+    V = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
+    corner = (np.arange(n)[:, None] * (n + 1) + np.arange(n)[None, :]).ravel()
+    F = np.concatenate([np.column_stack([corner, corner + 1, corner + n + 2]),
+                        np.column_stack([corner, corner + n + 2, corner + n + 1])]).astype(np.int32)
+    mesh = coverpath.Mesh(V, F)
+    assert mesh.num_faces == 2 * n * n > 1_000_000
+    assert np.shares_memory(mesh.V, V) and np.shares_memory(mesh.F, F)
+    assert abs(mesh.area_m2 - 0.04) < 1e-12
+    # The arrays outlive the caller's names for them: the mesh holds them.
+    del V, F
+    import gc
+
+    gc.collect()
+    assert mesh.V[-1, 0] == 0.2 and mesh.F.max() == (n + 1) ** 2 - 1
 
 
 def test_a_view_outlives_its_mesh(ball):

@@ -6,6 +6,7 @@
 #include <tbb/parallel_sort.h>
 
 #include <cmath>
+#include <new>
 #include <string>
 #include <utility>
 
@@ -28,10 +29,39 @@ Csr build_csr(std::int32_t num_rows, std::size_t num_items, Emit emit) {
 
 }  // namespace
 
-TriMesh::TriMesh(Vertices vertices, Faces faces)
-    : vertices_(std::move(vertices)), faces_(std::move(faces)) {
-  const std::int32_t nv = num_vertices();
-  const std::int32_t nf = num_faces();
+TriMesh::TriMesh() {
+  static const std::shared_ptr<const Data> empty = std::make_shared<const Data>();
+  d_ = empty;
+}
+
+TriMesh::TriMesh(Vertices vertices, Faces faces) {
+  auto d = std::make_shared<Data>();
+  d->own_vertices_ = std::move(vertices);
+  d->own_faces_ = std::move(faces);
+  d->view(d->own_vertices_.data(), d->own_vertices_.rows(), d->own_faces_.data(), d->own_faces_.rows());
+  d->build();
+  d_ = std::move(d);
+}
+
+TriMesh::TriMesh(VerticesView vertices, FacesView faces, std::shared_ptr<const void> owner) {
+  auto d = std::make_shared<Data>();
+  d->owner_ = std::move(owner);
+  d->view(vertices.data(), vertices.rows(), faces.data(), faces.rows());
+  d->build();
+  d_ = std::move(d);
+}
+
+void TriMesh::Data::view(const double* vertices, Eigen::Index num_vertices, const std::int32_t* faces,
+                         Eigen::Index num_faces) {
+  // A Map is re-pointed by constructing it again in place (Eigen's idiom).
+  new (&vertices_) VerticesView(vertices, num_vertices, 3);
+  new (&faces_) FacesView(faces, num_faces, 3);
+}
+
+void TriMesh::Data::build() {
+  const auto nv = static_cast<std::int32_t>(vertices_.rows());
+  const auto nf = static_cast<std::int32_t>(faces_.rows());
+  auto vertex = [&](std::int32_t v) -> Eigen::Vector3d { return vertices_.row(v).transpose(); };
 
   for (std::int32_t v = 0; v < nv; ++v) {
     if (!vertices_.row(v).allFinite()) {

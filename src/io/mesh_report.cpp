@@ -12,7 +12,7 @@
 namespace coverpath {
 namespace {
 
-bool has_repeated_corner(const Faces& faces, std::int32_t f) {
+bool has_repeated_corner(const FacesView& faces, std::int32_t f) {
   return faces(f, 0) == faces(f, 1) || faces(f, 1) == faces(f, 2) || faces(f, 0) == faces(f, 2);
 }
 
@@ -55,7 +55,7 @@ int count_fans(const TriMesh& mesh, std::int32_t v,
 // Tries to give every face a flip bit so that all two-face edges are traversed
 // in opposite directions; fails on a non-orientable surface.
 bool is_orientable(const TriMesh& mesh) {
-  const Faces& faces = mesh.faces();
+  const FacesView faces = mesh.faces();
   std::vector<signed char> flip(static_cast<std::size_t>(mesh.num_faces()), -1);
   std::vector<std::int32_t> stack;
   // Direction of edge k of face f as stored (+1 when from the smaller vertex).
@@ -92,7 +92,7 @@ bool is_orientable(const TriMesh& mesh) {
 
 std::vector<std::vector<std::int32_t>> connected_components(const TriMesh& mesh) {
   detail::UnionFind sets(mesh.num_vertices());
-  const Faces& faces = mesh.faces();
+  const FacesView faces = mesh.faces();
   for (std::int32_t f = 0; f < mesh.num_faces(); ++f) {
     sets.unite(faces(f, 0), faces(f, 1));
     sets.unite(faces(f, 0), faces(f, 2));
@@ -142,7 +142,7 @@ std::vector<bool> duplicate_faces(const TriMesh& mesh) {
 
 MeshReport analyze_mesh(const TriMesh& mesh) {
   MeshReport r;
-  const Faces& faces = mesh.faces();
+  const FacesView faces = mesh.faces();
   const std::int32_t nv = mesh.num_vertices();
   const std::int32_t ne = mesh.num_edges();
   r.num_faces = mesh.num_faces();

@@ -58,7 +58,7 @@ Json mesh_data(const TriMesh& mesh) {
   std::vector<float> vertices;
   vertices.reserve(3 * static_cast<std::size_t>(mesh.num_vertices()));
   for (std::int32_t v = 0; v < mesh.num_vertices(); ++v) push(vertices, mesh.vertex(v));
-  const Faces& f = mesh.faces();
+  const FacesView f = mesh.faces();
   std::vector<std::uint32_t> faces(f.data(), f.data() + f.size());  // row-major: corner triples
   return {{"vertices", blob(vertices)}, {"faces", blob(faces)}};
 }
