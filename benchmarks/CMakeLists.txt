@@ -42,3 +42,9 @@ target_link_libraries(bench_geodesic PRIVATE coverpath::coverpath coverpath_cgal
 add_executable(bench_big_scan bench_big_scan.cpp)
 coverpath_target_defaults(bench_big_scan)
 target_link_libraries(bench_big_scan PRIVATE coverpath::coverpath)
+
+# Numeric IK of the example URDF arms beside the UR closed form (issue 18).
+add_executable(bench_ik bench_ik.cpp)
+coverpath_target_defaults(bench_ik)
+target_compile_definitions(bench_ik PRIVATE COVERPATH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(bench_ik PRIVATE coverpath::coverpath)

@@ -83,10 +83,12 @@ add_library(coverpath SHARED
   robot/robot_io.cpp
   robot/robot_plan.cpp
   robot/sequence.cpp
+  robot/serial_chain.cpp
   robot/setups.cpp
   robot/time_optimal.cpp
   robot/trajectory.cpp
   robot/transitions.cpp
+  robot/urdf_chain.cpp
   robot/detail/capsule_mesh.cpp
   robot/detail/convex_hull.cpp
   robot/detail/joint_planner.cpp
@@ -109,7 +111,7 @@ list(GET OMPL_LIBRARIES 0 COVERPATH_OMPL_LIBRARY)
 target_link_libraries(coverpath
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE TBB::tbb CGAL::CGAL assimp::assimp ${COVERPATH_MINIZIP} OpenSSL::Crypto Threads::Threads embree NLopt::nlopt
-          yaml-cpp fcl ${COVERPATH_OMPL_LIBRARY})
+          yaml-cpp fcl ${COVERPATH_OMPL_LIBRARY} urdfdom::urdfdom_model console_bridge::console_bridge)
 # OMPL 1.5 exports variables, not a target; its headers are only seen by
 # robot/detail/joint_planner.cpp.
 # Its list also names /usr/include, which must not become a -I (it breaks

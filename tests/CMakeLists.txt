@@ -35,12 +35,13 @@ add_executable(coverpath_tests
   robot/kinematics_test.cpp
   robot/joint_tour_test.cpp
   robot/robot_test.cpp
+  robot/serial_chain_test.cpp
   robot/time_optimal_test.cpp
   robot/setups_test.cpp
   robot/trajectory_recheck_test.cpp
 )
 coverpath_target_defaults(coverpath_tests)
-target_link_libraries(coverpath_tests PRIVATE coverpath_test_support coverpath_cgal_geodesic CGAL::CGAL GTest::gtest_main assimp::assimp ${COVERPATH_MINIZIP} TBB::tbb fcl OpenSSL::Crypto)
+target_link_libraries(coverpath_tests PRIVATE coverpath_test_support coverpath_cgal_geodesic CGAL::CGAL GTest::gtest_main assimp::assimp ${COVERPATH_MINIZIP} TBB::tbb fcl OpenSSL::Crypto ${orocos_kdl_LIBRARIES})
 # White-box tests of a few internals (robot/detail) against their library oracles.
 target_include_directories(coverpath_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(coverpath_tests PRIVATE COVERPATH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

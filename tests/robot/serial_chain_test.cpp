@@ -1,0 +1,284 @@
+// Arms from their URDF: the example files' forward kinematics against KDL's
+// own DH frames built from the published tables (an independent product),
+// the URDF UR3e against coverpath's closed form, the Jacobian against finite
+// differences, FK(IK(T)) = T over thousands of poses per arm, and a clear
+// error for each kind of URDF the planner cannot take.
+
+#include "coverpath/core/exceptions.h"
+#include "coverpath/robot/kinematics.h"
+#include "coverpath/robot/serial_chain.h"
+#include "support/fixtures.h"
+
+#include <gtest/gtest.h>
+#include <kdl/chain.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+
+#include <random>
+
+namespace coverpath {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path robots_dir() { return fs::path(COVERPATH_SOURCE_DIR) / "examples" / "robots"; }
+
+struct DhRow {
+  double offset, d, a, alpha;
+};
+
+// The tables dh_to_urdf.py wrote the files from, typed again here.
+const std::vector<DhRow> kUr3e = {{0, 0.15185, 0, M_PI / 2}, {0, 0, -0.24355, 0}, {0, 0, -0.2132, 0},
+                                  {0, 0.13105, 0, M_PI / 2}, {0, 0.08535, 0, -M_PI / 2}, {0, 0.0921, 0, 0}};
+const std::vector<DhRow> kIrb120 = {{0, 0.290, 0, -M_PI / 2}, {-M_PI / 2, 0, 0.270, 0}, {0, 0, 0.070, -M_PI / 2},
+                                    {0, 0.302, 0, M_PI / 2},  {0, 0, 0, -M_PI / 2},      {M_PI, 0.072, 0, 0}};
+// Modified DH rows (a_{i-1}, alpha_{i-1} with d_i), then the flange.
+const std::vector<DhRow> kPanda = {{0, 0.333, 0, 0},         {0, 0, 0, -M_PI / 2},       {0, 0.316, 0, M_PI / 2},
+                                   {0, 0, 0.0825, M_PI / 2}, {0, 0.384, -0.0825, -M_PI / 2}, {0, 0, 0, M_PI / 2},
+                                   {0, 0, 0.088, M_PI / 2},  {0, 0.107, 0, 0}};
+
+// KDL's chain for a DH table: standard (KDL::Frame::DH) or modified
+// (KDL::Frame::DH_Craig1989). A joint's offset turns about its axis before
+// the segment's frame (KDL 1.5's Joint leaves its own offset out of pose()).
+KDL::Chain kdl_chain(const std::vector<DhRow>& rows, bool modified) {
+  KDL::Chain chain;
+  if (!modified) {
+    for (const DhRow& r : rows) {
+      chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ),
+                                    KDL::Frame(KDL::Rotation::RotZ(r.offset)) * KDL::Frame::DH(r.a, r.alpha, r.d, 0.0)));
+    }
+    return chain;
+  }
+  // Craig: joint i sits after Rx(alpha_{i-1}) Tx(a_{i-1}), then Tz(d_i).
+  chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), KDL::Frame::DH_Craig1989(rows[0].a, rows[0].alpha, rows[0].d, 0)));
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ),
+                                  KDL::Frame(KDL::Rotation::RotZ(rows[i - 1].offset)) *
+                                      KDL::Frame::DH_Craig1989(rows[i].a, rows[i].alpha, rows[i].d, 0.0)));
+  }
+  return chain;
+}
+
+Eigen::Isometry3d kdl_fk(const KDL::Chain& chain, const JointVector& q) {
+  KDL::ChainFkSolverPos_recursive solver(chain);
+  KDL::JntArray joints(chain.getNrOfJoints());
+  for (unsigned i = 0; i < chain.getNrOfJoints(); ++i) joints(i) = q[i];
+  KDL::Frame f;
+  EXPECT_GE(solver.JntToCart(joints, f), 0);
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) t.linear()(r, c) = f.M(r, c);
+    t.translation()[r] = f.p[r];
+  }
+  return t;
+}
+
+JointVector random_joints(const SerialChain& chain, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  JointVector q(chain.dof());
+  for (int i = 0; i < chain.dof(); ++i) {
+    const ChainJoint& j = chain.joints[static_cast<std::size_t>(i)];
+    q[i] = j.lower + unit(rng) * (j.upper - j.lower);
+  }
+  return q;
+}
+
+double pose_distance(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return std::max((a.translation() - b.translation()).norm(), Eigen::AngleAxisd(a.linear() * b.linear().transpose()).angle());
+}
+
+struct Arm {
+  const char* file;
+  const std::vector<DhRow>* table;
+  bool modified;
+  int dof;
+};
+const Arm kArms[] = {{"ur3e.urdf", &kUr3e, false, 6}, {"abb_irb120.urdf", &kIrb120, false, 6},
+                     {"franka_panda.urdf", &kPanda, true, 7}};
+
+TEST(SerialChain, ExampleArmsMatchKdlsDhProduct) {
+  for (const Arm& arm : kArms) {
+    const SerialChain chain = read_urdf_chain(robots_dir() / arm.file);
+    ASSERT_EQ(chain.dof(), arm.dof) << arm.file;
+    EXPECT_EQ(chain.base_link, "base_link");
+    EXPECT_EQ(chain.tip_link, "flange");
+    const KDL::Chain kdl = kdl_chain(*arm.table, arm.modified);
+    ASSERT_EQ(static_cast<int>(kdl.getNrOfJoints()), arm.dof);
+    std::mt19937_64 rng(7);
+    double worst = 0.0;
+    for (int trial = 0; trial < 1000; ++trial) {
+      const JointVector q = random_joints(chain, rng);
+      worst = std::max(worst, pose_distance(chain_fk(chain, q), kdl_fk(kdl, q)));
+    }
+    EXPECT_LT(worst, 1e-12) << arm.file;
+    // Every link has its sphere and (but for a zero-length link) its cylinder.
+    EXPECT_GE(static_cast<int>(chain.shapes.size()), arm.dof + 1) << arm.file;
+  }
+}
+
+TEST(SerialChain, UrdfUr3eAgreesWithTheClosedForm) {
+  const SerialChain chain = read_urdf_chain(robots_dir() / "ur3e.urdf");
+  const UrModel ur = ur_model("ur3e");
+  std::mt19937_64 rng(11);
+  IkOptions options;
+  options.max_solutions = 8;
+  options.max_starts = 200;
+  int matched = 0, closed_total = 0;
+  for (int trial = 0; trial < 50; ++trial) {
+    const JointVector q = random_joints(chain, rng);
+    const Joints q6 = q;
+    const Eigen::Isometry3d target = forward_kinematics(ur, q6);
+    EXPECT_LT(pose_distance(chain_fk(chain, q), target), 1e-12);
+    // Each numeric solution is one of the closed form's, up to turns of 2π.
+    const std::vector<Joints> closed = inverse_kinematics(ur, target);
+    closed_total += static_cast<int>(closed.size());
+    const IkResult numeric = solve_ik(chain, target, {}, options);
+    ASSERT_FALSE(numeric.solutions.empty()) << trial;
+    for (const JointVector& s : numeric.solutions) {
+      EXPECT_LT(pose_distance(chain_fk(chain, s), target), 1e-9);
+      bool found = false;
+      for (const Joints& c : closed) {
+        Joints d = s - c;
+        for (int i = 0; i < 6; ++i) d[i] = wrap_angle(d[i]);
+        found = found || d.cwiseAbs().maxCoeff() < 1e-6;
+      }
+      EXPECT_TRUE(found) << "trial " << trial << ": a numeric solution the closed form does not have";
+      matched += found;
+    }
+  }
+  // The restarts find most of the closed form's branches.
+  EXPECT_GT(matched, closed_total / 2);
+}
+
+TEST(SerialChain, JacobianMatchesFiniteDifferences) {
+  for (const Arm& arm : kArms) {
+    const SerialChain chain = read_urdf_chain(robots_dir() / arm.file);
+    std::mt19937_64 rng(3);
+    const JointVector q = random_joints(chain, rng);
+    const auto jacobian = chain_jacobian(chain, q);
+    const Eigen::Isometry3d t0 = chain_fk(chain, q);
+    const double h = 1e-7;
+    for (int i = 0; i < chain.dof(); ++i) {
+      JointVector dq = q;
+      dq[i] += h;
+      const Eigen::Isometry3d t1 = chain_fk(chain, dq);
+      const Eigen::Vector3d v = (t1.translation() - t0.translation()) / h;
+      const Eigen::AngleAxisd w(t1.linear() * t0.linear().transpose());
+      EXPECT_LT((v - jacobian.col(i).head<3>()).norm(), 1e-6) << arm.file << " joint " << i;
+      EXPECT_LT((w.angle() * w.axis() / h - jacobian.col(i).tail<3>()).norm(), 1e-6) << arm.file << " joint " << i;
+    }
+  }
+}
+
+TEST(SerialChain, InverseKinematicsReachesThousandsOfPosesWithinLimits) {
+  for (const Arm& arm : kArms) {
+    const SerialChain chain = read_urdf_chain(robots_dir() / arm.file);
+    std::mt19937_64 rng(2026);
+    const int trials = 2000;
+    int solved = 0;
+    double worst = 0.0;
+    for (int trial = 0; trial < trials; ++trial) {
+      const Eigen::Isometry3d target = chain_fk(chain, random_joints(chain, rng));
+      const IkResult r = solve_ik(chain, target);
+      if (r.solutions.empty()) continue;
+      ++solved;
+      const JointVector& s = r.solutions.front();
+      worst = std::max(worst, pose_distance(chain_fk(chain, s), target));
+      EXPECT_TRUE(((s - chain.lower()).array() >= 0.0).all() && ((chain.upper() - s).array() >= 0.0).all());
+    }
+    EXPECT_GE(solved, trials * 995 / 1000) << arm.file;
+    EXPECT_LT(worst, 1e-9) << arm.file;
+  }
+}
+
+TEST(SerialChain, SeedsComeFirstAndSolutionsAreDistinct) {
+  const SerialChain chain = read_urdf_chain(robots_dir() / "franka_panda.urdf");
+  std::mt19937_64 rng(5);
+  const JointVector q = random_joints(chain, rng);
+  const Eigen::Isometry3d target = chain_fk(chain, q);
+  JointVector near = q;
+  near.array() += 0.02;
+  IkOptions options;
+  options.max_solutions = 4;
+  const std::vector<JointVector> seeds = {near};
+  const IkResult r = solve_ik(chain, target, seeds, options);
+  ASSERT_EQ(r.solutions.size(), 4u);
+  // From a seed 0.02 rad away, the first solution is the nearby one.
+  EXPECT_LT((r.solutions.front() - q).cwiseAbs().maxCoeff(), 0.05);
+  for (std::size_t a = 0; a < r.solutions.size(); ++a) {
+    for (std::size_t b = a + 1; b < r.solutions.size(); ++b) {
+      EXPECT_GT((r.solutions[a] - r.solutions[b]).cwiseAbs().maxCoeff(), options.distinct_rad);
+    }
+  }
+  // Deterministic: the same call, the same solutions.
+  const IkResult again = solve_ik(chain, target, seeds, options);
+  for (std::size_t i = 0; i < r.solutions.size(); ++i) EXPECT_EQ(r.solutions[i], again.solutions[i]);
+}
+
+void expect_urdf_error(const fs::path& path, const std::string& phrase, const UrdfOptions& options = {}) {
+  try {
+    read_urdf_chain(path, options);
+    ADD_FAILURE() << "read; wanted '" << phrase << "'";
+  } catch (const CellError& e) {
+    EXPECT_NE(std::string(e.what()).find(phrase), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+  }
+}
+
+std::string six_joints(const std::string& extra_joint_attributes = "", const std::string& link6 = "<link name=\"l6\"/>") {
+  std::string urdf = "<robot name=\"arm\"><link name=\"base\"/>";
+  for (int i = 1; i <= 6; ++i) {
+    urdf += "<joint name=\"j" + std::to_string(i) + "\" type=\"revolute\"><parent link=\"" +
+            (i == 1 ? std::string("base") : "l" + std::to_string(i - 1)) + "\"/><child link=\"l" + std::to_string(i) +
+            "\"/><origin xyz=\"0 0 0.1\"/><axis xyz=\"0 1 0\"/><limit lower=\"-3\" upper=\"3\" velocity=\"2\" effort=\"10\"/>" +
+            (i == 3 ? extra_joint_attributes : "") + "</joint>";
+    if (i < 6) urdf += "<link name=\"l" + std::to_string(i) + "\"/>";
+  }
+  return urdf + link6 + "</robot>";
+}
+
+UrdfOptions links(const std::string& base, const std::string& tip) {
+  UrdfOptions o;
+  o.base_link = base;
+  o.tip_link = tip;
+  return o;
+}
+
+UrdfOptions package(const std::string& name, const fs::path& dir) {
+  UrdfOptions o;
+  o.packages[name] = dir;
+  return o;
+}
+
+TEST(SerialChain, BadUrdfsNameTheElement) {
+  test::TempDir dir;
+  test::write_text(dir / "good.urdf", six_joints());
+  EXPECT_EQ(read_urdf_chain(dir / "good.urdf").dof(), 6);
+  test::write_text(dir / "broken.urdf", "<robot name=\"x\"><link name=\"a\"></robot>");
+  expect_urdf_error(dir / "broken.urdf", "is not a valid URDF");
+  expect_urdf_error(dir / "missing.urdf", "cannot be opened");
+  expect_urdf_error(dir / "good.urdf", "has no link 'flange' (the cell's robot.tip_link)", links("", "flange"));
+  expect_urdf_error(dir / "good.urdf", "has no link 'world'", links("world", ""));
+  expect_urdf_error(dir / "good.urdf", "link 'l2' does not descend from link 'l4'", links("l4", "l2"));
+  test::write_text(dir / "mimic.urdf", six_joints("<mimic joint=\"j2\"/>"));
+  expect_urdf_error(dir / "mimic.urdf", "joint 'j3' mimics joint 'j2'");
+  std::string floating = six_joints();
+  floating.replace(floating.find("\"j4\" type=\"revolute\""), 20, "\"j4\" type=\"floating\"");
+  test::write_text(dir / "floating.urdf", floating);
+  expect_urdf_error(dir / "floating.urdf", "joint 'j4' is floating");
+  expect_urdf_error(dir / "good.urdf", "has 3 moving joints; coverpath plans arms of 6 or 7", links("", "l3"));
+  test::write_text(dir / "mesh.urdf",
+                   six_joints("", "<link name=\"l6\"><collision><geometry><mesh filename=\"package://arm_description/"
+                                  "meshes/l6.stl\"/></geometry></collision></link>"));
+  expect_urdf_error(dir / "mesh.urdf", "package 'arm_description' is not in the cell's robot.packages");
+  fs::create_directories(dir / "pkg" / "meshes");
+  expect_urdf_error(dir / "mesh.urdf", "which is not a file", package("arm_description", dir / "pkg"));
+  test::write_text(dir / "pkg" / "meshes" / "l6.stl", "solid x\nendsolid x\n");
+  const SerialChain with_mesh = read_urdf_chain(dir / "mesh.urdf", package("arm_description", dir / "pkg"));
+  ASSERT_EQ(with_mesh.shapes.size(), 1u);
+  EXPECT_EQ(with_mesh.shapes[0].kind, LinkShape::Kind::kMesh);
+  EXPECT_EQ(with_mesh.shapes[0].joint, 5);
+  EXPECT_EQ(with_mesh.shapes[0].mesh, dir / "pkg" / "meshes" / "l6.stl");
+}
+
+}  // namespace
+}  // namespace coverpath
