@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
     print(file, "numeric, seeded", seeded);
     if (std::string(file) == "ur3e.urdf") {
       // Today's method: the closed form, every branch at once.
-      const UrModel ur = ur_model("ur3e");
+      const ArmModel ur = ur_model("ur3e");
       std::mt19937_64 again(42);
       Figures closed;
       for (int k = 0; k < poses; ++k) {

@@ -11,8 +11,11 @@ set(COVERPATH_INPUT_SOURCES
   io/detail/cgal_soup_reader.cpp
   io/detail/off_reader.cpp
   io/detail/preflight.cpp
+  robot/arm_geometry.cpp
   robot/cell.cpp
   robot/kinematics.cpp
+  robot/serial_chain.cpp
+  robot/urdf_chain.cpp
   segment/ccvt.cpp
   segment/segmentation_io.cpp
   tour/tour_start.cpp)
@@ -27,7 +30,8 @@ if(COVERPATH_FUZZ)
   target_include_directories(coverpath PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/include)
   target_link_libraries(coverpath
     PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-    PRIVATE TBB::tbb CGAL::CGAL assimp::assimp ${COVERPATH_MINIZIP} OpenSSL::Crypto Threads::Threads yaml-cpp)
+    PRIVATE TBB::tbb CGAL::CGAL assimp::assimp ${COVERPATH_MINIZIP} OpenSSL::Crypto Threads::Threads yaml-cpp NLopt::nlopt
+            urdfdom::urdfdom_model console_bridge::console_bridge)
   target_compile_definitions(coverpath PRIVATE CGAL_LICENSE_ERROR)
   return()
 endif()
@@ -83,12 +87,10 @@ add_library(coverpath SHARED
   robot/robot_io.cpp
   robot/robot_plan.cpp
   robot/sequence.cpp
-  robot/serial_chain.cpp
   robot/setups.cpp
   robot/time_optimal.cpp
   robot/trajectory.cpp
   robot/transitions.cpp
-  robot/urdf_chain.cpp
   robot/detail/capsule_mesh.cpp
   robot/detail/convex_hull.cpp
   robot/detail/joint_planner.cpp

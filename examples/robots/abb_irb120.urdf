@@ -11,8 +11,7 @@
     <limit lower="-2.8797932657906435" upper="2.8797932657906435" velocity="4.3633231299858233" effort="100"/>
   </joint>
   <link name="link1">
-    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.07"/></geometry></collision>
-    <collision><origin xyz="0 0 0.14499999999999999" rpy="0 0 0"/><geometry><cylinder radius="0.07" length="0.29"/></geometry></collision>
+    <collision><origin xyz="0 0 0.185" rpy="0 0 0"/><geometry><cylinder radius="0.07" length="0.21"/></geometry></collision>
   </link>
   <joint name="joint2" type="revolute">
     <parent link="link1"/><child link="link2"/>

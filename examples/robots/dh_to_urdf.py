@@ -9,7 +9,7 @@ T_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)), their limits and a
 collision radius per link. The URDFs put the same product into joint
 origins, so their forward kinematics is the DH product exactly (the tests
 check it); each link's collision shape is a cylinder over the segment to the
-next joint, plus a sphere at the joint. Sources are in README.md.
+next joint, plus a sphere at the joint (link 1's starts above the base). Sources are in README.md.
 """
 
 import math
@@ -94,12 +94,15 @@ def origin(t):
                                                fmt(roll), fmt(pitch), fmt(yaw)))
 
 
-def cylinder_between(p, radius):
-    """A cylinder from the origin to p (URDF cylinders are centred, along z)."""
-    length = math.sqrt(sum(c * c for c in p))
-    if length < 1e-9:
+def cylinder_between(p, radius, skip=0.0):
+    """A cylinder from the origin (or `skip` along the way) to p (URDF
+    cylinders are centred, along z)."""
+    full = math.sqrt(sum(c * c for c in p))
+    if full - skip < 1e-9:
         return ""
-    z = [c / length for c in p]
+    z = [c / full for c in p]
+    length = full - skip
+    p = [c * (skip + length / 2) * 2 / full for c in p]  # so that p/2 is the centre
     # rotation taking z to the segment's direction: about axis z x d
     axis = (-z[1], z[0], 0.0)
     s = math.sqrt(axis[0] ** 2 + axis[1] ** 2)
@@ -153,9 +156,13 @@ def write(name, arm, out_dir):
                      '    <limit lower="%.17g" upper="%.17g" velocity="%.17g" effort="100"/>\n  </joint>\n'
                      % (i + 1, parent, i + 1, origin(origins[i]), lo, hi, arm["velocities"][i]))
         lines.append('  <link name="link%d">\n' % (i + 1))
-        lines.append('    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="%.6g"/></geometry>'
-                     '</collision>\n' % arm["radii"][i])
-        lines.append(cylinder_between((seg[0][3], seg[1][3], seg[2][3]), arm["radii"][i]))
+        # Link 1 stands on the base: its body starts above the base's top, so
+        # that it keeps clear of the table the base is bolted to.
+        if i > 0:
+            lines.append('    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="%.6g"/></geometry>'
+                         '</collision>\n' % arm["radii"][i])
+        lines.append(cylinder_between((seg[0][3], seg[1][3], seg[2][3]), arm["radii"][i],
+                                      arm["radii"][i] + 0.01 if i == 0 else 0.0))
         lines.append('  </link>\n')
     lines.append('  <joint name="flange_joint" type="fixed">\n    <parent link="link%d"/><child link="flange"/>\n'
                  '    <origin %s/>\n  </joint>\n  <link name="flange"/>\n</robot>\n' % (n, origin(tip)))

@@ -11,7 +11,6 @@
     <limit lower="-2.8973" upper="2.8973" velocity="2.1749999999999998" effort="100"/>
   </joint>
   <link name="link1">
-    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.06"/></geometry></collision>
   </link>
   <joint name="joint2" type="revolute">
     <parent link="link1"/><child link="link2"/>
@@ -41,7 +40,7 @@
   </joint>
   <link name="link4">
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.055"/></geometry></collision>
-    <collision><origin xyz="-0.041250000000000002 0.192 0" rpy="-1.5707963267948966 -0.21162680876562981 0.21162680876562978"/><geometry><cylinder radius="0.055" length="0.392762333"/></geometry></collision>
+    <collision><origin xyz="-0.041250000000000009 0.192 0" rpy="-1.5707963267948966 -0.21162680876562981 0.21162680876562978"/><geometry><cylinder radius="0.055" length="0.392762333"/></geometry></collision>
   </link>
   <joint name="joint5" type="revolute">
     <parent link="link4"/><child link="link5"/>

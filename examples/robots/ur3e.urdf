@@ -11,8 +11,7 @@
     <limit lower="-6.2831853071795862" upper="6.2831853071795862" velocity="3.1415926535897931" effort="100"/>
   </joint>
   <link name="link1">
-    <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.045"/></geometry></collision>
-    <collision><origin xyz="0 0 0.075925000000000006" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.15185"/></geometry></collision>
+    <collision><origin xyz="0 0 0.10342500000000002" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.09685"/></geometry></collision>
   </link>
   <joint name="joint2" type="revolute">
     <parent link="link1"/><child link="link2"/>
@@ -62,7 +61,7 @@
   </joint>
   <link name="link6">
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.032"/></geometry></collision>
-    <collision><origin xyz="0 0 0.046050000000000001" rpy="0 0 0"/><geometry><cylinder radius="0.032" length="0.0921"/></geometry></collision>
+    <collision><origin xyz="0 0 0.046050000000000008" rpy="0 0 0"/><geometry><cylinder radius="0.032" length="0.0921"/></geometry></collision>
   </link>
   <joint name="flange_joint" type="fixed">
     <parent link="link6"/><child link="flange"/>

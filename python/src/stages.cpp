@@ -265,7 +265,8 @@ py::dict setup_trajectory(const RobotResult& r, std::size_t setup) {
   }
   py::dict d;
   d["instruction"] = s.instruction;
-  d["joint_names"] = std::vector<std::string>(ur_joint_names().begin(), ur_joint_names().end());
+  const auto names = r.cell.robot.joint_names();
+  d["joint_names"] = std::vector<std::string>(names.begin(), names.end());
   d["time_s"] = t;
   d["positions"] = q;
   d["velocities"] = qd;

@@ -1,5 +1,7 @@
 #include "coverpath/robot/cell.h"
 
+#include "coverpath/robot/serial_chain.h"
+
 #include "coverpath/core/exceptions.h"
 #include "coverpath/io/read_mesh.h"
 
@@ -169,7 +171,7 @@ Obstacle read_obstacle(const std::filesystem::path& file, const YAML::Node& node
 
 }  // namespace
 
-std::vector<LinkCapsule> ur_link_capsules(const UrModel& m) {
+std::vector<LinkCapsule> ur_link_capsules(const ArmModel& m) {
   // Sizes from the UR3e's published dimension drawings: base Ø128 mm,
   // shoulder offset 120 mm, elbow offset 93 mm, tubes enveloped by Ø94 /
   // Ø80 mm, wrists Ø64 mm. Capsules envelope each link. The lengths along
@@ -312,6 +314,68 @@ CellFile read_cell_file(const std::filesystem::path& path) {
 
 namespace {
 
+// A file named in the cell: relative to the cell file's folder.
+std::filesystem::path beside(const std::filesystem::path& cell_file, const std::string& name) {
+  const std::filesystem::path p(name);
+  return p.is_absolute() || cell_file.empty() ? p : cell_file.parent_path() / p;
+}
+
+// `robot: {urdf, base_link, tip_link, packages, ik, max_acceleration,
+// disable_collisions}`: any 6-joint arm from its URDF.
+void read_urdf_robot(const std::filesystem::path& path, Reader& r, Cell& cell) {
+  Reader a(path, r.node("robot"), "robot.");
+  const std::string urdf = a.text("urdf", "");
+  if (urdf.empty()) a.fail("urdf", "is missing: name the arm's URDF file (or give robot: ur3e, ur5e or ur10e)");
+  UrdfOptions options;
+  options.base_link = a.text("base_link", "");
+  options.tip_link = a.text("tip_link", "");
+  options.default_acceleration = a.number("max_acceleration", options.default_acceleration, 0.0, 1000.0, true);
+  if (a.has("packages")) {
+    const YAML::Node packages = a.node("packages");
+    if (!packages.IsMap()) a.fail("packages", "must map package names to folders ({name: path})");
+    for (const auto& entry : packages) {
+      if (!entry.first.IsScalar() || !entry.second.IsScalar()) a.fail("packages", "must map package names to folders");
+      options.packages[entry.first.as<std::string>()] = beside(path, entry.second.as<std::string>());
+    }
+  }
+  const std::string ik = a.text("ik", "numeric");
+  std::vector<std::pair<std::string, std::string>> disabled;
+  if (a.has("disable_collisions")) {
+    const YAML::Node list = a.node("disable_collisions");
+    if (!list.IsSequence()) a.fail("disable_collisions", "must be a list of [link, link] pairs");
+    for (const YAML::Node& pair : list) {
+      if (!pair.IsSequence() || pair.size() != 2 || !pair[0].IsScalar() || !pair[1].IsScalar()) {
+        a.fail("disable_collisions", "must be a list of [link, link] pairs");
+      }
+      disabled.emplace_back(pair[0].as<std::string>(), pair[1].as<std::string>());
+    }
+  }
+  a.done();
+  auto chain = std::make_shared<const SerialChain>(read_urdf_chain(beside(path, urdf), options));
+  cell.robot = arm_from_urdf(chain, ik == "numeric" ? std::string() : ik);
+  cell.links = urdf_link_capsules(*chain);
+  cell.allowed_contacts = always_touching(cell.robot, cell.links);
+  // The cell's own list names links; every body of the two links is allowed.
+  for (const auto& [x, y] : disabled) {
+    auto has_link = [&](const std::string& link) {
+      return std::any_of(cell.links.begin(), cell.links.end(), [&](const LinkCapsule& c) {
+        return c.name == link || c.name.rfind(link + "#", 0) == 0;
+      });
+    };
+    for (const std::string& link : {x, y}) {
+      if (!has_link(link)) a.fail("disable_collisions", "names '" + link + "', which is no link with collision shapes on the chain");
+    }
+    for (const LinkCapsule& c : cell.links) {
+      for (const LinkCapsule& d : cell.links) {
+        auto of = [](const LinkCapsule& k, const std::string& link) { return k.name == link || k.name.rfind(link + "#", 0) == 0; };
+        if (of(c, x) && of(d, y)) cell.allowed_contacts.emplace_back(c.name, d.name);
+      }
+    }
+  }
+  // Home: all joints at zero, brought inside the limits.
+  for (int j = 0; j < 6; ++j) cell.home[j] = std::clamp(0.0, cell.robot.lower[j], cell.robot.upper[j]);
+}
+
 CellFile read_cell_keys(const std::filesystem::path& path, const YAML::Node& root) {
   CellFile file{default_cell(), RobotOptions{}};
   Cell& cell = file.cell;
@@ -319,12 +383,16 @@ CellFile read_cell_keys(const std::filesystem::path& path, const YAML::Node& roo
   cell.source = path;
   if (root.IsNull()) return file;  // an empty file: the defaults
   Reader r(path, root, "");
-  try {
-    cell.robot = ur_model(r.text("robot", cell.robot.name));
-  } catch (const OptionError& e) {
-    r.fail("robot", e.what());
+  if (r.has("robot") && r.node("robot").IsMap()) {
+    read_urdf_robot(path, r, cell);
+  } else {
+    try {
+      cell.robot = ur_model(r.text("robot", cell.robot.name));
+    } catch (const OptionError& e) {
+      r.fail("robot", e.what());
+    }
+    cell.links = ur_link_capsules(cell.robot);
   }
-  cell.links = ur_link_capsules(cell.robot);
   cell.collision_margin_m = r.number("collision_margin_m", cell.collision_margin_m, 0.0, 0.1);
   Eigen::Isometry3d base = Eigen::Isometry3d::Identity();  // the robot base in the world
   if (r.has("base")) {

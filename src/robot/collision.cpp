@@ -12,6 +12,7 @@
 #include <cmath>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <vector>
 
 namespace coverpath {
@@ -81,9 +82,10 @@ PartModel::PartModel(const TriMesh& part, bool closed) : impl_(std::make_unique<
 PartModel::~PartModel() = default;
 
 struct CollisionChecker::Impl {
-  UrModel robot;
+  ArmModel robot;
   double step = 0.0;
   std::vector<Body> bodies;
+  std::set<std::pair<std::size_t, std::size_t>> allowed;  // body pairs (i < j) never checked (Cell::allowed_contacts)
   std::vector<std::pair<std::string, fcl::CollisionObjectd>> world;  // the obstacles
   std::vector<Obstacle> obstacles;                                   // as the cell gives them, in world's order
   Eigen::Isometry3d part_pose = Eigen::Isometry3d::Identity();
@@ -174,7 +176,7 @@ struct CollisionChecker::Impl {
     // nozzle counts as a capsule here, a little larger at its ends).
     for (std::size_t i = 0; i < bodies.size(); ++i)
       for (std::size_t j = i + 1; j < bodies.size(); ++j) {
-        if (bodies[j].chain - bodies[i].chain < 3) continue;
+        if (std::abs(bodies[j].chain - bodies[i].chain) < 3 || allowed.contains({i, j})) continue;
         const double reach = bodies[i].radius + bodies[j].radius;
         if (detail::segment_distance_squared(ends[2 * i], ends[2 * i + 1], ends[2 * j], ends[2 * j + 1]) < reach * reach) {
           return bodies[i].name + " / " + bodies[j].name;
@@ -213,13 +215,28 @@ CollisionChecker::CollisionChecker(const Cell& cell, std::shared_ptr<const PartM
   s.step = options.check_step_rad;
   s.request.gjk_solver_type = fcl::GST_INDEP;  // libccd's GJK has known hangs
   const double margin = cell.collision_margin_m;
+  // Position along the arm: bodies less than 3 apart are neighbours, never
+  // checked against each other. A UR's capsules count one by one; a URDF
+  // arm's by their link, two apart per link, so that a link's own bodies and
+  // its neighbours' are left out.
   int chain = 0;
   for (const LinkCapsule& c : cell.links) {
+    if (c.link >= 0) chain = 2 * c.link;
     s.bodies.push_back({c.name, c.frame, c.a, c.b,
                         std::make_shared<fcl::Capsuled>(c.radius + margin, std::max(1e-9, (c.b - c.a).norm())),
-                        c.radius + margin, chain++, c.name == "base",
-                        c.frame >= 5 && c.a.head<2>().isZero() && c.b.head<2>().isZero()});
+                        c.radius + margin, chain++, c.link >= 0 ? c.link == 0 : c.name == "base",
+                        // A UR's frame 5 has the flange axis as its z; a URDF arm's only frame 6.
+                        (c.frame == 6 || (c.frame == 5 && cell.robot.chain == nullptr)) && c.a.head<2>().isZero() &&
+                            c.b.head<2>().isZero()});
   }
+  for (const auto& [x, y] : cell.allowed_contacts) {
+    for (std::size_t i = 0; i < s.bodies.size(); ++i) {
+      for (std::size_t j = 0; j < s.bodies.size(); ++j) {
+        if (i != j && s.bodies[i].name == x && s.bodies[j].name == y) s.allowed.insert({std::min(i, j), std::max(i, j)});
+      }
+    }
+  }
+  if (!cell.links.empty() && cell.links.front().link >= 0) chain = 2 * 6;  // the nozzle is on link 6
   s.bodies.push_back({"nozzle", 6, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, cell.tool.length_m),
                       std::make_shared<fcl::Cylinderd>(cell.tool.radius_m + margin, cell.tool.length_m),
                       cell.tool.radius_m + margin, chain++, false, true, true});

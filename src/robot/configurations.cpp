@@ -47,13 +47,18 @@ Reach reach(const CollisionChecker& checker, const Cell& cell, const RobotOption
       // it turns joint 6 alone: every θ has the same joints 1–5 and the same
       // collisions. One rotation's branches, with joint 6 held where it is
       // at home; θ follows from the held angle.
-      for (Joints q : inverse_kinematics(cell.robot, flange_at(0.0))) {
-        any_ik = true;
-        const double theta = std::remainder(cell.home[5] - q[5], 2.0 * M_PI);
-        q[5] = cell.home[5];
-        if (checker.in_collision(q)) continue;
-        out.nodes.push_back({q, theta < 0.0 ? theta + 2.0 * M_PI : theta});
-        if (first) break;
+      // A numeric arm's first search asks for one solution, then for every
+      // branch when that one collides (the closed form gives all at once).
+      for (const int wanted : {first && cell.robot.numeric() ? 1 : 8, 8}) {
+        for (Joints q : inverse_kinematics(cell.robot, flange_at(0.0), 0.0, {}, wanted)) {
+          any_ik = true;
+          const double theta = std::remainder(cell.home[5] - q[5], 2.0 * M_PI);
+          q[5] = cell.home[5];
+          if (checker.in_collision(q)) continue;
+          out.nodes.push_back({q, theta < 0.0 ? theta + 2.0 * M_PI : theta});
+          if (first) break;
+        }
+        if (!out.nodes.empty() || wanted == 8 || !any_ik) break;
       }
     } else {
       const int stride = search == Search::kCoarse ? 3 : 1;

@@ -1,13 +1,16 @@
 #include "coverpath/robot/kinematics.h"
 
 #include "coverpath/core/exceptions.h"
+#include "coverpath/robot/serial_chain.h"
 
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <random>
 #include <string>
 
 namespace coverpath {
+namespace fs = std::filesystem;
 namespace {
 
 constexpr double kTwoPi = 2.0 * M_PI;
@@ -27,7 +30,7 @@ Joints uniform(double value) { return Joints::Constant(value); }
 
 // The same for every model: each joint may turn twice (+-2 pi) except the
 // elbow, which gets one turn (+-pi).
-void set_position_limits(UrModel& m) {
+void set_position_limits(ArmModel& m) {
   m.upper = uniform(kTwoPi);
   m.upper(2) = M_PI;
   m.lower = -m.upper;
@@ -35,7 +38,7 @@ void set_position_limits(UrModel& m) {
 
 double deg(double degrees) { return degrees * M_PI / 180.0; }
 
-double dh_d(const UrModel& m, int joint) {
+double dh_d(const ArmModel& m, int joint) {
   switch (joint) {
     case 0: return m.d1;
     case 3: return m.d4;
@@ -45,7 +48,7 @@ double dh_d(const UrModel& m, int joint) {
   }
 }
 
-double dh_a(const UrModel& m, int joint) {
+double dh_a(const ArmModel& m, int joint) {
   if (joint == 1) return m.a2;
   if (joint == 2) return m.a3;
   return 0.0;
@@ -66,7 +69,7 @@ bool same_solution(const Joints& a, const Joints& b) {
 
 // q2, q3 and q4 from the planar shoulder-elbow-wrist chain, once q1, q5 and q6
 // are known; appends up to two solutions (elbow up and down).
-void solve_planar(const UrModel& m, const Eigen::Isometry3d& flange, double q1, double q5, double q6,
+void solve_planar(const ArmModel& m, const Eigen::Isometry3d& flange, double q1, double q5, double q6,
                   std::vector<Joints>& out) {
   // Frame 4 in frame 1. Joints 2..4 are parallel to z1, so this pose is
   // Rz(q2 + q3 + q4) Rx(pi/2) with origin a2·(c2, s2) + a3·(c23, s23).
@@ -92,8 +95,8 @@ void solve_planar(const UrModel& m, const Eigen::Isometry3d& flange, double q1, 
 
 }  // namespace
 
-UrModel ur_model(std::string_view name) {
-  UrModel m;
+ArmModel ur_model(std::string_view name) {
+  ArmModel m;
   m.name = std::string(name);
   if (name == "ur3e") {
     m.d1 = 0.15185, m.a2 = -0.24355, m.a3 = -0.2132, m.d4 = 0.13105, m.d5 = 0.08535, m.d6 = 0.0921;
@@ -114,7 +117,7 @@ UrModel ur_model(std::string_view name) {
   return m;
 }
 
-Eigen::Isometry3d dh_transform(const UrModel& model, int joint, double q) {
+Eigen::Isometry3d dh_transform(const ArmModel& model, int joint, double q) {
   if (joint < 0 || joint > 5) {
     throw OptionError("joint index " + std::to_string(joint) + " is out of range; UR arms have joints 0..5");
   }
@@ -130,22 +133,57 @@ Eigen::Isometry3d dh_transform(const UrModel& model, int joint, double q) {
   return t;
 }
 
-std::array<Eigen::Isometry3d, 7> joint_frames(const UrModel& model, const Joints& q) {
+std::array<std::string, 6> ArmModel::joint_names() const {
+  static const std::array<const char*, 6> ur = {"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
+                                                "wrist_1_joint",      "wrist_2_joint",       "wrist_3_joint"};
+  std::array<std::string, 6> names;
+  for (std::size_t i = 0; i < 6; ++i) names[i] = chain != nullptr ? chain->joints[i].name : ur[i];
+  return names;
+}
+
+std::array<Eigen::Isometry3d, 7> joint_frames(const ArmModel& model, const Joints& q) {
   std::array<Eigen::Isometry3d, 7> frames;
   frames[0] = Eigen::Isometry3d::Identity();
+  if (model.chain != nullptr) {
+    // Joints 1..5's own frames, then the flange (which link 6's shapes are
+    // placed in: arm_from_urdf's capsules).
+    const std::vector<Eigen::Isometry3d> chain = chain_frames(*model.chain, q);
+    for (int i = 0; i < 5; ++i) frames[static_cast<std::size_t>(i) + 1] = chain[static_cast<std::size_t>(i)];
+    frames[6] = chain.back();
+    return frames;
+  }
   for (int i = 0; i < 6; ++i) frames[i + 1] = frames[i] * dh_transform(model, i, q(i));
   return frames;
 }
 
-Eigen::Isometry3d forward_kinematics(const UrModel& model, const Joints& q) {
+Eigen::Isometry3d forward_kinematics(const ArmModel& model, const Joints& q) {
+  if (model.chain != nullptr) return chain_fk(*model.chain, q);
   return joint_frames(model, q)[6];
 }
 
-std::vector<Joints> inverse_kinematics(const UrModel& model, const Eigen::Isometry3d& flange,
-                                       double q6_if_singular) {
+double arm_reach(const ArmModel& model) {
+  if (model.chain == nullptr) return std::abs(model.a2) + std::abs(model.a3) + model.d6;
+  // Past the first joint's origin: every link's length, and the flange's.
+  double reach = model.chain->tip.translation().norm();
+  for (std::size_t i = 1; i < model.chain->joints.size(); ++i) reach += model.chain->joints[i].origin.translation().norm();
+  return reach;
+}
+
+std::vector<Joints> inverse_kinematics(const ArmModel& model, const Eigen::Isometry3d& flange,
+                                       double q6_if_singular, std::span<const Joints> seeds, int wanted) {
   if (!std::isfinite(q6_if_singular)) throw OptionError("q6_if_singular must be a finite angle in radians");
   std::vector<Joints> out;
   if (!flange.matrix().allFinite()) return out;
+  if (model.numeric()) {
+    // Branches as the closed form would list them: up to eight distinct
+    // solutions, the seeds' neighbours first; the same every call.
+    IkOptions options;
+    options.max_solutions = std::clamp(wanted, 1, 8);
+    options.max_starts = options.max_solutions == 1 ? 16 : 32;
+    std::vector<JointVector> starts(seeds.begin(), seeds.end());
+    for (const JointVector& q : solve_ik(*model.chain, flange, starts, options).solutions) out.push_back(q);
+    return out;
+  }
   const Eigen::Matrix3d& r = flange.linear();
   // Wrist centre (frame 5's origin): d5 runs along z4, which is normal to z1,
   // so the centre lies at height d4 along z1 = (s1, -c1, 0):
@@ -172,7 +210,7 @@ std::vector<Joints> inverse_kinematics(const UrModel& model, const Eigen::Isomet
   return out;
 }
 
-std::vector<Joints> limit_equivalents(const UrModel& model, const Joints& q) {
+std::vector<Joints> limit_equivalents(const ArmModel& model, const Joints& q) {
   constexpr double kSlack = 1e-12;  // a value on a limit counts as inside it
   std::array<std::vector<double>, 6> options;
   for (int j = 0; j < 6; ++j) {
@@ -208,6 +246,68 @@ double wrap_angle(double a) {
   // remainder() lands in [-pi, pi]; -pi belongs to the other end.
   const double r = std::remainder(a, kTwoPi);
   return r <= -M_PI ? r + kTwoPi : r;
+}
+
+ArmModel arm_from_urdf(std::shared_ptr<const SerialChain> chain, const std::string& closed_form) {
+  const fs::path& urdf = chain->source;
+  if (chain->dof() != 6) {
+    throw CellError(urdf.string() + ": the chain has " + std::to_string(chain->dof()) +
+                    " moving joints; the planner drives 6-joint arms (7-joint chains have kinematics, "
+                    "serial_chain.h, but no planner yet)");
+  }
+  ArmModel arm;
+  if (!closed_form.empty()) {
+    try {
+      arm = ur_model(closed_form);
+    } catch (const OptionError& e) {
+      throw CellError(urdf.string() + ": robot.ik: " + e.what());
+    }
+  }
+  arm.name = chain->name;
+  for (int i = 0; i < 6; ++i) {
+    const ChainJoint& j = chain->joints[static_cast<std::size_t>(i)];
+    arm.lower[i] = j.lower;
+    arm.upper[i] = j.upper;
+    arm.max_velocity[i] = j.max_velocity;
+    arm.max_acceleration[i] = j.max_acceleration;
+    if (j.prismatic) {
+      throw CellError(urdf.string() + ": joint '" + j.name + "' is prismatic; the planner drives revolute arms");
+    }
+  }
+  // The planner turns the nozzle about its jet with the last joint alone
+  // (RobotOptions::free_roll), and the tool sits on the flange's z: the last
+  // joint must turn about that axis.
+  const ChainJoint& last = chain->joints.back();
+  const Eigen::Vector3d axis_in_tip = chain->tip.linear().transpose() * last.axis;
+  const Eigen::Vector3d tip_off_axis = chain->tip.translation() - chain->tip.translation().dot(last.axis) * last.axis;
+  if (std::abs(std::abs(axis_in_tip.z()) - 1.0) > 1e-9 || tip_off_axis.norm() > 1e-9) {
+    throw CellError(urdf.string() + ": joint '" + last.name + "' does not turn about the z axis of '" + chain->tip_link +
+                    "', where the tool is mounted; name the flange link (tool0, whose z the last joint turns about) as "
+                    "robot.tip_link");
+  }
+  arm.chain = std::move(chain);
+  arm.closed_form = !closed_form.empty();
+  if (arm.closed_form) {
+    // The closed form drives the arm only where it is the URDF's arm.
+    std::mt19937_64 rng(1);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int trial = 0; trial < 200; ++trial) {
+      Joints q;
+      for (int i = 0; i < 6; ++i) q[i] = arm.lower[i] + unit(rng) * (arm.upper[i] - arm.lower[i]);
+      ArmModel dh = arm;
+      dh.chain = nullptr;
+      const Eigen::Isometry3d a = chain_fk(*arm.chain, q), b = forward_kinematics(dh, q);
+      const double gap = std::max((a.translation() - b.translation()).norm(),
+                                  Eigen::AngleAxisd(a.linear() * b.linear().transpose()).angle());
+      if (gap > 1e-9) {
+        throw CellError(urdf.string() + ": robot.ik: " + closed_form + " asks for the " + closed_form +
+                        "'s closed form, but this URDF's flange lies " + std::to_string(gap) +
+                        " (m or rad) from the " + closed_form + "'s at some joint angles: it is another arm, or "
+                        "its tip_link is not the flange (tool0); use ik: numeric");
+      }
+    }
+  }
+  return arm;
 }
 
 }  // namespace coverpath

@@ -1,5 +1,7 @@
 #include "detail/placement.h"
 
+#include "coverpath/robot/serial_chain.h"
+
 #include <nlopt.hpp>
 
 #include <chrono>
@@ -35,7 +37,9 @@ PlacementResult search_placement(const TriMesh& part, const std::shared_ptr<cons
   out.searched = true;
   out.start_m = cell.part_position_m;
   const double height = cell.part_position_m.z();
-  const double arm = std::abs(cell.robot.a2) + std::abs(cell.robot.a3);
+  // The upper arm and forearm: a UR's a2 and a3; a URDF arm's reach without its flange.
+  const double arm = cell.robot.chain != nullptr ? arm_reach(cell.robot) - cell.robot.chain->tip.translation().norm()
+                                                 : std::abs(cell.robot.a2) + std::abs(cell.robot.a3);
   const double inner = search.radius_m.x() > 0.0 ? search.radius_m.x() : 0.5 * arm;
   const double outer = search.radius_m.y() > 0.0 ? search.radius_m.y() : 0.9 * arm;
   const double from = search.azimuth_rad.x(), to = search.azimuth_rad.y();

@@ -47,7 +47,7 @@ Json motion_json(const Plan& p, double blend_rad) {
 Json trajectory_json(const SetupPlan& setup, const Cell& cell) {
   Json j;
   j["header"] = {{"frame_id", "base"}};
-  j["joint_names"] = ur_joint_names();
+  j["joint_names"] = cell.robot.joint_names();
   Json points = Json::array();
   for (const auto& [t, s] : trajectory_points(setup)) {
     points.push_back({{"positions", joints_json(s.position)},
@@ -124,7 +124,7 @@ Json trajectory_to_json(const RobotPlan& plan, const Cell& cell) {
 std::string trajectory_csv(const RobotPlan& plan, const Cell& cell) {
   const bool several = uses_setups(cell);
   std::string out = several ? "setup,time_s" : "time_s";
-  for (const char* name : ur_joint_names()) out += std::string(",") + name;
+  for (const std::string& name : cell.robot.joint_names()) out += "," + name;
   out += "\n";
   char buffer[64];
   for (std::size_t setup = 0; setup < plan.setups.size(); ++setup) {

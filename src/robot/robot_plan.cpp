@@ -279,7 +279,7 @@ PlacedPart place_part(const TriMesh& part, const Cell& given_cell) {
 
 std::string arm_reach_warning(const TriMesh& part, const Cell& cell) {
   const double across = part.bounding_box().diagonal().norm();
-  const double reach = std::abs(cell.robot.a2) + std::abs(cell.robot.a3) + cell.robot.d6 + cell.tool.length_m;
+  const double reach = arm_reach(cell.robot) + cell.tool.length_m;
   if (!(across > reach)) return {};
   char text[400];
   std::snprintf(text, sizeof text,

@@ -49,7 +49,7 @@ double Metric::operator()(const Joints& a, const Joints& b) const {
 
 double Metric::exact(const Joints& a, const Joints& b) const { return slowest((b - a).cwiseAbs()); }
 
-Joints nearest_equivalent(const UrModel& robot, const Metric& metric, const Joints& from, const Joints& q) {
+Joints nearest_equivalent(const ArmModel& robot, const Metric& metric, const Joints& from, const Joints& q) {
   // Quickest, and among equally quick ones (the slowest joint decides) the
   // least total turning: a joint that does not decide the time still takes
   // the short way, not a full turn (joint 6, held by the free roll, stays put).

@@ -694,7 +694,7 @@ void expect_same_artifacts(const fs::path& a, const fs::path& b) {
 
 // docs/artifacts.md: the same input and seed give the same bytes, for any
 // thread count. The Bunny through every stage, on one thread and on two.
-// SIGTERM at moments through a plan (of about a second): the run ends
+// SIGTERM at moments through a plan (of about a second) from its start: the run ends
 // at once (the time is printed) with exit code 143, and its folder holds only whole
 // artifacts (no temporary file, every JSON parses, every PLY header ends)
 // and the marker that says it was stopped, without report.json; a run that
@@ -705,7 +705,10 @@ TEST_F(Cli, ASignalEndsAPlanAtOnceAndLeavesOnlyWholeArtifacts) {
   const std::string cli = test::cli_path().string();
   int stopped = 0;
   double worst = 0.0;  // printed, not asserted (no test asserts a wall time); a hang fails at 10 s
-  for (const int ms : {20, 80, 160, 300, 450, 600, 800}) {
+  // Each delay counts from the run's start (its report.json removed), not
+  // from the fork: a loaded machine, or ASan's loader, can take longer to
+  // reach main() than the plan takes to run.
+  for (const int ms : {0, 20, 80, 160, 300, 450, 600}) {
     // The folder of an earlier plan, run again with --force: its report.json
     // must not outlive the new run's start.
     const fs::path out = dir / ("out" + std::to_string(ms));
@@ -720,6 +723,10 @@ TEST_F(Cli, ASignalEndsAPlanAtOnceAndLeavesOnlyWholeArtifacts) {
       ::execl(cli.c_str(), "coverpath", "plan", mesh.c_str(), "--units", "m", "--clusters", "120", "--force", "-o",
               out.c_str(), static_cast<char*>(nullptr));
       ::_exit(127);
+    }
+    const auto forked = std::chrono::steady_clock::now();
+    while (fs::exists(out / "report.json") && std::chrono::steady_clock::now() - forked < std::chrono::seconds(20)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(ms));
     ::kill(pid, SIGTERM);

@@ -77,6 +77,10 @@ TEST(OffReader, AgreesWithCgalOnRandomFiles) {
     const int num_faces = 1 + static_cast<int>(rng() % 300);
     const bool colour = coin(rng) == 0;
     const bool normal = coin(rng) == 0;
+    // Every face coloured or none: CGAL, the oracle, takes the first face's
+    // colour count for all and reads past the line of an uncoloured one
+    // (ASan); coverpath's reader takes each face as it comes (MixedFaceColours).
+    const bool face_colour = coin(rng) == 0;
     std::ostringstream out;
     out.precision(1 + static_cast<int>(rng() % 17));
     if (coin(rng) == 0) out << "# random file " << file << "\n";
@@ -94,13 +98,23 @@ TEST(OffReader, AgreesWithCgalOnRandomFiles) {
       const int corners = std::min(3 + static_cast<int>(rng() % 4), num_vertices);
       out << corners;
       for (int k = 0; k < corners; ++k) out << gap() << rng() % static_cast<unsigned>(num_vertices);
-      if (coin(rng) == 0) out << " 200 100 50";
+      if (face_colour) out << " 200 100 50";
       out << end();
     }
     const fs::path path = dir / ("random-" + std::to_string(file) + ".off");
     test::write_text(path, out.str());
     expect_same(path);
   }
+}
+
+TEST(OffReader, MixedFaceColoursRead) {
+  test::TempDir dir;
+  const fs::path path = dir / "mixed.off";
+  test::write_text(path, "COFF\n5 2 0\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n2 2 0\n4 0 1 3 2 200 100 50\n3 1 4 3\n");
+  const detail::PolygonSoup soup = ours(path);
+  ASSERT_EQ(soup.polygons.size(), 2u);
+  EXPECT_EQ(soup.polygons[0], (std::vector<std::int64_t>{0, 1, 3, 2}));
+  EXPECT_EQ(soup.polygons[1], (std::vector<std::int64_t>{1, 4, 3}));
 }
 
 TEST(OffReader, RefusalsNameTheLine) {

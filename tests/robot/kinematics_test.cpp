@@ -35,7 +35,7 @@ Joints wrapped(Joints q) {
   return q;
 }
 
-Joints random_joints(const UrModel& m, std::mt19937_64& rng) {
+Joints random_joints(const ArmModel& m, std::mt19937_64& rng) {
   Joints q;
   for (int i = 0; i < 6; ++i) q(i) = std::uniform_real_distribution<double>(m.lower(i), m.upper(i))(rng);
   return q;
@@ -67,7 +67,7 @@ Eigen::Matrix4d shift(double x, double z) {
   return m;
 }
 
-Eigen::Matrix4d reference_flange(const UrModel& m, const Joints& q) {
+Eigen::Matrix4d reference_flange(const ArmModel& m, const Joints& q) {
   const double d[6] = {m.d1, 0, 0, m.d4, m.d5, m.d6};
   const double a[6] = {0, m.a2, m.a3, 0, 0, 0};
   const double alpha[6] = {M_PI / 2, 0, 0, M_PI / 2, -M_PI / 2, 0};
@@ -76,8 +76,8 @@ Eigen::Matrix4d reference_flange(const UrModel& m, const Joints& q) {
   return t;
 }
 
-TEST(UrModel, KnownModelsCarryThePublishedValues) {
-  const UrModel ur3e = ur_model("ur3e");
+TEST(ArmModel, KnownModelsCarryThePublishedValues) {
+  const ArmModel ur3e = ur_model("ur3e");
   EXPECT_EQ(ur3e.name, "ur3e");
   EXPECT_DOUBLE_EQ(ur3e.d1, 0.15185);
   EXPECT_DOUBLE_EQ(ur3e.a3, -0.2132);
@@ -85,12 +85,12 @@ TEST(UrModel, KnownModelsCarryThePublishedValues) {
   EXPECT_DOUBLE_EQ(ur3e.max_velocity(3), 2 * M_PI);
   EXPECT_DOUBLE_EQ(ur_model("ur5e").a2, -0.425);
   EXPECT_DOUBLE_EQ(ur_model("ur5e").max_velocity(5), M_PI);
-  const UrModel ur10e = ur_model("ur10e");
+  const ArmModel ur10e = ur_model("ur10e");
   EXPECT_DOUBLE_EQ(ur10e.d6, 0.11655);
   EXPECT_DOUBLE_EQ(ur10e.max_velocity(1), 2 * M_PI / 3);
   EXPECT_DOUBLE_EQ(ur10e.max_velocity(2), M_PI);
   for (const std::string& name : kModels) {
-    const UrModel m = ur_model(name);
+    const ArmModel m = ur_model(name);
     for (int j = 0; j < 6; ++j) {
       const double limit = j == 2 ? M_PI : 2 * M_PI;
       EXPECT_DOUBLE_EQ(m.upper(j), limit) << name << " joint " << j + 1;
@@ -100,7 +100,7 @@ TEST(UrModel, KnownModelsCarryThePublishedValues) {
   }
 }
 
-TEST(UrModel, UnknownNameThrowsAnOptionErrorListingTheModels) {
+TEST(ArmModel, UnknownNameThrowsAnOptionErrorListingTheModels) {
   try {
     ur_model("ur4");
     FAIL() << "ur4 was accepted";
@@ -134,7 +134,7 @@ TEST(WrapAngle, LandsInTheHalfOpenInterval) {
 TEST(ForwardKinematics, MatchesAnIndependentDhProduct) {
   std::mt19937_64 rng(3);
   for (const std::string& name : kModels) {
-    const UrModel m = ur_model(name);
+    const ArmModel m = ur_model(name);
     for (int i = 0; i < 500; ++i) {
       const Joints q = i == 0 ? Joints::Zero() : random_joints(m, rng);
       const Eigen::Matrix4d expected = reference_flange(m, q);
@@ -170,7 +170,7 @@ TEST(DhTransform, RejectsAJointIndexOutOfRange) {
 // The shoulder, elbow and wrist singularities of a UR arm: wrist centre at
 // distance d4 from the base axis, arm stretched or folded, joints 4 and 6
 // aligned. Near them the branches merge and the input is not recoverable.
-bool near_singular(const UrModel& m, const Joints& q) {
+bool near_singular(const ArmModel& m, const Joints& q) {
   if (std::abs(std::sin(q(4))) < 1e-3 || std::abs(std::sin(q(2))) < 1e-3) return true;
   const Eigen::Isometry3d flange = forward_kinematics(m, q);
   const Eigen::Vector3d wrist = flange.translation() - m.d6 * flange.linear().col(2);
@@ -182,7 +182,7 @@ TEST(InverseKinematics, EverySolutionReachesThePoseAndTheInputIsAmongThem) {
   std::mt19937_64 rng(20240611);
   double max_position = 0, max_rotation = 0;
   for (const std::string& name : kModels) {
-    const UrModel m = ur_model(name);
+    const ArmModel m = ur_model(name);
     int checked = 0, recovered = 0, recoverable = 0;
     for (int i = 0; i < 3000; ++i) {
       const Joints q = random_joints(m, rng);
@@ -220,7 +220,7 @@ TEST(InverseKinematics, EverySolutionReachesThePoseAndTheInputIsAmongThem) {
 }
 
 TEST(InverseKinematics, IsDeterministicAndFindsEightBranchesForAGenericPose) {
-  const UrModel m = ur_model("ur5e");
+  const ArmModel m = ur_model("ur5e");
   Joints q;
   q << 0.3, -1.2, 1.0, -0.5, 0.8, 0.2;
   const std::vector<Joints> a = inverse_kinematics(m, forward_kinematics(m, q));
@@ -233,7 +233,7 @@ TEST(InverseKinematics, StaysAccurateAtAndNearSingularities) {
   double max_position = 0, max_rotation = 0;
   int checked = 0;
   for (const std::string& name : kModels) {
-    const UrModel m = ur_model(name);
+    const ArmModel m = ur_model(name);
     // Shoulder: with q2 = -pi/2 the wrist centre's offset along x1 is
     // a3·sin(q3) + d5·sin(q2 + q3 + q4); cancelling it puts the centre on the
     // cylinder of radius d4 around the base axis.
@@ -272,7 +272,7 @@ TEST(InverseKinematics, StaysAccurateAtAndNearSingularities) {
 }
 
 TEST(InverseKinematics, UnreachablePosesHaveNoSolution) {
-  const UrModel m = ur_model("ur3e");  // reach about 0.5 m
+  const ArmModel m = ur_model("ur3e");  // reach about 0.5 m
   std::mt19937_64 rng(5);
   std::normal_distribution<double> normal;
   for (int i = 0; i < 200; ++i) {
@@ -294,7 +294,7 @@ TEST(InverseKinematics, UnreachablePosesHaveNoSolution) {
 TEST(InverseKinematics, RandomPosesGiveEitherNothingOrExactFiniteSolutions) {
   std::mt19937_64 rng(9);
   for (const std::string& name : kModels) {
-    const UrModel m = ur_model(name);
+    const ArmModel m = ur_model(name);
     // A cube a little wider than the reach, so that both outcomes are common.
     const double reach = -m.a2 - m.a3 + m.d4 + m.d5 + m.d6;
     std::uniform_real_distribution<double> coordinate(-1.2 * reach, 1.2 * reach);
@@ -319,7 +319,7 @@ TEST(InverseKinematics, RandomPosesGiveEitherNothingOrExactFiniteSolutions) {
 
 TEST(InverseKinematics, AtAWristSingularityQ6TakesTheGivenValue) {
   for (const std::string& name : kModels) {
-    const UrModel m = ur_model(name);
+    const ArmModel m = ur_model(name);
     Joints q;
     q << 0.3, -1.0, 1.2, 0.4, 0.0, 0.7;
     const Eigen::Isometry3d target = forward_kinematics(m, q);
@@ -345,7 +345,7 @@ TEST(InverseKinematics, AtAWristSingularityQ6TakesTheGivenValue) {
 
 TEST(LimitEquivalents, EachJointButTheElbowHasTwoTurns) {
   for (const std::string& name : kModels) {
-    const UrModel m = ur_model(name);
+    const ArmModel m = ur_model(name);
     const Joints q = Joints::Constant(0.5);
     const std::vector<Joints> all = limit_equivalents(m, q);
     ASSERT_EQ(all.size(), 32u) << name;
@@ -364,7 +364,7 @@ TEST(LimitEquivalents, EachJointButTheElbowHasTwoTurns) {
 
 TEST(LimitEquivalents, ValuesOnALimitCount) {
   // 0 and the limits +-2 pi are all inside [-2 pi, 2 pi]: three per joint.
-  const UrModel m = ur_model("ur3e");
+  const ArmModel m = ur_model("ur3e");
   const std::vector<Joints> all = limit_equivalents(m, Joints::Zero());
   EXPECT_EQ(all.size(), 243u);
   for (const Joints& e : all) {
@@ -377,7 +377,7 @@ TEST(LimitEquivalents, ValuesOnALimitCount) {
 }
 
 TEST(LimitEquivalents, ATooNarrowRangeLeavesNone) {
-  UrModel m = ur_model("ur5e");
+  ArmModel m = ur_model("ur5e");
   m.lower(0) = m.upper(0) = 0.0;
   Joints q = Joints::Constant(0.5);
   q(0) = 1.0;

@@ -309,7 +309,7 @@ TEST(Collision, TheToolPretestNeverRejectsAFreeConfiguration) {
 // ---- timing ----------------------------------------------------------------
 
 TEST(Trajectory, TrapezoidsKeepEveryLimitAndMeetTheEnds) {
-  const UrModel ur3e = ur_model("ur3e");
+  const ArmModel ur3e = ur_model("ur3e");
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-3, 3);
   std::vector<TimedMove> moves;

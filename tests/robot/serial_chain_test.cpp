@@ -5,7 +5,10 @@
 // error for each kind of URDF the planner cannot take.
 
 #include "coverpath/core/exceptions.h"
+#include "coverpath/pipeline.h"
+#include "coverpath/robot/cell.h"
 #include "coverpath/robot/kinematics.h"
+#include "coverpath/robot/robot_io.h"
 #include "coverpath/robot/serial_chain.h"
 #include "support/fixtures.h"
 
@@ -117,7 +120,7 @@ TEST(SerialChain, ExampleArmsMatchKdlsDhProduct) {
 
 TEST(SerialChain, UrdfUr3eAgreesWithTheClosedForm) {
   const SerialChain chain = read_urdf_chain(robots_dir() / "ur3e.urdf");
-  const UrModel ur = ur_model("ur3e");
+  const ArmModel ur = ur_model("ur3e");
   std::mt19937_64 rng(11);
   IkOptions options;
   options.max_solutions = 8;
@@ -278,6 +281,121 @@ TEST(SerialChain, BadUrdfsNameTheElement) {
   EXPECT_EQ(with_mesh.shapes[0].kind, LinkShape::Kind::kMesh);
   EXPECT_EQ(with_mesh.shapes[0].joint, 5);
   EXPECT_EQ(with_mesh.shapes[0].mesh, dir / "pkg" / "meshes" / "l6.stl");
+}
+
+}  // namespace
+}  // namespace coverpath
+
+namespace coverpath {
+namespace {
+
+// A cell naming the example IRB 120 by its URDF, in a temporary folder.
+fs::path urdf_cell(const test::TempDir& dir, const std::string& robot_keys, const std::string& rest = "") {
+  const fs::path cell = dir / "cell.yaml";
+  test::write_text(cell, "robot:\n  urdf: " + (robots_dir() / "abb_irb120.urdf").string() + "\n" + robot_keys + rest);
+  return cell;
+}
+
+TEST(UrdfCell, ReadsTheArmItsLimitsAndItsBodies) {
+  test::TempDir dir;
+  const CellFile file = read_cell_file(urdf_cell(dir, "  max_acceleration: 3.5\n"));
+  const ArmModel& arm = file.cell.robot;
+  ASSERT_NE(arm.chain, nullptr);
+  EXPECT_TRUE(arm.numeric());
+  EXPECT_EQ(arm.name, "abb_irb120");
+  EXPECT_NEAR(arm.upper[0], 165.0 * M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(arm.lower[2], -90.0 * M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(arm.max_velocity[5], 420.0 * M_PI / 180.0, 1e-12);
+  EXPECT_EQ(arm.max_acceleration[3], 3.5);
+  EXPECT_EQ(arm.joint_names()[0], "joint1");
+  // A capsule per shape, in the frames joint_frames() gives; the wrist's
+  // shapes that always meet (links 4 and 6 share the wrist centre) are allowed.
+  EXPECT_EQ(file.cell.links.size(), arm.chain->shapes.size());
+  EXPECT_FALSE(file.cell.allowed_contacts.empty());
+  for (const LinkCapsule& c : file.cell.links) EXPECT_GE(c.link, 0) << c.name;
+  // FK through joint_frames is the chain's, and IK through the arm solves it.
+  std::mt19937_64 rng(9);
+  for (int trial = 0; trial < 50; ++trial) {
+    const JointVector q = random_joints(*arm.chain, rng);
+    const Joints q6 = q;
+    const Eigen::Isometry3d flange = forward_kinematics(arm, q6);
+    EXPECT_LT(pose_distance(flange, chain_fk(*arm.chain, q)), 1e-15);
+    const std::vector<Joints> solutions = inverse_kinematics(arm, flange);
+    ASSERT_FALSE(solutions.empty());
+    for (const Joints& s : solutions) EXPECT_LT(pose_distance(forward_kinematics(arm, s), flange), 1e-9);
+  }
+}
+
+TEST(UrdfCell, TheUrdfUr3eMayKeepTheClosedFormButAnotherArmMayNot) {
+  test::TempDir dir;
+  const fs::path ur = dir / "ur.yaml";
+  test::write_text(ur, "robot:\n  urdf: " + (robots_dir() / "ur3e.urdf").string() + "\n  ik: ur3e\n");
+  const ArmModel arm = read_cell_file(ur).cell.robot;
+  EXPECT_FALSE(arm.numeric());
+  // Its IK is the closed form's: the same branches as the built-in UR3e's.
+  const Joints q = (Joints() << 0.3, -1.2, 1.1, -0.4, 0.9, 0.2).finished();
+  const Eigen::Isometry3d flange = forward_kinematics(arm, q);
+  const std::vector<Joints> ours = inverse_kinematics(arm, flange), closed = inverse_kinematics(ur_model("ur3e"), flange);
+  ASSERT_EQ(ours.size(), closed.size());
+  EXPECT_GE(ours.size(), 4u);
+  for (std::size_t i = 0; i < ours.size(); ++i) EXPECT_EQ(ours[i], closed[i]);
+  try {
+    read_cell_file(urdf_cell(dir, "  ik: ur3e\n"));
+    ADD_FAILURE() << "an IRB 120 read as a UR3e";
+  } catch (const CellError& e) {
+    EXPECT_NE(std::string(e.what()).find("it is another arm"), std::string::npos) << e.what();
+  }
+}
+
+TEST(UrdfCell, BadRobotKeysAreClearErrors) {
+  test::TempDir dir;
+  const std::map<std::string, std::string> cases = {
+      {"robot:\n  base_link: base_link\n", "'robot.urdf' is missing"},
+      {"robot:\n  urdf: " + (robots_dir() / "franka_panda.urdf").string() + "\n", "7-joint chains have kinematics"},
+      {"robot:\n  urdf: nowhere.urdf\n", "cannot be opened"},
+      {"robot:\n  urdf: " + (robots_dir() / "abb_irb120.urdf").string() + "\n  disable_collisions: [[link2, elbow]]\n",
+       "names 'elbow', which is no link"},
+      {"robot:\n  urdf: " + (robots_dir() / "abb_irb120.urdf").string() + "\n  tip: flange\n", "'robot.tip'"},
+  };
+  for (const auto& [yaml, phrase] : cases) {
+    const fs::path cell = dir / "bad.yaml";
+    test::write_text(cell, yaml);
+    try {
+      read_cell_file(cell);
+      ADD_FAILURE() << yaml;
+    } catch (const CellError& e) {
+      EXPECT_NE(std::string(e.what()).find(phrase), std::string::npos) << e.what();
+    }
+  }
+}
+
+// The whole pipeline with the URDF IRB 120: every kept viewpoint's dwell
+// configuration puts the nozzle tip where the plan says, within the limits.
+TEST(UrdfCell, AnIrb120PlansABall) {
+  test::TempDir dir;
+  const fs::path mesh = dir / "ball.ply";
+  test::write_ply_binary(mesh, test::make_icosphere(3, 0.03));
+  PlanOptions options;
+  options.read.units = Units::kMetres;
+  options.segment.num_clusters = 24;
+  CellFile file = read_cell_file(urdf_cell(dir, "", "home: [0, 0, 0, 0, 1.0, 0]\n"));
+  options.cell = file.cell;
+  options.robot = file.robot;
+  const PlanResult result = run_plan(mesh, options);
+  ASSERT_TRUE(result.robot.has_value());
+  const RobotPlan& plan = *result.robot;
+  EXPECT_GT(plan.reachable + plan.corrected, 18);
+  EXPECT_GT(result.delivered_coverage->coverage_pct, 50.0);
+  const ArmModel& arm = options.cell.robot;
+  for (const std::int32_t c : plan.order) {
+    const RobotViewpoint& v = plan.viewpoints[static_cast<std::size_t>(c)];
+    const Eigen::Isometry3d tcp = chain_fk(*arm.chain, v.configuration) * Eigen::Translation3d(0, 0, options.cell.tool.length_m);
+    EXPECT_LT((tcp.translation() - v.tcp_in_base.translation()).norm(), 1e-6) << c;
+    EXPECT_TRUE(((v.configuration - arm.lower).array() >= -1e-12).all() && ((arm.upper - v.configuration).array() >= -1e-12).all());
+  }
+  const Json trajectory = trajectory_to_json(plan, options.cell);
+  EXPECT_EQ(trajectory.dump().find("shoulder_pan_joint"), std::string::npos);
+  EXPECT_NE(trajectory.dump().find("joint6"), std::string::npos);
 }
 
 }  // namespace

@@ -826,7 +826,7 @@ struct TrajectoryRecheck::Impl {
 
 TrajectoryRecheck::TrajectoryRecheck(const Cell& cell, const TriMesh& part) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
-  const UrModel& m = cell.robot;
+  const ArmModel& m = cell.robot;
   s.d = {m.d1, 0.0, 0.0, m.d4, m.d5, m.d6};
   s.a = {0.0, m.a2, m.a3, 0.0, 0.0, 0.0};
   s.alpha = {M_PI / 2, 0.0, 0.0, M_PI / 2, -M_PI / 2, 0.0};

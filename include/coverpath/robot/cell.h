@@ -25,11 +25,27 @@ struct LinkCapsule {
   int frame = 0;
   Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
   double radius = 0.0;
+  //! A URDF arm's link (0 the base, k after joint k): bodies of the same or
+  //! adjacent links are not checked against each other. -1: a UR capsule,
+  //! whose neighbours are the capsules listed next to it.
+  int link = -1;
 };
 
 //! The arm's collision geometry: capsules that envelope the links of the
 //! published dimension drawings (approximate; see docs/robot.md).
-std::vector<LinkCapsule> ur_link_capsules(const UrModel& model);
+std::vector<LinkCapsule> ur_link_capsules(const ArmModel& model);
+
+struct SerialChain;
+//! A URDF arm's collision geometry: each `<collision>` shape (box, cylinder,
+//! sphere, mesh) enveloped by a capsule in the joint_frames() frame that
+//! carries it (arm_geometry.cpp). Throws CellError for a mesh that does not read.
+std::vector<LinkCapsule> urdf_link_capsules(const SerialChain& chain);
+//! Pairs of capsules (by name) of non-adjacent links that touch in at least
+//! 95 % of `samples` random configurations within the limits: their contact
+//! is the arm's design, not a collision.
+std::vector<std::pair<std::string, std::string>> always_touching(const ArmModel& arm,
+                                                                 const std::vector<LinkCapsule>& capsules,
+                                                                 int samples = 500);
 
 struct Obstacle {
   enum class Shape { kBox, kCylinder, kMesh };
@@ -85,8 +101,11 @@ struct PlacementSearch {
 
 struct Cell {
   std::filesystem::path source;  //!< the file it was read from (empty: the default)
-  UrModel robot = ur_model("ur3e");
+  ArmModel robot = ur_model("ur3e");
   std::vector<LinkCapsule> links = ur_link_capsules(robot);
+  //! Pairs of `links` (by name) never checked against each other: a URDF
+  //! arm's always-touching pairs, and the cell's robot.disable_collisions.
+  std::vector<std::pair<std::string, std::string>> allowed_contacts;
   double collision_margin_m = 0.005;  //!< added to every capsule and the tool
   //! The part's placement: its bounding-box bottom centre goes here, in the
   //! robot base frame, after rotating the part by `part_rpy_rad` (roll, pitch,

@@ -1,17 +1,21 @@
 #pragma once
 //! \file kinematics.h
-//! Universal Robots e-series arms: the published DH parameters, limits,
-//! forward kinematics and the closed-form inverse kinematics (up to eight
-//! solutions per flange pose).
+//! The arm the planner drives: a Universal Robots e-series model (the
+//! published DH parameters, limits, forward kinematics and the closed-form
+//! inverse kinematics, up to eight solutions per flange pose), or any 6-joint
+//! serial arm from its URDF (serial_chain.h: numeric inverse kinematics).
 //!
 //! Frames: `base` is DH frame 0 of Universal Robots' published parameters
-//! (z along the first joint axis, up; right-handed, REP-103 units). The flange
-//! is DH frame 6 (ROS `tool0`: z out of the flange).
+//! (z along the first joint axis, up; right-handed, REP-103 units), or a
+//! URDF's base_link. The flange is DH frame 6 (ROS `tool0`: z out of the
+//! flange), or the URDF's tip_link.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 #include <array>
+#include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,41 +24,70 @@ namespace coverpath {
 
 using Joints = Eigen::Matrix<double, 6, 1>;  //!< q1..q6, rad
 
-struct UrModel {
-  std::string name;  //!< "ur3e", "ur5e", "ur10e"
+struct SerialChain;
+
+struct ArmModel {
+  std::string name;  //!< "ur3e", "ur5e", "ur10e", or the URDF's robot name
   // Standard DH (alpha = pi/2, 0, 0, pi/2, -pi/2, 0; a1 = a4 = a5 = a6 = 0;
-  // d2 = d3 = 0), metres.
+  // d2 = d3 = 0), metres. Zero for a URDF arm without the closed form.
   double d1 = 0, a2 = 0, a3 = 0, d4 = 0, d5 = 0, d6 = 0;
   Joints lower, upper;       //!< position limits (rad)
   Joints max_velocity;       //!< rad/s
   Joints max_acceleration;   //!< rad/s²
+  //! A URDF arm's chain: its frames place the collision shapes, and its
+  //! numeric inverse kinematics solves unless `closed_form`: a UR read from
+  //! its URDF may keep the closed form, the DH fields then being the UR
+  //! model's (arm_from_urdf checks that the two agree).
+  std::shared_ptr<const SerialChain> chain;
+  bool closed_form = true;
+  bool numeric() const { return chain != nullptr && !closed_form; }
+  //! The joints' names: the URDF's, or the UR ROS driver's.
+  std::array<std::string, 6> joint_names() const;
 };
 
 //! The model by name: "ur3e" (default), "ur5e" or "ur10e". Throws
 //! OptionError naming the known models for anything else.
-UrModel ur_model(std::string_view name);
+ArmModel ur_model(std::string_view name);
 
 //! DH transform of joint i (0-based) at angle q: Rz(q) Tz(d) Tx(a) Rx(alpha).
-Eigen::Isometry3d dh_transform(const UrModel& model, int joint, double q);
+Eigen::Isometry3d dh_transform(const ArmModel& model, int joint, double q);
 
-//! Frames 0..6 in the base frame: frame 0 is the identity, frame 6 the flange.
-std::array<Eigen::Isometry3d, 7> joint_frames(const UrModel& model, const Joints& q);
+//! Frames 0..6 in the base frame: frame 0 is the identity, frame 6 the
+//! flange. A UR's are its DH frames; a URDF arm's frame k (1..5) is its k-th
+//! joint's frame at q (the k-th moving link's own), with or without the
+//! closed form.
+std::array<Eigen::Isometry3d, 7> joint_frames(const ArmModel& model, const Joints& q);
 
 //! The flange pose in the base frame.
-Eigen::Isometry3d forward_kinematics(const UrModel& model, const Joints& q);
+Eigen::Isometry3d forward_kinematics(const ArmModel& model, const Joints& q);
 
 //! Every joint vector whose flange pose is `flange`, each joint wrapped to
 //! (-pi, pi]; up to eight (shoulder left/right x wrist up/down x elbow up/down),
 //! none when the pose is out of reach. At a wrist singularity (q5 = 0 or pi,
 //! joints 4 and 6 aligned) q6 is set to `q6_if_singular` and q4 absorbs the
 //! rest. Solutions are not checked against joint limits. Deterministic order.
-std::vector<Joints> inverse_kinematics(const UrModel& model, const Eigen::Isometry3d& flange,
-                                       double q6_if_singular = 0.0);
+//! A numeric arm returns up to `wanted` (at most eight) distinct solutions
+//! within its limits, those nearest `seeds` first; the closed form returns
+//! every branch whatever `wanted` says.
+std::vector<Joints> inverse_kinematics(const ArmModel& model, const Eigen::Isometry3d& flange,
+                                       double q6_if_singular = 0.0, std::span<const Joints> seeds = {},
+                                       int wanted = 8);
+
+//! The farthest the flange gets from the first joint's axis origin, at most
+//! (the sum of the links' lengths).
+double arm_reach(const ArmModel& model);
+
+//! The arm of a URDF chain of 6 moving joints: its limits and speeds, and
+//! the closed form when `closed_form` names a UR model ("ur3e"...), which
+//! must then agree with the chain's own forward kinematics (CellError
+//! naming the worst pose otherwise). Throws CellError for a chain of other
+//! than 6 joints.
+ArmModel arm_from_urdf(std::shared_ptr<const SerialChain> chain, const std::string& closed_form = "");
 
 //! Every q + 2·pi·k (per joint, any k) inside the model's position limits;
 //! empty when some joint has no such value. A value on a limit counts as
 //! inside, so a joint at a multiple of 2π has three (−2π, 0, 2π).
-std::vector<Joints> limit_equivalents(const UrModel& model, const Joints& q);
+std::vector<Joints> limit_equivalents(const ArmModel& model, const Joints& q);
 
 //! Wraps an angle to (-pi, pi].
 double wrap_angle(double a);

@@ -39,7 +39,7 @@ class SeededSampler : public ob::RealVectorStateSampler {
 
 // One RRTConnect run at OMPL resolution `step_rad`; every segment of the
 // shortcut result re-checked with the checker's own step.
-JointPlan search(const CollisionChecker& checker, const UrModel& robot, const Joints& start, const Joints& goal,
+JointPlan search(const CollisionChecker& checker, const ArmModel& robot, const Joints& start, const Joints& goal,
                  double step_rad, double range_rad, double time_s, std::int64_t check_budget,
                  std::uint_fast32_t seed) {
   JointPlan plan;
@@ -144,7 +144,7 @@ std::vector<Joints> quickest_shortcut(const CollisionChecker& checker, const std
   return out;
 }
 
-JointPlan plan_joint_motion(const CollisionChecker& checker, const UrModel& robot, const Joints& start,
+JointPlan plan_joint_motion(const CollisionChecker& checker, const ArmModel& robot, const Joints& start,
                             const Joints& goal, double check_step_rad, double range_rad, std::int64_t check_budget, double time_s,
                             std::uint64_t seed) {
   static std::once_flag once;

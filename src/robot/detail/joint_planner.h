@@ -34,7 +34,7 @@ std::vector<Joints> quickest_shortcut(const CollisionChecker& checker, const std
 //! seed (its own sampler; `check_budget` collision checks end a failing search),
 //! with RRTConnect steps of at most `range_rad` (L2 in joint space),
 //! so searches may run in parallel; `time_s` is only a safety net.
-JointPlan plan_joint_motion(const CollisionChecker& checker, const UrModel& robot, const Joints& start,
+JointPlan plan_joint_motion(const CollisionChecker& checker, const ArmModel& robot, const Joints& start,
                             const Joints& goal, double check_step_rad, double range_rad, std::int64_t check_budget, double time_s,
                             std::uint64_t seed);
 

@@ -316,7 +316,7 @@ class TourSearch {
   }
 
   Metric metric_;
-  const UrModel& robot_;
+  const ArmModel& robot_;
   Joints home_;
   const std::vector<std::vector<Node>>& nodes_;
   const LegPrices& prices_;

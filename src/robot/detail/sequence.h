@@ -43,7 +43,7 @@ Sequence unwrapped_sequence(const Cell& cell, const std::vector<std::int32_t>& o
                             double cost);
 
 // The 2π-equivalent of q inside the limits that is quickest to reach from `from`.
-Joints nearest_equivalent(const UrModel& robot, const Metric& metric, const Joints& from, const Joints& q);
+Joints nearest_equivalent(const ArmModel& robot, const Metric& metric, const Joints& from, const Joints& q);
 
 // `kept`: clusters with configurations, in tour order; `nodes` by cluster id.
 // `closed`: the tour is a cycle (home goes in wherever it is cheapest).
