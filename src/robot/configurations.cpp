@@ -50,7 +50,8 @@ Reach reach(const CollisionChecker& checker, const Cell& cell, const RobotOption
       // A numeric arm's first search asks for one solution, then for every
       // branch when that one collides (the closed form gives all at once).
       for (const int wanted : {first && cell.robot.numeric() ? 1 : 8, 8}) {
-        for (Joints q : inverse_kinematics(cell.robot, flange_at(0.0), 0.0, {}, wanted)) {
+        // Numeric IK starts from home first: deterministic, and often near.
+        for (Joints q : inverse_kinematics(cell.robot, flange_at(0.0), 0.0, std::span<const Joints>(&cell.home, 1), wanted)) {
           any_ik = true;
           const double theta = std::remainder(cell.home[5] - q[5], 2.0 * M_PI);
           q[5] = cell.home[5];

@@ -175,6 +175,10 @@ std::vector<Joints> inverse_kinematics(const ArmModel& model, const Eigen::Isome
   std::vector<Joints> out;
   if (!flange.matrix().allFinite()) return out;
   if (model.numeric()) {
+    // Beyond the links' summed lengths from the first joint's origin
+    // (fixed, whatever the joints do): out of reach, without a search.
+    const Eigen::Vector3d shoulder = model.chain->joints.front().origin.translation();
+    if ((flange.translation() - shoulder).norm() > arm_reach(model) + 1e-9) return out;
     // Branches as the closed form would list them: up to eight distinct
     // solutions, the seeds' neighbours first; the same every call.
     IkOptions options;
