@@ -183,7 +183,7 @@ std::vector<Joints> inverse_kinematics(const ArmModel& model, const Eigen::Isome
     // solutions, the seeds' neighbours first; the same every call.
     IkOptions options;
     options.max_solutions = std::clamp(wanted, 1, 8);
-    options.max_starts = options.max_solutions == 1 ? 16 : 32;
+    options.max_starts = options.max_solutions == 1 ? 8 : 32;
     std::vector<JointVector> starts(seeds.begin(), seeds.end());
     for (const JointVector& q : solve_ik(*model.chain, flange, starts, options).solutions) out.push_back(q);
     return out;
