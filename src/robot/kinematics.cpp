@@ -175,10 +175,18 @@ std::vector<Joints> inverse_kinematics(const ArmModel& model, const Eigen::Isome
   std::vector<Joints> out;
   if (!flange.matrix().allFinite()) return out;
   if (model.numeric()) {
-    // Beyond the links' summed lengths from the first joint's origin
-    // (fixed, whatever the joints do): out of reach, without a search.
-    const Eigen::Vector3d shoulder = model.chain->joints.front().origin.translation();
-    if ((flange.translation() - shoulder).norm() > arm_reach(model) + 1e-9) return out;
+    // Out of reach without a search: the last joint's origin is a point
+    // fixed in the flange's frame (the joint turns about its own axis), and
+    // no farther from the first fixed joint origin (joint 2's when it sits on
+    // joint 1's axis, else joint 1's) than the link lengths between them.
+    const std::vector<ChainJoint>& joints = model.chain->joints;
+    const Eigen::Vector3d wrist = flange * model.chain->tip.inverse().translation();
+    const Eigen::Vector3d o2 = joints[1].origin.translation();
+    const bool on_axis = o2.cross(joints[0].axis).norm() < 1e-12;
+    const Eigen::Vector3d anchor = on_axis ? (joints[0].origin * o2) : joints[0].origin.translation();
+    double links = 0.0;
+    for (std::size_t i = on_axis ? 2 : 1; i < joints.size(); ++i) links += joints[i].origin.translation().norm();
+    if ((wrist - anchor).norm() > links + 1e-9) return out;
     // Branches as the closed form would list them: up to eight distinct
     // solutions, the seeds' neighbours first; the same every call.
     IkOptions options;
