@@ -131,6 +131,9 @@ void add_shapes(const fs::path& urdf, const urdf::Link& link, const UrdfOptions&
 }  // namespace
 
 SerialChain read_urdf_chain(const fs::path& urdf, const UrdfOptions& options) {
+  std::error_code ec;
+  if (!fs::is_regular_file(urdf, ec)) fail(urdf, "cannot be opened: it is not a file (is the cell's robot.urdf path right?)");
+  if (fs::file_size(urdf, ec) > (std::uintmax_t{64} << 20)) fail(urdf, "is larger than 64 MB: not a URDF");
   std::ifstream in(urdf, std::ios::binary);
   if (!in) fail(urdf, "cannot be opened (is the cell's robot.urdf path right?)");
   std::ostringstream text;

@@ -259,6 +259,9 @@ TEST(SerialChain, BadUrdfsNameTheElement) {
   test::write_text(dir / "broken.urdf", "<robot name=\"x\"><link name=\"a\"></robot>");
   expect_urdf_error(dir / "broken.urdf", "is not a valid URDF");
   expect_urdf_error(dir / "missing.urdf", "cannot be opened");
+  fs::create_directory(dir / "folder.urdf");
+  expect_urdf_error(dir / "folder.urdf", "it is not a file");
+  expect_urdf_error("/dev/zero", "it is not a file");
   expect_urdf_error(dir / "good.urdf", "has no link 'flange' (the cell's robot.tip_link)", links("", "flange"));
   expect_urdf_error(dir / "good.urdf", "has no link 'world'", links("world", ""));
   expect_urdf_error(dir / "good.urdf", "link 'l2' does not descend from link 'l4'", links("l4", "l2"));
