@@ -103,6 +103,11 @@ add_library(coverpath SHARED
 add_library(coverpath::coverpath ALIAS coverpath)
 coverpath_target_defaults(coverpath)
 set_target_properties(coverpath PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+# The library's calls into its own (template) functions bind inside it: a
+# library loaded beside it that exports the same Eigen instantiations, built
+# with other settings (KDL's liborocos-kdl does), must not take them over.
+# ASan caught Eigen's conservativeResize resolving into KDL's copy.
+target_link_options(coverpath PRIVATE -Wl,-Bsymbolic-functions)
 target_include_directories(coverpath PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
