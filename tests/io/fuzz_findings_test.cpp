@@ -56,10 +56,10 @@ TEST(FuzzFindings, PlyHeaders) {
                                     "element face 1\nproperty list uchar int vertex_indices\nend_header\n");
   expect_mesh_error(dir / "nan.ply", "element 'vertex' has an invalid count 'nan'");
   // 26 million items with no properties: CGAL looped over them for minutes.
-  test::write_text(dir / "empty.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 25989493\n" +
+  test::write_text(dir / "empty.ply", "ply\nformat binary_little_endian 1.0\nelement marker 25989493\n" +
                                           std::string(kPlyVertices) +
                                           "element face 1\nproperty list uchar int vertex_indices\nend_header\n");
-  expect_mesh_error(dir / "empty.ply", "element 'vertex' declares 25989493 items but no properties");
+  expect_mesh_error(dir / "empty.ply", "element 'marker' declares 25989493 items but no properties");
   test::write_text(dir / "type.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty quad x\n"
                                      "element face 1\nproperty list uchar int vertex_indices\nend_header\n");
   expect_mesh_error(dir / "type.ply", "unknown type");
@@ -84,6 +84,19 @@ TEST(FuzzFindings, PlyListCounts) {
   // A sound file with 32-bit counts still reads.
   test::write_text(dir / "fine.ply", header + "3 0 1 2\n");
   EXPECT_EQ(read_mesh(dir / "fine.ply").mesh.num_faces(), 1);
+}
+
+// A second format line (CGAL switched to it) and an element declared twice:
+// the header check and CGAL disagreed on the body, and CGAL allocated a
+// 5 GB list (found by CI's 30 s run).
+TEST(FuzzFindings, PlyHeaderRepeats) {
+  test::TempDir dir;
+  test::write_text(dir / "formats.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+                                        "format ascii 1.0\nend_header\n");
+  expect_mesh_error(dir / "formats.ply", "PLY header line 5 repeats 'format'");
+  test::write_text(dir / "twice.ply", "ply\nformat ascii 1.0\nelement face 0\nelement face 12\n"
+                                      "property list uchar int vertex_indices\nend_header\n");
+  expect_mesh_error(dir / "twice.ply", "declares element 'face' a second time");
 }
 
 TEST(FuzzFindings, OffFaces) {

@@ -222,10 +222,19 @@ void preflight_ply(const fs::path& path, std::uintmax_t file_bytes) {
       body = std::min(offset, head.size());  // a last line without its newline
       break;
     }
+    if (keyword == "format") {
+      // CGAL takes a later format line as the file's format: the body would
+      // be read one way here and another there.
+      fail(ErrorKind::kMalformedFile, path, "PLY header line " + std::to_string(line_number) + " repeats 'format'");
+    }
     if (keyword == "element") {
       PlyElement e;
       std::string count;
       words >> e.name >> count;
+      if (std::any_of(elements.begin(), elements.end(), [&](const PlyElement& other) { return other.name == e.name; })) {
+        fail(ErrorKind::kMalformedFile, path,
+             "PLY header line " + std::to_string(line_number) + " declares element '" + e.name + "' a second time");
+      }
       try {
         std::size_t used = 0;
         e.count = std::stold(count, &used);
