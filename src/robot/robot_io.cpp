@@ -87,12 +87,6 @@ std::string yaml_quoted(const std::string& text) {
 
 }  // namespace
 
-const std::array<const char*, 6>& ur_joint_names() {
-  static const std::array<const char*, 6> names{"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
-                                                "wrist_1_joint",      "wrist_2_joint",       "wrist_3_joint"};
-  return names;
-}
-
 bool uses_setups(const Cell& cell) {
   return !cell.setups.empty() || cell.setup_search.enabled || cell.placement.enabled;
 }

@@ -14,9 +14,6 @@
 
 namespace coverpath {
 
-//! Joint names as the UR ROS driver uses them.
-const std::array<const char*, 6>& ur_joint_names();
-
 //! Time between published trajectory points at most (s).
 inline constexpr double kTrajectoryPointGapS = 0.1;
 
