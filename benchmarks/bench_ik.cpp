@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
       std::mt19937_64 again(42);
       Figures closed;
       for (int k = 0; k < poses; ++k) {
-        Joints q;
+        Joints q(6);
         for (int i = 0; i < 6; ++i) q[i] = ur.lower[i] + unit(again) * (ur.upper[i] - ur.lower[i]);
         const Eigen::Isometry3d target = forward_kinematics(ur, q);
         const auto start = Clock::now();

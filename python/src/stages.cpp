@@ -252,12 +252,13 @@ py::dict setup_trajectory(const RobotResult& r, std::size_t setup) {
   const SetupPlan& s = r.plan->setups[setup];
   const std::vector<TrajectoryPoint> points = trajectory_points(s);
   const auto n = static_cast<py::ssize_t>(points.size());
-  py::array_t<double> t(n), q({n, py::ssize_t{6}}), qd({n, py::ssize_t{6}}), qdd({n, py::ssize_t{6}});
+  const py::ssize_t dof = r.cell.robot.dof();
+  py::array_t<double> t(n), q({n, dof}), qd({n, dof}), qdd({n, dof});
   auto tq = q.mutable_unchecked<2>(), tqd = qd.mutable_unchecked<2>(), tqdd = qdd.mutable_unchecked<2>();
   for (py::ssize_t i = 0; i < n; ++i) {
     const TrajectoryPoint& p = points[static_cast<std::size_t>(i)];
     t.mutable_at(i) = p.time_s;
-    for (int j = 0; j < 6; ++j) {
+    for (py::ssize_t j = 0; j < dof; ++j) {
       tq(i, j) = p.state.position[j];
       tqd(i, j) = p.state.velocity[j];
       tqdd(i, j) = p.state.acceleration[j];
@@ -265,8 +266,7 @@ py::dict setup_trajectory(const RobotResult& r, std::size_t setup) {
   }
   py::dict d;
   d["instruction"] = s.instruction;
-  const auto names = r.cell.robot.joint_names();
-  d["joint_names"] = std::vector<std::string>(names.begin(), names.end());
+  d["joint_names"] = r.cell.robot.joint_names();
   d["time_s"] = t;
   d["positions"] = q;
   d["velocities"] = qd;

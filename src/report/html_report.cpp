@@ -2,6 +2,7 @@
 
 #include "coverpath/core/exceptions.h"
 #include "coverpath/robot/robot_io.h"
+#include "coverpath/robot/serial_chain.h"
 #include "coverpath/segment/segmentation_io.h"
 #include "coverpath/version.h"
 #include "detail/assets.h"
@@ -163,15 +164,30 @@ Json obstacle_data(const Obstacle& o) {
   return j;
 }
 
-Json robot_data(const RobotPlan& plan, const Cell& cell) {
-  Json dh = {{"d", Json::array()}, {"a", Json::array()}, {"alpha", Json::array()}};
-  for (int j = 0; j < 6; ++j) {
-    // At q = 0 the DH transform is Tz(d) Tx(a) Rx(alpha).
-    const Eigen::Isometry3d t = dh_transform(cell.robot, j, 0.0);
-    dh["d"].push_back(t.translation().z());
-    dh["a"].push_back(t.translation().x());
-    dh["alpha"].push_back(std::atan2(t.linear()(2, 1), t.linear()(1, 1)));
+// The arm as the viewer poses it: frame k = frame k−1 · origin_k ·
+// R(axis_k, q_k) · post_k, frame 0 the base and frame dof() the flange, the
+// frames joint_frames() gives (a UR's DH frames, or a URDF arm's joint frames).
+Json arm_joints(const ArmModel& arm) {
+  Json joints = Json::array();
+  const Eigen::Isometry3d identity = Eigen::Isometry3d::Identity();
+  for (int k = 0; k < arm.dof(); ++k) {
+    if (arm.chain != nullptr) {
+      const ChainJoint& j = arm.chain->joints[static_cast<std::size_t>(k)];
+      const bool last = k + 1 == arm.dof();
+      joints.push_back({{"origin", column_major(j.origin)},
+                        {"axis", json_vec3(j.axis)},
+                        {"post", column_major(last ? arm.chain->tip : identity)}});
+    } else {
+      // DH: Rz(q) then, at q = 0, Tz(d) Tx(a) Rx(alpha).
+      joints.push_back({{"origin", column_major(identity)},
+                        {"axis", json_vec3(Eigen::Vector3d::UnitZ())},
+                        {"post", column_major(dh_transform(arm, k, 0.0))}});
+    }
   }
+  return joints;
+}
+
+Json robot_data(const RobotPlan& plan, const Cell& cell) {
   Json capsules = Json::array();
   for (const LinkCapsule& c : cell.links) {
     capsules.push_back({{"name", c.name}, {"frame", c.frame}, {"a", json_vec3(c.a)}, {"b", json_vec3(c.b)}, {"radius", c.radius}});
@@ -190,7 +206,7 @@ Json robot_data(const RobotPlan& plan, const Cell& cell) {
     std::vector<double> times, positions;
     for (const auto& [t, s] : trajectory_points(sp)) {
       times.push_back(t);
-      positions.insert(positions.end(), s.position.data(), s.position.data() + 6);
+      positions.insert(positions.end(), s.position.data(), s.position.data() + s.position.size());
     }
     Json dwells = Json::array();
     for (const TimedMove& m : sp.moves) {
@@ -211,7 +227,7 @@ Json robot_data(const RobotPlan& plan, const Cell& cell) {
   }
   Json first = setups.front();
   Json j = {{"name", cell.robot.name},
-            {"dh", dh},
+            {"joints", arm_joints(cell.robot)},
             {"capsules", capsules},
             {"tool", {{"length", cell.tool.length_m}, {"radius", cell.tool.radius_m}}},
             {"obstacles", obstacles},

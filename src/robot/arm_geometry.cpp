@@ -45,16 +45,17 @@ void envelope(const std::vector<Eigen::Vector3d>& points, Eigen::Vector3d& a, Ei
 std::vector<LinkCapsule> urdf_link_capsules(const SerialChain& chain) {
   std::vector<LinkCapsule> capsules;
   std::map<std::string, int> per_link;
-  const Eigen::Isometry3d flange_from_link6 = chain.tip.inverse();
+  const Eigen::Isometry3d flange_from_last = chain.tip.inverse();
+  const int last = chain.dof() - 1;
   for (const LinkShape& shape : chain.shapes) {
     LinkCapsule c;
     const int count = per_link[shape.link]++;
     c.name = count == 0 ? shape.link : shape.link + "#" + std::to_string(count + 1);
-    // joint_frames(): 0 the base, 1..5 joints 1..5, 6 the flange (link 6's
-    // shapes moved there).
-    c.frame = shape.joint < 0 ? 0 : shape.joint == 5 ? 6 : shape.joint + 1;
+    // joint_frames(): 0 the base, 1..n−1 joints 1..n−1, n the flange (the
+    // last link's shapes moved there).
+    c.frame = shape.joint < 0 ? 0 : shape.joint + 1;
     c.link = shape.joint + 1;
-    const Eigen::Isometry3d place = shape.joint == 5 ? flange_from_link6 * shape.origin : shape.origin;
+    const Eigen::Isometry3d place = shape.joint == last ? flange_from_last * shape.origin : shape.origin;
     Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
     switch (shape.kind) {
       case LinkShape::Kind::kSphere:
@@ -109,8 +110,8 @@ std::vector<std::pair<std::string, std::string>> always_touching(const ArmModel&
   const std::size_t n = capsules.size();
   std::vector<int> touching(n * n, 0);
   for (int s = 0; s < samples; ++s) {
-    Joints q;
-    for (int i = 0; i < 6; ++i) q[i] = arm.lower[i] + unit(rng) * (arm.upper[i] - arm.lower[i]);
+    Joints q(arm.dof());
+    for (int i = 0; i < arm.dof(); ++i) q[i] = arm.lower[i] + unit(rng) * (arm.upper[i] - arm.lower[i]);
     const auto frames = joint_frames(arm, q);
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t j = i + 1; j < n; ++j) {

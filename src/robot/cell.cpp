@@ -105,6 +105,23 @@ class Reader {
     }
     return v;
   }
+  // A list of as many numbers as `value` has (an arm's joints).
+  Joints joints(const std::string& key, const Joints& value) {
+    if (!has(key)) return value;
+    const YAML::Node n = node_[key];
+    const std::string want = "must be a list of " + std::to_string(value.size()) + " numbers, one per joint";
+    if (!n.IsSequence() || n.size() != static_cast<std::size_t>(value.size())) fail(key, want);
+    Joints v(value.size());
+    for (Eigen::Index i = 0; i < v.size(); ++i) {
+      try {
+        v[i] = n[static_cast<std::size_t>(i)].as<double>();
+      } catch (const YAML::Exception&) {
+        fail(key, want);
+      }
+      if (!std::isfinite(v[i])) fail(key, "must hold finite numbers");
+    }
+    return v;
+  }
   // A pose from `xyz` and `rpy` keys of this map.
   Eigen::Isometry3d pose() {
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
@@ -373,7 +390,8 @@ void read_urdf_robot(const std::filesystem::path& path, Reader& r, Cell& cell) {
     }
   }
   // Home: all joints at zero, brought inside the limits.
-  for (int j = 0; j < 6; ++j) cell.home[j] = std::clamp(0.0, cell.robot.lower[j], cell.robot.upper[j]);
+  cell.home = Joints::Zero(cell.robot.dof());
+  for (int j = 0; j < cell.robot.dof(); ++j) cell.home[j] = std::clamp(0.0, cell.robot.lower[j], cell.robot.upper[j]);
 }
 
 CellFile read_cell_keys(const std::filesystem::path& path, const YAML::Node& root) {
@@ -440,7 +458,7 @@ CellFile read_cell_keys(const std::filesystem::path& path, const YAML::Node& roo
   robot.order_by_joint_time = r.boolean("order_by_joint_time", robot.order_by_joint_time);
   cell.dwell_s = r.number("dwell_s", cell.dwell_s, 0.0, 3600.0);
   cell.speed_scale = r.number("speed_scale", cell.speed_scale, 0.0, 1.0, true);
-  cell.home = r.vector<6>("home", cell.home);
+  cell.home = r.joints("home", cell.home);
   robot.check_step_rad = r.number("check_step_rad", robot.check_step_rad, 1e-4, 0.2);
   robot.blend_rad = r.number("blend_rad", robot.blend_rad, 0.0, 1.0);
   robot.planner_time_s = r.number("planner_time_s", robot.planner_time_s, 0.01, 600.0);
@@ -449,7 +467,7 @@ CellFile read_cell_keys(const std::filesystem::path& path, const YAML::Node& roo
   robot.planner_range_rad = r.number("planner_range_rad", robot.planner_range_rad, 0.0, 10.0);
   robot.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<int>(robot.seed), 0, 1 << 30));
   r.done();
-  for (int j = 0; j < 6; ++j) {
+  for (int j = 0; j < cell.robot.dof(); ++j) {
     if (cell.home[j] < cell.robot.lower[j] || cell.home[j] > cell.robot.upper[j]) {
       r.fail("home", "joint " + std::to_string(j + 1) + " is outside the arm's limits");
     }

@@ -218,15 +218,16 @@ CollisionChecker::CollisionChecker(const Cell& cell, std::shared_ptr<const PartM
   // Position along the arm: bodies less than 3 apart are neighbours, never
   // checked against each other. A UR's capsules count one by one; a URDF
   // arm's by their link, two apart per link, so that a link's own bodies and
-  // its neighbours' are left out.
+  // its neighbours' are left out and those two links apart are checked.
   int chain = 0;
+  const int flange = cell.robot.dof();
   for (const LinkCapsule& c : cell.links) {
-    if (c.link >= 0) chain = 2 * c.link;
+    const int at = c.link >= 0 ? 2 * c.link : chain++;
     s.bodies.push_back({c.name, c.frame, c.a, c.b,
                         std::make_shared<fcl::Capsuled>(c.radius + margin, std::max(1e-9, (c.b - c.a).norm())),
-                        c.radius + margin, chain++, c.link >= 0 ? c.link == 0 : c.name == "base",
-                        // A UR's frame 5 has the flange axis as its z; a URDF arm's only frame 6.
-                        (c.frame == 6 || (c.frame == 5 && cell.robot.chain == nullptr)) && c.a.head<2>().isZero() &&
+                        c.radius + margin, at, c.link >= 0 ? c.link == 0 : c.name == "base",
+                        // A UR's frame 5 has the flange axis as its z; a URDF arm's only the flange's.
+                        (c.frame == flange || (c.frame == 5 && cell.robot.chain == nullptr)) && c.a.head<2>().isZero() &&
                             c.b.head<2>().isZero()});
   }
   for (const auto& [x, y] : cell.allowed_contacts) {
@@ -236,8 +237,8 @@ CollisionChecker::CollisionChecker(const Cell& cell, std::shared_ptr<const PartM
       }
     }
   }
-  if (!cell.links.empty() && cell.links.front().link >= 0) chain = 2 * 6;  // the nozzle is on link 6
-  s.bodies.push_back({"nozzle", 6, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, cell.tool.length_m),
+  if (!cell.links.empty() && cell.links.front().link >= 0) chain = 2 * flange;  // the nozzle is on the last link, n
+  s.bodies.push_back({"nozzle", flange, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, cell.tool.length_m),
                       std::make_shared<fcl::Cylinderd>(cell.tool.radius_m + margin, cell.tool.length_m),
                       cell.tool.radius_m + margin, chain++, false, true, true});
   for (const Obstacle& o : cell.obstacles) {

@@ -44,17 +44,18 @@ Reach reach(const CollisionChecker& checker, const Cell& cell, const RobotOption
     const bool first = search != Search::kAll;
     if (options.free_roll) {
       // The nozzle and the wrist are round about the jet, so a turn θ about
-      // it turns joint 6 alone: every θ has the same joints 1–5 and the same
-      // collisions. One rotation's branches, with joint 6 held where it is
-      // at home; θ follows from the held angle.
+      // it turns the last joint alone: every θ has the same other joints and
+      // the same collisions. One rotation's branches, with the last joint
+      // held where it is at home; θ follows from the held angle.
       // A numeric arm's first search asks for one solution, then for every
       // branch when that one collides (the closed form gives all at once).
       for (const int wanted : {first && cell.robot.numeric() ? 1 : 8, 8}) {
         // Numeric IK starts from home first: deterministic, and often near.
         for (Joints q : inverse_kinematics(cell.robot, flange_at(0.0), 0.0, std::span<const Joints>(&cell.home, 1), wanted)) {
           any_ik = true;
-          const double theta = std::remainder(cell.home[5] - q[5], 2.0 * M_PI);
-          q[5] = cell.home[5];
+          const int roll = cell.robot.roll_joint();
+          const double theta = std::remainder(cell.home[roll] - q[roll], 2.0 * M_PI);
+          q[roll] = cell.home[roll];
           if (checker.in_collision(q)) continue;
           out.nodes.push_back({q, theta < 0.0 ? theta + 2.0 * M_PI : theta});
           if (first) break;

@@ -26,7 +26,7 @@ constexpr double kSameSolution = 1e-9;
 
 constexpr std::array<double, 6> kAlpha = {M_PI / 2, 0.0, 0.0, M_PI / 2, -M_PI / 2, 0.0};
 
-Joints uniform(double value) { return Joints::Constant(value); }
+Joints uniform(double value) { return Joints::Constant(6, value); }
 
 // The same for every model: each joint may turn twice (+-2 pi) except the
 // elbow, which gets one turn (+-pi).
@@ -61,7 +61,7 @@ std::optional<double> safe_acos(double x) {
 }
 
 bool same_solution(const Joints& a, const Joints& b) {
-  for (int i = 0; i < 6; ++i) {
+  for (Eigen::Index i = 0; i < a.size(); ++i) {
     if (std::abs(wrap_angle(a(i) - b(i))) > kSameSolution) return false;
   }
   return true;
@@ -84,7 +84,7 @@ void solve_planar(const ArmModel& m, const Eigen::Isometry3d& flange, double q1,
   for (const double q3 : {*elbow, -*elbow}) {
     // (x, y) is (a2 + a3·c3, a3·s3) turned by q2.
     const double q2 = std::atan2(y, x) - std::atan2(m.a3 * std::sin(q3), m.a2 + m.a3 * std::cos(q3));
-    Joints q;
+    Joints q(6);
     q << q1, q2, q3, q234 - q2 - q3, q5, q6;
     for (int i = 0; i < 6; ++i) q(i) = wrap_angle(q(i));
     if (!q.allFinite()) continue;
@@ -98,6 +98,7 @@ void solve_planar(const ArmModel& m, const Eigen::Isometry3d& flange, double q1,
 ArmModel ur_model(std::string_view name) {
   ArmModel m;
   m.name = std::string(name);
+  m.max_velocity.resize(6);
   if (name == "ur3e") {
     m.d1 = 0.15185, m.a2 = -0.24355, m.a3 = -0.2132, m.d4 = 0.13105, m.d5 = 0.08535, m.d6 = 0.0921;
     m.max_velocity << deg(180), deg(180), deg(180), deg(360), deg(360), deg(360);
@@ -133,23 +134,25 @@ Eigen::Isometry3d dh_transform(const ArmModel& model, int joint, double q) {
   return t;
 }
 
-std::array<std::string, 6> ArmModel::joint_names() const {
-  static const std::array<const char*, 6> ur = {"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
-                                                "wrist_1_joint",      "wrist_2_joint",       "wrist_3_joint"};
-  std::array<std::string, 6> names;
-  for (std::size_t i = 0; i < 6; ++i) names[i] = chain != nullptr ? chain->joints[i].name : ur[i];
-  return names;
+std::vector<std::string> ArmModel::joint_names() const {
+  if (chain != nullptr) {
+    std::vector<std::string> names;
+    for (const ChainJoint& j : chain->joints) names.push_back(j.name);
+    return names;
+  }
+  return {"shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"};
 }
 
-std::array<Eigen::Isometry3d, 7> joint_frames(const ArmModel& model, const Joints& q) {
-  std::array<Eigen::Isometry3d, 7> frames;
+ArmFrames joint_frames(const ArmModel& model, const Joints& q) {
+  ArmFrames frames;
   frames[0] = Eigen::Isometry3d::Identity();
+  const std::size_t n = static_cast<std::size_t>(model.dof());
   if (model.chain != nullptr) {
-    // Joints 1..5's own frames, then the flange (which link 6's shapes are
-    // placed in: arm_from_urdf's capsules).
+    // Joints 1..n−1's own frames, then the flange (which the last link's
+    // shapes are placed in: urdf_link_capsules).
     const std::vector<Eigen::Isometry3d> chain = chain_frames(*model.chain, q);
-    for (int i = 0; i < 5; ++i) frames[static_cast<std::size_t>(i) + 1] = chain[static_cast<std::size_t>(i)];
-    frames[6] = chain.back();
+    for (std::size_t i = 0; i + 1 < n; ++i) frames[i + 1] = chain[i];
+    frames[n] = chain.back();
     return frames;
   }
   for (int i = 0; i < 6; ++i) frames[i + 1] = frames[i] * dh_transform(model, i, q(i));
@@ -224,8 +227,9 @@ std::vector<Joints> inverse_kinematics(const ArmModel& model, const Eigen::Isome
 
 std::vector<Joints> limit_equivalents(const ArmModel& model, const Joints& q) {
   constexpr double kSlack = 1e-12;  // a value on a limit counts as inside it
-  std::array<std::vector<double>, 6> options;
-  for (int j = 0; j < 6; ++j) {
+  const int n = model.dof();
+  std::array<std::vector<double>, kMaxJoints> options;
+  for (int j = 0; j < n; ++j) {
     const double lo = model.lower(j), hi = model.upper(j);
     if (!std::isfinite(lo) || !std::isfinite(hi)) {
       throw OptionError("the position limits of joint " + std::to_string(j + 1) + " of " + model.name +
@@ -239,8 +243,8 @@ std::vector<Joints> limit_equivalents(const ArmModel& model, const Joints& q) {
     if (options[j].empty()) return {};
   }
   // Cartesian product, joint 1 varying slowest, each joint's values ascending.
-  std::vector<Joints> out(1, Joints::Zero());
-  for (int j = 0; j < 6; ++j) {
+  std::vector<Joints> out(1, Joints::Zero(n));
+  for (int j = 0; j < n; ++j) {
     std::vector<Joints> next;
     next.reserve(out.size() * options[j].size());
     for (const Joints& partial : out) {
@@ -262,10 +266,14 @@ double wrap_angle(double a) {
 
 ArmModel arm_from_urdf(std::shared_ptr<const SerialChain> chain, const std::string& closed_form) {
   const fs::path& urdf = chain->source;
-  if (chain->dof() != 6) {
-    throw CellError(urdf.string() + ": the chain has " + std::to_string(chain->dof()) +
-                    " moving joints; the planner drives 6-joint arms (7-joint chains have kinematics, "
-                    "serial_chain.h, but no planner yet)");
+  const int n = chain->dof();
+  if (n < 1 || n > kMaxJoints) {
+    throw CellError(urdf.string() + ": the chain has " + std::to_string(n) +
+                    " moving joints; the planner drives arms of 6 or 7");
+  }
+  if (!closed_form.empty() && n != 6) {
+    throw CellError(urdf.string() + ": robot.ik: " + closed_form + " is a closed form of 6 joints, and this chain has " +
+                    std::to_string(n) + "; use ik: numeric");
   }
   ArmModel arm;
   if (!closed_form.empty()) {
@@ -276,7 +284,8 @@ ArmModel arm_from_urdf(std::shared_ptr<const SerialChain> chain, const std::stri
     }
   }
   arm.name = chain->name;
-  for (int i = 0; i < 6; ++i) {
+  arm.lower.resize(n), arm.upper.resize(n), arm.max_velocity.resize(n), arm.max_acceleration.resize(n);
+  for (int i = 0; i < n; ++i) {
     const ChainJoint& j = chain->joints[static_cast<std::size_t>(i)];
     arm.lower[i] = j.lower;
     arm.upper[i] = j.upper;
@@ -304,7 +313,7 @@ ArmModel arm_from_urdf(std::shared_ptr<const SerialChain> chain, const std::stri
     std::mt19937_64 rng(1);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     for (int trial = 0; trial < 200; ++trial) {
-      Joints q;
+      Joints q(6);
       for (int i = 0; i < 6; ++i) q[i] = arm.lower[i] + unit(rng) * (arm.upper[i] - arm.lower[i]);
       ArmModel dh = arm;
       dh.chain = nullptr;

@@ -8,7 +8,7 @@
 namespace coverpath {
 namespace {
 
-Json joints_json(const Joints& q) { return Json::array({q[0], q[1], q[2], q[3], q[4], q[5]}); }
+Json joints_json(const Joints& q) { return Json(std::vector<double>(q.data(), q.data() + q.size())); }
 
 Json pose_json(const Eigen::Isometry3d& t) {
   const Eigen::Quaterniond q(t.linear());
@@ -126,7 +126,7 @@ std::string trajectory_csv(const RobotPlan& plan, const Cell& cell) {
       if (several) out += std::to_string(setup) + ",";
       std::snprintf(buffer, sizeof buffer, "%.6f", t);
       out += buffer;
-      for (int k = 0; k < 6; ++k) {
+      for (Eigen::Index k = 0; k < s.position.size(); ++k) {
         std::snprintf(buffer, sizeof buffer, ",%.9f", s.position[k]);
         out += buffer;
       }

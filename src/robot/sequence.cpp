@@ -10,7 +10,9 @@
 namespace coverpath::detail {
 
 Metric::Metric(const Cell& cell) {
-  for (int j = 0; j < 6; ++j) {
+  const int n = cell.robot.dof();
+  speed.resize(n), accel.resize(n);
+  for (int j = 0; j < n; ++j) {
     speed[j] = cell.robot.max_velocity[j] * cell.speed_scale;
     accel[j] = cell.robot.max_acceleration[j] * cell.speed_scale;
     wraps[j] = cell.robot.upper[j] - cell.robot.lower[j] > 2.0 * M_PI + 1e-9;
@@ -27,19 +29,19 @@ double Metric::slowest(const Joints& d) const {
   // the slowest joint is the one with the largest d/a: one square root.
   double ratio = 0.0;
   bool short_move = true;
-  for (int j = 0; j < 6; ++j) {
+  for (Eigen::Index j = 0; j < d.size(); ++j) {
     short_move = short_move && d[j] < speed[j] * speed[j] / accel[j];
     ratio = std::max(ratio, d[j] / accel[j]);
   }
   if (short_move) return 2.0 * std::sqrt(ratio);
   double worst = 0.0;
-  for (int j = 0; j < 6; ++j) worst = std::max(worst, joint_time(j, d[j]));
+  for (Eigen::Index j = 0; j < d.size(); ++j) worst = std::max(worst, joint_time(static_cast<int>(j), d[j]));
   return worst;
 }
 
 double Metric::operator()(const Joints& a, const Joints& b) const {
   Joints d = (b - a).cwiseAbs();
-  for (int j = 0; j < 6; ++j) {
+  for (Eigen::Index j = 0; j < d.size(); ++j) {
     if (!wraps[j] || d[j] <= M_PI) continue;  // another way round is shorter only past half a turn
     const double rest = std::fmod(d[j], 2.0 * M_PI);  // the range spans up to two turns: d up to 4π
     d[j] = std::min(rest, 2.0 * M_PI - rest);

@@ -16,6 +16,7 @@ BlendedPath::BlendedPath(const std::vector<Joints>& waypoints, double max_deviat
 
 BlendedPath::BlendedPath(const std::vector<Joints>& given, const std::vector<double>& deviation,
                          const std::vector<char>& through) {
+  if (!given.empty()) dof_ = given.front().size();
   // Repeated waypoints merge: the smallest deviation, through if any is.
   std::vector<Joints> w;
   std::vector<double> dev;
@@ -46,7 +47,7 @@ BlendedPath::BlendedPath(const std::vector<Joints>& given, const std::vector<dou
   // A corner at p between its neighbours: its blend's cut l before and after
   // p (0: sharp), and how far the blend's middle passes from p.
   struct Corner {
-    Joints in = Joints::Zero(), out = Joints::Zero();
+    Joints in, out;  // unit directions into and out of the corner
     double turn = 0.0, cut = 0.0, offset = 0.0;
   };
   auto corner = [&](const Joints& before, const Joints& p, const Joints& after, double most) {
@@ -177,7 +178,7 @@ std::size_t BlendedPath::piece_at(double s, bool left) const {
 }
 
 Joints BlendedPath::position(double s) const {
-  if (pieces_.empty()) return Joints::Zero();
+  if (pieces_.empty()) return Joints::Zero(dof_);
   const Piece& p = pieces_[piece_at(s, false)];
   const double d = std::clamp(s - p.start, 0.0, p.length);
   if (!p.arc) return p.p + d * p.u;
@@ -186,7 +187,7 @@ Joints BlendedPath::position(double s) const {
 }
 
 Joints BlendedPath::tangent(double s, bool left) const {
-  if (pieces_.empty()) return Joints::Zero();
+  if (pieces_.empty()) return Joints::Zero(dof_);
   const Piece& p = pieces_[piece_at(s, left)];
   if (!p.arc) return p.u;
   const double th = std::clamp(s - p.start, 0.0, p.length) / p.r;
@@ -194,9 +195,9 @@ Joints BlendedPath::tangent(double s, bool left) const {
 }
 
 Joints BlendedPath::curvature(double s, bool left) const {
-  if (pieces_.empty()) return Joints::Zero();
+  if (pieces_.empty()) return Joints::Zero(dof_);
   const Piece& p = pieces_[piece_at(s, left)];
-  if (!p.arc) return Joints::Zero();
+  if (!p.arc) return Joints::Zero(dof_);
   const double th = std::clamp(s - p.start, 0.0, p.length) / p.r;
   return -(p.x * std::cos(th) + p.y * std::sin(th)) / p.r;
 }
@@ -239,7 +240,7 @@ TimedPath::TimedPath(BlendedPath path, const Joints& max_velocity, const Joints&
   // and stopped at the ends and at sharp corners.
   std::vector<double> cap(N + 1, kInf);
   for (std::size_t i = 0; i <= N; ++i) {
-    for (int j = 0; j < 6; ++j) {
+    for (Eigen::Index j = 0; j < v.size(); ++j) {
       for (const double d : {tr[i][j], tl[i][j]}) {
         if (std::abs(d) > 1e-12) cap[i] = std::min(cap[i], v[j] * v[j] / (d * d));
       }
@@ -270,7 +271,7 @@ TimedPath::TimedPath(BlendedPath path, const Joints& max_velocity, const Joints&
       lo = std::max(lo, l);
       hi = std::min(hi, r);
     };
-    for (int j = 0; j < 6; ++j) {
+    for (Eigen::Index j = 0; j < a.size(); ++j) {
       limit(tr[i][j], kr[i][j] * x, a[j]);
       // At the end: t·u + k·(x + 2hu) = (t + 2hk)·u + k·x.
       limit(tl[i + 1][j] + 2.0 * h * kl[i + 1][j], kl[i + 1][j] * x, a[j]);

@@ -49,7 +49,7 @@ TimedMove time_move(const Joints& from, const Joints& to, const Joints& max_velo
   m.start_s = start_s;
   // s may go no faster than the most constrained joint allows.
   double V = std::numeric_limits<double>::infinity(), A = V;
-  for (int j = 0; j < 6; ++j) {
+  for (Eigen::Index j = 0; j < from.size(); ++j) {
     const double d = std::abs(to[j] - from[j]);
     if (d < 1e-15) continue;
     V = std::min(V, max_velocity[j] / d);

@@ -21,7 +21,9 @@ std::optional<Joints> retract(const Cell& cell, const Joints& q, double distance
   const Eigen::Isometry3d flange = forward_kinematics(cell.robot, q) * Eigen::Translation3d(0.0, 0.0, -distance_m);
   std::optional<Joints> best;
   double best_d = 0.5;  // radians on the worst joint: more is another branch
-  for (const Joints& s : inverse_kinematics(cell.robot, flange, q[5])) {
+  // A numeric arm's solution nearest q is found from q itself.
+  const int wanted = cell.robot.numeric() ? 1 : 8;
+  for (const Joints& s : inverse_kinematics(cell.robot, flange, q[cell.robot.roll_joint()], std::span<const Joints>(&q, 1), wanted)) {
     for (const Joints& e : limit_equivalents(cell.robot, s)) {
       const double d = (e - q).cwiseAbs().maxCoeff();
       if (d < best_d) {

@@ -176,19 +176,28 @@ TEST_F(HtmlReport, AnOccludedViewpointStaysOccludedWhenTheRobotDropsIt) {
   EXPECT_EQ(status[1], 3);
 }
 
-TEST_F(HtmlReport, DhParametersReproduceTheFlange) {
-  // The viewer composes Rz(q) Tz(d) Tx(a) Rx(alpha) from the page's numbers:
-  // redo that here and compare with forward_kinematics.
-  const Json dh = plan_report_data(*result_, *options_, *report_)["robot"]["dh"];
-  const Joints q = (Joints() << 0.3, -1.1, 1.4, -0.2, 0.9, 2.0).finished();
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+TEST_F(HtmlReport, ArmJointsReproduceTheFlange) {
+  // The viewer composes frame k = frame k−1 · origin · R(axis, q_k) · post
+  // from the page's numbers: redo that here and compare with
+  // forward_kinematics.
+  const Json joints = plan_report_data(*result_, *options_, *report_)["robot"]["joints"];
+  ASSERT_EQ(joints.size(), 6u);
+  const Joints q = (Joints(6) << 0.3, -1.1, 1.4, -0.2, 0.9, 2.0).finished();
+  auto matrix = [](const Json& values) {
+    Eigen::Matrix4d m;
+    for (int k = 0; k < 16; ++k) m(k % 4, k / 4) = values[static_cast<std::size_t>(k)].get<double>();
+    return m;
+  };
+  Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
   for (int j = 0; j < 6; ++j) {
-    t = t * Eigen::AngleAxisd(q[j], Eigen::Vector3d::UnitZ()) *
-        Eigen::Translation3d(dh["a"][j].get<double>(), 0.0, dh["d"][j].get<double>()) *
-        Eigen::AngleAxisd(dh["alpha"][j].get<double>(), Eigen::Vector3d::UnitX());
+    const Json& joint = joints[static_cast<std::size_t>(j)];
+    const Eigen::Vector3d axis(joint["axis"][0].get<double>(), joint["axis"][1].get<double>(), joint["axis"][2].get<double>());
+    Eigen::Matrix4d turn = Eigen::Matrix4d::Identity();
+    turn.topLeftCorner<3, 3>() = Eigen::AngleAxisd(q[j], axis).toRotationMatrix();
+    t = t * matrix(joint["origin"]) * turn * matrix(joint["post"]);
   }
   const Eigen::Isometry3d expected = forward_kinematics(options_->cell.robot, q);
-  EXPECT_LT((t.matrix() - expected.matrix()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((t - expected.matrix()).cwiseAbs().maxCoeff(), 1e-12);
 }
 
 TEST_F(HtmlReport, PageIsSelfContainedAndItsDataCannotCloseTheScript) {

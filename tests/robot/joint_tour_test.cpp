@@ -149,7 +149,7 @@ TEST(JointTour, ALegPricedAsADetourIsAvoided) {
 TEST(JointTour, TheMetricTakesTheShortWayAndUnwrappingTheLeastTurning) {
   const Cell cell = default_cell();
   const detail::Metric metric(cell);
-  Joints a = Joints::Zero(), b = Joints::Zero();
+  Joints a = Joints::Zero(6), b = Joints::Zero(6);
   a[0] = 4.0;
   b[0] = -2.5;  // 6.5 rad apart as given, more than a turn: the nearest equivalent is 6.5 − 2π away
   EXPECT_NEAR(metric(a, b), metric.joint_time(0, 6.5 - 2.0 * M_PI), 1e-12);

@@ -36,7 +36,7 @@ Joints wrapped(Joints q) {
 }
 
 Joints random_joints(const ArmModel& m, std::mt19937_64& rng) {
-  Joints q;
+  Joints q(6);
   for (int i = 0; i < 6; ++i) q(i) = std::uniform_real_distribution<double>(m.lower(i), m.upper(i))(rng);
   return q;
 }
@@ -136,7 +136,7 @@ TEST(ForwardKinematics, MatchesAnIndependentDhProduct) {
   for (const std::string& name : kModels) {
     const ArmModel m = ur_model(name);
     for (int i = 0; i < 500; ++i) {
-      const Joints q = i == 0 ? Joints::Zero() : random_joints(m, rng);
+      const Joints q = i == 0 ? Joints::Zero(6) : random_joints(m, rng);
       const Eigen::Matrix4d expected = reference_flange(m, q);
       EXPECT_LT((forward_kinematics(m, q).matrix() - expected).cwiseAbs().maxCoeff(), 1e-14) << name;
       const auto frames = joint_frames(m, q);
@@ -151,7 +151,7 @@ TEST(ForwardKinematics, Ur3eAtZeroMatchesTheHandDerivation) {
   // run along x0; d4 runs along z3 = -y0; frame 4 has z4 = -z0, so d5 lowers
   // the wrist; frame 5 has z5 = -y0 again, so d6 runs along -y0. Hence the
   // flange at (a2 + a3, -(d4 + d6), d1 - d5) with x6 = x0, y6 = z0, z6 = -y0.
-  const Eigen::Isometry3d t = forward_kinematics(ur_model("ur3e"), Joints::Zero());
+  const Eigen::Isometry3d t = forward_kinematics(ur_model("ur3e"), Joints::Zero(6));
   EXPECT_NEAR(t.translation().x(), -0.45675, 1e-15);
   EXPECT_NEAR(t.translation().y(), -0.22315, 1e-15);
   EXPECT_NEAR(t.translation().z(), 0.0665, 1e-15);
@@ -221,7 +221,7 @@ TEST(InverseKinematics, EverySolutionReachesThePoseAndTheInputIsAmongThem) {
 
 TEST(InverseKinematics, IsDeterministicAndFindsEightBranchesForAGenericPose) {
   const ArmModel m = ur_model("ur5e");
-  Joints q;
+  Joints q(6);
   q << 0.3, -1.2, 1.0, -0.5, 0.8, 0.2;
   const std::vector<Joints> a = inverse_kinematics(m, forward_kinematics(m, q));
   const std::vector<Joints> b = inverse_kinematics(m, forward_kinematics(m, q));
@@ -240,7 +240,7 @@ TEST(InverseKinematics, StaysAccurateAtAndNearSingularities) {
     const double q234 = std::asin(-m.a3 * std::sin(0.1) / m.d5);
     std::vector<Joints> poses;
     for (const double eps : {0.0, 1e-12, 9e-11, 1e-9, 1e-6, 1e-4}) {
-      Joints q;
+      Joints q(6);
       q << 0.4, -M_PI / 2, 0.1, q234 + M_PI / 2 - 0.1 + eps, 0.7, -0.3;
       poses.push_back(q);
       q << 0.4, -0.9, 1.1, 0.6, eps, -2.6;  // wrist, q5 -> 0, q6 far from 0.5
@@ -320,7 +320,7 @@ TEST(InverseKinematics, RandomPosesGiveEitherNothingOrExactFiniteSolutions) {
 TEST(InverseKinematics, AtAWristSingularityQ6TakesTheGivenValue) {
   for (const std::string& name : kModels) {
     const ArmModel m = ur_model(name);
-    Joints q;
+    Joints q(6);
     q << 0.3, -1.0, 1.2, 0.4, 0.0, 0.7;
     const Eigen::Isometry3d target = forward_kinematics(m, q);
     for (const double q6 : {0.25, 4.0, -M_PI}) {
@@ -346,7 +346,7 @@ TEST(InverseKinematics, AtAWristSingularityQ6TakesTheGivenValue) {
 TEST(LimitEquivalents, EachJointButTheElbowHasTwoTurns) {
   for (const std::string& name : kModels) {
     const ArmModel m = ur_model(name);
-    const Joints q = Joints::Constant(0.5);
+    const Joints q = Joints::Constant(6, 0.5);
     const std::vector<Joints> all = limit_equivalents(m, q);
     ASSERT_EQ(all.size(), 32u) << name;
     const Eigen::Isometry3d pose = forward_kinematics(m, q);
@@ -365,13 +365,13 @@ TEST(LimitEquivalents, EachJointButTheElbowHasTwoTurns) {
 TEST(LimitEquivalents, ValuesOnALimitCount) {
   // 0 and the limits +-2 pi are all inside [-2 pi, 2 pi]: three per joint.
   const ArmModel m = ur_model("ur3e");
-  const std::vector<Joints> all = limit_equivalents(m, Joints::Zero());
+  const std::vector<Joints> all = limit_equivalents(m, Joints::Zero(6));
   EXPECT_EQ(all.size(), 243u);
   for (const Joints& e : all) {
     EXPECT_TRUE((e.array() >= m.lower.array()).all() && (e.array() <= m.upper.array()).all());
   }
   // The elbow at exactly pi sits on its limit, and so does -pi: two values.
-  Joints q = Joints::Constant(0.5);
+  Joints q = Joints::Constant(6, 0.5);
   q(2) = M_PI;
   EXPECT_EQ(limit_equivalents(m, q).size(), 64u);
 }
@@ -379,7 +379,7 @@ TEST(LimitEquivalents, ValuesOnALimitCount) {
 TEST(LimitEquivalents, ATooNarrowRangeLeavesNone) {
   ArmModel m = ur_model("ur5e");
   m.lower(0) = m.upper(0) = 0.0;
-  Joints q = Joints::Constant(0.5);
+  Joints q = Joints::Constant(6, 0.5);
   q(0) = 1.0;
   EXPECT_TRUE(limit_equivalents(m, q).empty());
   q(0) = 2 * M_PI;  // one turn from 0, within rounding

@@ -314,9 +314,9 @@ TEST(Trajectory, TrapezoidsKeepEveryLimitAndMeetTheEnds) {
   std::uniform_real_distribution<double> u(-3, 3);
   std::vector<TimedMove> moves;
   double t = 0.0;
-  Joints at = Joints::Zero();
+  Joints at = Joints::Zero(6);
   for (int k = 0; k < 30; ++k) {
-    Joints next;
+    Joints next(6);
     for (int j = 0; j < 6; ++j) next[j] = k % 3 == 0 ? at[j] + 1e-3 * u(rng) : u(rng);  // short and long moves
     moves.push_back(time_move(at, next, ur3e.max_velocity, ur3e.max_acceleration, t));
     t += moves.back().duration_s;

@@ -336,7 +336,7 @@ TEST(UrdfCell, TheUrdfUr3eMayKeepTheClosedFormButAnotherArmMayNot) {
   const ArmModel arm = read_cell_file(ur).cell.robot;
   EXPECT_FALSE(arm.numeric());
   // Its IK is the closed form's: the same branches as the built-in UR3e's.
-  const Joints q = (Joints() << 0.3, -1.2, 1.1, -0.4, 0.9, 0.2).finished();
+  const Joints q = (Joints(6) << 0.3, -1.2, 1.1, -0.4, 0.9, 0.2).finished();
   const Eigen::Isometry3d flange = forward_kinematics(arm, q);
   const std::vector<Joints> ours = inverse_kinematics(arm, flange), closed = inverse_kinematics(ur_model("ur3e"), flange);
   ASSERT_EQ(ours.size(), closed.size());
@@ -354,7 +354,9 @@ TEST(UrdfCell, BadRobotKeysAreClearErrors) {
   test::TempDir dir;
   const std::map<std::string, std::string> cases = {
       {"robot:\n  base_link: base_link\n", "'robot.urdf' is missing"},
-      {"robot:\n  urdf: " + (robots_dir() / "franka_panda.urdf").string() + "\n", "7-joint chains have kinematics"},
+      {"robot:\n  urdf: " + (robots_dir() / "franka_panda.urdf").string() + "\n  ik: ur3e\n", "closed form of 6 joints"},
+      {"robot:\n  urdf: " + (robots_dir() / "franka_panda.urdf").string() + "\nhome: [0, 0, 0, 0, 0, 0]\n",
+       "one per joint"},
       {"robot:\n  urdf: nowhere.urdf\n", "cannot be opened"},
       {"robot:\n  urdf: " + (robots_dir() / "abb_irb120.urdf").string() + "\n  disable_collisions: [[link2, elbow]]\n",
        "names 'elbow', which is no link"},

@@ -13,8 +13,8 @@
 namespace coverpath {
 namespace {
 
-const Joints kSpeed = (Joints() << M_PI, M_PI, M_PI, 2 * M_PI, 2 * M_PI, 2 * M_PI).finished();
-const Joints kAccel = Joints::Constant(4.0);
+const Joints kSpeed = (Joints(6) << M_PI, M_PI, M_PI, 2 * M_PI, 2 * M_PI, 2 * M_PI).finished();
+const Joints kAccel = Joints::Constant(6, 4.0);
 
 // Every joint inside its limits (times `slack`) at every millisecond, the
 // motion continuous, from `from` at rest to `to` at rest.
@@ -37,7 +37,7 @@ void expect_within_limits(const TimedPath& timed, const Joints& from, const Join
 }
 
 TEST(TimeOptimal, AStraightLineTakesTheAnalyticTime) {
-  const Joints a = Joints::Zero();
+  const Joints a = Joints::Zero(6);
   for (const double d : {0.2, 1.0, 4.0}) {  // bang-bang, and (4 rad) a cruise at the speed limit
     Joints b = a;
     b[0] = d;
@@ -53,7 +53,7 @@ TEST(TimeOptimal, AStraightLineTakesTheAnalyticTime) {
 // corner, and takes the two straight moves' time; blended within 0.05 rad it
 // is quicker, passes within 0.05 rad of the corner, and keeps every limit.
 TEST(TimeOptimal, ASharpCornerStopsAndABlendedOneIsQuicker) {
-  const Joints a = Joints::Zero();
+  const Joints a = Joints::Zero(6);
   Joints corner = a, b = a;
   corner[0] = 0.8;
   b[0] = 0.8;
@@ -87,7 +87,7 @@ TEST(TimeOptimal, ASharpCornerStopsAndABlendedOneIsQuicker) {
 // A detour's chain of via-points (retract, cross, approach): blended, it is
 // quicker than stopping at each, within the limits.
 TEST(TimeOptimal, AChainOfViaPointsBlendsWithinTheLimits) {
-  std::vector<Joints> via(5, Joints::Zero());
+  std::vector<Joints> via(5, Joints::Zero(6));
   via[1] << 0.1, -0.3, 0.4, 0.0, 0.2, 0.0;
   via[2] << 0.9, -0.4, 0.5, 0.3, 0.2, 0.0;
   via[3] << 1.2, 0.1, 0.2, 0.3, -0.4, 0.0;
@@ -110,7 +110,7 @@ TEST(TimeOptimal, AChainOfViaPointsBlendsWithinTheLimits) {
 TEST(TimeOptimal, AThroughCornerPassesItsWaypointWithoutStopping) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<Joints> via(7, Joints::Zero());
+  std::vector<Joints> via(7, Joints::Zero(6));
   for (std::size_t k = 1; k < via.size(); ++k) {
     for (int j = 0; j < 6; ++j) via[k][j] = via[k - 1][j] + 0.4 * u(rng);
   }
@@ -165,7 +165,7 @@ TEST(TimeOptimal, AThroughCornerPassesItsWaypointWithoutStopping) {
 // two (the velocity change over the time) stays within 1e-6 rad of the
 // motion at every millisecond, and a straight move needs only its corners.
 TEST(TimeOptimal, KnotsReproduceTheMotionUnderConstantAcceleration) {
-  std::vector<Joints> via(4, Joints::Zero());
+  std::vector<Joints> via(4, Joints::Zero(6));
   via[1] << 0.6, -0.3, 0.4, 0.0, 0.2, 0.0;
   via[2] << 0.9, -0.4, 0.9, 0.3, 0.2, 0.0;
   via[3] << 1.2, 0.1, 0.2, 0.3, -0.4, 0.0;
@@ -185,9 +185,9 @@ TEST(TimeOptimal, KnotsReproduceTheMotionUnderConstantAcceleration) {
       ASSERT_LE((model - timed.sample(knots[k] + tau).position).cwiseAbs().maxCoeff(), 1.5e-6) << knots[k] + tau;
     }
   }
-  Joints b = Joints::Zero();
+  Joints b = Joints::Zero(6);
   b[0] = 1.0;
-  EXPECT_LE(TimedPath(BlendedPath({Joints::Zero(), b}, 0.1), kSpeed, kAccel).knots().size(), 5u);
+  EXPECT_LE(TimedPath(BlendedPath({Joints::Zero(6), b}, 0.1), kSpeed, kAccel).knots().size(), 5u);
 }
 
 }  // namespace

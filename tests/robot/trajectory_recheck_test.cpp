@@ -343,7 +343,7 @@ void expect_plan_independently_sound(const PlanRun& run, const std::string& labe
     ASSERT_TRUE(by_cluster.contains(d.cluster));
     const nlohmann::json& v = *by_cluster[d.cluster];
     ASSERT_TRUE(v.contains("configuration")) << "cluster " << d.cluster;
-    Joints planned;
+    Joints planned(6);
     for (int j = 0; j < 6; ++j) planned[j] = v["configuration"][j].get<double>();
     EXPECT_LE((planned - q).cwiseAbs().maxCoeff(), 1e-12) << "cluster " << d.cluster;
     const Eigen::Isometry3d tcp = model.tcp(q);
@@ -459,7 +459,7 @@ TEST(TrajectoryRecheck, TheMotionBoundHoldsForRandomMoves) {
   std::uniform_real_distribution<double> angle(-M_PI, M_PI), step(-0.05, 0.05), unit(-1.0, 1.0);
   double tightest = 0.0;  // largest share of the bound a point used
   for (int trial = 0; trial < 2000; ++trial) {
-    Joints q, dq;
+    Joints q(6), dq(6);
     for (int j = 0; j < 6; ++j) {
       q[j] = angle(rng);
       dq[j] = trial % 7 == 0 ? (j == trial % 6 ? step(rng) : 0.0) : step(rng);  // single joints too

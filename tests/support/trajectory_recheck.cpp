@@ -4,6 +4,8 @@
 // API directly, with our own distance callback.
 #include "trajectory_recheck.h"
 
+#include "coverpath/robot/serial_chain.h"
+
 #include <embree3/rtcore.h>
 #include <nlohmann/json.hpp>
 #include <tbb/parallel_for.h>
@@ -16,6 +18,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <set>
 #include <stdexcept>
 
 namespace coverpath::test {
@@ -422,8 +425,8 @@ Joints interval_position(const Joints& q, const Joints& v, const Joints& a, doub
   return q + v * tau + 0.5 * a * tau * tau;
 }
 Joints interval_travel(const Joints& v, const Joints& a, double tau) {
-  Joints out;
-  for (int j = 0; j < 6; ++j) {
+  Joints out(v.size());
+  for (Eigen::Index j = 0; j < v.size(); ++j) {
     auto at = [&](double t) { return v[j] * t + 0.5 * a[j] * t * t; };
     const double turn = a[j] != 0.0 ? -v[j] / a[j] : -1.0;
     out[j] = turn > 0.0 && turn < tau ? std::abs(at(turn)) + std::abs(at(tau) - at(turn)) : std::abs(at(tau));
@@ -589,10 +592,10 @@ TrajectoryFile read_trajectory_json(const std::filesystem::path& path) {
   };
   auto joints = [&](const nlohmann::json& node, const char* key) {
     const nlohmann::json& list = need(node, key);
-    if (!list.is_array() || list.size() != 6)
-      throw std::runtime_error(path.string() + ": '" + key + "' needs 6 numbers");
-    Joints q;
-    for (int k = 0; k < 6; ++k) q[k] = list[k].get<double>();
+    if (!list.is_array() || list.empty() || list.size() > static_cast<std::size_t>(kMaxJoints))
+      throw std::runtime_error(path.string() + ": '" + key + "' needs one number per joint");
+    Joints q(static_cast<Eigen::Index>(list.size()));
+    for (std::size_t k = 0; k < list.size(); ++k) q[static_cast<Eigen::Index>(k)] = list[k].get<double>();
     return q;
   };
   TrajectoryFile t;
@@ -639,7 +642,7 @@ PiecewiseMotion::PiecewiseMotion(const TrajectoryFile& file)
     throw std::runtime_error("recheck: a trajectory needs two or more points with positions and velocities");
   }
   a_.resize(n - 1);
-  travel_.assign(n, Joints::Zero());
+  travel_.assign(n, Joints::Zero(q_.front().size()));
   for (std::size_t i = 0; i + 1 < n; ++i) {
     const double dt = times_[i + 1] - times_[i];
     if (!(dt > 0.0))
@@ -696,7 +699,7 @@ double PiecewiseMotion::worst_limit_excess_rad(const Joints& lower, const Joints
   for (std::size_t i = 0; i + 1 < times_.size(); ++i) {
     check(q_[i]);
     const double dt = times_[i + 1] - times_[i];
-    for (int j = 0; j < 6; ++j) {
+    for (Eigen::Index j = 0; j < q_[i].size(); ++j) {
       // A joint that turns inside the interval peaks there.
       if (a_[i][j] == 0.0) continue;
       const double turn = -v_[i][j] / a_[i][j];
@@ -710,13 +713,23 @@ double PiecewiseMotion::worst_limit_excess_rad(const Joints& lower, const Joints
 // ---- the model -------------------------------------------------------------------------
 
 struct TrajectoryRecheck::Impl {
-  std::array<double, 6> d{}, a{}, alpha{};
+  // Frame k+1 = frame k · origin_k · R(axis_k, q_k) · post_k: a UR's DH rows
+  // (origin the identity, axis z, post Tz(d) Tx(a) Rx(alpha), typed here), or
+  // a URDF arm's joints as the cell holds them (post the identity but for
+  // the last joint's, the tip).
+  struct Joint {
+    Eigen::Isometry3d origin = Eigen::Isometry3d::Identity(), post = Eigen::Isometry3d::Identity();
+    Vector3d axis = Vector3d::UnitZ();
+  };
+  std::vector<Joint> joints;
+  bool by_link = false;  // a URDF arm: neighbours by link, not by body
+  std::set<std::pair<std::string, std::string>> allowed;  // body pairs never checked
   double tool_length = 0.0;
   std::vector<RecheckBody> bodies;  // links in chain order, then the nozzle
   std::vector<Obstacle3> obstacles;
   Eigen::Isometry3d part_pose = Eigen::Isometry3d::Identity();
   std::int32_t holes = 0;
-  Joints reach = Joints::Zero();
+  Joints reach;
   std::string embree_error;
   RTCDevice device = nullptr;
   std::unique_ptr<MeshScene> part;
@@ -727,19 +740,26 @@ struct TrajectoryRecheck::Impl {
     if (device != nullptr) rtcReleaseDevice(device);
   }
 
-  std::array<Eigen::Isometry3d, 7> frames(const Joints& q) const {
-    std::array<Eigen::Isometry3d, 7> t;
+  ArmFrames frames(const Joints& q) const {
+    ArmFrames t;
     t[0] = Eigen::Isometry3d::Identity();
-    for (int i = 0; i < 6; ++i) {
-      const double ct = std::cos(q[i]), st = std::sin(q[i]), ca = std::cos(alpha[i]), sa = std::sin(alpha[i]);
-      Eigen::Matrix4d m;
-      m << ct, -st * ca, st * sa, a[i] * ct,  //
-          st, ct * ca, -ct * sa, a[i] * st,   //
-          0.0, sa, ca, d[i],                  //
-          0.0, 0.0, 0.0, 1.0;
-      t[i + 1] = Eigen::Isometry3d(t[i].matrix() * m);
+    for (std::size_t i = 0; i < joints.size(); ++i) {
+      const Joint& j = joints[i];
+      Eigen::Matrix4d turn = Eigen::Matrix4d::Identity();
+      turn.topLeftCorner<3, 3>() = Eigen::AngleAxisd(q[static_cast<Eigen::Index>(i)], j.axis).toRotationMatrix();
+      t[i + 1] = Eigen::Isometry3d(t[i].matrix() * j.origin.matrix() * turn * j.post.matrix());
     }
     return t;
+  }
+
+  // Bodies the self test leaves out: a UR's within two places of each other
+  // in the body list, a URDF arm's on the same or neighbouring links, and the
+  // cell's allowed contacts (docs/robot.md).
+  bool neighbours(std::size_t i, std::size_t k) const {
+    if (allowed.contains({bodies[i].name, bodies[k].name}) || allowed.contains({bodies[k].name, bodies[i].name})) {
+      return true;
+    }
+    return by_link ? std::abs(bodies[i].link - bodies[k].link) <= 1 : k < i + 3;
   }
 
   Clearance clearance(const Joints& q) const {
@@ -755,7 +775,8 @@ struct TrajectoryRecheck::Impl {
     auto cylinder = [&](std::size_t i) { return cylinder_on(from[i], to[i], bodies[i].radius); };
     // Self: bodies at least three links apart along the chain (docs/robot.md).
     for (std::size_t i = 0; i < bodies.size(); ++i)
-      for (std::size_t k = i + 3; k < bodies.size(); ++k) {
+      for (std::size_t k = i + 1; k < bodies.size(); ++k) {
+        if (neighbours(i, k)) continue;
         double gap = 0.0;
         if (bodies[k].flat_ends) {
           gap = cylinder_capsule_distance(cylinder(k), from[i], to[i], bodies[i].radius);
@@ -827,32 +848,72 @@ struct TrajectoryRecheck::Impl {
 TrajectoryRecheck::TrajectoryRecheck(const Cell& cell, const TriMesh& part) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   const ArmModel& m = cell.robot;
-  s.d = {m.d1, 0.0, 0.0, m.d4, m.d5, m.d6};
-  s.a = {0.0, m.a2, m.a3, 0.0, 0.0, 0.0};
-  s.alpha = {M_PI / 2, 0.0, 0.0, M_PI / 2, -M_PI / 2, 0.0};
+  const int n = m.dof();
   s.tool_length = cell.tool.length_m;
-  for (const LinkCapsule& c : cell.links) s.bodies.push_back({c.name, c.frame, c.a, c.b, c.radius, false});
-  s.bodies.push_back({"nozzle", 6, Vector3d::Zero(), Vector3d(0, 0, cell.tool.length_m), cell.tool.radius_m, true});
-
-  // Joint j (0-based) turns frames j+1..6 about frame j's z axis. Frame j+1
-  // sits at radius |a_j| from that axis whatever q_j (d_j runs along it); a
-  // body fixed in frame j+1 keeps its own radius about it; a body farther down
-  // the chain is no farther from frame j+1's origin than the DH offsets on
-  // the way plus its reach in its own frame.
-  for (int j = 0; j < 6; ++j) {
-    const double ca = std::cos(s.alpha[j]), sa = std::sin(s.alpha[j]);
-    for (const RecheckBody& b : s.bodies) {
-      if (b.frame < j + 1) continue;
-      double r = 0.0;
-      if (b.frame == j + 1) {
-        // The radius about frame j's z of a point p of frame j+1: |(Tx(a) Rx(alpha) p)_xy|,
-        // largest at an end of the segment (a convex function).
-        for (const Vector3d& p : {b.a, b.b}) r = std::max(r, std::hypot(s.a[j] + p.x(), ca * p.y() - sa * p.z()));
-      } else {
-        r = std::abs(s.a[j]) + std::max(b.a.norm(), b.b.norm());
-        for (int k = j + 1; k < b.frame; ++k) r += std::hypot(s.a[k], s.d[k]);
+  s.by_link = m.chain != nullptr;
+  for (const auto& [x, y] : cell.allowed_contacts) s.allowed.insert({x, y});
+  for (const LinkCapsule& c : cell.links) s.bodies.push_back({c.name, c.frame, c.link, c.a, c.b, c.radius, false});
+  s.bodies.push_back({"nozzle", n, n, Vector3d::Zero(), Vector3d(0, 0, cell.tool.length_m), cell.tool.radius_m, true});
+  s.reach = Joints::Zero(n);
+  if (m.chain == nullptr) {
+    const std::array<double, 6> d = {m.d1, 0.0, 0.0, m.d4, m.d5, m.d6}, a = {0.0, m.a2, m.a3, 0.0, 0.0, 0.0};
+    const std::array<double, 6> alpha = {M_PI / 2, 0.0, 0.0, M_PI / 2, -M_PI / 2, 0.0};
+    for (std::size_t j = 0; j < 6; ++j) {
+      Impl::Joint joint;
+      joint.post = Eigen::Translation3d(a[j], 0.0, d[j]) * Eigen::AngleAxisd(alpha[j], Vector3d::UnitX());
+      s.joints.push_back(joint);
+    }
+    // Joint j (0-based) turns frames j+1..6 about frame j's z axis. Frame j+1
+    // sits at radius |a_j| from that axis whatever q_j (d_j runs along it); a
+    // body fixed in frame j+1 keeps its own radius about it; a body farther down
+    // the chain is no farther from frame j+1's origin than the DH offsets on
+    // the way plus its reach in its own frame.
+    for (int j = 0; j < 6; ++j) {
+      const double ca = std::cos(alpha[j]), sa = std::sin(alpha[j]);
+      for (const RecheckBody& b : s.bodies) {
+        if (b.frame < j + 1) continue;
+        double r = 0.0;
+        if (b.frame == j + 1) {
+          // The radius about frame j's z of a point p of frame j+1: |(Tx(a) Rx(alpha) p)_xy|,
+          // largest at an end of the segment (a convex function).
+          for (const Vector3d& p : {b.a, b.b}) r = std::max(r, std::hypot(a[j] + p.x(), ca * p.y() - sa * p.z()));
+        } else {
+          r = std::abs(a[j]) + std::max(b.a.norm(), b.b.norm());
+          for (int k = j + 1; k < b.frame; ++k) r += std::hypot(a[k], d[k]);
+        }
+        s.reach[j] = std::max(s.reach[j], r + b.radius);
       }
-      s.reach[j] = std::max(s.reach[j], r + b.radius);
+    }
+  } else {
+    for (int j = 0; j < n; ++j) {
+      const ChainJoint& c = m.chain->joints[static_cast<std::size_t>(j)];
+      Impl::Joint joint;
+      joint.origin = c.origin;
+      joint.axis = c.axis.normalized();
+      if (j + 1 == n) joint.post = m.chain->tip;
+      s.joints.push_back(joint);
+    }
+    // Joint j turns frames j+1..n about its axis, through the origin of its
+    // own frame (frame j · origin_j). A point's distance from that axis is at
+    // most its distance from that origin: a point of frame j+1 is |post_j p|
+    // from it; a point farther down is no farther than the offsets on the way
+    // (post_j, then origin and post of each joint between) plus its own reach.
+    for (int j = 0; j < n; ++j) {
+      const Impl::Joint& joint = s.joints[static_cast<std::size_t>(j)];
+      for (const RecheckBody& b : s.bodies) {
+        if (b.frame < j + 1) continue;
+        double r = 0.0;
+        if (b.frame == j + 1) {
+          for (const Vector3d& p : {b.a, b.b}) r = std::max(r, (joint.post * p).norm());
+        } else {
+          r = joint.post.translation().norm() + std::max(b.a.norm(), b.b.norm());
+          for (int k = j + 1; k < b.frame; ++k) {
+            const Impl::Joint& between = s.joints[static_cast<std::size_t>(k)];
+            r += between.origin.translation().norm() + between.post.translation().norm();
+          }
+        }
+        s.reach[j] = std::max(s.reach[j], r + b.radius);
+      }
     }
   }
 
@@ -902,10 +963,10 @@ std::int32_t TrajectoryRecheck::capped_holes() const { return impl_->holes; }
 const Joints& TrajectoryRecheck::reach_bound_m() const { return impl_->reach; }
 const std::vector<RecheckBody>& TrajectoryRecheck::bodies() const { return impl_->bodies; }
 
-std::array<Eigen::Isometry3d, 7> TrajectoryRecheck::frames(const Joints& q) const { return impl_->frames(q); }
+ArmFrames TrajectoryRecheck::frames(const Joints& q) const { return impl_->frames(q); }
 
 Eigen::Isometry3d TrajectoryRecheck::tcp(const Joints& q) const {
-  Eigen::Isometry3d t = impl_->frames(q)[6];
+  Eigen::Isometry3d t = impl_->frames(q)[impl_->joints.size()];
   t.translation() += t.linear().col(2) * impl_->tool_length;
   return t;
 }

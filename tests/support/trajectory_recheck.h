@@ -140,6 +140,7 @@ class PiecewiseMotion {
 struct RecheckBody {
   std::string name;
   int frame = 0;
+  int link = -1;  //!< a URDF arm's link (0 the base); -1 for a UR's capsules
   Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
   double radius = 0.0;
   bool flat_ends = false;
@@ -185,7 +186,8 @@ struct RecheckResult {
 class TrajectoryRecheck {
  public:
   //! `part` in the part's frame (metres). Uses the cell's data only: DH
-  //! numbers, link capsules, tool, obstacles, part placement and holder.
+  //! numbers or the URDF chain's joints, link capsules and allowed contacts,
+  //! tool, obstacles, part placement and holder.
   TrajectoryRecheck(const Cell& cell, const TriMesh& part);
   ~TrajectoryRecheck();
   TrajectoryRecheck(const TrajectoryRecheck&) = delete;
@@ -202,8 +204,9 @@ class TrajectoryRecheck {
   const Joints& reach_bound_m() const;
   const std::vector<RecheckBody>& bodies() const;
 
-  //! Frames 0..6 by the DH product Rz(q) Tz(d) Tx(a) Rx(alpha), written here.
-  std::array<Eigen::Isometry3d, 7> frames(const Joints& q) const;
+  //! Frames 0..n: a UR's by the DH product Rz(q) Tz(d) Tx(a) Rx(alpha), a
+  //! URDF arm's by its joints' origins and axes, multiplied out here.
+  ArmFrames frames(const Joints& q) const;
   //! The nozzle tip (the TCP), flange · (0, 0, tool length).
   Eigen::Isometry3d tcp(const Joints& q) const;
   Clearance clearance(const Joints& q) const;

@@ -31,40 +31,36 @@ function matrixFromColumnMajor(values) {
   return m;
 }
 
-// Standard DH of joint i at angle q: Rz(q) Tz(d) Tx(a) Rx(alpha), as robot/kinematics.h.
-function dhMatrix(dh, i, q) {
-  const ct = Math.cos(q), st = Math.sin(q), ca = Math.cos(dh.alpha[i]), sa = Math.sin(dh.alpha[i]);
-  const a = dh.a[i], d = dh.d[i];
-  return new THREE.Matrix4().set(
-    ct, -st * ca, st * sa, a * ct,
-    st, ct * ca, -ct * sa, a * st,
-    0, sa, ca, d,
-    0, 0, 0, 1);
-}
-
-// Frames 0..6 of the arm at q, in the base frame.
-export function jointFrames(dh, q) {
+// Frames 0..n of the arm at q, in the base frame (n joints; frame n is the
+// flange): frame k = frame k-1 · origin · R(axis, q_k) · post, as the page's
+// robot.joints give them (robot/kinematics.h joint_frames).
+export function jointFrames(joints, q) {
   const frames = [new THREE.Matrix4()];
-  for (let i = 0; i < 6; ++i) frames.push(frames[i].clone().multiply(dhMatrix(dh, i, q[i])));
+  joints.forEach((joint, i) => {
+    const axis = new THREE.Vector3(joint.axis[0], joint.axis[1], joint.axis[2]);
+    const turn = new THREE.Matrix4().makeRotationAxis(axis, q[i]);
+    frames.push(frames[i].clone().multiply(matrixFromColumnMajor(joint.origin)).multiply(turn)
+      .multiply(matrixFromColumnMajor(joint.post)));
+  });
   return frames;
 }
 
 // Joint positions at time t by linear interpolation between trajectory points
 // (they are at most a tenth of a second apart and include every corner).
-export function jointsAt(trajectory, t) {
+export function jointsAt(trajectory, t, n) {
   const { times, positions } = trajectory;
-  const n = times.length;
-  if (n === 0) return [0, 0, 0, 0, 0, 0];
-  if (t <= times[0]) return Array.from(positions.subarray(0, 6));
-  if (t >= times[n - 1]) return Array.from(positions.subarray(6 * (n - 1), 6 * n));
-  let lo = 0, hi = n - 1;
+  const count = times.length;
+  if (count === 0) return new Array(n).fill(0);
+  if (t <= times[0]) return Array.from(positions.subarray(0, n));
+  if (t >= times[count - 1]) return Array.from(positions.subarray(n * (count - 1), n * count));
+  let lo = 0, hi = count - 1;
   while (hi - lo > 1) {
     const mid = (lo + hi) >> 1;
     if (times[mid] <= t) lo = mid; else hi = mid;
   }
   const s = (t - times[lo]) / (times[hi] - times[lo]);
   const q = [];
-  for (let j = 0; j < 6; ++j) q.push(positions[6 * lo + j] + s * (positions[6 * hi + j] - positions[6 * lo + j]));
+  for (let j = 0; j < n; ++j) q.push(positions[n * lo + j] + s * (positions[n * hi + j] - positions[n * lo + j]));
   return q;
 }
 
@@ -157,7 +153,8 @@ class Robot {
     this.frames = [];
     const linkMaterial = new THREE.MeshStandardMaterial({ color: '#5b7db1', roughness: 0.6, metalness: 0.1 });
     const toolMaterial = new THREE.MeshStandardMaterial({ color: '#333842', roughness: 0.5 });
-    for (let k = 0; k <= 6; ++k) {
+    const n = spec.joints.length;
+    for (let k = 0; k <= n; ++k) {
       const frame = new THREE.Group();
       frame.matrixAutoUpdate = false;
       this.group.add(frame);
@@ -168,7 +165,7 @@ class Robot {
     nozzle.rotation.x = Math.PI / 2;
     nozzle.position.z = spec.tool.length / 2;
     nozzle.name = 'nozzle';
-    this.frames[6].add(nozzle);
+    this.frames[n].add(nozzle);
     this.duration = spec.execution_s;
     this.dwells = spec.dwells;
     this.setup = 0;
@@ -187,13 +184,13 @@ class Robot {
 
   setTime(t) {
     this.time = Math.min(Math.max(0, t), this.duration);
-    const frames = jointFrames(this.spec.dh, jointsAt(this.trajectory, this.time));
+    const frames = jointFrames(this.spec.joints, jointsAt(this.trajectory, this.time, this.spec.joints.length));
     frames.forEach((m, k) => { this.frames[k].matrix.copy(m); this.frames[k].matrixWorldNeedsUpdate = true; });
   }
 
   tcpAt(t) {
-    const frames = jointFrames(this.spec.dh, jointsAt(this.trajectory, t));
-    const tcp = new THREE.Vector3(0, 0, this.spec.tool.length).applyMatrix4(frames[6]);
+    const frames = jointFrames(this.spec.joints, jointsAt(this.trajectory, t, this.spec.joints.length));
+    const tcp = new THREE.Vector3(0, 0, this.spec.tool.length).applyMatrix4(frames[frames.length - 1]);
     return [tcp.x, tcp.y, tcp.z];
   }
 

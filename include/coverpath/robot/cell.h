@@ -120,7 +120,8 @@ struct Cell {
   std::vector<Obstacle> obstacles;  //!< default: a table top whose surface is z = 0
   double dwell_s = 0.5;
   double speed_scale = 1.0;  //!< (0, 1]: scales the velocity and acceleration limits
-  Joints home = (Joints() << 0.0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966,
+  //! The arm's configuration at the start and end (dof() values).
+  Joints home = (Joints(6) << 0.0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966,
                  -1.5707963267948966, 0.0).finished();
   //! The poses of the part on its holder, one after another: the operator
   //! turns the part between them, and each gets its own trajectory. Empty:

@@ -31,7 +31,7 @@ struct RobotViewpoint {
   Eigen::Vector3d chosen_direction = Eigen::Vector3d::Zero();  //!< jet direction, part frame
   Eigen::Vector3d chosen_position = Eigen::Vector3d::Zero();   //!< nozzle tip, part frame (m)
   Eigen::Isometry3d tcp_in_base = Eigen::Isometry3d::Identity();  //!< the planned TCP pose at the dwell
-  Joints configuration = Joints::Zero();  //!< at the dwell (valid unless unrecoverable)
+  Joints configuration;                   //!< at the dwell (set unless unrecoverable)
   double rotation_rad = 0.0;              //!< θ about the ray
   std::int32_t valid_configurations = 0;  //!< (θ, IK branch) pairs that passed, for the chosen ray
   std::string reason;                     //!< why it is unrecoverable

@@ -65,8 +65,8 @@ class BlendedPath {
   struct Piece {
     double start = 0.0, length = 0.0;
     bool arc = false;
-    Joints p = Joints::Zero(), u = Joints::Zero();                     // straight: from p along the unit u
-    Joints c = Joints::Zero(), x = Joints::Zero(), y = Joints::Zero();  // arc: c + r (x cos θ + y sin θ), θ = (s − start) / r
+    Joints p, u;     // straight: from p along the unit u
+    Joints c, x, y;  // arc: c + r (x cos θ + y sin θ), θ = (s − start) / r
     double r = 0.0;
     std::size_t first = 0, last = 0;  // the given waypoints that shape it
   };
@@ -74,6 +74,7 @@ class BlendedPath {
   std::vector<Piece> pieces_;
   std::vector<double> breaks_, sharp_, waypoint_s_;
   double length_ = 0.0;
+  Eigen::Index dof_ = 0;  // the waypoints' size
   std::size_t blends_ = 0;
 };
 

@@ -20,7 +20,7 @@ class TimedPath;
 //! `path`, the stretch of a time-optimal blended motion (time_optimal.h)
 //! from its time `path_start_s` on, from and to then its ends.
 struct TimedMove {
-  Joints from = Joints::Zero(), to = Joints::Zero();
+  Joints from, to;  //!< the arm's dof() values each
   double start_s = 0.0, duration_s = 0.0;
   double s_velocity = 0.0, s_acceleration = 0.0;  //!< the trapezoid of s ∈ [0, 1] (peak ds/dt, |d²s/dt²|)
   std::int32_t viewpoint = -1;                     //!< for a dwell: the cluster id; -1 otherwise
@@ -29,7 +29,7 @@ struct TimedMove {
 };
 
 struct JointState {
-  Joints position = Joints::Zero(), velocity = Joints::Zero(), acceleration = Joints::Zero();
+  Joints position, velocity, acceleration;  //!< the arm's dof() values each
 };
 
 //! The fastest synchronised trapezoid for from → to with these limits.

@@ -20,10 +20,10 @@ namespace {
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
-Joints to_joints(const ob::State* s) {
+Joints to_joints(const ob::State* s, int dof) {
   const double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
-  Joints q;
-  for (int j = 0; j < 6; ++j) q[j] = v[j];
+  Joints q(dof);
+  for (int j = 0; j < dof; ++j) q[j] = v[j];
   return q;
 }
 
@@ -43,19 +43,21 @@ JointPlan search(const CollisionChecker& checker, const ArmModel& robot, const J
                  double step_rad, double range_rad, double time_s, std::int64_t check_budget,
                  std::uint_fast32_t seed) {
   JointPlan plan;
-  auto space = std::make_shared<ob::RealVectorStateSpace>(6);
-  ob::RealVectorBounds bounds(6);
-  for (int j = 0; j < 6; ++j) {
+  const int n = robot.dof(), roll = robot.roll_joint();
+  auto space = std::make_shared<ob::RealVectorStateSpace>(n);
+  ob::RealVectorBounds bounds(n);
+  for (int j = 0; j < n; ++j) {
     bounds.setLow(j, robot.lower[j]);
     bounds.setHigh(j, robot.upper[j]);
   }
-  // Joint 6 turns only the round wrist and nozzle about their axis, which no
-  // collision sees: with both ends at the same angle (the free roll holds
-  // it) the search keeps it there instead of wandering in a sixth dimension.
-  const bool hold_roll = start[5] == goal[5];
+  // The last joint turns only the round wrist and nozzle about their axis,
+  // which no collision sees: with both ends at the same angle (the free roll
+  // holds it) the search keeps it there instead of wandering in one more
+  // dimension.
+  const bool hold_roll = start[roll] == goal[roll];
   if (hold_roll) {
-    bounds.setLow(5, start[5] - 1e-9);
-    bounds.setHigh(5, start[5] + 1e-9);
+    bounds.setLow(roll, start[roll] - 1e-9);
+    bounds.setHigh(roll, start[roll] + 1e-9);
   }
   space->setBounds(bounds);
   space->setStateSamplerAllocator(
@@ -64,13 +66,13 @@ JointPlan search(const CollisionChecker& checker, const ArmModel& robot, const J
   std::atomic<std::int64_t> checks{0};
   setup.setStateValidityChecker([&](const ob::State* s) {
     ++checks;
-    return !checker.in_collision(to_joints(s));
+    return !checker.in_collision(to_joints(s, n));
   });
   // OMPL's resolution is a share of the space's extent (its diagonal): a step
   // of step_rad in L2 bounds every joint's step by the same.
   setup.getSpaceInformation()->setStateValidityCheckingResolution(step_rad / space->getMaximumExtent());
   ob::ScopedState<> a(space), b(space);
-  for (int j = 0; j < 6; ++j) {
+  for (int j = 0; j < n; ++j) {
     a[j] = start[j];
     b[j] = goal[j];
   }
@@ -91,8 +93,8 @@ JointPlan search(const CollisionChecker& checker, const ArmModel& robot, const J
   plan.found_path = true;
   std::vector<Joints> path;
   for (const ob::State* s : setup.getSolutionPath().getStates()) {
-    path.push_back(to_joints(s));
-    if (hold_roll) path.back()[5] = start[5];
+    path.push_back(to_joints(s, n));
+    if (hold_roll) path.back()[roll] = start[roll];
   }
   path.front() = start;
   path.back() = goal;

@@ -19,7 +19,7 @@ namespace coverpath::detail {
 // sequence afterwards picks the matching 2π-equivalents.
 struct Metric {
   Joints speed, accel;
-  std::array<bool, 6> wraps{};
+  std::array<bool, kMaxJoints> wraps{};
   explicit Metric(const Cell& cell);
   double joint_time(int j, double d) const;
   double operator()(const Joints& a, const Joints& b) const;  // the shorter way round
