@@ -329,6 +329,43 @@ TEST(UrdfCell, ReadsTheArmItsLimitsAndItsBodies) {
   }
 }
 
+// The 7-axis Panda through the planner's interface: a pose has a curve of
+// solutions (the elbow swings about the shoulder–wrist line), and asking for
+// several gives distinct points along it, all within the limits; the home
+// seed's neighbour comes first.
+TEST(UrdfCell, APandaGivesSeveralSolutionsAlongItsSelfMotion) {
+  test::TempDir dir;
+  const fs::path cell = dir / "panda.yaml";
+  test::write_text(cell, "robot:\n  urdf: " + (robots_dir() / "franka_panda.urdf").string() +
+                             "\nhome: [0, -0.785, 0, -2.356, 0, 1.571, 0.785]\n");
+  const Cell panda = read_cell_file(cell).cell;
+  const ArmModel& arm = panda.robot;
+  ASSERT_EQ(arm.dof(), 7);
+  EXPECT_TRUE(arm.numeric());
+  EXPECT_EQ(arm.joint_names().size(), 7u);
+  EXPECT_EQ(joint_frames(arm, panda.home)[7].matrix(), forward_kinematics(arm, panda.home).matrix());
+  std::mt19937_64 rng(17);
+  int several = 0;
+  double worst = 0.0;
+  for (int trial = 0; trial < 100; ++trial) {
+    const Joints q = random_joints(*arm.chain, rng);
+    const Eigen::Isometry3d flange = forward_kinematics(arm, q);
+    const std::vector<Joints> solutions = inverse_kinematics(arm, flange, 0.0, std::span<const Joints>(&q, 1), 8);
+    ASSERT_FALSE(solutions.empty()) << trial;
+    EXPECT_LT((solutions.front() - q).cwiseAbs().maxCoeff(), 1e-6) << "the seed's own solution first";
+    several += solutions.size() >= 4 ? 1 : 0;
+    for (std::size_t i = 0; i < solutions.size(); ++i) {
+      const Joints& s = solutions[i];
+      ASSERT_EQ(s.size(), 7);
+      worst = std::max(worst, pose_distance(forward_kinematics(arm, s), flange));
+      EXPECT_TRUE(((s - arm.lower).array() >= 0.0).all() && ((arm.upper - s).array() >= 0.0).all()) << trial;
+      for (std::size_t k = 0; k < i; ++k) EXPECT_GT((s - solutions[k]).cwiseAbs().maxCoeff(), 0.1) << trial;
+    }
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GE(several, 90) << "of 100 poses with four or more distinct solutions";
+}
+
 TEST(UrdfCell, TheUrdfUr3eMayKeepTheClosedFormButAnotherArmMayNot) {
   test::TempDir dir;
   const fs::path ur = dir / "ur.yaml";

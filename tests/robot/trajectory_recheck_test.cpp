@@ -343,8 +343,9 @@ void expect_plan_independently_sound(const PlanRun& run, const std::string& labe
     ASSERT_TRUE(by_cluster.contains(d.cluster));
     const nlohmann::json& v = *by_cluster[d.cluster];
     ASSERT_TRUE(v.contains("configuration")) << "cluster " << d.cluster;
-    Joints planned(6);
-    for (int j = 0; j < 6; ++j) planned[j] = v["configuration"][j].get<double>();
+    ASSERT_EQ(v["configuration"].size(), static_cast<std::size_t>(cell.robot.dof())) << "cluster " << d.cluster;
+    Joints planned(cell.robot.dof());
+    for (int j = 0; j < cell.robot.dof(); ++j) planned[j] = v["configuration"][j].get<double>();
     EXPECT_LE((planned - q).cwiseAbs().maxCoeff(), 1e-12) << "cluster " << d.cluster;
     const Eigen::Isometry3d tcp = model.tcp(q);
     const Vector3d tip = model.part_pose() * vec3(v["chosen_position"]);
@@ -451,18 +452,20 @@ TEST(TrajectoryRecheck, BallTrajectoryIsIndependentlyCollisionFree) {
 
 // The motion bound behind the advancement: no point of any body moves
 // farther than Σ_j R_j |Δq_j| on a straight joint move, from anywhere.
-TEST(TrajectoryRecheck, TheMotionBoundHoldsForRandomMoves) {
-  const Cell cell = default_cell();
+// The largest share of the bound any point used over random moves; fails the
+// test where a point moves farther than the bound allows.
+double motion_bound_share(const Cell& cell, const std::string& label) {
   const test::TrajectoryRecheck model(cell, test::make_icosphere(1, 0.01));
   const Joints& reach = model.reach_bound_m();
+  const int n = cell.robot.dof();
   std::mt19937_64 rng(22);
   std::uniform_real_distribution<double> angle(-M_PI, M_PI), step(-0.05, 0.05), unit(-1.0, 1.0);
   double tightest = 0.0;  // largest share of the bound a point used
   for (int trial = 0; trial < 2000; ++trial) {
-    Joints q(6), dq(6);
-    for (int j = 0; j < 6; ++j) {
+    Joints q(n), dq(n);
+    for (int j = 0; j < n; ++j) {
       q[j] = angle(rng);
-      dq[j] = trial % 7 == 0 ? (j == trial % 6 ? step(rng) : 0.0) : step(rng);  // single joints too
+      dq[j] = trial % 7 == 0 ? (j == trial % n ? step(rng) : 0.0) : step(rng);  // single joints too
     }
     const auto before = model.frames(q), after = model.frames(q + dq);
     const double bound = reach.dot(dq.cwiseAbs());
@@ -472,14 +475,64 @@ TEST(TrajectoryRecheck, TheMotionBoundHoldsForRandomMoves) {
         const Vector3d on_axis = b.a + (b.b - b.a) * (k / 7.0);
         const Vector3d p = on_axis + b.radius * Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
         const double moved = (after[b.frame] * p - before[b.frame] * p).norm();
-        ASSERT_LE(moved, bound * (1 + 1e-12) + 1e-15) << b.name << " trial " << trial;
+        EXPECT_LE(moved, bound * (1 + 1e-12) + 1e-15) << label << ": " << b.name << " trial " << trial;
+        if (moved > bound * (1 + 1e-12) + 1e-15) return tightest;
         if (bound > 0.0) tightest = std::max(tightest, moved / bound);
       }
     }
   }
-  EXPECT_GT(tightest, 0.5);  // a bound, not a gross over-estimate
-  std::printf("[recheck] motion bound R = [%.3f %.3f %.3f %.3f %.3f %.3f] m; largest share used %.2f\n", reach[0],
-              reach[1], reach[2], reach[3], reach[4], reach[5], tightest);
+  std::printf("[recheck] %s: motion bound R =", label.c_str());
+  for (int j = 0; j < n; ++j) std::printf(" %.3f", reach[j]);
+  std::printf(" m; largest share used %.2f\n", tightest);
+  return tightest;
+}
+
+TEST(TrajectoryRecheck, TheMotionBoundHoldsForRandomMoves) {
+  EXPECT_GT(motion_bound_share(default_cell(), "ur3e"), 0.5);  // a bound, not a gross over-estimate
+}
+
+// A cell file that drives the example URDF arm `urdf` (examples/robots/).
+fs::path urdf_cell_file(const fs::path& dir, const std::string& urdf, const std::string& home) {
+  const fs::path cell = dir / ("cell_" + urdf + ".yaml");
+  test::write_text(cell, "robot:\n  urdf: " + (fs::path(COVERPATH_SOURCE_DIR) / "examples" / "robots" / urdf).string() +
+                             "\n  tip_link: flange\nhome: " + home + "\n");
+  return cell;
+}
+
+struct UrdfArm {
+  const char* urdf;
+  const char* home;
+};
+// An industrial 6-axis arm and a 7-axis one, each at a home clear of the table.
+const UrdfArm kUrdfArms[] = {{"abb_irb120.urdf", "[0, 0, 0, 0, 1.0, 0]"},
+                             {"franka_panda.urdf", "[0, -0.785, 0, -2.356, 0, 1.571, 0.785]"}};
+
+// The generic bound (a URDF arm's joints by their offsets) holds, if less
+// tightly than the UR's DH one.
+TEST(TrajectoryRecheck, TheMotionBoundHoldsForUrdfArms) {
+  test::TempDir dir;
+  for (const UrdfArm& arm : kUrdfArms) {
+    const Cell cell = read_cell_file(urdf_cell_file(dir.path(), arm.urdf, arm.home)).cell;
+    EXPECT_GT(motion_bound_share(cell, arm.urdf), 0.2) << arm.urdf;
+  }
+}
+
+// The ball planned by a URDF arm, 6 and 7 axes, passes the same re-check as
+// the UR's: the dwell tips by this model's own product over the chain's
+// joints, every limit, and the dense clearance along the whole program.
+TEST(TrajectoryRecheck, UrdfArmsBallTrajectoriesAreIndependentlyCollisionFree) {
+  test::TempDir dir;
+  const fs::path mesh = dir / "ball.ply";
+  test::write_ply_binary(mesh, test::make_icosphere(3, 0.03));
+  for (const UrdfArm& arm : kUrdfArms) {
+    const fs::path cell_file = urdf_cell_file(dir.path(), arm.urdf, arm.home);
+    const PlanRun run = plan_with_cli(mesh, "--units m --clusters 24 --paper --cell " + cell_file.string());
+    ASSERT_EQ(run.code, 0) << run.log;
+    const Cell cell = read_cell_file(cell_file).cell;
+    const nlohmann::json report = read_json(run.out / "report.json");
+    EXPECT_GE(report["robot"]["kept_viewpoints"].get<int>(), 20) << arm.urdf;
+    expect_plan_independently_sound(run, arm.urdf, nullptr, std::numeric_limits<double>::infinity(), cell);
+  }
 }
 
 TEST(TrajectoryRecheck, BunnyTrajectoryIsIndependentlyCollisionFree) {
