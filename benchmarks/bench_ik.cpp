@@ -5,6 +5,7 @@
 // percentile time per solve, the share the SQP rescued, and FK(IK(T)) error.
 // Targets (issue 18): >= 99.5 % success, median <= 0.2 ms per solve; the URDF
 // UR3e's solutions within 1e-9 of the target.
+// Then the planner's one-solution calls with and without the SQP rescue.
 //   bench_ik [poses per arm, default 5000] [sqp_after_stalls] [dls_iterations]
 #include "coverpath/robot/kinematics.h"
 #include "coverpath/robot/serial_chain.h"
@@ -103,6 +104,61 @@ int main(int argc, char** argv) {
         for (const Joints& s : all) closed.worst_error = std::max(closed.worst_error, pose_error(forward_kinematics(ur, s), target));
       }
       print(file, "closed form (all branches)", closed);
+    }
+  }
+  // The planner's calls (inverse_kinematics of a URDF arm asking for one
+  // solution: 8 starts, home first): with the SQP rescue every 4th stall
+  // (before) and damped least squares alone (planner_ik_options, now), on
+  // reachable poses and on poses turned 1 rad about a random axis at the
+  // flange (often out of the wrist's reach: what the planner's failing calls
+  // cost).
+  std::printf("\nplanner's one-solution calls (8 starts, home seed first)\n");
+  std::printf("%-18s %-27s %9s %9s %9s %9s %11s\n", "arm", "method", "reach_ok", "median_us", "mean_us", "turned_ok",
+              "turned_mean");
+  for (const char* file : {"ur3e.urdf", "abb_irb120.urdf", "franka_panda.urdf"}) {
+    const SerialChain chain = read_urdf_chain(dir / file);
+    const JointVector home = 0.5 * (chain.lower() + chain.upper());
+    const IkSeedLibrary library(chain);
+    for (const int method : {0, 1, 2}) {
+      const bool rescue = method == 0, nearest = method == 2;
+      IkOptions options = planner_ik_options();
+      if (rescue) options.sqp_after_stalls = IkOptions{}.sqp_after_stalls;
+      options.max_starts = 8;
+      options.dls_iterations = dls_iterations;
+      std::mt19937_64 rng(5);
+      std::uniform_real_distribution<double> unit(0.0, 1.0), axis(-1.0, 1.0);
+      Figures reachable, turned;
+      for (int k = 0; k < poses / 5; ++k) {
+        JointVector q(chain.dof());
+        for (int i = 0; i < chain.dof(); ++i) {
+          const ChainJoint& j = chain.joints[static_cast<std::size_t>(i)];
+          q[i] = j.lower + unit(rng) * (j.upper - j.lower);
+        }
+        const Eigen::Isometry3d target = chain_fk(chain, q);
+        const Eigen::Vector3d turn_axis = Eigen::Vector3d(axis(rng), axis(rng), axis(rng)).normalized();
+        const Eigen::Isometry3d other = target * Eigen::AngleAxisd(1.0, turn_axis);
+        for (Figures* f : {&reachable, &turned}) {
+          const auto start = Clock::now();
+          const Eigen::Isometry3d& goal = f == &reachable ? target : other;
+          std::vector<JointVector> seeds = {home};
+          if (nearest) {
+            for (JointVector& s : library.nearest(goal, options.max_starts - 1)) seeds.push_back(std::move(s));
+          }
+          const IkResult r = solve_ik(chain, goal, seeds, options);
+          f->micros.push_back(std::chrono::duration<double, std::micro>(Clock::now() - start).count());
+          ++f->total;
+          if (!r.solutions.empty()) ++f->solved;
+        }
+      }
+      auto mean = [](const std::vector<double>& v) {
+        double sum = 0.0;
+        for (const double x : v) sum += x;
+        return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
+      };
+      std::printf("%-18s %-27s %7.2f %% %9.1f %9.1f %7.2f %% %11.1f\n", file,
+                  rescue ? "random, DLS + SQP (before)" : nearest ? "nearest seeds, DLS (now)" : "random, DLS only", 100.0 * reachable.solved / std::max(reachable.total, 1),
+                  percentile(reachable.micros, 0.5), mean(reachable.micros),
+                  100.0 * turned.solved / std::max(turned.total, 1), mean(turned.micros));
     }
   }
   return 0;

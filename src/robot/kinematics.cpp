@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <random>
 #include <string>
@@ -164,6 +165,12 @@ Eigen::Isometry3d forward_kinematics(const ArmModel& model, const Joints& q) {
   return joint_frames(model, q)[6];
 }
 
+IkOptions planner_ik_options() {
+  IkOptions options;
+  options.sqp_after_stalls = std::numeric_limits<int>::max();
+  return options;
+}
+
 double arm_reach(const ArmModel& model) {
   if (model.chain == nullptr) return std::abs(model.a2) + std::abs(model.a3) + model.d6;
   // Past the first joint's origin: every link's length, and the flange's.
@@ -192,10 +199,14 @@ std::vector<Joints> inverse_kinematics(const ArmModel& model, const Eigen::Isome
     if ((wrist - anchor).norm() > links + 1e-9) return out;
     // Branches as the closed form would list them: up to eight distinct
     // solutions, the seeds' neighbours first; the same every call.
-    IkOptions options;
+    IkOptions options = planner_ik_options();
     options.max_solutions = std::clamp(wanted, 1, 8);
     options.max_starts = options.max_solutions == 1 ? 8 : 32;
     std::vector<JointVector> starts(seeds.begin(), seeds.end());
+    if (model.ik_seeds != nullptr) {
+      const int more = options.max_starts - static_cast<int>(starts.size());
+      for (JointVector& q : model.ik_seeds->nearest(flange, more)) starts.push_back(std::move(q));
+    }
     for (const JointVector& q : solve_ik(*model.chain, flange, starts, options).solutions) out.push_back(q);
     return out;
   }
@@ -308,6 +319,7 @@ ArmModel arm_from_urdf(std::shared_ptr<const SerialChain> chain, const std::stri
   }
   arm.chain = std::move(chain);
   arm.closed_form = !closed_form.empty();
+  if (!arm.closed_form) arm.ik_seeds = std::make_shared<const IkSeedLibrary>(*arm.chain);
   if (arm.closed_form) {
     // The closed form drives the arm only where it is the URDF's arm.
     std::mt19937_64 rng(1);

@@ -32,6 +32,7 @@ using Joints = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxJoi
 using ArmFrames = std::array<Eigen::Isometry3d, kMaxJoints + 1>;
 
 struct SerialChain;
+class IkSeedLibrary;
 
 struct ArmModel {
   std::string name;  //!< "ur3e", "ur5e", "ur10e", or the URDF's robot name
@@ -48,6 +49,9 @@ struct ArmModel {
   //! its URDF may keep the closed form, the DH fields then being the UR
   //! model's (arm_from_urdf checks that the two agree).
   std::shared_ptr<const SerialChain> chain;
+  //! A numeric arm's warm starts: its inverse kinematics starts from the
+  //! seeds it is given, then from the entries nearest the pose.
+  std::shared_ptr<const IkSeedLibrary> ik_seeds;
   bool closed_form = true;
   bool numeric() const { return chain != nullptr && !closed_form; }
   int dof() const { return static_cast<int>(lower.size()); }
@@ -79,12 +83,21 @@ Eigen::Isometry3d forward_kinematics(const ArmModel& model, const Joints& q);
 //! joints 4 and 6 aligned) q6 is set to `q6_if_singular` and q4 absorbs the
 //! rest. Solutions are not checked against joint limits. Deterministic order.
 //! A numeric arm returns up to `wanted` (at most eight) distinct solutions
-//! within its limits, those nearest `seeds` first: a 6-joint arm's branches,
+//! within its limits, those nearest `seeds` first (then from its seed
+//! library's entries nearest the pose): a 6-joint arm's branches,
 //! or points spread along a 7-joint arm's self-motion; the closed form
 //! returns every branch whatever `wanted` says.
 std::vector<Joints> inverse_kinematics(const ArmModel& model, const Eigen::Isometry3d& flange,
                                        double q6_if_singular = 0.0, std::span<const Joints> seeds = {},
                                        int wanted = 8);
+
+struct IkOptions;
+//! The numeric IK settings inverse_kinematics() uses for a URDF arm: damped
+//! least squares from the seeds and random starts, without the SQP rescue
+//! (serial_chain.h), which costs most of a failing call (an unreachable
+//! pose) and, over the planner's few starts, finds next to nothing that
+//! another start does not (bench_ik prints both).
+IkOptions planner_ik_options();
 
 //! The farthest the flange gets from the first joint's axis origin, at most
 //! (the sum of the links' lengths).

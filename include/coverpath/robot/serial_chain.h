@@ -124,6 +124,25 @@ struct IkResult {
   int by_sqp = 0;      //!< solutions the SQP reached (then polished by DLS)
 };
 
+//! Joint vectors spread over a chain's limits, with their tips' poses: the
+//! ones whose tips lie nearest a target are starts from which damped least
+//! squares converges far more often than from random ones (a nearest-
+//! neighbour warm start). Deterministic for a given seed; thread-safe.
+class IkSeedLibrary {
+ public:
+  IkSeedLibrary(const SerialChain& chain, int size = 1024, std::uint64_t seed = 1);
+  //! The `count` entries nearest `target`: by position, and by rotation
+  //! weighted by the chain's reach (a radian counts as a tenth of it).
+  std::vector<JointVector> nearest(const Eigen::Isometry3d& target, int count) const;
+  int size() const { return static_cast<int>(q_.size()); }
+
+ private:
+  std::vector<JointVector> q_;
+  std::vector<Eigen::Vector3d> position_;
+  std::vector<Eigen::Matrix3d> rotation_;
+  double weight_ = 0.0;  // m² per (1 − cos θ) of rotation
+};
+
 //! Numeric inverse kinematics of `target` (tip in the base frame). Seeds
 //! (neighbouring viewpoints' solutions, say) are tried first, so solutions
 //! near them come first and sequences stay smooth. Deterministic.
