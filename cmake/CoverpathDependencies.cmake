@@ -19,6 +19,7 @@ find_package(ompl REQUIRED CONFIG)
 # Robots from their URDF (robot/urdf_chain.cpp); urdfdom reports through console_bridge.
 find_package(urdfdom REQUIRED CONFIG)
 find_package(console_bridge REQUIRED CONFIG)
+find_package(tinyxml2 REQUIRED CONFIG)  # an SRDF's disabled pairs (robot/srdf.cpp)
 if(COVERPATH_BUILD_APPS)
   find_package(CLI11 REQUIRED CONFIG)
 endif()

@@ -9,6 +9,7 @@ robot:
   urdf: robots/franka_panda.urdf   # relative to this file
   tip_link: flange                 # where the tool is mounted (Franka's panda_link8)
   ik: numeric                      # the only choice for 7 joints
+  srdf: robots/franka_panda.srdf   # MoveIt's semantic description: its disabled collision pairs
   max_acceleration: 5.0            # rad/s² for every joint (URDF limits carry none)
 home: [0, -0.785, 0, -2.356, 0, 1.571, 0.785]   # Franka's "ready" pose: flange down, elbow up
 setups: auto

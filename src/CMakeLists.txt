@@ -15,6 +15,7 @@ set(COVERPATH_INPUT_SOURCES
   robot/cell.cpp
   robot/kinematics.cpp
   robot/serial_chain.cpp
+  robot/srdf.cpp
   robot/urdf_chain.cpp
   segment/ccvt.cpp
   segment/segmentation_io.cpp
@@ -31,7 +32,7 @@ if(COVERPATH_FUZZ)
   target_link_libraries(coverpath
     PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
     PRIVATE TBB::tbb CGAL::CGAL assimp::assimp ${COVERPATH_MINIZIP} OpenSSL::Crypto Threads::Threads yaml-cpp NLopt::nlopt
-            urdfdom::urdfdom_model console_bridge::console_bridge)
+            urdfdom::urdfdom_model console_bridge::console_bridge tinyxml2::tinyxml2)
   target_compile_definitions(coverpath PRIVATE CGAL_LICENSE_ERROR)
   return()
 endif()
@@ -118,7 +119,7 @@ list(GET OMPL_LIBRARIES 0 COVERPATH_OMPL_LIBRARY)
 target_link_libraries(coverpath
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE TBB::tbb CGAL::CGAL assimp::assimp ${COVERPATH_MINIZIP} OpenSSL::Crypto Threads::Threads embree NLopt::nlopt
-          yaml-cpp fcl ${COVERPATH_OMPL_LIBRARY} urdfdom::urdfdom_model console_bridge::console_bridge)
+          yaml-cpp fcl ${COVERPATH_OMPL_LIBRARY} urdfdom::urdfdom_model console_bridge::console_bridge tinyxml2::tinyxml2)
 # OMPL 1.5 exports variables, not a target; its headers are only seen by
 # robot/detail/joint_planner.cpp.
 # Its list also names /usr/include, which must not become a -I (it breaks

@@ -338,7 +338,7 @@ std::filesystem::path beside(const std::filesystem::path& cell_file, const std::
 }
 
 // `robot: {urdf, base_link, tip_link, packages, ik, max_acceleration,
-// disable_collisions}`: any 6-joint arm from its URDF.
+// disable_collisions, srdf}`: any 6- or 7-joint arm from its URDF.
 void read_urdf_robot(const std::filesystem::path& path, Reader& r, Cell& cell) {
   Reader a(path, r.node("robot"), "robot.");
   const std::string urdf = a.text("urdf", "");
@@ -367,21 +367,31 @@ void read_urdf_robot(const std::filesystem::path& path, Reader& r, Cell& cell) {
       disabled.emplace_back(pair[0].as<std::string>(), pair[1].as<std::string>());
     }
   }
+  const std::string srdf = a.text("srdf", "");
   a.done();
   auto chain = std::make_shared<const SerialChain>(read_urdf_chain(beside(path, urdf), options));
   cell.robot = arm_from_urdf(chain, ik == "numeric" ? std::string() : ik);
   cell.links = urdf_link_capsules(*chain);
   cell.allowed_contacts = always_touching(cell.robot, cell.links);
-  // The cell's own list names links; every body of the two links is allowed.
+  auto has_link = [&](const std::string& link) {
+    return std::any_of(cell.links.begin(), cell.links.end(), [&](const LinkCapsule& c) {
+      return c.name == link || c.name.rfind(link + "#", 0) == 0;
+    });
+  };
   for (const auto& [x, y] : disabled) {
-    auto has_link = [&](const std::string& link) {
-      return std::any_of(cell.links.begin(), cell.links.end(), [&](const LinkCapsule& c) {
-        return c.name == link || c.name.rfind(link + "#", 0) == 0;
-      });
-    };
     for (const std::string& link : {x, y}) {
       if (!has_link(link)) a.fail("disable_collisions", "names '" + link + "', which is no link with collision shapes on the chain");
     }
+  }
+  // An SRDF names pairs of the whole robot (a gripper's, links without
+  // shapes): those of two bodies on the chain count.
+  if (!srdf.empty()) {
+    for (const auto& [x, y] : read_srdf_disabled_pairs(beside(path, srdf), *chain)) {
+      if (has_link(x) && has_link(y)) disabled.emplace_back(x, y);
+    }
+  }
+  // Every body of the two links of a pair is allowed.
+  for (const auto& [x, y] : disabled) {
     for (const LinkCapsule& c : cell.links) {
       for (const LinkCapsule& d : cell.links) {
         auto of = [](const LinkCapsule& k, const std::string& link) { return k.name == link || k.name.rfind(link + "#", 0) == 0; };

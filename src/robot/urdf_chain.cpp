@@ -150,6 +150,7 @@ SerialChain read_urdf_chain(const fs::path& urdf, const UrdfOptions& options) {
   SerialChain chain;
   chain.name = model->getName();
   chain.source = urdf;
+  for (const auto& [name, link] : model->links_) chain.links.push_back(name);
   chain.base_link = options.base_link.empty() ? model->getRoot()->name : options.base_link;
   const urdf::LinkConstSharedPtr base = model->getLink(chain.base_link);
   if (!base) fail(urdf, "has no link '" + chain.base_link + "' (the cell's robot.base_link)");

@@ -16,6 +16,9 @@
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
 
+#include <algorithm>
+#include <cstdio>
+#include <map>
 #include <random>
 
 namespace coverpath {
@@ -408,6 +411,62 @@ TEST(UrdfCell, BadRobotKeysAreClearErrors) {
     } catch (const CellError& e) {
       EXPECT_NE(std::string(e.what()).find(phrase), std::string::npos) << e.what();
     }
+  }
+}
+
+// An SRDF's disabled pairs join the cell's: every body of the two links is
+// left out of the self test, pairs of links without bodies on the chain are
+// passed over, and a file that is not this robot's SRDF is refused by line.
+TEST(UrdfCell, AnSrdfsDisabledPairsAreHonoured) {
+  test::TempDir dir;
+  const std::string urdf = (robots_dir() / "franka_panda.urdf").string();
+  const std::string home = "home: [0, -0.785, 0, -2.356, 0, 1.571, 0.785]\n";
+  auto allowed = [&](const std::string& robot_keys) {
+    const fs::path cell = dir / "panda.yaml";
+    test::write_text(cell, "robot:\n  urdf: " + urdf + "\n" + robot_keys + home);
+    return read_cell_file(cell).cell.allowed_contacts;
+  };
+  const auto plain = allowed("");
+  for (const auto& [x, y] : plain) std::printf("[srdf] sampled as always touching: %s / %s\n", x.c_str(), y.c_str());
+  auto has = [](const auto& list, const std::string& x, const std::string& y) {
+    return std::find(list.begin(), list.end(), std::make_pair(x, y)) != list.end();
+  };
+  ASSERT_FALSE(has(plain, "link2", "link4"));  // its sphere is clear of link4; its cylinder is not
+  test::write_text(dir / "panda.srdf",
+                   "<?xml version=\"1.0\"?>\n<robot name=\"franka_panda\">\n"
+                   "  <disable_collisions link1=\"link2\" link2=\"link4\" reason=\"Never\"/>\n"
+                   "  <disable_collisions link1=\"flange\" link2=\"base_link\" reason=\"Never\"/>\n</robot>\n");
+  const auto with = allowed("  srdf: panda.srdf\n");
+  EXPECT_TRUE(has(with, "link2", "link4"));
+  EXPECT_TRUE(has(with, "link2#2", "link4")) << "every body of the two links";
+  EXPECT_EQ(with.size(), plain.size() + 4) << "link2 and link4 have two bodies each; the flange has none";
+  // The example SRDF loads with the example cell.
+  const Cell example = read_cell_file(fs::path(COVERPATH_SOURCE_DIR) / "examples" / "cell_urdf_panda.yaml").cell;
+  EXPECT_EQ(example.robot.dof(), 7);
+
+  const std::map<std::string, std::string> bad = {
+      {"<robot name=\"franka_panda\">\n  <disable_collisions link1=\"link2\"/>\n</robot>\n", "bad.srdf:2: <disable_collisions> needs both"},
+      {"<robot name=\"franka_panda\">\n\n  <disable_collisions link1=\"link2\" link2=\"gripper\"/>\n</robot>\n",
+       "bad.srdf:3: <disable_collisions> names the link 'gripper'"},
+      {"<robot name=\"ur3e\"/>\n", "describes the robot 'ur3e'"},
+      {"<semantic/>\n", "its root element must be <robot>"},
+      {"<robot name=\"franka_panda\">\n  <disable_collisions link1=\"link2\" link2=\"link4\">\n</robot>\n",
+       "is not well-formed XML"},
+  };
+  for (const auto& [text, phrase] : bad) {
+    test::write_text(dir / "bad.srdf", text);
+    try {
+      allowed("  srdf: bad.srdf\n");
+      ADD_FAILURE() << text;
+    } catch (const CellError& e) {
+      EXPECT_NE(std::string(e.what()).find(phrase), std::string::npos) << e.what();
+    }
+  }
+  try {
+    allowed("  srdf: missing.srdf\n");
+    ADD_FAILURE() << "a missing SRDF";
+  } catch (const CellError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.srdf: cannot be opened"), std::string::npos) << e.what();
   }
 }
 

@@ -16,6 +16,7 @@
 #include <map>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace coverpath {
@@ -61,6 +62,8 @@ struct SerialChain {
   //! Collision shapes of base_link and of every link on the chain, from the
   //! base out (the tip's links included).
   std::vector<LinkShape> shapes;
+  //! Every link the URDF names, on the chain or not.
+  std::vector<std::string> links;
 
   int dof() const { return static_cast<int>(joints.size()); }
   JointVector lower() const;
@@ -85,6 +88,14 @@ struct UrdfOptions {
 //! moving joints, a moving joint without limits, and a collision mesh that
 //! does not resolve to a file.
 SerialChain read_urdf_chain(const std::filesystem::path& urdf, const UrdfOptions& options = {});
+
+//! The link pairs an SRDF's `<disable_collisions>` elements name (MoveIt's
+//! semantic description: pairs never, always or adjacently in contact).
+//! Throws CellError naming the file and line for a file that is missing or
+//! not well-formed, a root other than `<robot>`, another robot's name, an
+//! element without link1 or link2, and a link that `chain`'s URDF lacks.
+std::vector<std::pair<std::string, std::string>> read_srdf_disabled_pairs(const std::filesystem::path& srdf,
+                                                                          const SerialChain& chain);
 
 //! The tip's pose in the base frame.
 Eigen::Isometry3d chain_fk(const SerialChain& chain, const JointVector& q);
