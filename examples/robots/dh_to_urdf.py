@@ -9,7 +9,8 @@ T_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)), their limits and a
 collision radius per link. The URDFs put the same product into joint
 origins, so their forward kinematics is the DH product exactly (the tests
 check it); each link's collision shape is a cylinder over the segment to the
-next joint, plus a sphere at the joint (link 1's starts above the base). Sources are in README.md.
+next joint, plus a sphere at the joint (link 1's starts above the base; in
+modified DH the column up to joint 1 is the base's). Sources are in README.md.
 """
 
 import math
@@ -128,7 +129,7 @@ def write(name, arm, out_dir):
              '<robot name="%s">\n' % name,
              '  <link name="base_link">\n'
              '    <collision><origin xyz="0 0 0.02" rpy="0 0 0"/><geometry><cylinder radius="%.6g" length="0.04"/>'
-             '</geometry></collision>\n  </link>\n' % (arm["radii"][0] + 0.01)]
+             '</geometry></collision>\n' % (arm["radii"][0] + 0.01)]
     # Per joint i: its origin in the previous joint's frame, and the segment
     # its link spans to the next joint (in its own frame).
     origins, segments = [], []
@@ -146,6 +147,11 @@ def write(name, arm, out_dir):
         fd, fa, falpha = arm["flange"]
         tip = matmul(matmul(rot_x(falpha), trans(fa, 0, 0)), trans(0, 0, fd))
         segments = origins[1:] + [tip]
+        # Joint 1 sits d1 above the base: the column up to it is the base's
+        # (it does not turn), from the top of the base plate.
+        first = origins[0]
+        lines.append(cylinder_between((first[0][3], first[1][3], first[2][3]), arm["radii"][0], 0.04))
+    lines.append('  </link>\n')
     for i in range(n):
         lo, hi = arm["limits"][i]
         parent = "base_link" if i == 0 else "link%d" % i

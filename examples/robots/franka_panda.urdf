@@ -3,6 +3,7 @@
 <robot name="franka_panda">
   <link name="base_link">
     <collision><origin xyz="0 0 0.02" rpy="0 0 0"/><geometry><cylinder radius="0.07" length="0.04"/></geometry></collision>
+    <collision><origin xyz="0 0 0.18650000000000003" rpy="0 0 0"/><geometry><cylinder radius="0.06" length="0.293"/></geometry></collision>
   </link>
   <joint name="joint1" type="revolute">
     <parent link="base_link"/><child link="link1"/>

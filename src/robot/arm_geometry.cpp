@@ -1,6 +1,6 @@
 // A URDF arm's collision bodies as the checker's capsules: every
 // `<collision>` shape enveloped by a capsule in the frame of joint_frames()
-// that carries it, and the pairs of bodies that touch in (almost) every
+// that carries it (a box or mesh keeping its exact shape for the narrow test), and the pairs of bodies that touch in (almost) every
 // configuration, which the self-collision test then leaves out (as MoveIt's
 // setup assistant disables "always in collision" pairs).
 #include "coverpath/core/exceptions.h"
@@ -76,6 +76,11 @@ std::vector<LinkCapsule> urdf_link_capsules(const SerialChain& chain) {
         Eigen::Vector3d across = 0.5 * shape.size;
         across[axis] = 0.0;
         c.radius = across.norm();
+        auto exact = std::make_shared<ExactShape>();
+        exact->kind = ExactShape::Kind::kBox;
+        exact->pose = place;
+        exact->size = shape.size;
+        c.exact = std::move(exact);
         break;
       }
       case LinkShape::Kind::kMesh: {
@@ -88,10 +93,17 @@ std::vector<LinkCapsule> urdf_link_capsules(const SerialChain& chain) {
           throw CellError(chain.source.string() + ": link '" + shape.link + "': its collision mesh: " + e.what());
         }
         std::vector<Eigen::Vector3d> points;
+        Vertices scaled(mesh.mesh.num_vertices(), 3);
         for (std::int32_t v = 0; v < mesh.mesh.num_vertices(); ++v) {
           points.push_back(mesh.mesh.vertex(v).cwiseProduct(shape.scale));
+          scaled.row(v) = points.back().transpose();
         }
         envelope(points, a, b, c.radius);
+        auto exact = std::make_shared<ExactShape>();
+        exact->kind = ExactShape::Kind::kMesh;
+        exact->pose = place;
+        exact->mesh = std::make_shared<const TriMesh>(std::move(scaled), Faces(mesh.mesh.faces()));
+        c.exact = std::move(exact);
         break;
       }
     }

@@ -41,6 +41,9 @@ struct Body {
   bool fixed = false;  // the base: mounted on the table, never tested against it
   bool axial = false;  // on the flange axis (frames 5 and 6, x = y = 0): its pose follows the flange alone
   bool cylinder = false;  // a flat-ended cylinder (the nozzle), not a capsule
+  // A box or mesh inside the capsule (ExactShape): tested where the capsule touches.
+  Geometry exact;
+  Eigen::Isometry3d exact_pose = Eigen::Isometry3d::Identity();  // in the frame
 };
 
 // A BVH over a mesh's triangles, in the mesh's frame.
@@ -96,6 +99,20 @@ struct CollisionChecker::Impl {
   Eigen::Isometry3d to_part = Eigen::Isometry3d::Identity();
   bool identity = true;
   fcl::CollisionRequestd request;
+  double margin = 0.0;  // the cell's collision margin: exact shapes are tested with it by FCL's distance
+
+  // Two shapes, one of them exact, within the margin of each other.
+  bool exact_touch(const fcl::CollisionObjectd& x, const fcl::CollisionObjectd& y) const {
+    fcl::CollisionResultd result;
+    fcl::collide(&x, &y, request, result);
+    if (result.isCollision()) return true;
+    if (margin <= 0.0) return false;
+    fcl::DistanceRequestd ask;
+    ask.gjk_solver_type = fcl::GST_INDEP;
+    fcl::DistanceResultd found;
+    fcl::distance(&x, &y, ask, found);
+    return found.min_distance < margin;
+  }
   // Per obstacle (in `world`'s order): base frame → its own frame, and its box there.
   std::vector<Eigen::Isometry3d> obstacle_from_base;
   std::vector<Eigen::AlignedBox3d> obstacle_box;
@@ -108,8 +125,10 @@ struct CollisionChecker::Impl {
     return part->rays->crossings(in_part(p), identity ? d : Eigen::Vector3d(to_part.linear() * d)) % 2 == 1;
   }
 
-  // The part against `body`, whose axis runs a → b in the base frame.
-  bool hits_part(const Body& body, const Eigen::Vector3d& base_a, const Eigen::Vector3d& base_b) const {
+  // The part against `body`, whose axis runs a → b in the base frame (its
+  // exact shape, if it has one, at `exact_in_base`).
+  bool hits_part(const Body& body, const Eigen::Vector3d& base_a, const Eigen::Vector3d& base_b,
+                 const Eigen::Isometry3d& exact_in_base = Eigen::Isometry3d::Identity()) const {
     const double radius = body.radius;
     const Eigen::Vector3d a = in_part(base_a), b = in_part(base_b);
     // Far from the part's box: free. Cheap, and true for most links.
@@ -117,6 +136,14 @@ struct CollisionChecker::Impl {
     if (!swept.intersects(part->box)) return false;
     // A capsule is its axis grown by its radius: the segment–triangle distance decides, exactly.
     const detail::CapsuleMesh& surface = *part->surface;
+    if (body.exact) {
+      // The capsule envelopes the shape: free where it is free, else FCL decides.
+      if (!surface.touches(a, b, radius)) return false;
+      const Eigen::Isometry3d in_part_frame = identity ? exact_in_base : to_part * exact_in_base;
+      const fcl::CollisionObjectd shape(body.exact, fcl::Transform3d(in_part_frame.matrix()));
+      const fcl::CollisionObjectd mesh(part->fcl_bvh(), fcl::Transform3d::Identity());
+      return exact_touch(shape, mesh);
+    }
     if (!body.cylinder) return surface.touches(a, b, radius);
     // A cylinder lies between two capsules on its axis: the one of the same
     // length (free there: free) and the one shortened by the radius at each
@@ -139,7 +166,11 @@ struct CollisionChecker::Impl {
       const Eigen::Vector3d la = obstacle_from_base[o] * a, lb = obstacle_from_base[o] * b;
       const Eigen::AlignedBox3d swept(la.cwiseMin(lb).array() - body.radius, la.cwiseMax(lb).array() + body.radius);
       if (!swept.intersects(obstacle_box[o])) continue;
-      if (!object) object.emplace(body.geometry, pose);
+      if (!object) object.emplace(body.exact ? body.exact : body.geometry, pose);
+      if (body.exact) {
+        if (exact_touch(*object, world[o].second)) return &world[o].first;
+        continue;
+      }
       fcl::CollisionResultd result;
       fcl::collide(&*object, &world[o].second, request, result);
       if (result.isCollision()) return &world[o].first;
@@ -168,7 +199,8 @@ struct CollisionChecker::Impl {
     poses.reserve(bodies.size());
     for (std::size_t i = 0; i < bodies.size(); ++i) {
       const Body& body = bodies[i];
-      poses.push_back(frames[body.frame] * along(body.a, body.b));
+      poses.push_back(body.exact ? fcl::Transform3d((frames[body.frame] * body.exact_pose).matrix())
+                                 : frames[body.frame] * along(body.a, body.b));
       ends[2 * i] = frames[body.frame] * body.a;
       ends[2 * i + 1] = frames[body.frame] * body.b;
     }
@@ -178,9 +210,17 @@ struct CollisionChecker::Impl {
       for (std::size_t j = i + 1; j < bodies.size(); ++j) {
         if (std::abs(bodies[j].chain - bodies[i].chain) < 3 || allowed.contains({i, j})) continue;
         const double reach = bodies[i].radius + bodies[j].radius;
-        if (detail::segment_distance_squared(ends[2 * i], ends[2 * i + 1], ends[2 * j], ends[2 * j + 1]) < reach * reach) {
-          return bodies[i].name + " / " + bodies[j].name;
+        if (detail::segment_distance_squared(ends[2 * i], ends[2 * i + 1], ends[2 * j], ends[2 * j + 1]) >= reach * reach) {
+          continue;
         }
+        if (bodies[i].exact || bodies[j].exact) {
+          // The capsules meet: the shapes themselves decide.
+          // Capsules carry the margin in their radius; an exact shape gets it from the distance.
+          const fcl::CollisionObjectd x(bodies[i].exact ? bodies[i].exact : bodies[i].geometry, poses[i]);
+          const fcl::CollisionObjectd y(bodies[j].exact ? bodies[j].exact : bodies[j].geometry, poses[j]);
+          if (!exact_touch(x, y)) continue;
+        }
+        return bodies[i].name + " / " + bodies[j].name;
       }
     for (std::size_t i = 0; i < bodies.size(); ++i) {
       if (bodies[i].fixed) continue;
@@ -190,7 +230,9 @@ struct CollisionChecker::Impl {
     }
     for (std::size_t i = 0; i < bodies.size(); ++i) {
       if (bodies[i].fixed) continue;
-      if (hits_part(bodies[i], ends[2 * i], ends[2 * i + 1])) return bodies[i].name + " / part";
+      if (hits_part(bodies[i], ends[2 * i], ends[2 * i + 1], Eigen::Isometry3d(poses[i].matrix()))) {
+        return bodies[i].name + " / part";
+      }
     }
     if (part->closed) {
       for (std::size_t i = 0; i < bodies.size(); ++i) {
@@ -215,6 +257,7 @@ CollisionChecker::CollisionChecker(const Cell& cell, std::shared_ptr<const PartM
   s.step = options.check_step_rad;
   s.request.gjk_solver_type = fcl::GST_INDEP;  // libccd's GJK has known hangs
   const double margin = cell.collision_margin_m;
+  s.margin = margin;
   // Position along the arm: bodies less than 3 apart are neighbours, never
   // checked against each other. A UR's capsules count one by one; a URDF
   // arm's by their link, two apart per link, so that a link's own bodies and
@@ -226,9 +269,19 @@ CollisionChecker::CollisionChecker(const Cell& cell, std::shared_ptr<const PartM
     s.bodies.push_back({c.name, c.frame, c.a, c.b,
                         std::make_shared<fcl::Capsuled>(c.radius + margin, std::max(1e-9, (c.b - c.a).norm())),
                         c.radius + margin, at, c.link >= 0 ? c.link == 0 : c.name == "base",
-                        // A UR's frame 5 has the flange axis as its z; a URDF arm's only the flange's.
-                        (c.frame == flange || (c.frame == 5 && cell.robot.chain == nullptr)) && c.a.head<2>().isZero() &&
-                            c.b.head<2>().isZero()});
+                        // A UR's frame 5 has the flange axis as its z; a URDF arm's only the
+                        // flange's. A box or mesh is no solid of revolution about it.
+                        !c.exact && (c.frame == flange || (c.frame == 5 && cell.robot.chain == nullptr)) &&
+                            c.a.head<2>().isZero() && c.b.head<2>().isZero()});
+    if (c.exact) {
+      Body& body = s.bodies.back();
+      body.exact_pose = c.exact->pose;
+      if (c.exact->kind == ExactShape::Kind::kBox) {
+        body.exact = std::make_shared<fcl::Boxd>(c.exact->size);
+      } else {
+        body.exact = mesh_bvh(*c.exact->mesh, "link body '" + c.name + "'");
+      }
+    }
   }
   for (const auto& [x, y] : cell.allowed_contacts) {
     for (std::size_t i = 0; i < s.bodies.size(); ++i) {
@@ -294,7 +347,7 @@ std::string CollisionChecker::part_contact() const {
   // The arm's base stands still (frame 0 is the base frame): the part must keep clear of it.
   for (const Body& body : impl_->bodies) {
     if (!body.fixed || body.frame != 0) continue;
-    if (impl_->hits_part(body, body.a, body.b)) return "the arm's " + body.name;
+    if (impl_->hits_part(body, body.a, body.b, body.exact_pose)) return "the arm's " + body.name;
   }
   const Impl& s = *impl_;
   for (std::size_t o = 0; o < world.size(); ++o) {

@@ -7,6 +7,7 @@
 #include "coverpath/core/exceptions.h"
 #include "coverpath/pipeline.h"
 #include "coverpath/robot/cell.h"
+#include "coverpath/robot/collision.h"
 #include "coverpath/robot/kinematics.h"
 #include "coverpath/robot/robot_io.h"
 #include "coverpath/robot/serial_chain.h"
@@ -18,7 +19,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
 #include <map>
+#include <sstream>
 #include <random>
 
 namespace coverpath {
@@ -467,6 +470,69 @@ TEST(UrdfCell, AnSrdfsDisabledPairsAreHonoured) {
     ADD_FAILURE() << "a missing SRDF";
   } catch (const CellError& e) {
     EXPECT_NE(std::string(e.what()).find("missing.srdf: cannot be opened"), std::string::npos) << e.what();
+  }
+}
+
+// A box and a mesh body keep their own shapes inside their capsules: an
+// obstacle inside the capsule but clear of the shape is free (the capsule
+// alone would call it a collision), one within the cell's margin of the
+// shape collides, and the mesh's URDF scale is honoured.
+TEST(UrdfCell, BoxAndMeshBodiesAreTestedByTheirOwnShapes) {
+  test::TempDir dir;
+  // A slab of 0.12 × 0.08 × 0.006 m as a unit cube scaled by the URDF.
+  test::write_stl_binary(dir / "slab.stl", test::make_cube(1.0));
+  std::string urdf;
+  {
+    std::ifstream in(robots_dir() / "abb_irb120.urdf");
+    std::ostringstream text;
+    text << in.rdbuf();
+    urdf = text.str();
+  }
+  const std::string slab = "<collision><origin xyz=\"0 0 0.05\" rpy=\"0 0 0\"/><geometry>";
+  const std::size_t link6 = urdf.find("<link name=\"link6\">");
+  ASSERT_NE(link6, std::string::npos);
+  urdf.insert(link6 + std::string("<link name=\"link6\">").size(),
+              "\n    " + slab + "<box size=\"0.12 0.08 0.006\"/></geometry></collision>");
+  const std::size_t link5 = urdf.find("<link name=\"link5\">");
+  ASSERT_NE(link5, std::string::npos);
+  urdf.insert(link5 + std::string("<link name=\"link5\">").size(),
+              "\n    " + slab + "<mesh filename=\"slab.stl\" scale=\"0.12 0.08 0.006\"/></geometry></collision>");
+  test::write_text(dir / "arm.urdf", urdf);
+  test::write_text(dir / "cell.yaml", "robot:\n  urdf: arm.urdf\nhome: [0, 0, 0, 0, 1.0, 0]\ncollision_margin_m: 0.005\n");
+  const Cell cell = read_cell_file(dir / "cell.yaml").cell;
+  std::vector<std::size_t> exact;
+  for (std::size_t k = 0; k < cell.links.size(); ++k) {
+    if (cell.links[k].exact) exact.push_back(k);
+  }
+  ASSERT_EQ(exact.size(), 2u) << "the box and the mesh; spheres and cylinders are their capsules";
+  const TriMesh ball = test::make_icosphere(1, 0.01);  // the part, far off
+  const TriMesh part(Vertices(ball.vertices().rowwise() + Eigen::RowVector3d(2.0, 2.0, 2.0)), Faces(ball.faces()));
+  RobotOptions options;
+  ASSERT_EQ(CollisionChecker(cell, part, options).explain(cell.home), "");
+  const ArmFrames frames = joint_frames(cell.robot, cell.home);
+  for (const std::size_t k : exact) {
+    const LinkCapsule& body = cell.links[k];
+    const bool box = body.exact->kind == ExactShape::Kind::kBox;
+    // The shape's top face (z) in its own frame, and a point above its middle-right.
+    const double top = box ? 0.003 : 0.006;
+    const Eigen::Vector3d over = box ? Eigen::Vector3d(0.04, 0.0, 0.0) : Eigen::Vector3d(0.10, 0.04, 0.0);
+    const Eigen::Isometry3d shape = frames[static_cast<std::size_t>(body.frame)] * body.exact->pose;
+    auto with_cube_at = [&](double gap) {
+      Cell c = cell;
+      Obstacle o;
+      o.name = "cube";
+      o.shape = Obstacle::Shape::kBox;
+      o.size = Eigen::Vector3d::Constant(0.01);
+      o.pose = shape * Eigen::Translation3d(over + Eigen::Vector3d(0, 0, top + gap + 0.005));
+      c.obstacles.push_back(o);
+      return c;
+    };
+    const Cell clear = with_cube_at(0.02), close = with_cube_at(0.003);
+    EXPECT_EQ(CollisionChecker(clear, part, options).explain(cell.home), "") << body.name;
+    EXPECT_EQ(CollisionChecker(close, part, options).explain(cell.home), body.name + " / cube");
+    Cell enveloped = clear;
+    enveloped.links[k].exact = nullptr;  // the capsule alone reaches the cube
+    EXPECT_EQ(CollisionChecker(enveloped, part, options).explain(cell.home), body.name + " / cube");
   }
 }
 

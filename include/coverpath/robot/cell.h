@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,20 @@ namespace coverpath {
 
 //! A capsule fixed to one of the arm's DH frames (0 = base .. 6 = flange):
 //! the segment from `a` to `b` in that frame, swept by `radius`.
+//! The exact shape of a URDF body whose capsule only envelopes it loosely:
+//! a box or a mesh (a sphere is its capsule, and a cylinder's capsule only
+//! reaches past its ends). The checker tests it, as an FCL box or BVH, where
+//! the capsule touches something.
+struct ExactShape {
+  enum class Kind { kBox, kMesh };
+  Kind kind = Kind::kBox;
+  //! The shape's frame in the body's frame: the box's centre and axes, or
+  //! the mesh's own frame.
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  //!< box: its edges
+  std::shared_ptr<const TriMesh> mesh;              //!< mesh: scaled, in metres
+};
+
 struct LinkCapsule {
   std::string name;
   int frame = 0;
@@ -29,6 +44,8 @@ struct LinkCapsule {
   //! adjacent links are not checked against each other. -1: a UR capsule,
   //! whose neighbours are the capsules listed next to it.
   int link = -1;
+  //! A box or mesh body's own shape, inside the capsule; none: the capsule is the body.
+  std::shared_ptr<const ExactShape> exact;
 };
 
 //! The arm's collision geometry: capsules that envelope the links of the
@@ -38,7 +55,8 @@ std::vector<LinkCapsule> ur_link_capsules(const ArmModel& model);
 struct SerialChain;
 //! A URDF arm's collision geometry: each `<collision>` shape (box, cylinder,
 //! sphere, mesh) enveloped by a capsule in the joint_frames() frame that
-//! carries it (arm_geometry.cpp). Throws CellError for a mesh that does not read.
+//! carries it, a box or mesh with its exact shape too (arm_geometry.cpp).
+//! Throws CellError for a mesh that does not read.
 std::vector<LinkCapsule> urdf_link_capsules(const SerialChain& chain);
 //! Pairs of capsules (by name) of non-adjacent links that touch in at least
 //! 95 % of `samples` random configurations within the limits: their contact
