@@ -22,8 +22,11 @@ ViewpointRays usable_rays(const TriMesh& part, const RayCaster& caster, const Ca
 }
 
 Reach reach(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
-            const Eigen::Isometry3d& part_pose, const Viewpoint& v, const ViewpointRays& rays, Search search) {
+            const Eigen::Isometry3d& part_pose, const Viewpoint& v, const ViewpointRays& rays, Search search,
+            std::span<const Joints> seeds) {
   Reach out;
+  std::vector<Joints> starts(seeds.begin(), seeds.end());
+  starts.push_back(cell.home);
   bool any_ik = false, any_tool_hit = false;
   for (std::size_t k = 0; k < rays.rays.size() && out.nodes.empty(); ++k) {
     const Eigen::Vector3d& ray = rays.rays[k].ray;
@@ -50,8 +53,9 @@ Reach reach(const CollisionChecker& checker, const Cell& cell, const RobotOption
       // A numeric arm's first search asks for one solution, then for every
       // branch when that one collides (the closed form gives all at once).
       for (const int wanted : {first && cell.robot.numeric() ? 1 : 8, 8}) {
-        // Numeric IK starts from home first: deterministic, and often near.
-        for (Joints q : inverse_kinematics(cell.robot, flange_at(0.0), 0.0, std::span<const Joints>(&cell.home, 1), wanted)) {
+        // Numeric IK starts from the neighbours' configurations, then from
+        // home: deterministic, and near.
+        for (Joints q : inverse_kinematics(cell.robot, flange_at(0.0), 0.0, starts, wanted)) {
           any_ik = true;
           const int roll = cell.robot.roll_joint();
           const double theta = std::remainder(cell.home[roll] - q[roll], 2.0 * M_PI);

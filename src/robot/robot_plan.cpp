@@ -421,23 +421,46 @@ RobotPlan plan_robot(const TriMesh& part, const ViewResult& view, const Coverage
 
     // Algorithm 2, lines 1–7: per viewpoint the first valid ray in the
     // candidates' order, with all its valid (θ, IK) configurations.
+    // In two waves over the setup's viewpoints in tour order: every other
+    // one, then the rest, whose inverse kinematics (a numeric arm's) starts
+    // from the configurations found for their tour neighbours, so that the
+    // sequence's choices lie near each other. The same for any thread count.
     const auto t_cfg = Clock::now();
     w.nodes.resize(m);
+    std::vector<std::size_t> in_tour;
+    std::vector<char> listed(m, 0);
+    for (const std::int32_t c : tour.order) {
+      const auto i = static_cast<std::size_t>(c);
+      if (i < m && !listed[i] && setup_of[i] == static_cast<std::int32_t>(s)) in_tour.push_back(i);
+      if (i < m) listed[i] = 1;
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+      if (!listed[i] && setup_of[i] == static_cast<std::int32_t>(s)) in_tour.push_back(i);  // none today
+    }
     std::atomic<std::size_t> done{0};
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m, 1), [&](const auto& range) {
-      for (std::size_t i = range.begin(); i != range.end(); ++i) {
-        if (setup_of[i] != static_cast<std::int32_t>(s)) continue;
-        detail::Reach found = detail::reach(checker, cell, options, w.placed.part_pose, view.viewpoints[i], rays[i],
-                                            detail::Search::kAll);
-        if (found.ray < 0) {
-          plan.viewpoints[i].reason = found.reason;
-        } else {
-          take_ray(i, s, found);
-          w.nodes[i] = std::move(found.nodes);
+    for (const std::size_t wave : {std::size_t{0}, std::size_t{1}}) {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, in_tour.size(), 1), [&](const auto& range) {
+        for (std::size_t k = range.begin(); k != range.end(); ++k) {
+          if (k % 2 != wave) continue;
+          const std::size_t i = in_tour[k];
+          std::vector<Joints> seeds;
+          if (wave == 1 && cell.robot.numeric()) {
+            for (const std::size_t n : {k - 1, k + 1}) {
+              if (n < in_tour.size() && !w.nodes[in_tour[n]].empty()) seeds.push_back(w.nodes[in_tour[n]].front().q);
+            }
+          }
+          detail::Reach found = detail::reach(checker, cell, options, w.placed.part_pose, view.viewpoints[i], rays[i],
+                                              detail::Search::kAll, seeds);
+          if (found.ray < 0) {
+            plan.viewpoints[i].reason = found.reason;
+          } else {
+            take_ray(i, s, found);
+            w.nodes[i] = std::move(found.nodes);
+          }
+          if (progress) report(base + per_setup * 0.7 * static_cast<double>(++done) / static_cast<double>(m));
         }
-        if (progress) report(base + per_setup * 0.7 * static_cast<double>(++done) / static_cast<double>(m));
-      }
-    });
+      });
+    }
     w.seconds_configurations = since(t_cfg) + (s == 0 ? seconds_rays : 0.0);
 
     // ComputeOptCfg: the layered graph in tour order, solved exactly.

@@ -12,6 +12,7 @@
 
 #include <Eigen/Geometry>
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -46,9 +47,12 @@ struct Reach {
 };
 
 // The first ray, in order, with a valid configuration, and its
-// configurations. `part_pose`: part frame → robot base frame.
+// configurations. `part_pose`: part frame → robot base frame. A numeric
+// arm's inverse kinematics starts from `seeds` (neighbouring viewpoints'
+// configurations), then from home.
 Reach reach(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
-            const Eigen::Isometry3d& part_pose, const Viewpoint& v, const ViewpointRays& rays, Search search);
+            const Eigen::Isometry3d& part_pose, const Viewpoint& v, const ViewpointRays& rays, Search search,
+            std::span<const Joints> seeds = {});
 
 // One placement of the part weighed for many viewpoints at once: which it
 // reaches (the first valid configuration of each), how much their rays are
