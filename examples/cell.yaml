@@ -3,7 +3,9 @@
 # leave out any key to keep its default. Metres, radians, seconds; frames
 # follow REP-103 (x forward, y left, z up). Reference: docs/robot.md.
 
-robot: ur3e                 # ur3e | ur5e | ur10e (Universal Robots' published DH values and limits)
+robot: ur3e                 # ur3e | ur5e | ur10e (Universal Robots' published DH values and limits),
+                            # or any 6- or 7-joint arm: {urdf: arm.urdf, srdf: arm.srdf, ...} (docs/robot.md,
+                            # examples/cell_urdf_*.yaml)
 collision_margin_m: 0.005   # added to every link capsule and to the nozzle
 
 base: {xyz: [0, 0, 0], rpy: [0, 0, 0]}   # the robot base (DH frame 0) in the world
