@@ -245,7 +245,14 @@ IkSeedLibrary::IkSeedLibrary(const SerialChain& chain, int size, std::uint64_t s
     JointVector q(chain.dof());
     for (int i = 0; i < chain.dof(); ++i) {
       const ChainJoint& j = chain.joints[static_cast<std::size_t>(i)];
-      q[i] = j.lower + unit(rng) * (j.upper - j.lower);
+      // A revolute joint with a turn or more of range repeats its poses:
+      // one turn of it, centred on zero where the limits allow, holds them all.
+      double lo = j.lower, hi = j.upper;
+      if (!j.prismatic && hi - lo >= 2.0 * M_PI) {
+        lo = std::clamp(-M_PI, lo, hi - 2.0 * M_PI);
+        hi = lo + 2.0 * M_PI;
+      }
+      q[i] = lo + unit(rng) * (hi - lo);
     }
     const Eigen::Isometry3d tip = chain_fk(chain, q);
     q_.push_back(q);
