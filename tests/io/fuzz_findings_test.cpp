@@ -97,6 +97,20 @@ TEST(FuzzFindings, PlyHeaderRepeats) {
   test::write_text(dir / "twice.ply", "ply\nformat ascii 1.0\nelement face 0\nelement face 12\n"
                                       "property list uchar int vertex_indices\nend_header\n");
   expect_mesh_error(dir / "twice.ply", "declares element 'face' a second time");
+  // Binary bytes in the header, with "format ascii" run in after them (CI's
+  // 30 s run: CGAL read a list count from uninitialised data and looped for
+  // seconds to minutes, differently each run). Only the PLY keywords pass.
+  std::string garbled = "ply\nformat binary_little_endian 1.0\nelement vertex 8\nproperty float x\n";
+  garbled += std::string("pro\xa3<\0\0\0\0\n", 10) + "format ascii 1.0\nelement face 1\n"
+             "property list uchar int vertex_indices\nend_header\n";
+  test::write_text(dir / "garbled.ply", garbled);
+  expect_mesh_error(dir / "garbled.ply", "PLY header line 5 starts with 'pro");
+  expect_mesh_error(dir / "garbled.ply", "which is not a PLY header keyword");
+  test::write_text(dir / "keywords.ply", "ply\nformat ascii 1.0\ncomment made by hand\nobj_info one triangle\n"
+                                         "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                                         "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                                         "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_EQ(read_mesh(dir / "keywords.ply").mesh.num_faces(), 1);
 }
 
 TEST(FuzzFindings, OffFaces) {

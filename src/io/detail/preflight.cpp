@@ -269,6 +269,15 @@ void preflight_ply(const fs::path& path, std::uintmax_t file_bytes) {
              "PLY header line " + std::to_string(line_number) + " has a property of an unknown type: '" + line + "'");
       }
       elements.back().properties.push_back(property);
+    } else if (keyword != "comment" && keyword != "obj_info") {
+      // Nothing else belongs in a PLY header. Binary bytes here mean a
+      // broken header, which CGAL's reader would take its own way (it read
+      // a later "format" out of such a line and then looped on garbage).
+      std::string shown;
+      for (const char c : keyword.substr(0, 24)) shown += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+      fail(ErrorKind::kMalformedFile, path,
+           "PLY header line " + std::to_string(line_number) + " starts with '" + shown +
+               "', which is not a PLY header keyword (element, property, comment, obj_info, end_header)");
     }
   }
   if (body == std::string::npos) {
