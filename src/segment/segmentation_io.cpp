@@ -129,7 +129,11 @@ Segmentation segmentation_from_json(const std::filesystem::path& path, const Tri
       const std::string name = "cluster " + std::to_string(c);
       if (!normal.allFinite() || !(normal.norm() > 1e-6)) fail(name + " has a normal that is not a direction");
       cl.normal = normal.normalized();
-      const auto file_face = jc.at("generator_face").get<std::int64_t>();
+      // A whole number in range: nlohmann stores 1e30 (or 30 digits) as a
+      // float, whose conversion to an integer would overflow.
+      const auto& face_value = jc.at("generator_face");
+      if (!face_value.is_number_integer()) fail(name + " has an invalid generator_face (not a face index)");
+      const auto file_face = face_value.get<std::int64_t>();
       if (file_face < 0 || file_face >= file_faces || to_mesh[file_face] < 0) fail(name + " has an invalid generator_face");
       cl.generator_face = to_mesh[file_face];
       // The generator must be the point its barycentrics give on its face.

@@ -280,6 +280,14 @@ TEST(FuzzFindings, SegmentationGeneratorsAndNormals) {
   Json weights = good;
   weights["clusters"][0]["generator_barycentric"] = {2.0, -0.5, -0.5};
   expect_refused(weights, "cluster 0's generator is not the point");
+  // A face index of 44 digits, which the JSON parser holds as a float (CI's
+  // 30 s run: converting it to an integer overflowed, UBSan's abort).
+  Json huge = good;
+  huge["clusters"][0]["generator_face"] = 5.5555555555555555e43;
+  expect_refused(huge, "cluster 0 has an invalid generator_face (not a face index)");
+  Json fraction = good;
+  fraction["clusters"][0]["generator_face"] = 1.5;
+  expect_refused(fraction, "cluster 0 has an invalid generator_face");
   // The file as written still reads, generators and all.
   test::write_text(dir / "seg.json", good.dump());
   const Segmentation back = segmentation_from_json(dir / "seg.json", grid);
