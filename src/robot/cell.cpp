@@ -92,26 +92,23 @@ class Reader {
   template <int N>
   Eigen::Matrix<double, N, 1> vector(const std::string& key, const Eigen::Matrix<double, N, 1>& value) {
     if (!has(key)) return value;
-    const YAML::Node n = node_[key];
-    if (!n.IsSequence() || n.size() != N) fail(key, "must be a list of " + std::to_string(N) + " numbers");
     Eigen::Matrix<double, N, 1> v;
-    for (int i = 0; i < N; ++i) {
-      try {
-        v[i] = n[i].as<double>();
-      } catch (const YAML::Exception&) {
-        fail(key, "must be a list of " + std::to_string(N) + " numbers");
-      }
-      if (!std::isfinite(v[i])) fail(key, "must hold finite numbers");
-    }
+    numbers(key, v, "must be a list of " + std::to_string(N) + " numbers");
     return v;
   }
   // A list of as many numbers as `value` has (an arm's joints).
   Joints joints(const std::string& key, const Joints& value) {
     if (!has(key)) return value;
-    const YAML::Node n = node_[key];
-    const std::string want = "must be a list of " + std::to_string(value.size()) + " numbers, one per joint";
-    if (!n.IsSequence() || n.size() != static_cast<std::size_t>(value.size())) fail(key, want);
     Joints v(value.size());
+    numbers(key, v, "must be a list of " + std::to_string(value.size()) + " numbers, one per joint");
+    return v;
+  }
+  // The list at `key`, as many finite numbers as `v` holds, into v; `want`
+  // says what it must be.
+  template <class Vector>
+  void numbers(const std::string& key, Vector& v, const std::string& want) {
+    const YAML::Node n = node_[key];
+    if (!n.IsSequence() || n.size() != static_cast<std::size_t>(v.size())) fail(key, want);
     for (Eigen::Index i = 0; i < v.size(); ++i) {
       try {
         v[i] = n[static_cast<std::size_t>(i)].as<double>();
@@ -120,7 +117,6 @@ class Reader {
       }
       if (!std::isfinite(v[i])) fail(key, "must hold finite numbers");
     }
-    return v;
   }
   // A pose from `xyz` and `rpy` keys of this map.
   Eigen::Isometry3d pose() {
@@ -373,10 +369,12 @@ void read_urdf_robot(const std::filesystem::path& path, Reader& r, Cell& cell) {
   cell.robot = arm_from_urdf(chain, ik == "numeric" ? std::string() : ik);
   cell.links = urdf_link_capsules(*chain);
   cell.allowed_contacts = always_touching(cell.robot, cell.links);
+  // A link's bodies are named after it: "link", "link#2", ...
+  auto of = [](const LinkCapsule& body, const std::string& link) {
+    return body.name == link || body.name.rfind(link + "#", 0) == 0;
+  };
   auto has_link = [&](const std::string& link) {
-    return std::any_of(cell.links.begin(), cell.links.end(), [&](const LinkCapsule& c) {
-      return c.name == link || c.name.rfind(link + "#", 0) == 0;
-    });
+    return std::any_of(cell.links.begin(), cell.links.end(), [&](const LinkCapsule& c) { return of(c, link); });
   };
   for (const auto& [x, y] : disabled) {
     for (const std::string& link : {x, y}) {
@@ -394,7 +392,6 @@ void read_urdf_robot(const std::filesystem::path& path, Reader& r, Cell& cell) {
   for (const auto& [x, y] : disabled) {
     for (const LinkCapsule& c : cell.links) {
       for (const LinkCapsule& d : cell.links) {
-        auto of = [](const LinkCapsule& k, const std::string& link) { return k.name == link || k.name.rfind(link + "#", 0) == 0; };
         if (of(c, x) && of(d, y)) cell.allowed_contacts.emplace_back(c.name, d.name);
       }
     }
