@@ -5,6 +5,7 @@ find_package(TBB REQUIRED CONFIG)
 find_package(CGAL REQUIRED CONFIG)
 find_package(assimp REQUIRED CONFIG)
 find_package(OpenSSL REQUIRED)
+find_package(ZLIB REQUIRED)  # the thumbnail PNG (report/thumbnail.cpp)
 # minizip (zlib's contrib, which Assimp reads 3MF zips with) checks a 3MF's
 # zip before Assimp parses it (io/detail/preflight.cpp).
 find_library(COVERPATH_MINIZIP minizip REQUIRED)

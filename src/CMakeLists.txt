@@ -99,6 +99,7 @@ add_library(coverpath SHARED
   robot/detail/layered_graph.cpp
   pipeline.cpp
   report/html_report.cpp
+  report/thumbnail.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/report/report_assets.cpp
 )
 add_library(coverpath::coverpath ALIAS coverpath)
@@ -119,7 +120,8 @@ list(GET OMPL_LIBRARIES 0 COVERPATH_OMPL_LIBRARY)
 target_link_libraries(coverpath
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE TBB::tbb CGAL::CGAL assimp::assimp ${COVERPATH_MINIZIP} OpenSSL::Crypto Threads::Threads embree NLopt::nlopt
-          yaml-cpp fcl ${COVERPATH_OMPL_LIBRARY} urdfdom::urdfdom_model console_bridge::console_bridge tinyxml2::tinyxml2)
+          yaml-cpp fcl ${COVERPATH_OMPL_LIBRARY} urdfdom::urdfdom_model console_bridge::console_bridge tinyxml2::tinyxml2
+          ZLIB::ZLIB)
 # OMPL 1.5 exports variables, not a target; its headers are only seen by
 # robot/detail/joint_planner.cpp.
 # Its list also names /usr/include, which must not become a -I (it breaks

@@ -17,6 +17,7 @@ add_executable(coverpath_tests
   io/mesh_report_test.cpp
   io/off_reader_test.cpp
   io/read_mesh_test.cpp
+  cli/batch_test.cpp
   cli/cli_test.cpp
   segment/ccvt_test.cpp
   geodesic/exact_geodesic_test.cpp
@@ -41,7 +42,7 @@ add_executable(coverpath_tests
   robot/trajectory_recheck_test.cpp
 )
 coverpath_target_defaults(coverpath_tests)
-target_link_libraries(coverpath_tests PRIVATE coverpath_test_support coverpath_cgal_geodesic CGAL::CGAL GTest::gtest_main assimp::assimp ${COVERPATH_MINIZIP} TBB::tbb fcl OpenSSL::Crypto ${orocos_kdl_LIBRARIES})
+target_link_libraries(coverpath_tests PRIVATE coverpath_test_support coverpath_cgal_geodesic CGAL::CGAL GTest::gtest_main assimp::assimp ${COVERPATH_MINIZIP} TBB::tbb fcl OpenSSL::Crypto ZLIB::ZLIB ${orocos_kdl_LIBRARIES})
 # White-box tests of a few internals (robot/detail) against their library oracles.
 target_include_directories(coverpath_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_compile_definitions(coverpath_tests PRIVATE COVERPATH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -52,6 +52,9 @@ class Progress {
 inline constexpr const char* kIncompleteMarker = "INCOMPLETE.txt";
 // Called first in main(), before any thread is started.
 void install_stop_handling();
+// A function run when SIGINT or SIGTERM arrives, before the process ends
+// (`coverpath batch` stops the parts it runs); async use: keep it short.
+void set_stop_hook(void (*hook)());
 // Puts the marker into `dir` (and removes an earlier run's report.json).
 void begin_output(const std::filesystem::path& dir, const std::string& command);
 // The stage now running, for the marker.
@@ -70,5 +73,6 @@ Runner add_tour_command(CLI::App& app, const GlobalFlags& flags);
 Runner add_view_command(CLI::App& app, const GlobalFlags& flags);
 Runner add_robot_command(CLI::App& app, const GlobalFlags& flags);
 Runner add_bench_command(CLI::App& app, const GlobalFlags& flags);
+Runner add_batch_command(CLI::App& app, const GlobalFlags& flags);
 
 }  // namespace coverpath::cli

@@ -9,19 +9,54 @@
 #include "coverpath/core/exceptions.h"
 #include "coverpath/io/artifacts.h"
 #include "coverpath/pipeline.h"
+#include "coverpath/report/thumbnail.h"
 #include "coverpath/robot/robot_io.h"
 
 #include <spdlog/spdlog.h>
 
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <array>
 #include <memory>
 #include <set>
+#include <thread>
+#include <vector>
 
 namespace coverpath::cli {
 
 namespace {
+
+// For the batch's tests: COVERPATH_TEST_HOOK="crash=NAME,hang=NAME,oom=NAME"
+// makes the plan of the mesh file named NAME crash (SIGSEGV), hang, or
+// allocate until it runs out of memory, as a real failure would.
+void run_test_hook(const std::string& mesh_path) {
+  const char* hook = std::getenv("COVERPATH_TEST_HOOK");
+  if (hook == nullptr) return;
+  const std::string name = std::filesystem::path(mesh_path).filename().string();
+  std::string spec(hook);
+  for (std::size_t at = 0; at <= spec.size();) {
+    const std::size_t end = std::min(spec.find(',', at), spec.size());
+    const std::string item = spec.substr(at, end - at);
+    at = end + 1;
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos || item.substr(eq + 1) != name) continue;
+    const std::string what = item.substr(0, eq);
+    if (what == "crash") std::raise(SIGSEGV);
+    if (what == "hang") {
+      for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
+    }
+    if (what == "oom") {
+      std::vector<std::unique_ptr<char[]>> blocks;
+      for (;;) {
+        blocks.emplace_back(new char[256u << 20]);
+        std::memset(blocks.back().get(), 1, 256u << 20);
+      }
+    }
+  }
+}
 
 Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char* name, const char* help,
                             std::set<Stage> stages) {
@@ -46,11 +81,14 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     bool paper = false;
     std::string out;
     bool force = false;
+    bool thumbnail = false;
   };
   auto args = std::make_shared<Args>();
   args->input.add_to(*command);
   command->add_option("-o,--out", args->out, "Output folder (created if missing)")->required();
   command->add_flag("--force", args->force, "Write into a non-empty output folder");
+  command->add_flag("--thumbnail", args->thumbnail,
+                    "Also write thumbnail.png, a small picture of the part (orange: what the plan does not clean)");
   args->segment.add_to(*command);
   if (tour || view) {
     command->add_option("--segmentation", args->segmentation_file,
@@ -147,6 +185,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
       if (!args->open) throw OptionError("--start needs --open: a closed tour has no start");
       options.tour.start = parse_tour_start(args->start);
     }
+    run_test_hook(args->input.path);
     // Refuse a bad output folder before any work is done.
     prepare_output_dir(args->out, args->force);
     begin_output(args->out, name);
@@ -174,6 +213,20 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                  to_string(result.input.units), result.input.units_reason);
     writing = true;
     write_plan_artifacts(result, options, args->out);
+    if (args->thumbnail) {
+      // Orange: what the program does not deliver, or (without the robot) what the plan does not blow.
+      const std::vector<std::int32_t>& counts =
+          result.delivered_coverage ? result.delivered_counts : result.planned_counts;
+      std::vector<std::uint8_t> marked;
+      if (counts.size() == static_cast<std::size_t>(result.input.mesh.num_faces())) {
+        marked.reserve(counts.size());
+        for (const std::int32_t c : counts) marked.push_back(c == 0 ? 1 : 0);
+      }
+      ThumbnailOptions picture;
+      if (result.robot && !result.robot->setups.empty()) picture.rotation = result.robot->setups.front().part_pose.linear();
+      write_file_atomic(std::filesystem::path(args->out) / "thumbnail.png",
+                        render_thumbnail_png(result.input.mesh, marked, picture));
+    }
     end_output(true, "");
     if (!flags.quiet) {
       std::printf("coverpath %s: %s (%d faces, %s)\n", name, result.input.path.c_str(), result.input.mesh.num_faces(),
@@ -262,6 +315,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
       if (result.tour) std::printf("  path.json\n  path.ply\n");
       if (result.view) std::printf("  viewpoints.json\n  viewpoints.ply\n");
       if (result.robot) std::printf("  trajectory.json\n  trajectory.csv\n  toolpath.yaml\n");
+      if (args->thumbnail) std::printf("  thumbnail.png\n");
       std::printf("  report.html\nreport: %s (open it in a browser; it needs nothing else)\n",
                   std::filesystem::absolute(out_dir / "report.html").lexically_normal().c_str());
     }

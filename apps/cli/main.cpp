@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   add(cli::add_robot_command);
   add(cli::add_bench_command);
   add(cli::add_plan_command);
+  add(cli::add_batch_command);
 
   try {
     app.parse(argc, argv);

@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdio>
 #include <mutex>
 #include <string>
@@ -26,6 +27,8 @@ Guard& guard() {
   return g;
 }
 
+std::atomic<void (*)()> stop_hook{nullptr};
+
 std::string marker_text(const std::string& command, const std::string& how) {
   return "coverpath " + command + " did not finish: " + how +
          ".\nThe files in this folder are each complete, but they are not a whole plan (report.json is written "
@@ -39,6 +42,7 @@ void watch(sigset_t signals) {
   int sig = 0;
   while (sigwait(&signals, &sig) != 0) {
   }
+  if (void (*hook)() = stop_hook.load()) hook();
   {
     const std::lock_guard<std::recursive_mutex> writing(artifact_write_lock());
     Guard& g = guard();
@@ -69,6 +73,8 @@ void install_stop_handling() {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
   std::thread(watch, signals).detach();
 }
+
+void set_stop_hook(void (*hook)()) { stop_hook.store(hook); }
 
 void begin_output(const fs::path& dir, const std::string& command) {
   Guard& g = guard();

@@ -19,6 +19,8 @@ const char* to_string(ErrorKind kind) {
     case ErrorKind::kInvalidOption: return "invalid_option";
     case ErrorKind::kBadCell: return "bad_cell";
     case ErrorKind::kRefused: return "refused";
+    case ErrorKind::kBadManifest: return "bad_manifest";
+    case ErrorKind::kPartsNotPlanned: return "parts_not_planned";
   }
   return "unknown";
 }

@@ -169,19 +169,16 @@ const char* to_string(MeshFormat format) {
   return "?";
 }
 
-std::string sha256_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(ErrorKind::kFileUnreadable, path, "cannot be opened to compute its checksum");
+namespace {
+
+// SHA-256 of what `feed` hands to its callback, as lowercase hex.
+template <typename Feed>
+std::string sha256_of(Feed&& feed) {
   std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx(EVP_MD_CTX_new(), EVP_MD_CTX_free);
   if (!ctx || EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) != 1) {
     throw Error(ErrorKind::kInternal, "OpenSSL could not start a SHA-256 digest");
   }
-  std::vector<char> buffer(1 << 20);
-  while (in) {
-    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-    if (in.gcount() > 0) EVP_DigestUpdate(ctx.get(), buffer.data(), static_cast<std::size_t>(in.gcount()));
-  }
-  if (in.bad()) fail(ErrorKind::kFileUnreadable, path, "read error while computing its checksum");
+  feed([&](const char* data, std::size_t size) { EVP_DigestUpdate(ctx.get(), data, size); });
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int length = 0;
   EVP_DigestFinal_ex(ctx.get(), digest, &length);
@@ -192,6 +189,26 @@ std::string sha256_file(const fs::path& path) {
     out += hex[digest[i] & 15];
   }
   return out;
+}
+
+}  // namespace
+
+std::string sha256_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(ErrorKind::kFileUnreadable, path, "cannot be opened to compute its checksum");
+  std::string digest = sha256_of([&](auto&& update) {
+    std::vector<char> buffer(1 << 20);
+    while (in) {
+      in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+      if (in.gcount() > 0) update(buffer.data(), static_cast<std::size_t>(in.gcount()));
+    }
+  });
+  if (in.bad()) fail(ErrorKind::kFileUnreadable, path, "read error while computing its checksum");
+  return digest;
+}
+
+std::string sha256_hex(std::string_view bytes) {
+  return sha256_of([&](auto&& update) { update(bytes.data(), bytes.size()); });
 }
 
 LoadedMesh read_mesh(const fs::path& path, const ReadOptions& options) {

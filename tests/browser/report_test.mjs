@@ -8,7 +8,8 @@
 //     trajectory, puts the nozzle tip where the planner put it at every dwell;
 //   - play / pause and the time slider drive the animation;
 //   - with two setups, the chooser shows each one's part pose and trajectory;
-// and does the same load / error / chart checks on a `bench table1` report.
+// and does the same load / error / chart checks on a `bench table1` report,
+// and checks a `coverpath batch` index.html: links, thumbnails, sorting.
 //
 //   node report_test.mjs --coverpath BIN --work DIR
 // Exit 0: passed; 1: failed; 77: skipped (no chromium or playwright-core,
@@ -93,6 +94,16 @@ coverpath('plan', ball, '--units', 'm', '--cell', join(work, 'two_setups.yaml'),
 coverpath('segment', ball, '--units', 'm', '-o', join(work, 'segment'), '-q');
 coverpath('view', ball, '--units', 'm', '--no-jet-visibility', '-o', join(work, 'view'), '-q');
 coverpath('bench', 'table1', ball, egg, '--units', 'm', '-o', join(work, 'table1'), '-q');
+// A batch of the two parts and a broken file: its index.html.
+mkdirSync(join(work, 'plate'), { recursive: true });
+writeFileSync(join(work, 'plate', 'ball.obj'), icosphereObj(0.03, 3));
+writeFileSync(join(work, 'plate', 'egg.obj'), icosphereObj(0.025, 3, 1.6));
+writeFileSync(join(work, 'plate', 'broken.stl'), 'solid broken\n facet normal 0 0 1\n');
+try {
+  execFileSync(args.coverpath, ['-q', 'batch', join(work, 'plate'), '-o', join(work, 'batch'), '--part-memory-gb', '0'], { stdio: ['ignore', 'ignore', 'inherit'] });
+} catch (e) {
+  check(e.status === 26, `batch with a broken part exits 26 (parts not planned), got ${e.status}`);
+}
 
 const browser = await chromium.launch({
   executablePath: chromiumPath,
@@ -252,6 +263,40 @@ try {
   check(await t.page.locator('#table1 svg.chart path.series').count() >= 2 * 4, 'every CCVT energy has its curve');
   check(t.requests.every((r) => r === t.url), 'the Table I page fetched nothing but itself');
   check(t.errors.length === 0, `no errors logged on the Table I page${t.errors.length ? ': ' + t.errors.join(' | ') : ''}`);
+
+  // The batch's index: it loads clean, fetches nothing, every link resolves,
+  // every thumbnail decodes, and a click on a column sorts the rows.
+  const indexFile = join(work, 'batch', 'index.html');
+  const b = await browser.newPage({ viewport: { width: 1280, height: 900 } });
+  const bErrors = [], bRequests = [];
+  b.on('console', (m) => { if (m.type() === 'error') bErrors.push(m.text()); });
+  b.on('pageerror', (e) => bErrors.push(e.message));
+  b.on('request', (r) => { if (!r.url().startsWith('data:')) bRequests.push(r.url()); });
+  await b.goto(pathToFileURL(indexFile).href);
+  check(await b.locator('#parts tbody tr').count() === 3, 'the batch index has a row per part');
+  const hrefs = await b.evaluate(() => Array.from(document.querySelectorAll('a[href]'), (a) => a.getAttribute('href')));
+  check(hrefs.length >= 5, `the batch index links the reports and logs (${hrefs.length} links)`);
+  const broken = hrefs.filter((h) => !existsSync(join(work, 'batch', h)));
+  check(broken.length === 0, `every link of the batch index resolves${broken.length ? ': missing ' + broken.join(', ') : ''}`);
+  const images = await b.evaluate(() => Array.from(document.images, (i) => [i.complete, i.naturalWidth]));
+  check(images.length === 2 && images.every(([done, w]) => done && w === 160), `the two planned parts' thumbnails decode (${JSON.stringify(images)})`);
+  const statusOf = async () => b.evaluate(() => Array.from(document.querySelectorAll('#parts tbody tr'), (r) => r.cells[0].dataset.value));
+  const column = (title) => b.locator('#parts th', { hasText: title }).first();
+  await column('delivered %').click();
+  const delivered = await b.evaluate(() => {
+    const col = Array.from(document.querySelectorAll('#parts th')).findIndex((th) => th.textContent.startsWith('delivered %'));
+    return Array.from(document.querySelectorAll('#parts tbody tr'), (r) => r.cells[col].dataset.value);
+  });
+  const numbers = delivered.filter((v) => v !== '').map(Number);
+  check(numbers.length === 2 && numbers[0] <= numbers[1] && delivered[2] === '', `sorted by delivered coverage, ascending, the refused part last (${delivered.join(' | ')})`);
+  await column('part').click();
+  const ascending = await statusOf();
+  await column('part').click();
+  const descending = await statusOf();
+  check(ascending.join() === 'ball,broken,egg' && descending.join() === 'egg,broken,ball', `sorted by name both ways (${ascending.join()} / ${descending.join()})`);
+  check(bRequests.every((u) => u === pathToFileURL(indexFile).href), `the batch index fetched nothing but itself${bRequests.length > 1 ? ': ' + bRequests.join(' ') : ''}`);
+  check(bErrors.length === 0, `no errors logged on the batch index${bErrors.length ? ': ' + bErrors.join(' | ') : ''}`);
+  await b.close();
 } finally {
   await browser.close();
 }

@@ -28,23 +28,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using test::CliRun;
 
 CliRun run(const std::string& args, const test::TempDir& dir, const std::string& prefix = "") {
-  const fs::path out = dir / ".stdout", err = dir / ".stderr";
-  const std::string command = prefix + test::cli_path().string() + " " + args + " > " + out.string() + " 2> " +
-                              err.string() + " < /dev/null";
-  const int status = std::system(command.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = test::read_text(out);
-  r.err = test::read_text(err);
-  fs::remove(out);
-  fs::remove(err);
-  return r;
+  return test::run_cli(args, dir, prefix);
 }
 
 // As `run`, but as user nobody when the suite runs as root, where file
@@ -156,13 +143,15 @@ TEST_F(Cli, ExitCodesAreTheDocumentedNumbers) {
       {"internal", 1},         {"usage", 2},           {"file_not_found", 10}, {"not_a_file", 11},
       {"file_unreadable", 12}, {"unsupported_format", 13}, {"malformed_file", 14}, {"size_limit", 15},
       {"invalid_mesh", 16},    {"empty_mesh", 17},     {"output_exists", 20},  {"output_failed", 21},
-      {"invalid_option", 22},  {"bad_cell", 23},          {"refused", 24}};
+      {"invalid_option", 22},  {"bad_cell", 23},          {"refused", 24},        {"bad_manifest", 25},
+      {"parts_not_planned", 26}};
   EXPECT_EQ(documented, expected) << "docs/cli.md's exit-code table changed: scripts depend on these numbers";
   for (const ErrorKind kind :
        {ErrorKind::kInternal, ErrorKind::kUsage, ErrorKind::kFileNotFound, ErrorKind::kNotAFile,
         ErrorKind::kFileUnreadable, ErrorKind::kUnsupportedFormat, ErrorKind::kMalformedFile, ErrorKind::kSizeLimit,
         ErrorKind::kInvalidMesh, ErrorKind::kEmptyMesh, ErrorKind::kOutputExists, ErrorKind::kOutputFailed,
-        ErrorKind::kInvalidOption, ErrorKind::kBadCell, ErrorKind::kRefused}) {
+        ErrorKind::kInvalidOption, ErrorKind::kBadCell, ErrorKind::kRefused, ErrorKind::kBadManifest,
+        ErrorKind::kPartsNotPlanned}) {
     ASSERT_TRUE(expected.count(to_string(kind))) << to_string(kind);
     EXPECT_EQ(exit_code(kind), expected.at(to_string(kind))) << to_string(kind);
   }

@@ -3,6 +3,7 @@
 #include <assimp/Exporter.hpp>
 #include <assimp/scene.h>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <algorithm>
 #include <cmath>
@@ -353,5 +354,19 @@ std::vector<fs::path> catalogue_meshes(const fs::path& dir) {
 }
 
 fs::path cli_path() { return COVERPATH_CLI_PATH; }
+
+CliRun run_cli(const std::string& args, const TempDir& dir, const std::string& prefix) {
+  const fs::path out = dir / ".stdout", err = dir / ".stderr";
+  const std::string command =
+      prefix + cli_path().string() + " " + args + " > " + out.string() + " 2> " + err.string() + " < /dev/null";
+  const int status = std::system(command.c_str());
+  CliRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = read_text(out);
+  r.err = read_text(err);
+  fs::remove(out);
+  fs::remove(err);
+  return r;
+}
 
 }  // namespace coverpath::test

@@ -86,4 +86,13 @@ std::vector<std::filesystem::path> catalogue_meshes(const std::filesystem::path&
 // Path of the coverpath executable under test.
 std::filesystem::path cli_path();
 
+// One run of the coverpath executable: `prefix coverpath args`, through the
+// shell, with stdin from /dev/null; its exit code (128 + the signal when
+// killed) and what it printed.
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+CliRun run_cli(const std::string& args, const TempDir& dir, const std::string& prefix = "");
+
 }  // namespace coverpath::test

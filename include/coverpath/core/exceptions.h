@@ -30,6 +30,8 @@ enum class ErrorKind : int {
   kInvalidOption = 22,    //!< an algorithm option is out of its range
   kBadCell = 23,          //!< the robot cell file is unreadable, malformed or has a bad key
   kRefused = 24,          //!< the job cannot make sense for this part as given (coarser than the nozzle, beyond the arm's reach)
+  kBadManifest = 25,      //!< a batch's manifest is unreadable or has a bad line or key
+  kPartsNotPlanned = 26,  //!< a batch finished, but some of its parts were refused or failed (batch.json says why)
 };
 
 //! Exit code of the command-line tool for an error kind.

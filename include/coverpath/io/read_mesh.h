@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace coverpath {
@@ -102,5 +103,8 @@ LoadedMesh read_mesh(const std::filesystem::path& path, const ReadOptions& optio
 
 //! Lowercase hex SHA-256 of a file's bytes. Throws InputError if unreadable.
 std::string sha256_file(const std::filesystem::path& path);
+
+//! Lowercase hex SHA-256 of some bytes.
+std::string sha256_hex(std::string_view bytes);
 
 }  // namespace coverpath
