@@ -13,7 +13,7 @@ CLI       := $(BUILD)/apps/cli/coverpath
 
 FUZZ_SECONDS ?= 60
 
-.PHONY: all deps build demo test test-asan fuzz fuzz-seeds bench mutants install clean
+.PHONY: all deps build demo test test-slurm test-asan fuzz fuzz-seeds bench mutants install clean
 
 all: build
 
@@ -31,6 +31,11 @@ demo: build
 
 test: build
 	@ctest --preset default -j $(JOBS)
+
+# coverpath batch --slurm on a one-node Slurm that the test starts and stops
+# on this machine (as root: scripts/slurm-local); docs/batch.md.
+test-slurm: build
+	@tests/slurm/batch_on_slurm.sh $(CLI)
 
 test-asan: deps
 	@cmake --preset asan >/dev/null
