@@ -975,5 +975,21 @@ TEST_F(Cli, SmallCatalogueMeshesRunThroughViewWithFillIn) {
   expect_catalogue_views(dir, "", 150'000, 20);
 }
 
+TEST_F(Cli, BatchRecordsHaveTheDocumentedKeys) {
+  fs::create_directories(dir / "plate");
+  test::write_obj(dir / "plate" / "ball.obj", test::make_icosphere(3, 0.03));
+  test::write_text(dir / "plate" / "broken.stl", "solid broken\n");
+  const CliRun r = run("-q batch " + (dir / "plate").string() + " -o " + (dir / "out").string() +
+                           " --part-memory-gb 0", dir);
+  ASSERT_EQ(r.code, exit_code(ErrorKind::kPartsNotPlanned)) << r.err;
+  const nlohmann::json summary = nlohmann::json::parse(test::read_text(dir / "out" / "batch.json"));
+  EXPECT_EQ(keys_of(summary), documented_keys("batch.json"));
+  for (const auto& part : summary["parts"]) {
+    EXPECT_EQ(keys_of(part), documented_keys("batch_part.json")) << part["name"];
+    EXPECT_EQ(part, nlohmann::json::parse(test::read_text(dir / "out" / part["name"].get<std::string>() /
+                                                          "batch_part.json")));
+  }
+}
+
 }  // namespace
 }  // namespace coverpath
