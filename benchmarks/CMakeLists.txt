@@ -48,3 +48,12 @@ add_executable(bench_ik bench_ik.cpp)
 coverpath_target_defaults(bench_ik)
 target_compile_definitions(bench_ik PRIVATE COVERPATH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(bench_ik PRIVATE coverpath::coverpath)
+
+# coverpath batch beside one plan per part; it runs the CLI (found through the
+# test support's cli_path) and makes its small part with the test fixtures.
+if(TARGET coverpath_test_support AND TARGET coverpath_cli)
+  add_executable(bench_batch bench_batch.cpp)
+  coverpath_target_defaults(bench_batch)
+  target_link_libraries(bench_batch PRIVATE coverpath_test_support)
+  add_dependencies(bench_batch coverpath_cli)
+endif()
