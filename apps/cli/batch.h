@@ -30,10 +30,22 @@ struct Part {
   std::uintmax_t bytes = 0;          // the mesh file's size (the biggest start first)
 };
 
+// What the command line gives every part (batch --units, --cell,
+// --plan-options); a manifest's defaults and its parts' keys override it.
+struct Defaults {
+  std::string units;
+  std::string cell;
+  std::vector<std::string> options;
+};
+
 // The parts of INPUT: a folder (its mesh files, sorted by name, not
 // recursive) or a manifest (.yaml/.yml or .csv). Throws Error (kBadManifest)
 // naming the file, the line and the key; kFileNotFound for a missing INPUT.
-std::vector<Part> read_input(const fs::path& input);
+std::vector<Part> read_input(const fs::path& input, const Defaults& defaults = {});
+
+// Option text split as a shell would, without expansions (quotes group).
+// Throws Error (kBadManifest) naming `where` for an unclosed quote.
+std::vector<std::string> split_words(const std::string& text, const std::string& where);
 
 // Checks a part's `plan` arguments the way `plan` parses them; returns the
 // problem ("" when they parse).

@@ -51,8 +51,8 @@ std::string folder_name(const std::string& stem) {
   return name.substr(0, 120);
 }
 
-// Splits option text as a shell would, without expansions: blanks separate,
-// single and double quotes group.
+}  // namespace
+
 std::vector<std::string> split_words(const std::string& text, const std::string& where) {
   std::vector<std::string> words;
   std::string word;
@@ -81,6 +81,8 @@ std::vector<std::string> split_words(const std::string& text, const std::string&
   if (in_word) words.push_back(word);
   return words;
 }
+
+namespace {
 
 // One manifest entry, as text per key, before it is resolved.
 struct Entry {
@@ -196,7 +198,21 @@ Entry yaml_entry(const fs::path& file, const YAML::Node& node, const Entry& defa
   return entry;
 }
 
-std::vector<Entry> read_yaml(const fs::path& file) {
+// The command line's defaults as an entry.
+Entry command_line_entry(const Defaults& d) {
+  Entry e;
+  const std::string where = "the command line";
+  if (!d.units.empty()) e.values["units"] = d.units, e.key_at["units"] = where + " (--units)";
+  if (!d.cell.empty()) e.values["cell"] = fs::absolute(d.cell).string(), e.key_at["cell"] = where + " (--cell)";
+  if (!d.options.empty()) {
+    e.option_words = d.options;
+    e.options_given = true;
+    e.key_at["options"] = where + " (--plan-options)";
+  }
+  return e;
+}
+
+std::vector<Entry> read_yaml(const fs::path& file, const Entry& base) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(file.string());
@@ -206,7 +222,7 @@ std::vector<Entry> read_yaml(const fs::path& file) {
     fail(file.string() + ":" + std::to_string(e.mark.line + 1), "not YAML: " + e.msg);
   }
   YAML::Node list = root;
-  Entry defaults;
+  Entry defaults = base;
   if (root.IsMap()) {
     for (const auto& kv : root) {
       const std::string key = kv.first.as<std::string>();
@@ -216,11 +232,11 @@ std::vector<Entry> read_yaml(const fs::path& file) {
     }
     if (root["defaults"]) {
       if (!root["defaults"].IsMap()) fail(yaml_where(file, root["defaults"]), "key `defaults`: a map is expected");
-      defaults = yaml_entry(file, root["defaults"], Entry{});
+      defaults = yaml_entry(file, root["defaults"], base);
       if (defaults.values.contains("path") || defaults.values.contains("name")) {
         fail(yaml_where(file, root["defaults"]), "key `defaults`: `path` and `name` belong to each part");
       }
-      for (auto& [key, where] : defaults.key_at) where += " (defaults)";
+      for (const auto& kv : root["defaults"]) defaults.key_at[kv.first.as<std::string>()] += " (defaults)";
     }
     list = root["parts"];
     if (!list) fail(file.string(), "key `parts` is missing: list the parts under it");
@@ -302,7 +318,7 @@ std::string trim(const std::string& s) {
   return s.substr(b, s.find_last_not_of(" \t") - b + 1);
 }
 
-std::vector<Entry> read_csv(const fs::path& file) {
+std::vector<Entry> read_csv(const fs::path& file, const Entry& base) {
   std::vector<int> lines;
   const auto rows = csv_rows(file, lines);
   if (rows.empty()) fail(file.string(), "the manifest is empty: a header line (path,units,...) and one line per part");
@@ -323,7 +339,7 @@ std::vector<Entry> read_csv(const fs::path& file) {
   }
   std::vector<Entry> entries;
   for (std::size_t r = 1; r < rows.size(); ++r) {
-    Entry entry;
+    Entry entry = base;
     entry.where = file.string() + ":" + std::to_string(lines[r]);
     if (rows[r].size() != columns.size()) {
       fail(entry.where, std::to_string(rows[r].size()) + " fields where the header has " +
@@ -331,6 +347,7 @@ std::vector<Entry> read_csv(const fs::path& file) {
     }
     for (std::size_t c = 0; c < columns.size(); ++c) {
       const std::string v = trim(rows[r][c]);
+      if (v.empty() && columns[c] != "path") continue;  // an empty field: the default
       entry.key_at[columns[c]] = entry.where;
       if (columns[c] == "options") {
         entry.options_given = true;
@@ -347,7 +364,8 @@ std::vector<Entry> read_csv(const fs::path& file) {
 
 }  // namespace
 
-std::vector<Part> read_input(const fs::path& input) {
+std::vector<Part> read_input(const fs::path& input, const Defaults& defaults) {
+  const Entry base = command_line_entry(defaults);
   std::error_code ec;
   if (!fs::exists(input, ec)) {
     throw Error(ErrorKind::kFileNotFound, input.string() + ": does not exist; give a folder of meshes or a manifest");
@@ -366,7 +384,7 @@ std::vector<Part> read_input(const fs::path& input) {
       throw Error(ErrorKind::kBadManifest, input.string() + ": holds no mesh file (.stl .ply .obj .off .3mf)");
     }
     for (const fs::path& f : files) {
-      Entry entry;
+      Entry entry = base;
       entry.where = input.string();
       entry.values["path"] = fs::absolute(f).string();
       parts.push_back(resolve(entry, fs::path()));
@@ -389,18 +407,18 @@ std::vector<Part> read_input(const fs::path& input) {
   const std::string ext = lower(input.extension().string());
   std::vector<Entry> entries;
   if (ext == ".yaml" || ext == ".yml") {
-    entries = read_yaml(input);
+    entries = read_yaml(input, base);
   } else if (ext == ".csv") {
-    entries = read_csv(input);
+    entries = read_csv(input, base);
   } else {
     throw Error(ErrorKind::kBadManifest, input.string() +
                                              ": not a folder or a manifest (.yaml, .yml or .csv); to plan one mesh, "
                                              "use `coverpath plan`");
   }
-  const fs::path base = fs::absolute(input).parent_path();
+  const fs::path folder = fs::absolute(input).parent_path();  // the manifest's paths are relative to it
   std::map<std::string, std::string> names;  // name -> where
   for (const Entry& e : entries) {
-    Part part = resolve(e, base);
+    Part part = resolve(e, folder);
     if (const auto it = names.find(part.name); it != names.end()) {
       fail(e.where, "the part name '" + part.name + "' is also that of the part at " + it->second +
                         ": give one of them a key `name`");

@@ -6,6 +6,7 @@
 
 #include "coverpath/core/exceptions.h"
 #include "coverpath/io/artifacts.h"
+#include "coverpath/io/read_mesh.h"
 
 #include <spdlog/spdlog.h>
 #include <sys/wait.h>
@@ -208,10 +209,17 @@ Runner add_batch_command(CLI::App& app, const GlobalFlags& flags) {
     int slurm_max_parallel = 0;
     std::string slurm_args;
     int task = -1;
+    std::string units, cell, plan_options;
   };
   auto args = std::make_shared<Args>();
   command->add_option("INPUT", args->input, "A folder of meshes, or a manifest (.yaml, .csv: docs/batch.md)");
   command->add_option("-o,--out", args->out, "Output folder: one folder per part, batch.json, batch.csv, index.html");
+  command->add_option("--units", args->units, "Every part's --units, unless the manifest gives its own")
+      ->check(CLI::IsMember(unit_names()));
+  command->add_option("--cell", args->cell, "Every part's --cell (robot cell YAML), unless the manifest gives its own")
+      ->check(CLI::ExistingFile);
+  command->add_option("--plan-options", args->plan_options,
+                      "More plan arguments for every part, e.g. \"--coverage-target 99\", unless the manifest gives its own");
   command->add_option("-j,--jobs", args->jobs, "Parts planned at once (default: one per core)")
       ->check(CLI::PositiveNumber);
   command->add_option("--part-threads", args->part_threads,
@@ -276,7 +284,10 @@ Runner add_batch_command(CLI::App& app, const GlobalFlags& flags) {
     }
     if (args->input.empty()) throw Error(ErrorKind::kUsage, "batch: INPUT (a folder of meshes or a manifest) is required");
 
-    const std::vector<batch::Part> parts = batch::read_input(args->input);
+    const batch::Defaults defaults{.units = args->units,
+                                   .cell = args->cell,
+                                   .options = batch::split_words(args->plan_options, "--plan-options")};
+    const std::vector<batch::Part> parts = batch::read_input(args->input, defaults);
     const int cores = flags.threads > 0 ? flags.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
     batch::Settings settings;
     settings.out = args->out;

@@ -272,6 +272,13 @@ TEST(Batch, AManifestGivesEachPartItsUnitsCopiesAndOptions) {
   EXPECT_NE(again.out.find("1 done before"), std::string::npos) << again.out;
   EXPECT_EQ(read_json(dir / "out" / "low-target" / "report.json")["metrics"]["coverage_target_pct"], 95.0);
 
+  // The command line's options are every part's default; a part's own win.
+  const test::CliRun defaults = run("-q batch " + (dir / "plate.yaml").string() + " -o " + (dir / "defaults").string() +
+                                        " --plan-options '--coverage-target 80'" + kNoLimit, dir);
+  ASSERT_EQ(defaults.code, 0) << defaults.err;
+  EXPECT_EQ(read_json(dir / "defaults" / "mm_sphere" / "report.json")["metrics"]["coverage_target_pct"], 80.0);
+  EXPECT_EQ(read_json(dir / "defaults" / "low-target" / "report.json")["metrics"]["coverage_target_pct"], 95.0);
+
   // The same as CSV.
   test::write_text(dir / "plate.csv",
                    "# the build plate\npath,units,copies,options\nmm_sphere.obj,mm,3,\n"
