@@ -136,15 +136,17 @@ TEST(Batch, ACrashAHangAnExhaustedMemoryAndABadFileAreRecordedAndTheRestIsPlanne
   test::TempDir dir;
   write_parts(dir / "plate", 4);
   test::write_text(dir / "plate" / "empty.ply", "");
-  std::string hook = "COVERPATH_TEST_HOOK=crash=sphere_0.obj,hang=sphere_1.obj";
-  std::string limit = kNoLimit;
-  if (!kSanitized) {
-    hook += ",oom=sphere_2.obj";
-    limit = " --part-memory-gb 1";
-  }
-  const test::CliRun r = run("-q batch " + (dir / "plate").string() + " -o " + (dir / "out").string() +
-                        " -j 2 --part-timeout-s 3" + limit,
-                    dir, hook);
+  const std::string out = " -o " + (dir / "out").string();
+  // The parts that end at once (a crash, a hang stopped after 2 s, an empty
+  // file) under a short time limit; then the whole plate, with a limit no
+  // loaded machine reaches, the failures kept and one part out of memory.
+  test::write_text(dir / "quick.yaml", "- plate/sphere_0.obj\n- plate/sphere_1.obj\n- plate/empty.ply\n");
+  const test::CliRun quick = run("-q batch " + (dir / "quick.yaml").string() + out + " -j 2 --part-timeout-s 2" +
+                                     kNoLimit, dir, "COVERPATH_TEST_HOOK=crash=sphere_0.obj,hang=sphere_1.obj");
+  EXPECT_EQ(quick.code, exit_code(ErrorKind::kPartsNotPlanned)) << quick.err;
+  const std::string limit = kSanitized ? kNoLimit : " --part-memory-gb 1";
+  const test::CliRun r = run("-q batch " + (dir / "plate").string() + out + " -j 2 --keep-failed" + limit, dir,
+                             kSanitized ? "" : "COVERPATH_TEST_HOOK=oom=sphere_2.obj");
   EXPECT_EQ(r.code, exit_code(ErrorKind::kPartsNotPlanned)) << r.err;
   const json summary = read_json(dir / "out" / "batch.json");
   const json& crash = part_named(summary, "sphere_0");
@@ -153,8 +155,8 @@ TEST(Batch, ACrashAHangAnExhaustedMemoryAndABadFileAreRecordedAndTheRestIsPlanne
   EXPECT_NE(crash["reason"].get<std::string>().find("crashed"), std::string::npos) << crash["reason"];
   const json& hang = part_named(summary, "sphere_1");
   EXPECT_EQ(hang["status"], "failed");
-  EXPECT_NE(hang["reason"].get<std::string>().find("limit of 3 s"), std::string::npos) << hang["reason"];
-  EXPECT_LT(hang["planning_s"].get<double>(), 3.0 + 6.0);  // stopped, then killed if need be
+  EXPECT_NE(hang["reason"].get<std::string>().find("limit of 2 s"), std::string::npos) << hang["reason"];
+  EXPECT_LT(hang["planning_s"].get<double>(), 2.0 + 6.0);  // stopped, then killed if need be
   if (!kSanitized) {
     const json& oom = part_named(summary, "sphere_2");
     EXPECT_EQ(oom["status"], "failed");
@@ -167,12 +169,9 @@ TEST(Batch, ACrashAHangAnExhaustedMemoryAndABadFileAreRecordedAndTheRestIsPlanne
   if (kSanitized) EXPECT_EQ(part_named(summary, "sphere_2")["status"], "planned");
   EXPECT_EQ(summary["counts"]["failed"], kSanitized ? 2 : 3);
 
-  // Failed parts are planned again on resume (the hooks gone: now they plan),
-  // unless --keep-failed.
-  const test::CliRun keep = run("-q batch " + (dir / "plate").string() + " -o " + (dir / "out").string() + " --keep-failed" +
-                           kNoLimit, dir);
-  EXPECT_EQ(read_json(dir / "out" / "batch.json")["counts"]["failed"], kSanitized ? 2 : 3) << keep.err;
-  const test::CliRun retry = run("-q batch " + (dir / "plate").string() + " -o " + (dir / "out").string() + kNoLimit, dir);
+  // Without --keep-failed the failed parts are planned again (the hooks
+  // gone: now they plan).
+  const test::CliRun retry = run("-q batch " + (dir / "plate").string() + out + kNoLimit, dir);
   const json after = read_json(dir / "out" / "batch.json");
   EXPECT_EQ(after["counts"]["failed"], 0) << retry.err;
   EXPECT_EQ(after["counts"]["planned"], 4);
