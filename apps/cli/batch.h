@@ -62,6 +62,9 @@ struct Settings {
   bool thumbnails = true;
 };
 
+// This coverpath's own executable, which plans each part.
+fs::path self_executable();
+
 // The identity of a part's plan: the mesh's and cell file's bytes, the
 // arguments and coverpath's version. Resume skips a part whose record has it.
 std::string part_key(const Part& part);

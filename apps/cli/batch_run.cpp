@@ -45,13 +45,6 @@ std::string read_text(const fs::path& path) {
   return s.str();
 }
 
-fs::path self_executable() {
-  std::error_code ec;
-  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw Error(ErrorKind::kInternal, "batch: cannot find its own executable (/proc/self/exe): " + ec.message());
-  return exe;
-}
-
 const char* signal_name(int sig) {
   switch (sig) {
     case SIGSEGV: return "SIGSEGV";
@@ -101,6 +94,13 @@ json summary_metrics(const json& report, int copies) {
 }
 
 }  // namespace
+
+fs::path self_executable() {
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw Error(ErrorKind::kInternal, "batch: cannot find its own executable (/proc/self/exe): " + ec.message());
+  return exe;
+}
 
 std::string part_key(const Part& part) {
   std::ostringstream text;

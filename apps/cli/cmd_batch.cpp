@@ -9,6 +9,8 @@
 #include "coverpath/io/read_mesh.h"
 
 #include <spdlog/spdlog.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -112,8 +114,6 @@ bool on_path(const std::string& program) {
   return std::system(("command -v " + program + " >/dev/null 2>&1").c_str()) == 0;
 }
 
-fs::path self_executable() { return fs::read_symlink("/proc/self/exe"); }
-
 int exit_for(const std::vector<json>& records) {
   const bool all = std::all_of(records.begin(), records.end(),
                                [](const json& r) { return r.value("status", std::string()) == "planned"; });
@@ -161,6 +161,20 @@ void prepare_batch_out(const fs::path& out, bool force) {
   }
   fs::create_directories(out, ec);
   if (ec) throw OutputError(ErrorKind::kOutputFailed, out.string() + ": cannot be created: " + ec.message());
+}
+
+// Holds OUT/.batch.lock for the rest of the process: a second batch into the
+// same folder is refused while one runs (Slurm's tasks, each on its own
+// part, take no lock).
+void lock_batch_out(const fs::path& out) {
+  const int fd = ::open((out / ".batch.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw OutputError(ErrorKind::kOutputFailed, (out / ".batch.lock").string() + ": cannot be created");
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd);
+    throw OutputError(ErrorKind::kOutputExists,
+                      out.string() + ": another coverpath batch is writing into it; wait for it, or stop it first");
+  }
+  // The descriptor stays open, and the lock held, until the process ends.
 }
 
 // The records of every part for --collect: what OUT holds, or a failure for
@@ -251,8 +265,7 @@ Runner add_batch_command(CLI::App& app, const GlobalFlags& flags) {
       ->group("")
       ->check(CLI::NonNegativeNumber);
 
-  return [args, &flags, command]() -> int {
-    static_cast<void>(command);
+  return [args, &flags]() -> int {
     set_stop_hook(&batch::kill_running_parts);
     const Clock::time_point start = Clock::now();
 
@@ -309,6 +322,7 @@ Runner add_batch_command(CLI::App& app, const GlobalFlags& flags) {
                    settings.threads_per_part, cores);
     }
     prepare_batch_out(settings.out, args->force);
+    lock_batch_out(settings.out);
     batch::write_resolved_manifest({.input = args->input, .settings = settings, .parts = parts});
 
     if (args->slurm) {
@@ -324,7 +338,7 @@ Runner add_batch_command(CLI::App& app, const GlobalFlags& flags) {
       const fs::path slurm_dir = settings.out / "slurm";
       fs::create_directories(slurm_dir);
       const fs::path out_abs = fs::absolute(settings.out).lexically_normal();
-      const std::string exe = shell_quote(self_executable().string());
+      const std::string exe = shell_quote(batch::self_executable().string());
       const long minutes = std::lround(std::ceil((settings.part_timeout_s + 120.0) / 60.0));
       std::ostringstream parts_script;
       parts_script << "#!/bin/bash\n# coverpath batch --slurm: one array task per part not yet done (docs/batch.md).\n"
