@@ -34,7 +34,28 @@ double distance2d(double x, double y) { return std::sqrt(x * x + y * y); }
 
 }  // namespace
 
+WavefrontGeodesic::Spare& WavefrontGeodesic::spare() {
+  thread_local Spare buffers;
+  return buffers;
+}
+
+WavefrontGeodesic::~WavefrontGeodesic() {
+  // Kept up to some 150 MB of windows a thread; a bigger sweep's are freed.
+  constexpr std::size_t kKeepWindows = std::size_t{1} << 21;
+  Spare& s = spare();
+  if (windows_.capacity() > s.windows.capacity() && windows_.capacity() <= kKeepWindows) {
+    windows_.clear();
+    s.windows.swap(windows_);
+  }
+  if (heap_.capacity() > s.heap.capacity() && heap_.capacity() <= kKeepWindows) {
+    heap_.clear();
+    s.heap.swap(heap_);
+  }
+}
+
 WavefrontGeodesic::WavefrontGeodesic(const TriMesh& mesh, std::span<const std::int32_t> faces) : mesh_(&mesh) {
+  windows_.swap(spare().windows);  // set_source clears them before a sweep
+  heap_.swap(spare().heap);
   if (faces.empty()) {
     mesh_faces_.resize(static_cast<std::size_t>(mesh.num_faces()));
     std::iota(mesh_faces_.begin(), mesh_faces_.end(), 0);

@@ -43,6 +43,10 @@ class WavefrontGeodesic {
  public:
   //! `faces` empty means the whole mesh. The mesh must outlive this object.
   explicit WavefrontGeodesic(const TriMesh& mesh, std::span<const std::int32_t> faces = {});
+  //! Hands the sweep's buffers to the next object this thread makes.
+  ~WavefrontGeodesic();
+  WavefrontGeodesic(const WavefrontGeodesic&) = default;
+  WavefrontGeodesic& operator=(const WavefrontGeodesic&) = default;
 
   //! Sweeps from `source` (a point of a patch face, also on an edge or a
   //! vertex) until every point nearer than `stop_radius_m` is settled, and
@@ -163,6 +167,13 @@ class WavefrontGeodesic {
   };
   std::vector<std::pair<double, double>> scratch_pieces_;
   std::vector<Trim> scratch_trims_;
+  // The largest buffers of the last sweep on this thread, kept for the next
+  // object: growing them afresh for every disc faults every page in again.
+  struct Spare {
+    std::vector<Window> windows;
+    std::vector<Event> heap;
+  };
+  static Spare& spare();
   WavefrontStats stats_;
   bool has_source_ = false;
 };
