@@ -109,38 +109,60 @@ int main(int argc, char** argv) {
                 median(bare), median(batch), median(batch) - median(bare));
   }
 
-  std::printf("| how | wall | parts | speedup |\n|---|---:|---|---:|\n");
+  // The tour's wall-time safety net (10 s) cuts the search on the biggest
+  // parts when the machine is loaded, and then the plan depends on the load:
+  // every run here lets the search's fixed work decide.
+  const std::string plan_options = " --tour-time-s 600";
+  std::printf("| how | wall | parts | sum of the parts' times | longest part | speedup |\n|---|---:|---|---:|---:|---:|\n");
   double sequential_s = 0.0;
   if (sequential) {  // today: one plan after another, each with every core
     Stopwatch s;
     int planned = 0;
     for (const fs::path& f : files) {
       const fs::path out = work / "sequential" / f.stem();
-      planned += shell(kCli.string() + " -q plan " + f.string() + " -o " + out.string() + " --force > /dev/null 2>&1") == 0;
+      planned += shell(kCli.string() + " -q plan " + f.string() + " -o " + out.string() + " --force" + plan_options +
+                       " > /dev/null 2>&1") == 0;
     }
     sequential_s = s.seconds();
-    std::printf("| `plan` per part, one after another | %.1f s | %d planned | 1.00 |\n", sequential_s, planned);
+    std::printf("| `plan` per part, one after another | %.1f s | %d planned | | | 1.00 |\n", sequential_s, planned);
   }
-  double wall[3] = {0, 0, 0};
-  for (const int jobs : {1, 2}) {
-    const fs::path out = work / ("j" + std::to_string(jobs));
+  struct Config {
+    const char* name;
+    std::string args;
+    double wall = 0.0;
+  };
+  std::vector<Config> configs{{"j1", " -j 1"}, {"j2", " -j 2"}, {"j1t1", " -j 1 --part-threads 1"}};
+  for (Config& c : configs) {
+    const fs::path out = work / c.name;
     Stopwatch s;
-    shell(kCli.string() + " -q batch " + plate + " -o " + out.string() + " -j " + std::to_string(jobs) +
-          " > /dev/null 2>&1");
-    wall[jobs] = s.seconds();
-    std::printf("| `batch -j %d` | %.1f s | %s | %.2f |\n", jobs, wall[jobs], counts(out).c_str(),
-                sequential_s > 0 ? sequential_s / wall[jobs] : wall[1] / wall[jobs]);
+    shell(kCli.string() + " -q batch " + plate + " -o " + out.string() + c.args + " --plan-options '" + plan_options +
+          "' > /dev/null 2>&1");
+    c.wall = s.seconds();
+    double sum = 0.0, longest = 0.0;
+    std::string longest_name;
+    const json summary = read_json(out / "batch.json");
+    for (const json& p : summary["parts"]) {
+      const double t = p["planning_s"].is_number() ? p["planning_s"].get<double>() : 0.0;
+      sum += t;
+      if (t > longest) longest = t, longest_name = p["name"].get<std::string>();
+    }
+    std::printf("| `batch%s` | %.1f s | %s | %.1f s | %.1f s (%s) | %.2f |\n", c.args.c_str(), c.wall,
+                counts(out).c_str(), sum, longest, longest_name.c_str(),
+                sequential_s > 0 ? sequential_s / c.wall : configs[0].wall / c.wall);
   }
-  std::printf("\n-j 2 over -j 1: %.2f x\n", wall[1] / wall[2]);
+  std::printf("\n-j 2 over -j 1 (both cores for each part): %.2f x; -j 2 over one part at a time on one core: %.2f x\n",
+              configs[0].wall / configs[1].wall, configs[2].wall / configs[1].wall);
 
   // Killed at a random moment, then resumed: only what was not done is planned.
   std::mt19937 rng(std::random_device{}());
-  const double kill_at = std::uniform_real_distribution<double>(0.1, 0.9)(rng) * wall[2];
+  const double kill_at = std::uniform_real_distribution<double>(0.1, 0.9)(rng) * configs[1].wall;
   const fs::path killed = work / "killed";
   const pid_t pid = ::fork();
   if (pid == 0) {
     const std::string cli = kCli.string();
-    ::execl("/bin/sh", "sh", "-c", (cli + " -q batch " + plate + " -o " + killed.string() + " -j 2 > /dev/null 2>&1").c_str(),
+    ::execl("/bin/sh", "sh", "-c",
+            (cli + " -q batch " + plate + " -o " + killed.string() + " -j 2 --plan-options '" + plan_options +
+             "' > /dev/null 2>&1").c_str(),
             static_cast<char*>(nullptr));
     ::_exit(127);
   }
@@ -151,9 +173,18 @@ int main(int argc, char** argv) {
   std::size_t done_before = 0;
   for (const fs::path& f : files) done_before += fs::exists(killed / f.stem() / "batch_part.json");
   Stopwatch resume;
-  shell(kCli.string() + " -q batch " + plate + " -o " + killed.string() + " -j 2 > /dev/null 2>&1");
+  shell(kCli.string() + " -q batch " + plate + " -o " + killed.string() + " -j 2 --plan-options '" + plan_options +
+        "' > /dev/null 2>&1");
   const double resume_s = resume.seconds();
-  const bool equal = without_timings(read_json(killed / "batch.json")) == without_timings(read_json(work / "j2" / "batch.json"));
+  const json resumed = without_timings(read_json(killed / "batch.json"));
+  const json through = without_timings(read_json(work / "j2" / "batch.json"));
+  const bool equal = resumed == through;
+  for (std::size_t i = 0; !equal && i < resumed["parts"].size(); ++i) {
+    if (resumed["parts"][i] != through["parts"][i]) {
+      std::printf("  differs: %s: %s\n", resumed["parts"][i]["name"].get<std::string>().c_str(),
+                  json::diff(through["parts"][i], resumed["parts"][i]).dump().c_str());
+    }
+  }
   std::printf("killed after %.1f s with %zu of %zu parts recorded; resumed in %.1f s; batch.json %s an uninterrupted "
               "run's, timings aside\n",
               kill_at, done_before, files.size(), resume_s, equal ? "equals" : "DIFFERS from");
