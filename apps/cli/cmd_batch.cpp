@@ -243,8 +243,8 @@ Runner add_batch_command(CLI::App& app, const GlobalFlags& flags) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   command->add_option("--part-memory-gb", args->memory_gb,
-                      "Address space a part may use, in GB (default: 90 % of the memory divided among the jobs; 0: "
-                      "no limit)")
+                      "Address space a part may use, in GB (default: 90 % of the memory divided among the jobs; 8 "
+                      "with --slurm, also its --mem; 0: no limit)")
       ->check(CLI::NonNegativeNumber);
   command->add_flag("--keep-failed", args->keep_failed, "On resume, do not plan again the parts recorded as failed");
   command->add_flag("--no-thumbnails", args->no_thumbnails, "No thumbnail.png per part (index.html shows none)");
@@ -313,7 +313,9 @@ Runner add_batch_command(CLI::App& app, const GlobalFlags& flags) {
     } else {
       const double total_gb = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) *
                               static_cast<double>(::sysconf(_SC_PAGE_SIZE)) / (1024.0 * 1024.0 * 1024.0);
-      settings.part_memory_gb = std::floor(10.0 * 0.9 * total_gb / (args->slurm ? 1 : settings.jobs)) / 10.0;
+      // Here: the machine's memory shared by the jobs. On a cluster the nodes'
+      // memory is not this machine's: ask for 8 GB a part unless told.
+      settings.part_memory_gb = args->slurm ? 8.0 : std::floor(10.0 * 0.9 * total_gb / settings.jobs) / 10.0;
     }
     settings.keep_failed = args->keep_failed;
     settings.thumbnails = !args->no_thumbnails;
