@@ -37,8 +37,11 @@ std::string lower(std::string s) {
   return s;
 }
 
+// What the batch itself writes into OUT: no part's folder may take these names.
+const std::set<std::string> kBatchFiles{"slurm", "index.html", "batch.json", "batch.csv", "batch-manifest.json"};
+
 bool valid_name(const std::string& name) {
-  if (name.empty() || name.size() > 120 || name[0] == '.') return false;
+  if (name.empty() || name.size() > 120 || name[0] == '.' || kBatchFiles.contains(name)) return false;
   return std::all_of(name.begin(), name.end(), [](unsigned char c) {
     return std::isalnum(c) || c == '_' || c == '-' || c == '.';
   });
@@ -48,7 +51,9 @@ std::string folder_name(const std::string& stem) {
   std::string name;
   for (const unsigned char c : stem) name += (std::isalnum(c) || c == '-' || c == '.') ? static_cast<char>(c) : '_';
   if (name.empty() || name[0] == '.') name = "part" + name;
-  return name.substr(0, 120);
+  name = name.substr(0, 120);
+  if (kBatchFiles.contains(name)) name += "_part";  // a mesh called slurm.stl
+  return name;
 }
 
 }  // namespace
@@ -117,7 +122,8 @@ Part resolve(const Entry& entry, const fs::path& base) {
     part.name = folder_name(part.path.stem().string());
   } else if (!valid_name(part.name)) {
     fail(at("name"), "key `name`: '" + part.name +
-                         "' is not a folder name: use letters, digits, '_', '-' and '.', not first, at most 120");
+                         "' is not a folder name: use letters, digits, '_', '-' and '.', not first, at most 120, and none "
+                         "of the batch's own (slurm, index.html, batch.json, batch.csv, batch-manifest.json)");
   }
   part.units = value("units");
   if (!part.units.empty()) {

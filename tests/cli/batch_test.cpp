@@ -76,13 +76,15 @@ TEST(Batch, PlansAFolderAndWritesOneRowPerPartWithItsFiles) {
   write_parts(dir / "plate", 2);
   test::write_text(dir / "plate" / "broken.stl", "solid x\n facet normal 0 0 1\n");
   test::write_text(dir / "plate" / "notes.txt", "not a mesh: left out");
+  test::write_text(dir / "plate" / "index.html.stl", "solid x\n");  // its folder must not be the batch's page
   const test::CliRun r = run("-q batch " + (dir / "plate").string() + " -o " + (dir / "out").string() + " -j 2" + kNoLimit, dir);
   EXPECT_EQ(r.code, exit_code(ErrorKind::kPartsNotPlanned)) << r.err;
 
   const json summary = read_json(dir / "out" / "batch.json");
-  ASSERT_EQ(summary["parts"].size(), 3u);  // the .txt is not a mesh
+  ASSERT_EQ(summary["parts"].size(), 4u);  // the .txt is not a mesh
   EXPECT_EQ(summary["counts"]["planned"], 2);
-  EXPECT_EQ(summary["counts"]["refused"], 1);
+  EXPECT_EQ(summary["counts"]["refused"], 2);
+  EXPECT_EQ(part_named(summary, "index.html_part")["status"], "refused");
   EXPECT_EQ(summary["counts"]["failed"], 0);
   const json& broken = part_named(summary, "broken");
   EXPECT_EQ(broken["status"], "refused");
@@ -109,10 +111,11 @@ TEST(Batch, PlansAFolderAndWritesOneRowPerPartWithItsFiles) {
   std::istringstream csv(test::read_text(dir / "out" / "batch.csv"));
   std::vector<std::string> lines;
   for (std::string line; std::getline(csv, line);) lines.push_back(line);
-  ASSERT_EQ(lines.size(), 4u);
+  ASSERT_EQ(lines.size(), 5u);
   EXPECT_EQ(lines[0].rfind("name,status,reason,input,copies,coverage_pct", 0), 0u) << lines[0];
   EXPECT_EQ(lines[1].rfind("broken,refused,", 0), 0u) << lines[1];
-  EXPECT_EQ(lines[2].rfind("sphere_0,planned,,", 0), 0u) << lines[2];
+  EXPECT_EQ(lines[2].rfind("index.html_part,refused,", 0), 0u) << lines[2];
+  EXPECT_EQ(lines[3].rfind("sphere_0,planned,,", 0), 0u) << lines[3];
 
   // index.html links every report and inlines every thumbnail.
   const std::string index = test::read_text(dir / "out" / "index.html");
@@ -128,7 +131,7 @@ TEST(Batch, PlansAFolderAndWritesOneRowPerPartWithItsFiles) {
   // Run again: everything is done, nothing is planned again.
   const test::CliRun again = run("batch " + (dir / "plate").string() + " -o " + (dir / "out").string() + kNoLimit, dir);
   EXPECT_EQ(again.code, exit_code(ErrorKind::kPartsNotPlanned)) << again.err;
-  EXPECT_NE(again.out.find("3 done before"), std::string::npos) << again.out;
+  EXPECT_NE(again.out.find("4 done before"), std::string::npos) << again.out;
   EXPECT_EQ(without_timings(read_json(dir / "out" / "batch.json")), without_timings(summary));
 }
 
@@ -306,6 +309,7 @@ TEST(Batch, ManifestErrorsNameTheLineAndTheKey) {
       {"h.yaml", "parts:\n  - path: part.obj\n  - path: part.obj\n", "h.yaml:3: the part name 'part'"},
       {"i.yaml", "parts: [\n", "i.yaml:"},
       {"j.yaml", "parts:\n  - path: part.obj\n    name: ../escape\n", "j.yaml:3: key `name`"},
+      {"j2.yaml", "parts:\n  - path: part.obj\n    name: slurm\n", "j2.yaml:3: key `name`"},
       {"k.csv", "path,copies\npart.obj,1\npart.obj,1,extra\n", "k.csv:3: 3 fields where the header has 2"},
       {"l.csv", "path,colour\npart.obj,red\n", "l.csv:1: unknown column `colour`"},
       {"m.csv", "units\nmm\n", "m.csv:1: no column `path`"},
