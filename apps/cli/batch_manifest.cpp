@@ -438,7 +438,8 @@ std::vector<Part> read_input(const fs::path& input, const Defaults& defaults) {
 std::string check_plan_arguments(const Part& part) {
   CLI::App app;
   GlobalFlags flags;
-  add_plan_command(app, flags);
+  // The runner owns what the options are parsed into: it must outlive the parse.
+  const Runner plan = add_plan_command(app, flags);
   std::vector<std::string> args{"plan", part.path.string(), "-o", "/nonexistent/coverpath-batch-check"};
   if (!part.units.empty()) args.insert(args.end(), {"--units", part.units});
   if (!part.cell.empty()) args.insert(args.end(), {"--cell", part.cell.string()});

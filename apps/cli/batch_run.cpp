@@ -224,7 +224,7 @@ json finish_part(const Settings& settings, const Running& run, int wait_status, 
     } else if (code == 130 || code == 143) {
       reason = std::string("stopped from outside by ") + (code == 130 ? "SIGINT" : "SIGTERM");
     } else {
-      reason = reason_line.empty() ? "exit code " + std::to_string(code) : reason_line;
+      reason = reason_line.empty() ? "exit code " + std::to_string(code) + " (its plan.log says more)" : reason_line;
     }
   } else if (WIFSIGNALED(wait_status)) {
     const int sig = WTERMSIG(wait_status);

@@ -154,8 +154,12 @@ TEST(Batch, ACrashAHangAnExhaustedMemoryAndABadFileAreRecordedAndTheRestIsPlanne
   const json summary = read_json(dir / "out" / "batch.json");
   const json& crash = part_named(summary, "sphere_0");
   EXPECT_EQ(crash["status"], "failed");
-  EXPECT_EQ(crash["signal"], "SIGSEGV");
-  EXPECT_NE(crash["reason"].get<std::string>().find("crashed"), std::string::npos) << crash["reason"];
+  if (kSanitized) {  // ASan catches the SIGSEGV, reports it and exits 1
+    EXPECT_TRUE(crash["signal"] == "SIGSEGV" || crash["exit_code"] == 1) << crash;
+  } else {
+    EXPECT_EQ(crash["signal"], "SIGSEGV");
+    EXPECT_NE(crash["reason"].get<std::string>().find("crashed"), std::string::npos) << crash["reason"];
+  }
   const json& hang = part_named(summary, "sphere_1");
   EXPECT_EQ(hang["status"], "failed");
   EXPECT_NE(hang["reason"].get<std::string>().find("limit of 2 s"), std::string::npos) << hang["reason"];
