@@ -154,8 +154,8 @@ TEST(Batch, ACrashAHangAnExhaustedMemoryAndABadFileAreRecordedAndTheRestIsPlanne
   const json summary = read_json(dir / "out" / "batch.json");
   const json& crash = part_named(summary, "sphere_0");
   EXPECT_EQ(crash["status"], "failed");
-  if (kSanitized) {  // ASan catches the SIGSEGV, reports it and exits 1
-    EXPECT_TRUE(crash["signal"] == "SIGSEGV" || crash["exit_code"] == 1) << crash;
+  if (kSanitized) {  // ASan catches the SIGSEGV and reports it, then exits 1 or aborts (abort_on_error)
+    EXPECT_TRUE(!crash["signal"].is_null() || crash["exit_code"] == 1) << crash;
   } else {
     EXPECT_EQ(crash["signal"], "SIGSEGV");
     EXPECT_NE(crash["reason"].get<std::string>().find("crashed"), std::string::npos) << crash["reason"];
