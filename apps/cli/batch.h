@@ -67,7 +67,19 @@ fs::path self_executable();
 
 // The identity of a part's plan: the mesh's and cell file's bytes, the
 // arguments and coverpath's version. Resume skips a part whose record has it.
-std::string part_key(const Part& part);
+// `mesh_sha256`: the mesh's checksum when the caller has it already.
+std::string part_key(const Part& part, const std::string& mesh_sha256 = {});
+
+// A file's bytes; empty when it cannot be read.
+std::string read_file(const fs::path& path);
+
+// How many records have each status.
+struct StatusCounts {
+  int planned = 0, refused = 0, failed = 0;
+  void add(const nlohmann::json& record);
+  bool all_planned() const { return refused == 0 && failed == 0; }
+};
+StatusCounts count_statuses(const std::vector<nlohmann::json>& records);
 
 // A finished part, as OUT/<name>/batch_part.json records it.
 struct Record {
@@ -83,8 +95,8 @@ struct Running {
   Part part;
   int pid = -1;
   std::chrono::steady_clock::time_point start;
-  bool timed_out = false;
-  std::optional<std::chrono::steady_clock::time_point> terminated;  // when SIGTERM was sent
+  // When SIGTERM was sent, the part having outlived its time limit.
+  std::optional<std::chrono::steady_clock::time_point> terminated;
 };
 
 // Starts `coverpath plan` for the part (into OUT/.partial/<name>), with the
@@ -100,7 +112,8 @@ nlohmann::json finish_part(const Settings& settings, const Running& run, int wai
 // `stop_requested` is polled. Returns the records in the parts' order
 // (skipped ones from OUT).
 struct Progress {
-  std::size_t total = 0, done = 0, skipped = 0, planned = 0, refused = 0, failed = 0;
+  std::size_t total = 0, done = 0, skipped = 0;
+  StatusCounts counts;
   double elapsed_s = 0, eta_s = -1;
 };
 std::vector<nlohmann::json> run_parts(const Settings& settings, const std::vector<Part>& parts,

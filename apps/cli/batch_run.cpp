@@ -38,13 +38,6 @@ constexpr double kTermGraceS = 5.0;  // after SIGTERM, SIGKILL
 std::mutex running_mutex;
 std::set<int> running_groups;  // process groups of parts being planned
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 const char* signal_name(int sig) {
   switch (sig) {
     case SIGSEGV: return "SIGSEGV";
@@ -62,7 +55,7 @@ const char* signal_name(int sig) {
 
 // The part's error line from its log ("coverpath: error: ..."), without the prefix.
 std::string error_line(const fs::path& log) {
-  std::istringstream in(read_text(log));
+  std::istringstream in(read_file(log));
   std::string found;
   for (std::string line; std::getline(in, line);) {
     for (const char* prefix : {"coverpath: error: ", "coverpath: internal error: "}) {
@@ -95,6 +88,26 @@ json summary_metrics(const json& report, int copies) {
 
 }  // namespace
 
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void StatusCounts::add(const json& record) {
+  const std::string s = record.value("status", std::string());
+  planned += s == "planned";
+  refused += s == "refused";
+  failed += s == "failed";
+}
+
+StatusCounts count_statuses(const std::vector<json>& records) {
+  StatusCounts c;
+  for (const json& r : records) c.add(r);
+  return c;
+}
+
 fs::path self_executable() {
   std::error_code ec;
   fs::path exe = fs::read_symlink("/proc/self/exe", ec);
@@ -102,9 +115,10 @@ fs::path self_executable() {
   return exe;
 }
 
-std::string part_key(const Part& part) {
+std::string part_key(const Part& part, const std::string& mesh_sha256) {
   std::ostringstream text;
-  text << "coverpath " << kVersion << "\nmesh " << sha256_file(part.path) << "\nunits " << part.units << "\ncell "
+  text << "coverpath " << kVersion << "\nmesh " << (mesh_sha256.empty() ? sha256_file(part.path) : mesh_sha256)
+       << "\nunits " << part.units << "\ncell "
        << (part.cell.empty() ? std::string("default") : sha256_file(part.cell)) << "\ncopies " << part.copies;
   for (const std::string& o : part.options) text << "\noption " << o;
   return sha256_hex(text.str());
@@ -114,7 +128,7 @@ std::optional<json> done_record(const Settings& settings, const Part& part) {
   const fs::path file = settings.out / part.name / kRecordFile;
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) return std::nullopt;
-  const json record = json::parse(read_text(file), nullptr, false);
+  const json record = json::parse(read_file(file), nullptr, false);
   if (record.is_discarded() || !record.is_object()) return std::nullopt;
   if (record.value("key", std::string()) != part_key(part)) return std::nullopt;  // another input or options
   const std::string status = record.value("status", std::string());
@@ -177,7 +191,7 @@ Running start_part(const Settings& settings, const Part& part) {
   ::close(log);
   ::close(null);
   running_groups.insert(pid);
-  return Running{.part = part, .pid = pid, .start = Clock::now()};
+  return Running{.part = part, .pid = pid, .start = Clock::now(), .terminated = std::nullopt};
 }
 
 json finish_part(const Settings& settings, const Running& run, int wait_status, long max_rss_kb) {
@@ -194,23 +208,27 @@ json finish_part(const Settings& settings, const Running& run, int wait_status, 
   record["name"] = part.name;
   record["input"] = part.path.string();
   record["origin"] = part.origin;
-  record["sha256"] = sha256_file(part.path);
+  const std::string mesh_sha256 = sha256_file(part.path);
+  record["sha256"] = mesh_sha256;
   record["units"] = part.units.empty() ? json(nullptr) : json(part.units);
   record["cell"] = part.cell.empty() ? json(nullptr) : json(part.cell.string());
   record["copies"] = part.copies;
   record["options"] = part.options;
-  record["key"] = part_key(part);
+  record["key"] = part_key(part, mesh_sha256);
   record["coverpath"] = kVersion;
 
   const std::string reason_line = error_line(work / kLogFile);
+  const bool timed_out = run.terminated.has_value();
+  const std::string timeout_reason =
+      "took longer than its limit of " + seconds_text(settings.part_timeout_s) + " s (--part-timeout-s)";
   std::string status = "failed", reason;
   json exit_code = nullptr, signal = nullptr;
   if (WIFEXITED(wait_status)) {
     const int code = WEXITSTATUS(wait_status);
     exit_code = code;
     const bool out_of_memory = reason_line.find("out of memory") != std::string::npos;
-    if (run.timed_out) {
-      reason = "took longer than its limit of " + seconds_text(settings.part_timeout_s) + " s (--part-timeout-s)";
+    if (timed_out) {
+      reason = timeout_reason;
     } else if (code == 0) {
       status = "planned";
     } else if (out_of_memory && settings.part_memory_gb > 0) {
@@ -230,9 +248,8 @@ json finish_part(const Settings& settings, const Running& run, int wait_status, 
     const int sig = WTERMSIG(wait_status);
     const char* name = signal_name(sig);
     signal = name ? std::string(name) : "signal " + std::to_string(sig);
-    if (run.timed_out) {
-      reason = "took longer than its limit of " + seconds_text(settings.part_timeout_s) +
-               " s (--part-timeout-s), killed";
+    if (timed_out) {
+      reason = timeout_reason + ", killed";
     } else if (sig == SIGKILL) {
       reason = "killed by SIGKILL (the kernel's out-of-memory killer, or a kill from outside)";
     } else {
@@ -251,7 +268,7 @@ json finish_part(const Settings& settings, const Running& run, int wait_status, 
     record["reason"] = reason = "finished without writing report.json";
   }
   if (have_report) {
-    const json report = json::parse(read_text(work / "report.json"), nullptr, false);
+    const json report = json::parse(read_file(work / "report.json"), nullptr, false);
     record["metrics"] = report.is_discarded() ? json(nullptr) : summary_metrics(report, part.copies);
   } else {
     record["metrics"] = nullptr;
@@ -283,10 +300,7 @@ std::vector<json> run_parts(const Settings& settings, const std::vector<Part>& p
   Progress progress;
   progress.total = parts.size();
   auto count = [&](const json& r) {
-    const std::string s = r.value("status", std::string());
-    if (s == "planned") ++progress.planned;
-    if (s == "refused") ++progress.refused;
-    if (s == "failed") ++progress.failed;
+    progress.counts.add(r);
     ++progress.done;
   };
   std::vector<std::size_t> todo;
@@ -334,8 +348,7 @@ std::vector<json> run_parts(const Settings& settings, const std::vector<Part>& p
     for (auto& [child, entry] : active) {
       Running& run = entry.second;
       const double age = std::chrono::duration<double>(now - run.start).count();
-      if (!run.timed_out && age > settings.part_timeout_s) {
-        run.timed_out = true;
+      if (!run.terminated && age > settings.part_timeout_s) {
         run.terminated = now;
         ::kill(-child, SIGTERM);
       } else if (run.terminated && std::chrono::duration<double>(now - *run.terminated).count() > kTermGraceS) {

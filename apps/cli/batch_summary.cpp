@@ -18,13 +18,6 @@ using nlohmann::json;
 
 constexpr const char* kResolvedManifest = "batch-manifest.json";
 
-std::string read_bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string base64(const std::string& bytes) {
   static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
@@ -137,7 +130,7 @@ std::string index_html(const fs::path& out, const fs::path& input, const json& s
     std::error_code ec;
     if (r["thumbnail"].is_string() && fs::is_regular_file(out / r["thumbnail"].get<std::string>(), ec)) {
       h << "<img width=\"96\" height=\"96\" alt=\"" << html_escape(name) << "\" src=\"data:image/png;base64,"
-        << base64(read_bytes(out / r["thumbnail"].get<std::string>())) << "\">";
+        << base64(read_file(out / r["thumbnail"].get<std::string>())) << "\">";
     }
     h << "</td><td class=\"text " << html_escape(status) << "\" data-value=\"" << html_escape(status) << "\">"
       << html_escape(status) << "</td><td data-value=\"" << r.value("copies", 1) << "\">" << r.value("copies", 1)
@@ -186,17 +179,14 @@ void write_summary(const fs::path& out, const fs::path& input, const std::vector
   summary["tool"] = "coverpath batch";
   summary["version"] = kVersion;
   summary["input"] = fs::absolute(input).lexically_normal().string();
-  int planned = 0, refused = 0, failed = 0, copies = 0;
+  const StatusCounts statuses = count_statuses(records);
+  int copies = 0;
   double plate_s = 0.0;
   for (const json& r : records) {
-    const std::string s = r.value("status", std::string());
-    planned += s == "planned";
-    refused += s == "refused";
-    failed += s == "failed";
     copies += r.value("copies", 1);
     if (const json v = metric(r, "plate_execution_s"); v.is_number()) plate_s += v.get<double>();
   }
-  summary["counts"] = {{"parts", parts.size()}, {"planned", planned}, {"refused", refused}, {"failed", failed}};
+  summary["counts"] = {{"parts", parts.size()}, {"planned", statuses.planned}, {"refused", statuses.refused}, {"failed", statuses.failed}};
   summary["plate"] = {{"copies", copies}, {"execution_s", plate_s}};
   summary["parts"] = records;
   summary["run"] = {{"wall_s", wall_s}, {"jobs", jobs}};
@@ -239,7 +229,7 @@ Resolved read_resolved_manifest(const fs::path& out) {
                                              ": missing: this folder was not prepared by `coverpath batch --slurm`");
   }
   try {
-    const json j = json::parse(read_bytes(file));
+    const json j = json::parse(read_file(file));
     if (j.value("tool", std::string()) != "coverpath batch") throw std::runtime_error("not a coverpath batch manifest");
     Resolved r;
     r.input = j.at("input").get<std::string>();

@@ -51,8 +51,9 @@ class BatchProgress {
   }
   void update(const batch::Progress& p, const json* finished) {
     if (quiet_) return;
-    const std::string counts = std::to_string(p.planned) + " planned, " + std::to_string(p.refused) + " refused, " +
-                               std::to_string(p.failed) + " failed";
+    const std::string counts = std::to_string(p.counts.planned) + " planned, " +
+                               std::to_string(p.counts.refused) + " refused, " + std::to_string(p.counts.failed) +
+                               " failed";
     if (!terminal_) {
       if (finished == nullptr) return;
       std::fprintf(stderr, "coverpath: batch %zu/%zu: %s %s (%.1f s); %s; ETA %s\n", p.done, p.total,
@@ -115,23 +116,15 @@ bool on_path(const std::string& program) {
 }
 
 int exit_for(const std::vector<json>& records) {
-  const bool all = std::all_of(records.begin(), records.end(),
-                               [](const json& r) { return r.value("status", std::string()) == "planned"; });
-  return all ? 0 : exit_code(ErrorKind::kPartsNotPlanned);
+  return batch::count_statuses(records).all_planned() ? 0 : exit_code(ErrorKind::kPartsNotPlanned);
 }
 
 void print_summary(const GlobalFlags& flags, const fs::path& out, const std::vector<json>& records, double wall_s,
                    std::size_t skipped) {
   if (flags.quiet) return;
-  int planned = 0, refused = 0, failed = 0;
-  for (const json& r : records) {
-    const std::string s = r.value("status", std::string());
-    planned += s == "planned";
-    refused += s == "refused";
-    failed += s == "failed";
-  }
-  std::printf("coverpath batch: %zu parts: %d planned, %d refused, %d failed", records.size(), planned, refused,
-              failed);
+  const batch::StatusCounts c = batch::count_statuses(records);
+  std::printf("coverpath batch: %zu parts: %d planned, %d refused, %d failed", records.size(), c.planned, c.refused,
+              c.failed);
   if (skipped > 0) std::printf(" (%zu done before, not planned again)", skipped);
   if (wall_s >= 0.0) std::printf(", %s", clock_text(wall_s).c_str());
   std::printf("\n");
@@ -207,6 +200,16 @@ std::vector<json> collect_records(const batch::Resolved& r) {
   return records;
 }
 
+// --collect, or --slurm-wait once the jobs are done: the summary of the batch
+// prepared in `out` from what its tasks recorded, and the batch's exit code.
+int collect_summary(const GlobalFlags& flags, const fs::path& out, std::size_t skipped) {
+  const batch::Resolved r = batch::read_resolved_manifest(out);
+  const std::vector<json> records = collect_records(r);
+  batch::write_summary(r.settings.out, r.input, r.parts, records, -1.0, 0);
+  print_summary(flags, r.settings.out, records, -1.0, skipped);
+  return exit_for(records);
+}
+
 }  // namespace
 
 Runner add_batch_command(CLI::App& app, const GlobalFlags& flags) {
@@ -269,13 +272,7 @@ Runner add_batch_command(CLI::App& app, const GlobalFlags& flags) {
     set_stop_hook(&batch::kill_running_parts);
     const Clock::time_point start = Clock::now();
 
-    if (!args->collect.empty()) {
-      const batch::Resolved r = batch::read_resolved_manifest(args->collect);
-      const std::vector<json> records = collect_records(r);
-      batch::write_summary(r.settings.out, r.input, r.parts, records, -1.0, 0);
-      print_summary(flags, r.settings.out, records, -1.0, 0);
-      return exit_for(records);
-    }
+    if (!args->collect.empty()) return collect_summary(flags, args->collect, 0);
     if (args->out.empty()) throw Error(ErrorKind::kUsage, "batch: -o OUT is required");
     if (args->task >= 0) {  // one part of a prepared batch, as a Slurm array task runs it
       const batch::Resolved r = batch::read_resolved_manifest(args->out);
@@ -284,15 +281,13 @@ Runner add_batch_command(CLI::App& app, const GlobalFlags& flags) {
                                            std::to_string(r.parts.size()) + " parts");
       }
       const batch::Part& part = r.parts[static_cast<std::size_t>(args->task)];
-      if (batch::done_record(r.settings, part)) {
-        std::printf("coverpath batch: %s was planned before\n", part.name.c_str());
-        return 0;
-      }
       batch::Settings settings = r.settings;
       settings.jobs = 1;
-      const std::vector<json> records = batch::run_parts(settings, {part}, [](const batch::Progress&, const json*) {});
-      std::printf("coverpath batch: %s %s %s\n", part.name.c_str(), records[0].value("status", std::string()).c_str(),
-                  records[0].value("reason", std::string()).c_str());
+      bool before = false;  // recorded by an earlier task: run_parts skips it
+      const std::vector<json> records = batch::run_parts(
+          settings, {part}, [&](const batch::Progress& p, const json*) { before = p.skipped > 0; });
+      std::printf("coverpath batch: %s %s%s %s\n", part.name.c_str(), records[0].value("status", std::string()).c_str(),
+                  before ? " before" : "", records[0].value("reason", std::string()).c_str());
       return 0;  // the record says how the part went
     }
     if (args->input.empty()) throw Error(ErrorKind::kUsage, "batch: INPUT (a folder of meshes or a manifest) is required");
@@ -397,11 +392,7 @@ Runner add_batch_command(CLI::App& app, const GlobalFlags& flags) {
       while (!run_command("squeue -h -j " + ids + " -o %i").empty()) {
         std::this_thread::sleep_for(std::chrono::seconds(1));
       }
-      const batch::Resolved r = batch::read_resolved_manifest(settings.out);
-      const std::vector<json> records = collect_records(r);
-      batch::write_summary(r.settings.out, r.input, r.parts, records, -1.0, 0);
-      print_summary(flags, settings.out, records, -1.0, parts.size() - todo.size());
-      return exit_for(records);
+      return collect_summary(flags, settings.out, parts.size() - todo.size());
     }
 
     std::size_t skipped = 0;
