@@ -27,8 +27,9 @@ void coverage_target_rows(const std::filesystem::path& path) {
   };
   // Each coverage method as it was before its aims moved into the gaps
   // ("-fixed") and as it is; the default also as it was before redundant
-  // shots were left out ("-all").
-  std::vector<Method> methods(6);
+  // shots were left out ("-all") and before the plan was tightened
+  // ("-loose").
+  std::vector<Method> methods(7);
   methods[0].name = "paper";
   use_paper_method(methods[0].options);
   methods[1].name = "fill-in-fixed";
@@ -42,8 +43,11 @@ void coverage_target_rows(const std::filesystem::path& path) {
   methods[4].name = "shape-all";
   use_coverage_method(methods[4].options, CoverageMethod::kShape);
   methods[4].options.fill_in.drop_redundant = false;
-  methods[5].name = "shape";
+  methods[5].name = "shape-loose";
   use_coverage_method(methods[5].options, CoverageMethod::kShape);
+  methods[5].options.fill_in.tighten_rounds = 0;
+  methods[6].name = "shape";
+  use_coverage_method(methods[6].options, CoverageMethod::kShape);
   for (Method& method : methods) {
     method.options.stages = {Stage::kMesh, Stage::kSegment, Stage::kView};
     const bench::Stopwatch watch;

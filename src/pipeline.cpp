@@ -465,8 +465,30 @@ PlanResult run_stages(PlanResult result, const PlanOptions& options, const Progr
         std::vector<std::int32_t> coverage_counts, planned_counts;
         CoverageMetrics coverage, planned_coverage;
       };
-      State fixed{*result.segmentation, *result.discs, *result.view, result.coverage_counts, result.planned_counts,
-                  *result.coverage, *result.planned_coverage};
+      auto save = [&] {
+        return State{*result.segmentation, *result.discs, *result.view, result.coverage_counts, result.planned_counts,
+                     *result.coverage, *result.planned_coverage};
+      };
+      auto restore = [&](State& s) {
+        result.segmentation = std::move(s.segmentation);
+        result.discs = std::move(s.discs);
+        result.view = std::move(s.view);
+        result.coverage_counts = std::move(s.coverage_counts);
+        result.planned_counts = std::move(s.planned_counts);
+        result.coverage = s.coverage;
+        result.planned_coverage = s.planned_coverage;
+      };
+      // The discs of the clusters drop_clusters kept (new_id as it gave it).
+      auto keep_discs = [&](const std::vector<std::int32_t>& new_id) {
+        GeodesicDiscs kept;
+        for (std::size_t c = 0; c < new_id.size(); ++c) {
+          if (new_id[c] < 0) continue;
+          kept.faces.push_back(std::move(result.discs->faces[c]));
+          kept.distances.push_back(std::move(result.discs->distances[c]));
+        }
+        result.discs = std::move(kept);
+      };
+      State fixed = save();
       result.aim_moves = move_aims_into_gaps(mesh, *caster, *result.segmentation, result.view->viewpoints,
                                              *result.discs, result.unblowable, fill, fill.move_passes);
       fill_seconds += result.aim_moves->seconds;
@@ -477,15 +499,6 @@ PlanResult run_stages(PlanResult result, const PlanOptions& options, const Progr
         State after{std::move(*result.segmentation), std::move(*result.discs), std::move(*result.view),
                     std::move(result.coverage_counts), std::move(result.planned_counts), *result.coverage,
                     *result.planned_coverage};
-        auto restore = [&](State& s) {
-          result.segmentation = std::move(s.segmentation);
-          result.discs = std::move(s.discs);
-          result.view = std::move(s.view);
-          result.coverage_counts = std::move(s.coverage_counts);
-          result.planned_counts = std::move(s.planned_counts);
-          result.coverage = s.coverage;
-          result.planned_coverage = s.planned_coverage;
-        };
         restore(fixed);
         FillInResult without = fill_in();
         if (without.shots.size() < moved.shots.size()) {
@@ -521,17 +534,38 @@ PlanResult run_stages(PlanResult result, const PlanOptions& options, const Progr
         std::vector<std::int32_t> new_id;
         if (!drop.empty()) result.redundant_viewpoints = drop_clusters(mesh, *result.segmentation, drop, new_id);
         if (result.redundant_viewpoints > 0) {
-          GeodesicDiscs kept;
-          for (std::size_t c = 0; c < new_id.size(); ++c) {
-            if (new_id[c] < 0) continue;
-            kept.faces.push_back(std::move(result.discs->faces[c]));
-            kept.distances.push_back(std::move(result.discs->distances[c]));
-          }
-          result.discs = std::move(kept);
+          keep_discs(new_id);
           measure_coverage();
         }
         add_timing(result, "fill_in", drop_watch.seconds());
         if (result.redundant_viewpoints > 0) measure_view();
+      }
+      // Then fewer shots for the same target: the weakest left out on trial
+      // while the others move (and turn) into what they blew.
+      if (options.fill_in.drop_redundant && options.fill_in.tighten_rounds > 0 && !result.view->viewpoints.empty()) {
+        Stopwatch tighten_watch;
+        const double before_pct = planned_or_unblowable_pct(result);
+        State before = save();
+        Tightening t = tighten_shots(mesh, *caster, *result.segmentation, result.view->viewpoints, *result.discs,
+                                     result.unblowable, fill, options.coverage_target_pct, options.fill_in.tighten_rounds);
+        std::vector<std::int32_t> new_id;
+        const std::int32_t dropped = t.dropped.empty() ? 0 : drop_clusters(mesh, *result.segmentation, t.dropped, new_id);
+        if (dropped > 0) keep_discs(new_id);
+        if (t.moved > 0 || dropped > 0) {
+          measure_coverage();
+          measure_view();
+        }
+        // The view stage measures what the moves were priced on; should it
+        // find less (a jet it corrects), the plan before them stands.
+        if (planned_or_unblowable_pct(result) + 1e-9 < std::min(before_pct, options.coverage_target_pct)) {
+          restore(before);
+          t.kept = false;
+        } else {
+          result.redundant_viewpoints += dropped;
+        }
+        t.dropped.resize(static_cast<std::size_t>(dropped));
+        result.tightening = std::move(t);
+        add_timing(result, "fill_in", tighten_watch.seconds());
       }
     }
   }
@@ -666,6 +700,12 @@ std::vector<std::pair<std::string, std::string>> plan_artifacts(const PlanResult
         fill["moved_aims"] = {{"gaps", a.gaps},          {"moved", a.moved},         {"passes", a.passes},
                               {"before_pct", a.before_pct}, {"after_pct", a.after_pct}, {"seconds", a.seconds},
                               {"kept", a.kept}};
+      }
+      if (result.tightening) {
+        const Tightening& t = *result.tightening;
+        fill["tightened"] = {{"rounds", t.rounds},          {"tried", t.tried},         {"moved", t.moved},
+                             {"left_out", t.dropped.size()}, {"before_pct", t.before_pct}, {"after_pct", t.after_pct},
+                             {"work_faces", t.work},         {"seconds", t.seconds},    {"kept", t.kept}};
       }
     }
     report["view"] = {{"viewpoints", v.viewpoints.size()},

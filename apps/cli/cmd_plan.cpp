@@ -258,6 +258,12 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                       result.redundant_viewpoints, result.redundant_viewpoints == 1 ? "" : "s",
                       result.redundant_viewpoints == 1 ? "it" : "they");
         }
+        if (result.tightening && result.tightening->rounds > 0) {
+          const Tightening& t = *result.tightening;
+          std::printf("  tightened: %zu of %d tried left out, %d moves, %d rounds, %.2f s%s\n", t.dropped.size(),
+                      t.tried, t.moved, t.rounds, t.seconds,
+                      t.kept ? "" : " (not kept: the view stage found the target missed)");
+        }
       }
       if (result.view) {
         const ViewResult& v = *result.view;

@@ -125,8 +125,12 @@ struct PlanResult {
   //! The fill-in viewpoints (with a coverage target and the view stage).
   std::optional<FillInResult> fill_in;
   std::int32_t ccvt_clusters = 0;  //!< clusters before the fill-in
+  //! After the fill-in and the redundant ones: the shots moved and left out
+  //! for the same target (view/fill_in.h tighten_shots).
+  std::optional<Tightening> tightening;
   //! Viewpoints (clusters, CCVT's or fill-in's) left out after the fill-in
-  //! as redundant: the others blow what they blew, up to the target.
+  //! as redundant: the others blow what they blew, up to the target (with
+  //! those tightening left out).
   std::int32_t redundant_viewpoints = 0;
   //! Per generator, its exact geodesic disc of radius r_c: what coverage,
   //! planned and delivered coverage are measured on (with the tour or view).

@@ -7,11 +7,13 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
 #include <queue>
+#include <shared_mutex>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -499,10 +501,12 @@ class GapMover {
     std::int32_t face = -1;
     GeodesicDisc disc;
     std::vector<std::int32_t> faces;  // blown, ascending
+    Eigen::Vector3d ray = Eigen::Vector3d::Zero();  // the new jet's (the cluster's normal); zero: kept
   };
 
   GapMover(const TriMesh& mesh, const RayCaster& caster, Segmentation& seg, std::span<const Viewpoint> viewpoints,
-           GeodesicDiscs& discs, std::span<const std::uint8_t> unblowable, const FillInOptions& o)
+           GeodesicDiscs& discs, std::span<const std::uint8_t> unblowable, const FillInOptions& o,
+           bool move_fill_in = false)
       : mesh_(mesh), caster_(caster), seg_(seg), discs_(discs), unblowable_(unblowable), o_(o),
         area_(mesh.face_areas()), cos_max_(std::cos(o.max_angle_rad)) {
     const std::size_t m = seg.clusters.size(), nf = static_cast<std::size_t>(mesh.num_faces());
@@ -521,7 +525,7 @@ class GapMover {
     movable_.assign(m, 0);
     for (std::size_t i = 0; i < m; ++i) {
       const Cluster& c = seg.clusters[i];
-      movable_[i] = !c.fill_in && c.standoff_m == 0.0 && viewpoints[i].status == ViewStatus::kClear &&
+      movable_[i] = (move_fill_in || !c.fill_in) && c.standoff_m == 0.0 && viewpoints[i].status == ViewStatus::kClear &&
                     (-viewpoints[i].direction - c.normal.normalized()).norm() < 1e-9;
     }
   }
@@ -587,19 +591,35 @@ class GapMover {
 
   //! Makes the move when it still gains (after the moves made since it was
   //! priced) and neither its cluster nor its face is taken.
-  bool apply(Move& mv, std::vector<std::uint8_t>& moved) {
+  //! What a move replaced, for undo.
+  struct Undo {
+    std::size_t cluster = 0;
+    std::int32_t face = -1, new_face = -1, new_face_label = -1;
+    Eigen::Vector3d barycentric, generator, normal;
+    std::vector<std::int32_t> disc_faces;
+    std::vector<float> disc_distances;
+    std::vector<std::int32_t> blown;
+  };
+
+  bool apply(Move& mv, std::vector<std::uint8_t>& moved, std::vector<Undo>* log = nullptr) {
     if (moved[mv.cluster] || generator_face_[mv.face] || !(gain(mv.cluster, mv.faces) > 1e-9 * mesh_.total_area())) {
       return false;
+    }
+    Cluster& c = seg_.clusters[mv.cluster];
+    if (log != nullptr) {
+      log->push_back({mv.cluster, c.generator_face, mv.face, seg_.face_cluster[mv.face], c.generator_barycentric,
+                      c.generator, c.normal, std::move(discs_.faces[mv.cluster]), std::move(discs_.distances[mv.cluster]),
+                      blown_[mv.cluster]});
     }
     for (const std::int32_t f : blown_[mv.cluster]) --counts_[f];
     for (const std::int32_t f : mv.faces) ++counts_[f];
     blown_[mv.cluster] = std::move(mv.faces);
-    Cluster& c = seg_.clusters[mv.cluster];
     generator_face_[c.generator_face] = 0;
     generator_face_[mv.face] = 1;
     c.generator_face = mv.face;
     c.generator_barycentric = Eigen::Vector3d::Constant(1.0 / 3.0);
     c.generator = mesh_.centroid(mv.face);
+    if (mv.ray.squaredNorm() > 0.0) c.normal = mv.ray;
     seg_.face_cluster[mv.face] = c.id;  // its generator face stays its own
     discs_.faces[mv.cluster] = std::move(mv.disc.faces);
     discs_.distances[mv.cluster] = std::move(mv.disc.distances);
@@ -607,12 +627,192 @@ class GapMover {
     return true;
   }
 
+  //! Takes back a move apply logged (the last one first).
+  void undo(Undo& u) {
+    Cluster& c = seg_.clusters[u.cluster];
+    for (const std::int32_t f : blown_[u.cluster]) --counts_[f];
+    for (const std::int32_t f : u.blown) ++counts_[f];
+    blown_[u.cluster] = std::move(u.blown);
+    generator_face_[c.generator_face] = 0;
+    generator_face_[u.face] = 1;
+    seg_.face_cluster[u.new_face] = u.new_face_label;
+    c.generator_face = u.face;
+    c.generator_barycentric = u.barycentric;
+    c.generator = u.generator;
+    c.normal = u.normal;
+    discs_.faces[u.cluster] = std::move(u.disc_faces);
+    discs_.distances[u.cluster] = std::move(u.disc_distances);
+  }
+
+  bool movable(std::size_t i) const { return movable_[i] != 0; }
+  std::int64_t work() const { return work_.load(); }
+
+  //! The area only shot i blows (unblowable faces aside).
+  double alone(std::size_t i) const {
+    double a = 0.0;
+    for (const std::int32_t f : blown_[i])
+      if (counts_[f] == 1 && (unblowable_.empty() || !unblowable_[f])) a += area_(f);
+    return a;
+  }
+
+  //! Leaves shot i out: what it blew is open unless another shot blows it.
+  //! Returns what it blew, for restore.
+  std::vector<std::int32_t> drop(std::size_t i) {
+    for (const std::int32_t f : blown_[i]) --counts_[f];
+    std::vector<std::int32_t> was = std::move(blown_[i]);
+    blown_[i].clear();
+    return was;
+  }
+  //! Puts a dropped shot back, blowing `faces` (what drop returned).
+  void restore(std::size_t i, std::vector<std::int32_t> faces) {
+    for (const std::int32_t f : faces) ++counts_[f];
+    blown_[i] = std::move(faces);
+  }
+  //! The open area `faces` would blow.
+  double open_area(const std::vector<std::int32_t>& faces) const {
+    double a = 0.0;
+    for (const std::int32_t f : faces) a += open(f) ? area_(f) : 0.0;
+    return a;
+  }
+  const Eigen::Vector3d& aim(std::size_t i) const { return seg_.clusters[i].generator; }
+  const std::vector<std::int32_t>& blown(std::size_t i) const { return blown_[i]; }
+  //! Face f is blown, unblowable or without area.
+  bool done(std::size_t f) const { return !open(f); }
+
+  //! Shot i's best move near where it aims now, against the current state:
+  //! tries on its tangent plane, up to a third of r_c away, each priced on
+  //! the Euclidean ball as price_tries does, the best two on their exact
+  //! discs. Face -1 when none gains. Thread-safe (reads only).
+  Move best_local_move(std::size_t i) const {
+    Move best;
+    if (!movable_[i]) return best;
+    const Cluster& c = seg_.clusters[i];
+    const Eigen::Vector3d ray = c.normal.normalized();
+    Eigen::Vector3d u = ray.unitOrthogonal(), v = ray.cross(u);
+    constexpr double kReach = 1.0 / 3.0;
+    const std::vector<std::int32_t> around = faces_near(c.generator_face, c.generator, (1.0 + kReach) * o_.radius_m);
+    work_ += static_cast<std::int64_t>(around.size());
+    constexpr std::array<double, 3> kSteps{0.1, 0.2, 1.0 / 3.0};
+    constexpr int kAngles = 8;
+    // What a ball is worth: the open area it blows, plus what only shot i
+    // blows now that it keeps, less all that only shot i blows (gain()'s sum).
+    struct Valued {
+      Eigen::Vector3d centroid, normal;
+      double area;
+    };
+    std::vector<Valued> valued;
+    double sole = 0.0;
+    for (const std::int32_t f : blown_[i]) {
+      if (counts_[f] == 1) sole += area_(f);
+    }
+    std::vector<std::int32_t> free_faces;
+    const double aim_reach2 = std::pow((kReach + 0.1) * o_.radius_m, 2);
+    for (const std::int32_t f : around) {
+      if (area_(f) <= 0.0) continue;
+      // Aim faces: near the tries' targets only.
+      if (!generator_face_[f] && (mesh_.centroid(f) - c.generator).squaredNorm() <= aim_reach2) free_faces.push_back(f);
+      if (open(f) || (counts_[f] == 1 && std::binary_search(blown_[i].begin(), blown_[i].end(), f))) {
+        valued.push_back({mesh_.centroid(f), mesh_.normal(f), area_(f)});
+      }
+    }
+    const double r2 = o_.radius_m * o_.radius_m;
+    std::vector<Try> tries;
+    for (const double step : kSteps) {
+      for (int k = 0; k < kAngles; ++k) {
+        const double angle = 2.0 * M_PI * (k + (step == kSteps[1] ? 0.5 : 0.0)) / kAngles;
+        const Eigen::Vector3d target = c.generator + step * o_.radius_m * (std::cos(angle) * u + std::sin(angle) * v);
+        std::int32_t face = -1;
+        double nearest = std::numeric_limits<double>::infinity();
+        for (const std::int32_t f : free_faces) {
+          const double e = (mesh_.centroid(f) - target).squaredNorm();
+          if (e < nearest) {
+            nearest = e;
+            face = f;
+          }
+        }
+        if (face < 0) continue;
+        const Eigen::Vector3d p = mesh_.centroid(face);
+        // Two jets: the cluster's, and along the mean normal of the faces
+        // the footprint would blow there.
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        for (const std::int32_t f : around) {
+          if ((mesh_.centroid(f) - p).squaredNorm() <= r2) mean += area_(f) * mesh_.normal(f);
+        }
+        std::array<Eigen::Vector3d, 2> jets{ray, mean.norm() > 0.0 ? Eigen::Vector3d(mean.normalized()) : ray};
+        const int num_jets = (jets[1] - jets[0]).norm() > 1e-3 ? 2 : 1;
+        for (int j = 0; j < num_jets; ++j) {
+          double price = -sole;
+          for (const Valued& w : valued) {
+            price += (w.centroid - p).squaredNorm() <= r2 && w.normal.dot(jets[j]) >= cos_max_ ? w.area : 0.0;
+          }
+          if (price <= 0.0) continue;
+          if (caster_.occluded(p + o_.offset_m * mesh_.normal(face), jets[j], 0.0, o_.standoff_m)) continue;
+          tries.push_back({price, i, face, jets[j]});
+        }
+      }
+    }
+    std::stable_sort(tries.begin(), tries.end(), [](const Try& x, const Try& y) { return x.price > y.price; });
+    tries.erase(std::unique(tries.begin(), tries.end(),
+                            [](const Try& x, const Try& y) { return x.face == y.face && x.ray == y.ray; }),
+                tries.end());
+    constexpr std::size_t kExact = 2;
+    for (std::size_t j = 0; j < std::min(kExact, tries.size()); ++j) {
+      const Try& t = tries[j];
+      const Eigen::Vector3d p = mesh_.centroid(t.face);
+      const std::shared_ptr<const GeodesicDisc> disc = disc_at(t.face);
+      std::vector<std::int32_t> faces = blown_by(mesh_, caster_, *disc, p + o_.standoff_m * t.ray, t.ray, o_);
+      const double g = gain(i, faces);
+      if (g > best.gain) best = {g, i, t.face, *disc, std::move(faces), t.ray};
+    }
+    return best;
+  }
+
  private:
   struct Try {
     double price;
     std::size_t cluster;
     std::int32_t face;
+    Eigen::Vector3d ray = Eigen::Vector3d::Zero();  // zero: the cluster's normal
   };
+
+  // The exact geodesic disc of radius r_c around a face's centroid, computed
+  // once (shots try the same faces again and again). Thread-safe.
+  std::shared_ptr<const GeodesicDisc> disc_at(std::int32_t face) const {
+    {
+      std::shared_lock lock(disc_mutex_);
+      if (const auto it = disc_cache_.find(face); it != disc_cache_.end()) return it->second;
+    }
+    auto disc = std::make_shared<const GeodesicDisc>(
+        geodesic_disc(mesh_, {face, Eigen::Vector3d::Constant(1.0 / 3.0)}, o_.radius_m));
+    std::unique_lock lock(disc_mutex_);
+    return disc_cache_.emplace(face, std::move(disc)).first->second;
+  }
+
+  // The faces edge-connected to `face` through faces whose centroids lie
+  // within `radius` of `centre` (a cheap stand-in for a geodesic disc),
+  // ascending.
+  std::vector<std::int32_t> faces_near(std::int32_t face, const Eigen::Vector3d& centre, double radius) const {
+    thread_local std::vector<std::uint8_t> mark;  // all zero between calls
+    mark.resize(area_.size(), 0);
+    std::vector<std::int32_t> out{face}, stack{face};
+    mark[face] = 1;
+    const double r2 = radius * radius;
+    while (!stack.empty()) {
+      const std::int32_t g = stack.back();
+      stack.pop_back();
+      for (int k = 0; k < 3; ++k) {
+        for (const std::int32_t h : mesh_.edge_faces().row(mesh_.face_edges()(g, k))) {
+          if (mark[h] || (mesh_.centroid(h) - centre).squaredNorm() > r2) continue;
+          mark[h] = 1;
+          out.push_back(h);
+          stack.push_back(h);
+        }
+      }
+    }
+    for (const std::int32_t f : out) mark[f] = 0;
+    std::sort(out.begin(), out.end());
+    return out;
+  }
 
   bool open(std::size_t f) const {
     return counts_[f] == 0 && area_(f) > 0.0 && (unblowable_.empty() || !unblowable_[f]);
@@ -707,7 +907,35 @@ class GapMover {
   std::vector<std::vector<std::int32_t>> blown_;  // per cluster, ascending
   std::vector<std::int32_t> counts_;              // per face, shots blowing it
   std::vector<std::uint8_t> generator_face_, movable_;
+  mutable std::atomic<std::int64_t> work_{0};  // faces best_local_move has looked at
+  mutable std::shared_mutex disc_mutex_;
+  mutable std::unordered_map<std::int32_t, std::shared_ptr<const GeodesicDisc>> disc_cache_;
 };
+
+}  // namespace
+
+namespace {
+
+// Applies the moves found (face -1: none), the biggest gain first, each
+// re-priced against the moves made before it (a cluster moves once); calls
+// made(k) for each move k applied and logs it when `log` is given. Returns
+// how many were applied.
+template <typename Made>
+std::int32_t apply_by_gain(GapMover& mover, std::vector<GapMover::Move>& best, std::size_t clusters,
+                           std::vector<GapMover::Undo>* log, Made made) {
+  std::vector<std::size_t> by_gain;
+  for (std::size_t k = 0; k < best.size(); ++k)
+    if (best[k].face >= 0) by_gain.push_back(k);
+  std::stable_sort(by_gain.begin(), by_gain.end(), [&](std::size_t x, std::size_t y) { return best[x].gain > best[y].gain; });
+  std::vector<std::uint8_t> moved(clusters, 0);
+  std::int32_t count = 0;
+  for (const std::size_t k : by_gain) {
+    if (!mover.apply(best[k], moved, log)) continue;
+    ++count;
+    made(k);
+  }
+  return count;
+}
 
 }  // namespace
 
@@ -735,18 +963,147 @@ AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segme
     // biggest gains first, each re-priced against the moves already made.
     std::vector<GapMover::Move> best(gaps.size());
     tbb::parallel_for(std::size_t{0}, gaps.size(), [&](std::size_t k) { best[k] = mover.best_move(gaps[k]); });
-    std::vector<std::size_t> by_gain;
-    for (std::size_t k = 0; k < best.size(); ++k)
-      if (best[k].face >= 0) by_gain.push_back(k);
-    std::stable_sort(by_gain.begin(), by_gain.end(), [&](std::size_t x, std::size_t y) { return best[x].gain > best[y].gain; });
-    std::vector<std::uint8_t> moved(m, 0);
-    std::int32_t made = 0;
-    for (const std::size_t k : by_gain) made += mover.apply(best[k], moved) ? 1 : 0;
+    const std::int32_t made = apply_by_gain(mover, best, m, nullptr, [](std::size_t) {});
     out.moved += made;
     if (made == 0) break;
   }
   if (out.moved > 0) refresh_clusters(mesh, seg);
   out.after_pct = mover.done_pct();
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+Tightening tighten_shots(const TriMesh& mesh, const RayCaster& caster, Segmentation& seg,
+                         std::span<const Viewpoint> viewpoints, GeodesicDiscs& discs,
+                         std::span<const std::uint8_t> unblowable, const FillInOptions& o, double target_pct,
+                         std::int32_t rounds) {
+  const auto start = std::chrono::steady_clock::now();
+  check(o);
+  const std::size_t m = seg.clusters.size();
+  if (viewpoints.size() != m || discs.faces.size() != m) {
+    throw Error(ErrorKind::kInternal, "tighten_shots: " + std::to_string(viewpoints.size()) + " viewpoints and " +
+                                          std::to_string(discs.faces.size()) + " discs for " + std::to_string(m) +
+                                          " clusters");
+  }
+  GapMover mover(mesh, caster, seg, viewpoints, discs, unblowable, o, true);
+  Tightening out;
+  out.before_pct = mover.done_pct();
+  const double area = mesh.total_area();
+  const double goal = target_pct / 100.0 * area;
+  auto done = [&] { return mover.done_pct() / 100.0 * area; };
+  std::vector<std::uint8_t> dropped(m, 0), tried(m, 0), dirty(m, 1);
+  // A move or a drop changes what the shots within reach may gain.
+  const double reach = 3.0 * o.radius_m;
+  auto touch = [&](std::size_t j) {
+    for (std::size_t i = 0; i < m; ++i)
+      if (!dropped[i] && (mover.aim(i) - mover.aim(j)).norm() < reach) dirty[i] = 1;
+  };
+  // Leaves out the shots the others make redundant, the one that alone
+  // blows least first (ties: the higher id), while the goal holds.
+  auto drop_redundant = [&] {
+    double now = done();
+    while (true) {
+      std::size_t victim = m;
+      double least = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < m; ++i) {
+        if (dropped[i]) continue;
+        const double a = mover.alone(i);
+        if (a < least || (a == least && victim < i)) {
+          least = a;
+          victim = i;
+        }
+      }
+      if (victim == m || now - least < goal) break;
+      mover.drop(victim);
+      dropped[victim] = 1;
+      now -= least;
+      touch(victim);
+    }
+  };
+  // Moves every dirty shot to its best place near where it is, biggest gains
+  // first, each re-priced against the moves made; `log` can take them back.
+  auto sweep = [&](std::vector<GapMover::Undo>& log) {
+    std::vector<std::size_t> which;
+    for (std::size_t i = 0; i < m; ++i)
+      if (dirty[i] && !dropped[i] && mover.movable(i)) which.push_back(i);
+    std::fill(dirty.begin(), dirty.end(), 0);
+    std::vector<GapMover::Move> best(which.size());
+    tbb::parallel_for(std::size_t{0}, which.size(), [&](std::size_t k) { best[k] = mover.best_local_move(which[k]); });
+    return apply_by_gain(mover, best, m, &log, [&](std::size_t k) { touch(which[k]); });
+  };
+  drop_redundant();
+  for (std::int32_t round = 0; round < rounds; ++round) {
+    // Doomed for this round: the weakest shots not tried yet, out while the
+    // others move into what they alone blew.
+    std::vector<std::size_t> order;
+    for (std::size_t i = 0; i < m; ++i)
+      if (!dropped[i] && !tried[i]) order.push_back(i);
+    std::vector<double> alone(m, 0.0);
+    for (const std::size_t i : order) alone[i] = mover.alone(i);
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return alone[x] < alone[y]; });
+    const std::size_t active = static_cast<std::size_t>(std::count(dropped.begin(), dropped.end(), 0));
+    order.resize(std::min(order.size(), std::max<std::size_t>(1, active / 50)));
+    if (order.empty() || mover.work() >= o.tighten_work) break;
+    ++out.rounds;
+    out.tried += static_cast<std::int32_t>(order.size());
+    std::vector<std::vector<std::int32_t>> saved(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      saved[k] = mover.drop(order[k]);
+      dropped[order[k]] = 1;
+      tried[order[k]] = 1;
+      touch(order[k]);
+    }
+    std::vector<GapMover::Undo> log;
+    std::int32_t made = 0;
+    for (int pass = 0; pass < 3; ++pass) {
+      const std::int32_t now = sweep(log);
+      made += now;
+      if (now == 0) break;
+    }
+    // Back in, the ones the goal needs: most open area first.
+    double now = done();
+    std::vector<std::uint8_t> back(order.size(), 0);
+    while (now < goal) {
+      std::size_t pick = order.size();
+      double most = -1.0;
+      for (std::size_t k = 0; k < order.size(); ++k) {
+        if (back[k]) continue;
+        const double a = mover.open_area(saved[k]);
+        if (a > most) {
+          most = a;
+          pick = k;
+        }
+      }
+      if (pick == order.size()) break;
+      back[pick] = 1;
+      mover.restore(order[pick], std::move(saved[pick]));
+      dropped[order[pick]] = 0;
+      now += most;
+    }
+    if (now < goal) {
+      // The moves opened more than the doomed shots give back: the shots
+      // move again, with every doomed one back, to win it back.
+      for (std::size_t k = 0; k < order.size(); ++k) touch(order[k]);
+      for (int pass = 0; pass < 3 && now < goal; ++pass) {
+        const std::int32_t again = sweep(log);
+        made += again;
+        now = done();
+        if (again == 0) break;
+      }
+    }
+    if (now < goal) {
+      // Still short: the round is undone.
+      for (auto it = log.rbegin(); it != log.rend(); ++it) mover.undo(*it);
+      made = 0;
+    }
+    out.moved += made;
+    drop_redundant();
+  }
+  for (std::size_t i = 0; i < m; ++i)
+    if (dropped[i]) out.dropped.push_back(static_cast<std::int32_t>(i));
+  if (out.moved > 0) refresh_clusters(mesh, seg);
+  out.after_pct = mover.done_pct();
+  out.work = mover.work();
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }

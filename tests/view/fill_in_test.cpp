@@ -530,3 +530,72 @@ TEST(RedundantViewpoints, ThePlanStillMeetsItsTarget) {
 
 }  // namespace
 }  // namespace coverpath
+
+namespace coverpath {
+namespace {
+
+// Tightening: fewer shots for the same target, and the view stage, which
+// measures the tightened plan again, finds what the moves were priced on.
+TEST(Tighten, FewerShotsForTheSameTargetAndTheViewStageAgrees) {
+  const TriMesh sphere = test::make_icosphere(5, 0.05);
+  PlanOptions loose;
+  loose.fill_in.tighten_rounds = 0;
+  const PlanResult before = view_plan(sphere, "tighten_sphere_loose", loose);
+  const PlanResult after = view_plan(sphere, "tighten_sphere", {});
+  ASSERT_TRUE(after.tightening.has_value());
+  EXPECT_FALSE(before.tightening.has_value());
+  const Tightening& t = *after.tightening;
+  std::printf("[tighten] sphere: %zu -> %zu viewpoints, %d rounds, %d tried, %d moves, %.3f -> %.3f %%\n",
+              before.view->viewpoints.size(), after.view->viewpoints.size(), t.rounds, t.tried, t.moved, t.before_pct,
+              t.after_pct);
+  EXPECT_TRUE(t.kept);
+  EXPECT_GT(t.moved, 0);
+  EXPECT_FALSE(t.dropped.empty());
+  EXPECT_EQ(after.view->viewpoints.size() + t.dropped.size(), before.view->viewpoints.size());
+  EXPECT_GE(planned_or_unblowable_pct(before), 99.5);
+  EXPECT_GE(planned_or_unblowable_pct(after), 99.5);
+  EXPECT_GE(t.after_pct, 99.5);
+  // What the moves counted is what the view stage measures.
+  EXPECT_NEAR(planned_or_unblowable_pct(after), t.after_pct, 1e-6);
+  // Every disc is its generator's exact one, and every jet a unit normal the
+  // view stage aims along.
+  const TriMesh& mesh = after.input.mesh;
+  for (const Cluster& c : after.segmentation->clusters) {
+    const GeodesicDisc exact = geodesic_disc(mesh, {c.generator_face, c.generator_barycentric},
+                                             c.standoff_m > 0.0 ? Nozzle{}.radius_at(c.standoff_m) : Nozzle{}.radius_m);
+    EXPECT_EQ(after.discs->faces[static_cast<std::size_t>(c.id)], exact.faces) << c.id;
+    EXPECT_NEAR(c.normal.norm(), 1.0, 1e-9);
+    EXPECT_EQ(after.segmentation->face_cluster[c.generator_face], c.id);
+  }
+  // The same bytes again, whatever ran before.
+  const PlanResult again = view_plan(sphere, "tighten_sphere_again", {});
+  ASSERT_EQ(again.segmentation->clusters.size(), after.segmentation->clusters.size());
+  EXPECT_EQ(again.segmentation->face_cluster, after.segmentation->face_cluster);
+  for (std::size_t c = 0; c < after.segmentation->clusters.size(); ++c) {
+    EXPECT_EQ(again.segmentation->clusters[c].generator_face, after.segmentation->clusters[c].generator_face);
+    EXPECT_EQ(again.segmentation->clusters[c].normal, after.segmentation->clusters[c].normal);
+  }
+}
+
+// The work budget stops rounds (a round once started runs to its end), and
+// the shots tried are never more than the plan had.
+TEST(Tighten, TheWorkBudgetAndTheRoundsBoundIt) {
+  const TriMesh sphere = test::make_icosphere(5, 0.05);
+  PlanOptions small;
+  small.fill_in.tighten_work = 1;
+  const PlanResult one = view_plan(sphere, "tighten_budget", small);
+  ASSERT_TRUE(one.tightening.has_value());
+  EXPECT_EQ(one.tightening->rounds, 1);
+  EXPECT_GT(one.tightening->work, 0);
+  EXPECT_GE(planned_or_unblowable_pct(one), 99.5);
+  PlanOptions two;
+  two.fill_in.tighten_rounds = 2;
+  const PlanResult r = view_plan(sphere, "tighten_two", two);
+  EXPECT_LE(r.tightening->rounds, 2);
+  EXPECT_LE(r.tightening->tried, static_cast<std::int32_t>(r.view->viewpoints.size() + r.tightening->dropped.size()));
+  EXPECT_GE(planned_or_unblowable_pct(r), 99.5);
+}
+
+}  // namespace
+}  // namespace coverpath
+

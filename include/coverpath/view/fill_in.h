@@ -67,6 +67,14 @@ struct FillInOptions {
   //! extruder body 455 against 495), on the Bunny and igea as many; 0.4
   //! gains little more.
   double overshoot_pct = 0.2;
+  //! Then (with drop_redundant) at most this many rounds of tighten_shots,
+  //! in the pipeline (0: none). On the Bunny 8 rounds leave 463 viewpoints where the fill-in
+  //! less the redundant ones left 496.
+  std::int32_t tighten_rounds = 8;
+  //! ... and no new round once its move searches have looked at this many
+  //! faces (the Bunny's 8 rounds look at 2.6 million; a dense scan's shots
+  //! each cover thousands of faces, igea's 8 rounds 12.6 million in 8 s).
+  std::int64_t tighten_work = 4'000'000;
 };
 
 //! One fill-in shot.
@@ -144,6 +152,42 @@ AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segme
                              std::span<const Viewpoint> viewpoints, GeodesicDiscs& discs,
                              std::span<const std::uint8_t> unblowable, const FillInOptions& options,
                              std::int32_t passes = FillInOptions{}.move_passes);
+
+//! What tighten_shots did.
+struct Tightening {
+  std::int32_t rounds = 0;             //!< rounds run
+  std::int32_t tried = 0;              //!< shots left out on trial, over all rounds
+  std::int32_t moved = 0;              //!< moves kept, over all rounds
+  std::vector<std::int32_t> dropped;   //!< clusters left out, ascending (drop_clusters takes them)
+  double before_pct = 0.0;             //!< blown + unblowable area share before (%)
+  double after_pct = 0.0;              //!< and after, without the dropped
+  std::int64_t work = 0;               //!< faces looked at by the move searches (FillInOptions::tighten_work)
+  double seconds = 0.0;
+  //! The pipeline keeps the tightened plan only when the view stage, which
+  //! measures it again, finds the target (or the coverage before) held.
+  bool kept = true;
+};
+
+//! After the fill-in: the same target with fewer shots. First the shots the
+//! others make redundant are left out (the one that alone blows least first,
+//! while the blown area plus the unblowable stays at or above `target_pct`).
+//! Then each round leaves out, on trial, the weakest shots not yet tried (one
+//! in fifty) and lets every shot within 3 r_c of a change move to where it
+//! blows the most that no other shot does: 24 aims on its tangent plane up to
+//! r_c/3 away, each with its jet kept or along the mean normal of the faces
+//! its footprint would cover there, priced on the Euclidean ball, the best
+//! two on their exact geodesic discs with lines of sight; biggest gains
+//! first, in up to three passes. The shots on trial that the target still
+//! needs come back (the ones the moves covered least first); if it is still
+//! not met the shots move again, and if then not, the round is undone. Rounds
+//! stop after `rounds`, when every shot has been tried, or once the searches
+//! have looked at options.tighten_work faces. Moved clusters' generators,
+//! normals (the new jets) and `discs` are updated; the dropped ones are
+//! returned for drop_clusters. Parallel, deterministic.
+Tightening tighten_shots(const TriMesh& mesh, const RayCaster& caster, Segmentation& seg,
+                         std::span<const Viewpoint> viewpoints, GeodesicDiscs& discs,
+                         std::span<const std::uint8_t> unblowable, const FillInOptions& options, double target_pct,
+                         std::int32_t rounds);
 
 //! The segmentation with one more cluster per fill-in shot, appended in
 //! picking order: a fill-in cluster takes the faces its shot is the first to
