@@ -77,6 +77,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
     bool beyond_reach = false;
     double max_work = 2e7;
     double coverage_target_pct = 99.5;
+    std::int32_t tighten_rounds = FillInOptions{}.tighten_rounds;
     std::string coverage_method = "shape";
     bool paper = false;
     std::string out;
@@ -117,11 +118,18 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                                     "How: shape (1.3x round clusters that keep off sharp edges, then fill-in "
                                     "viewpoints; default) or fill-in (the paper's clusters, then fill-in viewpoints)")
                        ->check(CLI::IsMember({"fill-in", "shape"}));
+    auto* tighten = command
+                        ->add_option("--tighten-rounds", args->tighten_rounds,
+                                     "After the fill-in, rounds that leave the weakest shots out on trial while the "
+                                     "others move into what they blew: fewer viewpoints for the same target, in more "
+                                     "time (default 8; 0: none)")
+                        ->check(CLI::Range(0, 1000));
     command
         ->add_flag("--paper", args->paper,
                    "The paper's method exactly: m = A/(pi r_c^2) clusters and no fill-in (Table I)")
         ->excludes(target)
-        ->excludes(method);
+        ->excludes(method)
+        ->excludes(tighten);
   }
   if (robot) {
     command->add_option("--cell", args->cell_file, "Robot cell YAML (docs/robot.md; default: the paper's UR3e cell)");
@@ -161,6 +169,7 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
       use_paper_method(options);
     } else {
       options.coverage_target_pct = args->coverage_target_pct;
+      options.fill_in.tighten_rounds = args->tighten_rounds;
       use_coverage_method(options, parse_coverage_method(args->coverage_method));
     }
     if (command->count("--metric") > 0) options.segment.metric = parse_metric(args->segment.metric);
