@@ -541,8 +541,11 @@ PlanResult run_stages(PlanResult result, const PlanOptions& options, const Progr
         if (result.redundant_viewpoints > 0) measure_view();
       }
       // Then fewer shots for the same target: the weakest left out on trial
-      // while the others move (and turn) into what they blew.
-      if (options.fill_in.drop_redundant && options.fill_in.tighten_rounds > 0 && !result.view->viewpoints.empty()) {
+      // while the others move (and turn) into what they blew. A plan short of
+      // its target has nothing to leave out.
+      if (options.fill_in.drop_redundant && options.fill_in.tighten_rounds > 0 &&
+          result.view->viewpoints.size() >= static_cast<std::size_t>(std::max(1, options.fill_in.tighten_min_viewpoints)) &&
+          planned_or_unblowable_pct(result) >= options.coverage_target_pct) {
         Stopwatch tighten_watch;
         const double before_pct = planned_or_unblowable_pct(result);
         State before = save();

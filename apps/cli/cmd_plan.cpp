@@ -262,15 +262,18 @@ Runner add_pipeline_command(CLI::App& app, const GlobalFlags& flags, const char*
                     f.shots.size(), 100.0 - f.before_pct, options.coverage_target_pct,
                     done_pct >= options.coverage_target_pct ? ", met" : ", not met",
                     static_cast<long long>(f.candidates), f.seconds);
-        if (result.redundant_viewpoints > 0) {
-          std::printf("  redundant: %d viewpoint%s left out, the others blow what %s blew (target kept)\n",
-                      result.redundant_viewpoints, result.redundant_viewpoints == 1 ? "" : "s",
-                      result.redundant_viewpoints == 1 ? "it" : "they");
+        // Those tightening left out are said on its own line.
+        const std::int32_t redundant =
+            result.redundant_viewpoints -
+            (result.tightening && result.tightening->kept ? static_cast<std::int32_t>(result.tightening->dropped.size()) : 0);
+        if (redundant > 0) {
+          std::printf("  redundant: %d viewpoint%s left out, the others blow what %s blew (target kept)\n", redundant,
+                      redundant == 1 ? "" : "s", redundant == 1 ? "it" : "they");
         }
         if (result.tightening && result.tightening->rounds > 0) {
           const Tightening& t = *result.tightening;
-          std::printf("  tightened: %zu of %d tried left out, %d moves, %d rounds, %.2f s%s\n", t.dropped.size(),
-                      t.tried, t.moved, t.rounds, t.seconds,
+          std::printf("  tightened: %zu viewpoints left out, %d moves, %d rounds (%d shots tried), %.2f s%s\n",
+                      t.dropped.size(), t.moved, t.rounds, t.tried, t.seconds,
                       t.kept ? "" : " (not kept: the view stage found the target missed)");
         }
       }

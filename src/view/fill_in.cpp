@@ -645,7 +645,10 @@ class GapMover {
   }
 
   bool movable(std::size_t i) const { return movable_[i] != 0; }
-  std::int64_t work() const { return work_.load(); }
+  //! What a move search for shot i costs, in faces: those of its disc.
+  std::int64_t search_cost(std::size_t i) const {
+    return std::max<std::int64_t>(1, static_cast<std::int64_t>(discs_.faces[i].size()));
+  }
 
   //! The area only shot i blows (unblowable faces aside).
   double alone(std::size_t i) const {
@@ -691,7 +694,6 @@ class GapMover {
     Eigen::Vector3d u = ray.unitOrthogonal(), v = ray.cross(u);
     constexpr double kReach = 1.0 / 3.0;
     const std::vector<std::int32_t> around = faces_near(c.generator_face, c.generator, (1.0 + kReach) * o_.radius_m);
-    work_ += static_cast<std::int64_t>(around.size());
     constexpr std::array<double, 3> kSteps{0.1, 0.2, 1.0 / 3.0};
     constexpr int kAngles = 8;
     // What a ball is worth: the open area it blows, plus what only shot i
@@ -907,7 +909,6 @@ class GapMover {
   std::vector<std::vector<std::int32_t>> blown_;  // per cluster, ascending
   std::vector<std::int32_t> counts_;              // per face, shots blowing it
   std::vector<std::uint8_t> generator_face_, movable_;
-  mutable std::atomic<std::int64_t> work_{0};  // faces best_local_move has looked at
   mutable std::shared_mutex disc_mutex_;
   mutable std::unordered_map<std::int32_t, std::shared_ptr<const GeodesicDisc>> disc_cache_;
 };
@@ -1022,11 +1023,18 @@ Tightening tighten_shots(const TriMesh& mesh, const RayCaster& caster, Segmentat
   };
   // Moves every dirty shot to its best place near where it is, biggest gains
   // first, each re-priced against the moves made; `log` can take them back.
+  // The searches' cost so far, in faces of the searched shots' discs: a
+  // sweep takes the dirty shots in order while the budget lasts (the rest
+  // stay dirty), so where it stops does not depend on the machine.
+  std::int64_t work = 0;
   auto sweep = [&](std::vector<GapMover::Undo>& log) {
     std::vector<std::size_t> which;
-    for (std::size_t i = 0; i < m; ++i)
-      if (dirty[i] && !dropped[i] && mover.movable(i)) which.push_back(i);
-    std::fill(dirty.begin(), dirty.end(), 0);
+    for (std::size_t i = 0; i < m; ++i) {
+      if (!dirty[i] || dropped[i] || !mover.movable(i) || work >= o.tighten_work) continue;
+      which.push_back(i);
+      work += mover.search_cost(i);
+      dirty[i] = 0;
+    }
     std::vector<GapMover::Move> best(which.size());
     tbb::parallel_for(std::size_t{0}, which.size(), [&](std::size_t k) { best[k] = mover.best_local_move(which[k]); });
     return apply_by_gain(mover, best, m, &log, [&](std::size_t k) { touch(which[k]); });
@@ -1043,7 +1051,7 @@ Tightening tighten_shots(const TriMesh& mesh, const RayCaster& caster, Segmentat
     std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return alone[x] < alone[y]; });
     const std::size_t active = static_cast<std::size_t>(std::count(dropped.begin(), dropped.end(), 0));
     order.resize(std::min(order.size(), std::max<std::size_t>(1, active / 50)));
-    if (order.empty() || mover.work() >= o.tighten_work) break;
+    if (order.empty() || work >= o.tighten_work) break;
     ++out.rounds;
     out.tried += static_cast<std::int32_t>(order.size());
     std::vector<std::vector<std::int32_t>> saved(order.size());
@@ -1103,7 +1111,7 @@ Tightening tighten_shots(const TriMesh& mesh, const RayCaster& caster, Segmentat
     if (dropped[i]) out.dropped.push_back(static_cast<std::int32_t>(i));
   if (out.moved > 0) refresh_clusters(mesh, seg);
   out.after_pct = mover.done_pct();
-  out.work = mover.work();
+  out.work = work;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }

@@ -577,7 +577,7 @@ TEST(Tighten, FewerShotsForTheSameTargetAndTheViewStageAgrees) {
   }
 }
 
-// The work budget stops rounds (a round once started runs to its end), and
+// The work budget stops the searches where the count says, not the clock;
 // the shots tried are never more than the plan had.
 TEST(Tighten, TheWorkBudgetAndTheRoundsBoundIt) {
   const TriMesh sphere = test::make_icosphere(5, 0.05);
@@ -594,6 +594,10 @@ TEST(Tighten, TheWorkBudgetAndTheRoundsBoundIt) {
   EXPECT_LE(r.tightening->rounds, 2);
   EXPECT_LE(r.tightening->tried, static_cast<std::int32_t>(r.view->viewpoints.size() + r.tightening->dropped.size()));
   EXPECT_GE(planned_or_unblowable_pct(r), 99.5);
+  // A part a few footprints across is not tightened.
+  const PlanResult hole = view_plan(test::make_deep_hole(), "tighten_hole", {});
+  EXPECT_LT(hole.view->viewpoints.size(), 20u);
+  EXPECT_FALSE(hole.tightening.has_value());
 }
 
 }  // namespace

@@ -71,10 +71,17 @@ struct FillInOptions {
   //! in the pipeline (0: none). On the Bunny 8 rounds leave 463 viewpoints where the fill-in
   //! less the redundant ones left 496.
   std::int32_t tighten_rounds = 8;
-  //! ... and no new round once its move searches have looked at this many
-  //! faces (the Bunny's 8 rounds look at 2.6 million; a dense scan's shots
-  //! each cover thousands of faces, igea's 8 rounds 12.6 million in 8 s).
-  std::int64_t tighten_work = 4'000'000;
+  //! ... with its move searches costing at most this many faces, counted as
+  //! the faces of each searched shot's disc (the Bunny's 8 rounds cost 1.4
+  //! million; a dense scan's discs hold thousands of faces, and igea's budget
+  //! runs out in its third round). Deterministic: where it stops does not
+  //! depend on the machine.
+  std::int64_t tighten_work = 3'000'000;
+  //! ... and only on plans that meet their target, of at least this many
+  //! viewpoints: on a part a few
+  //! footprints across every disc holds most of it, each search costs seconds
+  //! and there is little to leave out (bumpy_cube: 36 s to leave out 1 of 7).
+  std::int32_t tighten_min_viewpoints = 20;
 };
 
 //! One fill-in shot.
@@ -161,7 +168,7 @@ struct Tightening {
   std::vector<std::int32_t> dropped;   //!< clusters left out, ascending (drop_clusters takes them)
   double before_pct = 0.0;             //!< blown + unblowable area share before (%)
   double after_pct = 0.0;              //!< and after, without the dropped
-  std::int64_t work = 0;               //!< faces looked at by the move searches (FillInOptions::tighten_work)
+  std::int64_t work = 0;               //!< the move searches' cost, in disc faces (FillInOptions::tighten_work)
   double seconds = 0.0;
   //! The pipeline keeps the tightened plan only when the view stage, which
   //! measures it again, finds the target (or the coverage before) held.
@@ -181,7 +188,7 @@ struct Tightening {
 //! needs come back (the ones the moves covered least first); if it is still
 //! not met the shots move again, and if then not, the round is undone. Rounds
 //! stop after `rounds`, when every shot has been tried, or once the searches
-//! have looked at options.tighten_work faces. Moved clusters' generators,
+//! have cost options.tighten_work faces. Moved clusters' generators,
 //! normals (the new jets) and `discs` are updated; the dropped ones are
 //! returned for drop_clusters. Parallel, deterministic.
 Tightening tighten_shots(const TriMesh& mesh, const RayCaster& caster, Segmentation& seg,
