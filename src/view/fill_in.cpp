@@ -709,6 +709,13 @@ class GapMover {
     }
     std::vector<std::int32_t> free_faces;
     const double aim_reach2 = std::pow((kReach + 0.1) * o_.radius_m, 2);
+    // The neighbourhood's centroids and area-weighted normals, contiguous
+    // for the tries' loops.
+    std::vector<Eigen::Vector3d> near_centroid(around.size()), near_normal(around.size());
+    for (std::size_t k = 0; k < around.size(); ++k) {
+      near_centroid[k] = mesh_.centroid(around[k]);
+      near_normal[k] = area_(around[k]) * mesh_.normal(around[k]);
+    }
     for (const std::int32_t f : around) {
       if (area_(f) <= 0.0) continue;
       // Aim faces: near the tries' targets only.
@@ -737,8 +744,8 @@ class GapMover {
         // Two jets: the cluster's, and along the mean normal of the faces
         // the footprint would blow there.
         Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-        for (const std::int32_t f : around) {
-          if ((mesh_.centroid(f) - p).squaredNorm() <= r2) mean += area_(f) * mesh_.normal(f);
+        for (std::size_t k = 0; k < around.size(); ++k) {
+          if ((near_centroid[k] - p).squaredNorm() <= r2) mean += near_normal[k];
         }
         std::array<Eigen::Vector3d, 2> jets{ray, mean.norm() > 0.0 ? Eigen::Vector3d(mean.normalized()) : ray};
         const int num_jets = (jets[1] - jets[0]).norm() > 1e-3 ? 2 : 1;
