@@ -603,3 +603,36 @@ TEST(Tighten, TheWorkBudgetAndTheRoundsBoundIt) {
 }  // namespace
 }  // namespace coverpath
 
+namespace coverpath {
+namespace {
+
+// Issue 12's goal on the Bunny: planned coverage ≥ 99.5 % with at most
+// 1.30 · A/σe viewpoints (473) and a planned overlap of at most 30 %, and the
+// tightening is what takes it there (the plan before it needs 496).
+TEST(Tighten, TheBunnyMeetsTheCoverageGoal) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "the whole Bunny through the view stage twice is too slow under the sanitizers";
+#endif
+  const fs::path dir = test::catalogue_dir();
+  if (dir.empty()) GTEST_SKIP() << test::kNoCatalogue;
+  PlanOptions options;
+  options.stages = {Stage::kMesh, Stage::kSegment, Stage::kView};
+  const PlanResult r = run_plan(dir / "bun_zipper.ply", options);
+  options.fill_in.tighten_rounds = 0;
+  const PlanResult loose = run_plan(dir / "bun_zipper.ply", options);
+  const double disc = Nozzle{}.footprint_m2(), area = r.input.mesh.total_area();
+  const auto viewpoints = static_cast<double>(r.view->viewpoints.size());
+  std::printf("[tighten] Bunny: %zu viewpoints (%zu before), planned %.2f %%, overlap %.1f %% (%.1f %% before)\n",
+              r.view->viewpoints.size(), loose.view->viewpoints.size(), r.planned_coverage->coverage_pct,
+              r.planned_coverage->overlap_pct, loose.planned_coverage->overlap_pct);
+  EXPECT_GE(r.planned_coverage->coverage_pct, 99.5);
+  EXPECT_LE(unblowable_share(r).coverage_pct, 0.5);
+  EXPECT_LE(viewpoints, 1.30 * area / disc);
+  EXPECT_LE(r.planned_coverage->overlap_pct, 30.0);
+  EXPECT_LT(r.view->viewpoints.size(), loose.view->viewpoints.size());
+  EXPECT_GE(viewpoints, Nozzle{}.covering_bound(area) * 0.999) << "fewer than the covering bound cannot cover";
+}
+
+}  // namespace
+}  // namespace coverpath
+
