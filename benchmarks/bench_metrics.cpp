@@ -111,5 +111,27 @@ int main(int argc, char** argv) {
     }
   }
   for (const auto& part : parts) coverage_target_rows(part);
+
+  // The whole plan (every stage, the default cell), the paper's method
+  // beside the default: issue 12 lets the coverage target cost at most 25 %.
+  if (argc == 1) {
+    std::printf("\nthe Bunny's whole plan (default cell): seconds per stage\n");
+    PlanOptions paper, now;
+    use_paper_method(paper);
+    double total[2] = {0.0, 0.0};
+    int k = 0;
+    for (const PlanOptions* o : {&paper, &now}) {
+      const PlanResult r = run_plan(dir / "bun_zipper.ply", *o);
+      std::printf("  %-7s", k == 0 ? "paper" : "default");
+      for (const StageTiming& t : r.timings) {
+        std::printf(" %s %.2f", t.stage.c_str(), t.seconds);
+        total[k] += t.seconds;
+      }
+      std::printf("  total %.2f s, %zu viewpoints, delivered %.1f %%\n", total[k], r.view->viewpoints.size(),
+                  r.delivered_coverage ? r.delivered_coverage->coverage_pct : 0.0);
+      ++k;
+    }
+    std::printf("  the default takes %+.0f %% over the paper's method\n", 100.0 * (total[1] / total[0] - 1.0));
+  }
   return 0;
 }

@@ -14,6 +14,8 @@
 #include "coverpath/view/view_io.h"
 #include "coverpath/version.h"
 
+#include <tbb/parallel_invoke.h>
+
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -346,6 +348,8 @@ PlanResult run_stages(PlanResult result, const PlanOptions& options, const Progr
   const bool robot = options.runs(Stage::kRobot);
   const bool tour = robot || options.runs(Stage::kTour), view = robot || options.runs(Stage::kView);
   std::optional<RayCaster> caster;  // the part, for the coverage that the jets deliver
+  std::optional<CandidateRays> candidates;  // the view stage's, for its options
+  double bvh_seconds = 0.0, candidates_seconds = 0.0;  // building the two (once)
   const DeliveryOptions delivery = delivery_options(options, result.input.mesh);
   if (options.runs(Stage::kSegment) || tour || view) {
     report_progress(progress, "segment", 0.0);
@@ -411,11 +415,29 @@ PlanResult run_stages(PlanResult result, const PlanOptions& options, const Progr
   auto measure_view = [&] {
     report_progress(progress, "viewpoints", 0.0);
     Stopwatch watch;
-    result.view = plan_viewpoints(result.input.mesh, *result.segmentation, view_options(options));
+    // The BVH and the candidate set are built once, at the same time, and
+    // serve every later measure (and the robot stage).
+    const ViewOptions view = view_options(options);
+    if (!caster) {
+      tbb::parallel_invoke(
+          [&] {
+            Stopwatch bvh_watch;
+            caster.emplace(result.input.mesh);
+            bvh_seconds = bvh_watch.seconds();
+          },
+          [&] {
+            Stopwatch candidates_watch;
+            candidates = candidate_rays_for(view);
+            candidates_seconds = candidates_watch.seconds();
+          });
+    }
+    ViewResult measured = plan_viewpoints(result.input.mesh, *result.segmentation, view, *caster, &*candidates);
+    measured.seconds_bvh = bvh_seconds;
+    measured.seconds_candidates = candidates_seconds;
+    result.view = std::move(measured);
     add_timing(result, "viewpoints", watch.seconds());
     report_progress(progress, "viewpoints", 1.0);
     Stopwatch planned_watch;
-    if (!caster) caster.emplace(result.input.mesh);
     const std::vector<Shot> shots = planned_shots();
     result.planned_counts = delivered_counts(result.input.mesh, *caster, result.discs->faces,
                                              result.discs->distances, shots, delivery);

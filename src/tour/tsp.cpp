@@ -21,9 +21,15 @@ class Tour {
     for (std::size_t i = 0; i < t_.size(); ++i) pos_[t_[i]] = static_cast<std::int32_t>(i);
   }
   std::int32_t n() const { return static_cast<std::int32_t>(t_.size()); }
-  std::int32_t at(std::int32_t i) const { return t_[((i % n()) + n()) % n()]; }
-  std::int32_t next(std::int32_t v) const { return at(pos_[v] + 1); }
-  std::int32_t prev(std::int32_t v) const { return at(pos_[v] - 1); }
+  // Next and previous without a division: the search asks for them millions of times.
+  std::int32_t next(std::int32_t v) const {
+    const std::int32_t i = pos_[v] + 1;
+    return t_[i == n() ? 0 : i];
+  }
+  std::int32_t prev(std::int32_t v) const {
+    const std::int32_t i = pos_[v];
+    return t_[i == 0 ? n() - 1 : i - 1];
+  }
   double c(std::int32_t a, std::int32_t b) const { return d_(a, b); }
   const std::vector<std::int32_t>& order() const { return t_; }
 
@@ -38,11 +44,12 @@ class Tour {
       j = nj;
       len = n() - len;
     }
-    for (std::int32_t k = 0; k < len / 2; ++k) {
-      const std::int32_t p = (i + k) % n(), q = ((j - k) % n() + n()) % n();
+    for (std::int32_t k = 0, p = i, q = j; k < len / 2; ++k) {
       std::swap(t_[p], t_[q]);
       pos_[t_[p]] = p;
       pos_[t_[q]] = q;
+      p = p + 1 == n() ? 0 : p + 1;
+      q = q == 0 ? n() - 1 : q - 1;
     }
   }
 
@@ -331,8 +338,7 @@ double held_karp_bound(const CostMatrix& cost, double upper, int iterations, dou
   if (n <= 1) return 0.0;
   if (n == 2) return 2.0 * cost(0, 1);
   std::vector<double> pi(n, 0.0), key(n);
-  std::vector<std::int32_t> parent(n), degree(n);
-  std::vector<char> in_tree(n);
+  std::vector<std::int32_t> parent(n), degree(n), out;  // out: the nodes not in the tree yet
   double best = -std::numeric_limits<double>::infinity();
   double lambda = 2.0;
   int since_improvement = 0;
@@ -341,31 +347,40 @@ double held_karp_bound(const CostMatrix& cost, double upper, int iterations, dou
       if (budget_hit != nullptr) *budget_hit = true;
       break;
     }
-    // Minimum spanning tree on nodes 1..n-1 (Prim, dense), costs c + π_i + π_j.
-    std::fill(in_tree.begin(), in_tree.end(), 0);
+    // Minimum spanning tree on nodes 1..n-1 (Prim, dense), costs c + π_i + π_j:
+    // one pass per step over the nodes still out, which updates their keys
+    // and picks the next (the cheapest, ties to the lowest index).
     std::fill(degree.begin(), degree.end(), 0);
+    out.resize(static_cast<std::size_t>(n - 1));
+    std::iota(out.begin(), out.end(), 1);
     std::fill(key.begin(), key.end(), std::numeric_limits<double>::infinity());
-    key[1] = 0.0;
     parent[1] = -1;
     double tree = 0.0;
-    for (std::int32_t step = 1; step < n; ++step) {
-      std::int32_t u = -1;
-      for (std::int32_t v = 1; v < n; ++v)
-        if (!in_tree[v] && (u < 0 || key[v] < key[u])) u = v;
-      in_tree[u] = 1;
+    std::int32_t u = 1;
+    key[1] = 0.0;
+    std::size_t at = 0;  // u's place in `out`
+    while (!out.empty()) {
       tree += key[u];
       if (parent[u] >= 0) {
         ++degree[u];
         ++degree[parent[u]];
       }
-      for (std::int32_t v = 1; v < n; ++v) {
-        if (in_tree[v]) continue;
+      out[at] = out.back();
+      out.pop_back();
+      std::int32_t next = -1;
+      for (std::size_t k = 0; k < out.size(); ++k) {
+        const std::int32_t v = out[k];
         const double w = cost(v, u) + pi[u] + pi[v];  // column u: contiguous
         if (w < key[v]) {
           key[v] = w;
           parent[v] = u;
         }
+        if (next < 0 || key[v] < key[next] || (key[v] == key[next] && v < next)) {
+          next = v;
+          at = k;
+        }
       }
+      u = next;
     }
     // Node 0 joins with its two cheapest edges.
     double e1 = std::numeric_limits<double>::infinity(), e2 = e1;

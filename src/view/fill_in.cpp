@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <functional>
 #include <array>
 #include <atomic>
 #include <chrono>
@@ -110,11 +111,15 @@ std::vector<std::int32_t> aim_faces(const TriMesh& mesh, std::span<const std::ui
 // The faces of `disc` a shot with its tip at `tip` and its jet along -ray
 // blows: within θ0 of the reversed jet, with a clear line to the tip (the
 // disc already holds only faces within the footprint), ascending.
+// With `only`, just the faces it accepts are considered (the rest are not
+// cast for, and not in the result).
 std::vector<std::int32_t> blown_by(const TriMesh& mesh, const RayCaster& caster, const GeodesicDisc& disc,
-                                   const Eigen::Vector3d& tip, const Eigen::Vector3d& ray, const FillInOptions& o) {
+                                   const Eigen::Vector3d& tip, const Eigen::Vector3d& ray, const FillInOptions& o,
+                                   const std::function<bool(std::int32_t)>& only = {}) {
   const double cos_max = std::cos(o.max_angle_rad);
   std::vector<std::int32_t> out;
   for (const std::int32_t g : disc.faces) {
+    if (only && !only(g)) continue;
     const Eigen::Vector3d ng = mesh.normal(g);
     if (ng.dot(ray) < cos_max) continue;
     const Eigen::Vector3d from = mesh.centroid(g) + o.offset_m * ng;
@@ -502,6 +507,7 @@ class GapMover {
     GeodesicDisc disc;
     std::vector<std::int32_t> faces;  // blown, ascending
     Eigen::Vector3d ray = Eigen::Vector3d::Zero();  // the new jet's (the cluster's normal); zero: kept
+    bool partial = false;  // `faces` holds only those that price it (complete() adds the rest)
   };
 
   GapMover(const TriMesh& mesh, const RayCaster& caster, Segmentation& seg, std::span<const Viewpoint> viewpoints,
@@ -581,11 +587,13 @@ class GapMover {
     for (std::size_t j = 0; j < std::min(kExact, tries.size()); ++j) {
       const Try& t = tries[j];
       const Eigen::Vector3d p = mesh_.centroid(t.face), ray = seg_.clusters[t.cluster].normal.normalized();
-      GeodesicDisc disc = geodesic_disc(mesh_, {t.face, Eigen::Vector3d::Constant(1.0 / 3.0)}, o_.radius_m);
-      std::vector<std::int32_t> faces = blown_by(mesh_, caster_, disc, p + o_.standoff_m * ray, ray, o_);
+      const std::shared_ptr<const GeodesicDisc> disc = disc_at(t.face);
+      std::vector<std::int32_t> faces =
+          blown_by(mesh_, caster_, *disc, p + o_.standoff_m * ray, ray, o_, counted(t.cluster));
       const double g = gain(t.cluster, faces);
-      if (g > best.gain) best = {g, t.cluster, t.face, std::move(disc), std::move(faces)};
+      if (g > best.gain) best = {g, t.cluster, t.face, *disc, std::move(faces)};
     }
+    best.partial = true;
     return best;
   }
 
@@ -602,6 +610,7 @@ class GapMover {
   };
 
   bool apply(Move& mv, std::vector<std::uint8_t>& moved, std::vector<Undo>* log = nullptr) {
+    if (mv.partial) throw Error(ErrorKind::kInternal, "GapMover::apply: a move not completed");
     if (moved[mv.cluster] || generator_face_[mv.face] || !(gain(mv.cluster, mv.faces) > 1e-9 * mesh_.total_area())) {
       return false;
     }
@@ -682,6 +691,20 @@ class GapMover {
   //! Face f is blown, unblowable or without area.
   bool done(std::size_t f) const { return !open(f); }
 
+  //! How far from shot i's aim a face can be and still count for one of
+  //! best_local_move's tries: a try aims within (1/3 + 0.1) r_c, and its
+  //! disc holds faces whose centroids lie within r_c of the aim
+  //! (geodesically, so in space too). With no open face this near, no try
+  //! can gain and best_local_move finds no move.
+  double local_reach() const { return (1.0 + kLocalReach + 0.1) * o_.radius_m * (1.0 + 1e-9); }
+  //! The open faces, their centroids on a grid of cell `cell`.
+  CentroidGrid open_grid(double cell) const {
+    CentroidGrid grid(mesh_, cell);
+    for (std::size_t f = 0; f < counts_.size(); ++f)
+      if (open(f)) grid.add(static_cast<std::int32_t>(f));
+    return grid;
+  }
+
   //! Shot i's best move near where it aims now, against the current state:
   //! tries on its tangent plane, up to a third of r_c away, each priced on
   //! the Euclidean ball as price_tries does, the best two on their exact
@@ -692,40 +715,39 @@ class GapMover {
     const Cluster& c = seg_.clusters[i];
     const Eigen::Vector3d ray = c.normal.normalized();
     Eigen::Vector3d u = ray.unitOrthogonal(), v = ray.cross(u);
-    constexpr double kReach = 1.0 / 3.0;
+    constexpr double kReach = kLocalReach;
     const std::vector<std::int32_t> around = faces_near(c.generator_face, c.generator, (1.0 + kReach) * o_.radius_m);
     constexpr std::array<double, 3> kSteps{0.1, 0.2, 1.0 / 3.0};
     constexpr int kAngles = 8;
     // What a ball is worth: the open area it blows, plus what only shot i
     // blows now that it keeps, less all that only shot i blows (gain()'s sum).
-    struct Valued {
-      Eigen::Vector3d centroid, normal;
-      double area;
-    };
-    std::vector<Valued> valued;
     double sole = 0.0;
     for (const std::int32_t f : blown_[i]) {
       if (counts_[f] == 1) sole += area_(f);
     }
     std::vector<std::int32_t> free_faces;
     const double aim_reach2 = std::pow((kReach + 0.1) * o_.radius_m, 2);
-    // The neighbourhood's centroids and area-weighted normals, contiguous
-    // for the tries' loops.
-    std::vector<Eigen::Vector3d> near_centroid(around.size()), near_normal(around.size());
-    for (std::size_t k = 0; k < around.size(); ++k) {
-      near_centroid[k] = mesh_.centroid(around[k]);
-      near_normal[k] = area_(around[k]) * mesh_.normal(around[k]);
-    }
-    for (const std::int32_t f : around) {
+    // The neighbourhood, contiguous for the tries' loops: centroids,
+    // area-weighted normals (for the mean), and for the faces a ball is
+    // worth (open, or only shot i's) their normals and areas.
+    const std::size_t na = around.size();
+    std::vector<Eigen::Vector3d> near_centroid(na), near_normal(na), valued_normal(na);
+    std::vector<double> valued_area(na, -1.0);  // -1: not valued
+    for (std::size_t k = 0; k < na; ++k) {
+      const std::int32_t f = around[k];
+      near_centroid[k] = mesh_.centroid(f);
+      near_normal[k] = area_(f) * mesh_.normal(f);
       if (area_(f) <= 0.0) continue;
       // Aim faces: near the tries' targets only.
-      if (!generator_face_[f] && (mesh_.centroid(f) - c.generator).squaredNorm() <= aim_reach2) free_faces.push_back(f);
+      if (!generator_face_[f] && (near_centroid[k] - c.generator).squaredNorm() <= aim_reach2) free_faces.push_back(f);
       if (open(f) || (counts_[f] == 1 && std::binary_search(blown_[i].begin(), blown_[i].end(), f))) {
-        valued.push_back({mesh_.centroid(f), mesh_.normal(f), area_(f)});
+        valued_normal[k] = mesh_.normal(f);
+        valued_area[k] = area_(f);
       }
     }
     const double r2 = o_.radius_m * o_.radius_m;
     std::vector<Try> tries;
+    std::vector<std::size_t> ball;  // the neighbourhood's faces within r_c of a try's aim
     for (const double step : kSteps) {
       for (int k = 0; k < kAngles; ++k) {
         const double angle = 2.0 * M_PI * (k + (step == kSteps[1] ? 0.5 : 0.0)) / kAngles;
@@ -741,48 +763,77 @@ class GapMover {
         }
         if (face < 0) continue;
         const Eigen::Vector3d p = mesh_.centroid(face);
+        ball.clear();
+        for (std::size_t q = 0; q < na; ++q) {
+          if ((near_centroid[q] - p).squaredNorm() <= r2) ball.push_back(q);
+        }
         // Two jets: the cluster's, and along the mean normal of the faces
         // the footprint would blow there.
         Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-        for (std::size_t k = 0; k < around.size(); ++k) {
-          if ((near_centroid[k] - p).squaredNorm() <= r2) mean += near_normal[k];
-        }
+        for (const std::size_t q : ball) mean += near_normal[q];
         std::array<Eigen::Vector3d, 2> jets{ray, mean.norm() > 0.0 ? Eigen::Vector3d(mean.normalized()) : ray};
         const int num_jets = (jets[1] - jets[0]).norm() > 1e-3 ? 2 : 1;
         for (int j = 0; j < num_jets; ++j) {
           double price = -sole;
-          for (const Valued& w : valued) {
-            price += (w.centroid - p).squaredNorm() <= r2 && w.normal.dot(jets[j]) >= cos_max_ ? w.area : 0.0;
+          for (const std::size_t q : ball) {
+            if (valued_area[q] >= 0.0 && valued_normal[q].dot(jets[j]) >= cos_max_) price += valued_area[q];
           }
           if (price <= 0.0) continue;
-          if (caster_.occluded(p + o_.offset_m * mesh_.normal(face), jets[j], 0.0, o_.standoff_m)) continue;
           tries.push_back({price, i, face, jets[j]});
         }
       }
     }
+    // The dearest first; a try's line of sight is cast only when it comes
+    // up (most never do), and a try equal to the one before it is skipped.
     std::stable_sort(tries.begin(), tries.end(), [](const Try& x, const Try& y) { return x.price > y.price; });
-    tries.erase(std::unique(tries.begin(), tries.end(),
-                            [](const Try& x, const Try& y) { return x.face == y.face && x.ray == y.ray; }),
-                tries.end());
+    std::vector<Try> clear;
     constexpr std::size_t kExact = 2;
-    for (std::size_t j = 0; j < std::min(kExact, tries.size()); ++j) {
-      const Try& t = tries[j];
+    for (const Try& t : tries) {
+      if (clear.size() == kExact) break;
+      if (!clear.empty() && clear.back().face == t.face && clear.back().ray == t.ray) continue;
+      if (caster_.occluded(mesh_.centroid(t.face) + o_.offset_m * mesh_.normal(t.face), t.ray, 0.0, o_.standoff_m)) {
+        continue;
+      }
+      clear.push_back(t);
+    }
+    for (const Try& t : clear) {
       const Eigen::Vector3d p = mesh_.centroid(t.face);
       const std::shared_ptr<const GeodesicDisc> disc = disc_at(t.face);
-      std::vector<std::int32_t> faces = blown_by(mesh_, caster_, *disc, p + o_.standoff_m * t.ray, t.ray, o_);
+      std::vector<std::int32_t> faces =
+          blown_by(mesh_, caster_, *disc, p + o_.standoff_m * t.ray, t.ray, o_, counted(i));
       const double g = gain(i, faces);
       if (g > best.gain) best = {g, i, t.face, *disc, std::move(faces), t.ray};
     }
+    best.partial = true;
     return best;
   }
 
+  //! All that a move best_move or best_local_move found blows, for apply.
+  void complete(Move& mv) const {
+    if (!mv.partial || mv.face < 0) return;
+    const Eigen::Vector3d p = mesh_.centroid(mv.face);
+    const Eigen::Vector3d ray =
+        mv.ray.squaredNorm() > 0.0 ? mv.ray : Eigen::Vector3d(seg_.clusters[mv.cluster].normal.normalized());
+    mv.faces = blown_by(mesh_, caster_, mv.disc, p + o_.standoff_m * ray, ray, o_);
+    mv.partial = false;
+  }
+
  private:
+  static constexpr double kLocalReach = 1.0 / 3.0;  // best_local_move's tries, over r_c
   struct Try {
     double price;
     std::size_t cluster;
     std::int32_t face;
     Eigen::Vector3d ray = Eigen::Vector3d::Zero();  // zero: the cluster's normal
   };
+
+  // What the moves are priced on: the faces that can change shot i's gain,
+  // open ones and those one shot blows. gain() skips every other face, so
+  // its sum over these is the same to the bit; complete() casts for the
+  // rest of the winner's.
+  std::function<bool(std::int32_t)> counted(std::size_t) const {
+    return [this](std::int32_t g) { return counts_[g] == 1 || open(g); };
+  }
 
   // The exact geodesic disc of radius r_c around a face's centroid, computed
   // once (shots try the same faces again and again). Thread-safe.
@@ -970,7 +1021,10 @@ AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segme
     // Per gap the best move against this pass's start, in parallel; then the
     // biggest gains first, each re-priced against the moves already made.
     std::vector<GapMover::Move> best(gaps.size());
-    tbb::parallel_for(std::size_t{0}, gaps.size(), [&](std::size_t k) { best[k] = mover.best_move(gaps[k]); });
+    tbb::parallel_for(std::size_t{0}, gaps.size(), [&](std::size_t k) {
+      best[k] = mover.best_move(gaps[k]);
+      mover.complete(best[k]);
+    });
     const std::int32_t made = apply_by_gain(mover, best, m, nullptr, [](std::size_t) {});
     out.moved += made;
     if (made == 0) break;
@@ -1042,8 +1096,17 @@ Tightening tighten_shots(const TriMesh& mesh, const RayCaster& caster, Segmentat
       work += mover.search_cost(i);
       dirty[i] = 0;
     }
+    // A shot with no open face within reach has no move to find: skipped
+    // (its search still counts against the budget, so where that stops
+    // does not change).
+    const double reach = mover.local_reach();
+    const CentroidGrid open = mover.open_grid(reach);
     std::vector<GapMover::Move> best(which.size());
-    tbb::parallel_for(std::size_t{0}, which.size(), [&](std::size_t k) { best[k] = mover.best_local_move(which[k]); });
+    tbb::parallel_for(std::size_t{0}, which.size(), [&](std::size_t k) {
+      if (!open.any_within(mover.aim(which[k]), reach)) return;
+      best[k] = mover.best_local_move(which[k]);
+      mover.complete(best[k]);
+    });
     return apply_by_gain(mover, best, m, &log, [&](std::size_t k) { touch(which[k]); });
   };
   drop_redundant();

@@ -106,28 +106,20 @@ std::vector<std::uint8_t> faces_seen(const TriMesh& mesh, const RayCaster& caste
   return facing;
 }
 
-ViewResult plan_viewpoints(const TriMesh& mesh, const Segmentation& seg, const ViewOptions& options) {
-  using Clock = std::chrono::steady_clock;
-  auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
-  const auto start = Clock::now();
-  check_view_options(options);
-  ViewResult result;
-  // The candidate set and the BVH do not depend on each other: build both at once.
-  std::optional<RayCaster> built;
-  tbb::parallel_invoke(
-      [&] {
-        const auto t = Clock::now();
-        result.candidates = candidate_rays({.standoff_m = options.standoff_m,
-                                            .nozzle_radius_m = options.nozzle_radius_m,
-                                            .cap_angle_rad = options.cap_angle_rad});
-        result.seconds_candidates = since(t);
-      },
-      [&] {
-        const auto t = Clock::now();
-        built.emplace(mesh);
-        result.seconds_bvh = since(t);
-      });
-  const RayCaster& caster = *built;
+CandidateRays candidate_rays_for(const ViewOptions& options) {
+  return candidate_rays({.standoff_m = options.standoff_m,
+                         .nozzle_radius_m = options.nozzle_radius_m,
+                         .cap_angle_rad = options.cap_angle_rad});
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// The viewpoints and jet visibility, on result.candidates and `caster`.
+void place_viewpoints(const TriMesh& mesh, const Segmentation& seg, const ViewOptions& options,
+                      const RayCaster& caster, ViewResult& result) {
   auto t = Clock::now();
   const double offset = options.surface_offset_rel * mesh.diagonal();
   result.viewpoints.resize(seg.clusters.size());
@@ -184,6 +176,44 @@ ViewResult plan_viewpoints(const TriMesh& mesh, const Segmentation& seg, const V
     result.jet_visibility_mean = mesh.total_area() > 0.0 ? seen_total / mesh.total_area() : 0.0;
     result.seconds_visibility = since(t);
   }
+}
+
+}  // namespace
+
+ViewResult plan_viewpoints(const TriMesh& mesh, const Segmentation& seg, const ViewOptions& options) {
+  const auto start = Clock::now();
+  check_view_options(options);
+  ViewResult result;
+  // The candidate set and the BVH do not depend on each other: build both at once.
+  std::optional<RayCaster> built;
+  tbb::parallel_invoke(
+      [&] {
+        const auto t = Clock::now();
+        result.candidates = candidate_rays_for(options);
+        result.seconds_candidates = since(t);
+      },
+      [&] {
+        const auto t = Clock::now();
+        built.emplace(mesh);
+        result.seconds_bvh = since(t);
+      });
+  place_viewpoints(mesh, seg, options, *built, result);
+  result.seconds = since(start);
+  return result;
+}
+
+ViewResult plan_viewpoints(const TriMesh& mesh, const Segmentation& seg, const ViewOptions& options,
+                           const RayCaster& caster, const CandidateRays* candidates) {
+  const auto start = Clock::now();
+  check_view_options(options);
+  ViewResult result;
+  if (candidates != nullptr) {
+    result.candidates = *candidates;
+  } else {
+    result.candidates = candidate_rays_for(options);
+    result.seconds_candidates = since(start);
+  }
+  place_viewpoints(mesh, seg, options, caster, result);
   result.seconds = since(start);
   return result;
 }

@@ -86,6 +86,35 @@ TEST(Viewpoints, UnderAnOverhangTheRayIsCorrected) {
   EXPECT_EQ(check_view(caster, candidates, {0.03, 0, 0}, {0, 0, 1}, {0, 0, 1}, 0.05, 1e-7).status, ViewStatus::kClear);
 }
 
+// The pipeline measures a plan several times on one BVH and candidate set:
+// the same viewpoints as a run that builds its own, clear, corrected and
+// occluded ones alike.
+TEST(Viewpoints, ABvhAndCandidatesBuiltBeforeGiveTheSameViewpoints) {
+  const TriMesh ball = test::make_icosphere(2, 0.005);
+  const TriMesh mesh = test::concatenate(  // a ball under the roof, clear of the floor
+      overhang(), TriMesh(ball.vertices().rowwise() + Eigen::RowVector3d(-0.02, 0.0, 0.008), ball.faces()));
+  const Segmentation seg = segment_ccvt(mesh, {.num_clusters = 30});
+  const ViewOptions options;
+  const ViewResult own = plan_viewpoints(mesh, seg, options);
+  ASSERT_GT(own.corrected, 0);
+  const RayCaster caster(mesh);
+  const CandidateRays candidates = candidate_rays_for(options);
+  for (const CandidateRays* given : {&candidates, static_cast<const CandidateRays*>(nullptr)}) {
+    const ViewResult reused = plan_viewpoints(mesh, seg, options, caster, given);
+    ASSERT_EQ(reused.viewpoints.size(), own.viewpoints.size());
+    EXPECT_EQ(reused.candidates.directions, own.candidates.directions);
+    for (std::size_t i = 0; i < own.viewpoints.size(); ++i) {
+      const Viewpoint &a = own.viewpoints[i], &b = reused.viewpoints[i];
+      EXPECT_EQ(a.status, b.status) << i;
+      EXPECT_EQ(a.position, b.position) << i;
+      EXPECT_EQ(a.direction, b.direction) << i;
+      EXPECT_EQ(a.jet_visibility, b.jet_visibility) << i;
+    }
+    EXPECT_EQ(reused.face_seen, own.face_seen);
+    EXPECT_EQ(reused.rays_cast, own.rays_cast);
+  }
+}
+
 TEST(Viewpoints, InsideAClosedCavityTheRayIsOccluded) {
   const TriMesh box = test::make_cube(0.02);  // a 2 cm sealed cavity
   const RayCaster caster(box);

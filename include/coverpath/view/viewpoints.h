@@ -101,4 +101,15 @@ void check_view_options(const ViewOptions& options);
 //! One viewpoint per cluster. Parallel; deterministic.
 ViewResult plan_viewpoints(const TriMesh& mesh, const Segmentation& seg, const ViewOptions& options = {});
 
+//! The candidate set plan_viewpoints uses with these options.
+CandidateRays candidate_rays_for(const ViewOptions& options);
+
+//! The same on a BVH of `mesh` built before and, when given, the candidate
+//! set of an earlier run with the same options (it depends on the options
+//! only): the pipeline measures a plan several times as the fill-in and the
+//! tightening change it, and both cost more than the viewpoints themselves.
+//! Gives the same viewpoints as the overload above.
+ViewResult plan_viewpoints(const TriMesh& mesh, const Segmentation& seg, const ViewOptions& options,
+                           const RayCaster& caster, const CandidateRays* candidates = nullptr);
+
 }  // namespace coverpath
