@@ -510,6 +510,18 @@ PlanResult run_stages(PlanResult result, const PlanOptions& options, const Progr
         }
         result.discs = std::move(kept);
       };
+      // Shots that leave their own generator face open (their ray blocked or
+      // corrected away) turn to its clear jet where that blows more.
+      {
+        Stopwatch turn_watch;
+        result.turned_to_clear_jets = turn_to_clear_jets(mesh, *caster, *result.segmentation, result.view->viewpoints,
+                                                         *result.discs, result.unblowable, result.clear_jets, fill);
+        fill_seconds += turn_watch.seconds();
+        if (result.turned_to_clear_jets > 0) {
+          measure_coverage();
+          measure_view();
+        }
+      }
       State fixed = save();
       result.aim_moves = move_aims_into_gaps(mesh, *caster, *result.segmentation, result.view->viewpoints,
                                              *result.discs, result.unblowable, fill, fill.move_passes);
@@ -717,6 +729,7 @@ std::vector<std::pair<std::string, std::string>> plan_artifacts(const PlanResult
               {"candidates", f.candidates},
               {"rounds", f.rounds},
               {"pruned", f.pruned},
+              {"turned", result.turned_to_clear_jets},
               {"before_pct", f.before_pct},
               {"estimated_after_pct", f.after_pct},
               {"seconds", f.seconds}};

@@ -132,6 +132,9 @@ struct PlanResult {
   //! as redundant: the others blow what they blew, up to the target (with
   //! those tightening left out).
   std::int32_t redundant_viewpoints = 0;
+  //! Clusters turned to their generator face's clear jet before the fill-in
+  //! (turn_to_clear_jets).
+  std::int32_t turned_to_clear_jets = 0;
   //! Per generator, its exact geodesic disc of radius r_c: what coverage,
   //! planned and delivered coverage are measured on (with the tour or view).
   std::optional<GeodesicDiscs> discs;

@@ -15,7 +15,6 @@
 #include "detail/transitions.h"
 
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_invoke.h>
 
 #include <atomic>
 #include <chrono>
@@ -202,10 +201,8 @@ SetupAssignment assign_setups(const TriMesh& part, const std::shared_ptr<const P
 // priced at their detours, and again while new ones turn up; each leg a
 // later pass would add is screened on a coarse grid before the move is
 // taken. From the tour's order and from its reverse (the same cost, another
-// descent), side by side, each learning its own legs from those of the
-// seed; the better of the two local optima, both priced with every leg
-// either learnt. A leg's price depends on the leg alone, so the result does
-// not depend on the threads.
+// descent), the better of the two local optima; the second run knows the
+// legs the first checked.
 detail::Sequence joint_time_sequence(const CollisionChecker& checker, const Cell& cell, const RobotOptions& options,
                                      const detail::Sequence& seed, const std::vector<std::vector<detail::Node>>& nodes) {
   detail::LegPrices prices;
@@ -214,24 +211,11 @@ detail::Sequence joint_time_sequence(const CollisionChecker& checker, const Cell
   prices.free = [&](const Joints& a, const Joints& b) {
     return checker.motion_free(a, detail::nearest_equivalent(cell.robot, metric, a, b), 4.0 * options.check_step_rad);
   };
-  detail::LegPrices back_prices = prices;
+  const auto price = [&](const detail::Sequence& s) { return detail::price_legs(checker, cell, s, prices); };
   const std::vector<std::int32_t> order(seed.order.rbegin(), seed.order.rend()), node(seed.node.rbegin(), seed.node.rend());
   const detail::Sequence reversed = detail::unwrapped_sequence(cell, order, node, nodes, seed.cost);
-  detail::Sequence forward, backward;
-  tbb::parallel_invoke(
-      [&] {
-        const auto price = [&](const detail::Sequence& s) { return detail::price_legs(checker, cell, s, prices); };
-        forward = detail::order_by_joint_time(cell, seed, nodes, prices, price).sequence;
-      },
-      [&] {
-        const auto price = [&](const detail::Sequence& s) { return detail::price_legs(checker, cell, s, back_prices); };
-        backward = detail::order_by_joint_time(cell, reversed, nodes, back_prices, price).sequence;
-      });
-  // What the reverse learnt joins the rest: a detour priced beats "blocked".
-  for (const auto& [key, value] : back_prices.seconds) {
-    const auto it = prices.seconds.find(key);
-    if (it == prices.seconds.end() || (it->second == detail::LegPrices::kBlocked && value >= 0.0)) prices.record(key, value);
-  }
+  detail::Sequence forward = detail::order_by_joint_time(cell, seed, nodes, prices, price).sequence;
+  detail::Sequence backward = detail::order_by_joint_time(cell, reversed, nodes, prices, price).sequence;
   forward.cost = detail::priced_cost(cell, forward, nodes, prices);
   backward.cost = detail::priced_cost(cell, backward, nodes, prices);
   return backward.cost < forward.cost ? backward : forward;

@@ -313,9 +313,9 @@ TimedPath::TimedPath(BlendedPath path, const Joints& max_velocity, const Joints&
     bounds(i, x_[i], lo, hi);
     double u = std::min(hi, (reach[i + 1] - x_[i]) / (2.0 * h));
     u = std::max(u, std::max(lo, -x_[i] / (2.0 * h)));
-    // Within what the rest allows, exactly: at a stop (reach 0) the speed
-    // is 0, not the rounding of x + 2hu.
-    x_[i + 1] = std::clamp(x_[i] + 2.0 * h * u, 0.0, reach[i + 1]);
+    // At a stop (the path's end, a sharp corner) the speed is exactly 0,
+    // not the rounding of x + 2hu.
+    x_[i + 1] = cap[i + 1] == 0.0 ? 0.0 : std::max(0.0, x_[i] + 2.0 * h * u);
     u_[i] = (x_[i + 1] - x_[i]) / (2.0 * h);
   }
   times_.assign(N + 1, 0.0);

@@ -260,8 +260,14 @@ FillInResult choose_fill_in(const TriMesh& mesh, const RayCaster& caster, const 
     // costs an exact geodesic disc), so the spacing grows back until they fit.
     // On a part smaller than the nozzle the spacing follows the part instead.
     const double scale = std::min(options.radius_m, mesh.diagonal() / 8.0);
-    double spacing = options.spacing_rel * scale / std::pow(2.0, round);
+    // The last round aims at every open face: a face whose clear jet only
+    // its own centroid has (a large face of a CAD part, a narrow opening)
+    // is blown by no neighbour's shot.
+    double spacing = round + 1 == options.rounds ? 0.0 : options.spacing_rel * scale / std::pow(2.0, round);
     std::vector<std::int32_t> aims = spread_faces(mesh, open_faces, spacing);
+    if (spacing == 0.0 && static_cast<std::int64_t>(aims.size()) > options.max_aims_per_round) {
+      spacing = options.spacing_rel * scale / std::pow(2.0, round);
+    }
     while (static_cast<std::int64_t>(aims.size()) > options.max_aims_per_round && spacing > 0.0) {
       spacing *= 1.5;
       aims = spread_faces(mesh, open_faces, spacing);
@@ -654,6 +660,34 @@ class GapMover {
   }
 
   bool movable(std::size_t i) const { return movable_[i] != 0; }
+
+  //! Turns shot i to its generator face's clear jet, aimed at the face's
+  //! centroid (closer than r_s when the jet is, its footprint shrunk to
+  //! match), when its own face is open and that gains. Whether it did.
+  bool turn_to(std::size_t i, const ClearJet& jet) {
+    Cluster& c = seg_.clusters[i];
+    const std::int32_t f = c.generator_face;
+    if (!open(static_cast<std::size_t>(f)) || !(jet.standoff_m > 0.0)) return false;
+    const double standoff = std::min(jet.standoff_m, o_.standoff_m);
+    const double radius = standoff < o_.standoff_m
+                              ? Nozzle{.radius_m = o_.radius_m, .standoff_m = o_.standoff_m}.radius_at(standoff)
+                              : o_.radius_m;
+    GeodesicDisc disc = geodesic_disc(mesh_, {f, Eigen::Vector3d::Constant(1.0 / 3.0)}, radius);
+    const Eigen::Vector3d p = mesh_.centroid(f), ray = jet.direction.normalized();
+    std::vector<std::int32_t> faces = blown_by(mesh_, caster_, disc, p + standoff * ray, ray, o_);
+    if (!(gain(i, faces) > 1e-9 * mesh_.total_area())) return false;
+    for (const std::int32_t g : blown_[i]) --counts_[g];
+    for (const std::int32_t g : faces) ++counts_[g];
+    blown_[i] = std::move(faces);
+    c.generator_barycentric = Eigen::Vector3d::Constant(1.0 / 3.0);
+    c.generator = p;
+    c.normal = ray;
+    c.standoff_m = standoff < o_.standoff_m ? standoff : 0.0;
+    discs_.faces[i] = std::move(disc.faces);
+    discs_.distances[i] = std::move(disc.distances);
+    movable_[i] = 0;
+    return true;
+  }
   //! What a move search for shot i costs, in faces: those of its disc.
   std::int64_t search_cost(std::size_t i) const {
     return std::max<std::int64_t>(1, static_cast<std::int64_t>(discs_.faces[i].size()));
@@ -1033,6 +1067,27 @@ AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segme
   out.after_pct = mover.done_pct();
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
+}
+
+std::int32_t turn_to_clear_jets(const TriMesh& mesh, const RayCaster& caster, Segmentation& seg,
+                                std::span<const Viewpoint> viewpoints, GeodesicDiscs& discs,
+                                std::span<const std::uint8_t> unblowable, std::span<const ClearJet> clear_jets,
+                                const FillInOptions& o) {
+  check(o);
+  const std::size_t m = seg.clusters.size();
+  if (viewpoints.size() != m || discs.faces.size() != m ||
+      clear_jets.size() != static_cast<std::size_t>(mesh.num_faces())) {
+    throw Error(ErrorKind::kInternal, "turn_to_clear_jets: " + std::to_string(viewpoints.size()) + " viewpoints, " +
+                                          std::to_string(discs.faces.size()) + " discs and " +
+                                          std::to_string(clear_jets.size()) + " jets for " + std::to_string(m) +
+                                          " clusters");
+  }
+  GapMover mover(mesh, caster, seg, viewpoints, discs, unblowable, o, true);
+  std::int32_t turned = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    turned += mover.turn_to(i, clear_jets[static_cast<std::size_t>(seg.clusters[i].generator_face)]) ? 1 : 0;
+  }
+  return turned;
 }
 
 Tightening tighten_shots(const TriMesh& mesh, const RayCaster& caster, Segmentation& seg,

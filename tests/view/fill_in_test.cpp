@@ -633,6 +633,30 @@ TEST(Tighten, TheBunnyMeetsTheCoverageGoal) {
   EXPECT_GE(viewpoints, Nozzle{}.covering_bound(area) * 0.999) << "fewer than the covering bound cannot cover";
 }
 
+// A printed part of large faces (tiny_prusa_y_belt_idler: 2,464 faces, some
+// of 160 mm²) whose clusters' rays are blocked: their generator faces take
+// no fill-in aim, so before turn_to_clear_jets the plan stopped at 91.6 %
+// with "no candidate shot blows what is left". Turned, each such cluster's
+// shot blows its own generator face, and the part meets its target.
+TEST(TurnToClearJets, AnOpenGeneratorFaceIsBlownAlongItsClearJet) {
+  const fs::path dir = test::catalogue_dir();
+  if (dir.empty()) GTEST_SKIP() << test::kNoCatalogue;
+  PlanOptions options;
+  options.stages = {Stage::kMesh, Stage::kSegment, Stage::kView};
+  const PlanResult r = run_plan(dir / "tiny_prusa_y_belt_idler.stl", options);
+  std::printf("[turn] belt idler: %d turned, %zu viewpoints, planned + unblowable %.2f %%\n", r.turned_to_clear_jets,
+              r.view->viewpoints.size(), planned_or_unblowable_pct(r));
+  EXPECT_GT(r.turned_to_clear_jets, 0);
+  EXPECT_GE(planned_or_unblowable_pct(r), 99.5);
+  // The turned clusters aim at their generator face's centroid along a
+  // clear jet: the view stage finds each of them clear.
+  std::int32_t at_centroid = 0;
+  for (const Viewpoint& v : r.view->viewpoints) {
+    const Cluster& c = r.segmentation->clusters[static_cast<std::size_t>(v.cluster)];
+    if (!c.fill_in && c.generator_barycentric.isApproxToConstant(1.0 / 3.0) && v.status == ViewStatus::kClear) ++at_centroid;
+  }
+  EXPECT_GT(at_centroid, 0);
+}
+
 }  // namespace
 }  // namespace coverpath
-

@@ -160,6 +160,20 @@ AimMoves move_aims_into_gaps(const TriMesh& mesh, const RayCaster& caster, Segme
                              std::span<const std::uint8_t> unblowable, const FillInOptions& options,
                              std::int32_t passes = FillInOptions{}.move_passes);
 
+//! Clusters whose shot leaves their own generator face unblown, where that
+//! face has a clear jet (`clear_jets`, as unblowable_faces finds them), turn
+//! to it: aimed at the face's centroid along that jet, at its standoff (the
+//! footprint shrunk to match), when that blows more open area than the area
+//! only their shot blows now. A cluster whose ray is blocked otherwise keeps
+//! its generator face from every fill-in shot (a face carries one aim), so on
+//! a part of large faces nothing would blow it. In cluster order, each
+//! against the turns before it; `discs` and the clusters' generators,
+//! normals and standoffs change. Returns how many turned. Deterministic.
+std::int32_t turn_to_clear_jets(const TriMesh& mesh, const RayCaster& caster, Segmentation& seg,
+                                std::span<const Viewpoint> viewpoints, GeodesicDiscs& discs,
+                                std::span<const std::uint8_t> unblowable, std::span<const ClearJet> clear_jets,
+                                const FillInOptions& options);
+
 //! What tighten_shots did.
 struct Tightening {
   std::int32_t rounds = 0;             //!< rounds run
