@@ -6,11 +6,11 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <functional>
 #include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <queue>
@@ -108,6 +108,13 @@ std::vector<std::int32_t> aim_faces(const TriMesh& mesh, std::span<const std::ui
   return out;
 }
 
+// The footprint's radius at a standoff: r_c at r_s, shrinking with the jet's
+// cone closer in.
+double footprint_at(const FillInOptions& o, double standoff) {
+  return standoff < o.standoff_m ? Nozzle{.radius_m = o.radius_m, .standoff_m = o.standoff_m}.radius_at(standoff)
+                                 : o.radius_m;
+}
+
 // The faces of `disc` a shot with its tip at `tip` and its jet along -ray
 // blows: within θ0 of the reversed jet, with a clear line to the tip (the
 // disc already holds only faces within the footprint), ascending.
@@ -202,7 +209,7 @@ std::vector<Candidate> candidates_at(const TriMesh& mesh, const RayCaster& caste
     c.standoff_m = j.standoff;
     c.disc = disc_ptr;
     if (j.standoff < o.standoff_m) {  // the smaller footprint: the disc's inner part
-      const double radius = Nozzle{.radius_m = o.radius_m, .standoff_m = o.standoff_m}.radius_at(j.standoff);
+      const double radius = footprint_at(o, j.standoff);
       GeodesicDisc inner;
       for (std::size_t k = 0; k < disc_ptr->faces.size(); ++k) {
         if (disc_ptr->distances[k] <= radius) {
@@ -595,7 +602,7 @@ class GapMover {
       const Eigen::Vector3d p = mesh_.centroid(t.face), ray = seg_.clusters[t.cluster].normal.normalized();
       const std::shared_ptr<const GeodesicDisc> disc = disc_at(t.face);
       std::vector<std::int32_t> faces =
-          blown_by(mesh_, caster_, *disc, p + o_.standoff_m * ray, ray, o_, counted(t.cluster));
+          blown_by(mesh_, caster_, *disc, p + o_.standoff_m * ray, ray, o_, counted());
       const double g = gain(t.cluster, faces);
       if (g > best.gain) best = {g, t.cluster, t.face, *disc, std::move(faces)};
     }
@@ -626,9 +633,7 @@ class GapMover {
                       c.generator, c.normal, std::move(discs_.faces[mv.cluster]), std::move(discs_.distances[mv.cluster]),
                       blown_[mv.cluster]});
     }
-    for (const std::int32_t f : blown_[mv.cluster]) --counts_[f];
-    for (const std::int32_t f : mv.faces) ++counts_[f];
-    blown_[mv.cluster] = std::move(mv.faces);
+    reblow(mv.cluster, std::move(mv.faces));
     generator_face_[c.generator_face] = 0;
     generator_face_[mv.face] = 1;
     c.generator_face = mv.face;
@@ -645,9 +650,7 @@ class GapMover {
   //! Takes back a move apply logged (the last one first).
   void undo(Undo& u) {
     Cluster& c = seg_.clusters[u.cluster];
-    for (const std::int32_t f : blown_[u.cluster]) --counts_[f];
-    for (const std::int32_t f : u.blown) ++counts_[f];
-    blown_[u.cluster] = std::move(u.blown);
+    reblow(u.cluster, std::move(u.blown));
     generator_face_[c.generator_face] = 0;
     generator_face_[u.face] = 1;
     seg_.face_cluster[u.new_face] = u.new_face_label;
@@ -669,16 +672,12 @@ class GapMover {
     const std::int32_t f = c.generator_face;
     if (!open(static_cast<std::size_t>(f)) || !(jet.standoff_m > 0.0)) return false;
     const double standoff = std::min(jet.standoff_m, o_.standoff_m);
-    const double radius = standoff < o_.standoff_m
-                              ? Nozzle{.radius_m = o_.radius_m, .standoff_m = o_.standoff_m}.radius_at(standoff)
-                              : o_.radius_m;
+    const double radius = footprint_at(o_, standoff);
     GeodesicDisc disc = geodesic_disc(mesh_, {f, Eigen::Vector3d::Constant(1.0 / 3.0)}, radius);
     const Eigen::Vector3d p = mesh_.centroid(f), ray = jet.direction.normalized();
     std::vector<std::int32_t> faces = blown_by(mesh_, caster_, disc, p + standoff * ray, ray, o_);
     if (!(gain(i, faces) > 1e-9 * mesh_.total_area())) return false;
-    for (const std::int32_t g : blown_[i]) --counts_[g];
-    for (const std::int32_t g : faces) ++counts_[g];
-    blown_[i] = std::move(faces);
+    reblow(i, std::move(faces));
     c.generator_barycentric = Eigen::Vector3d::Constant(1.0 / 3.0);
     c.generator = p;
     c.normal = ray;
@@ -834,7 +833,7 @@ class GapMover {
       const Eigen::Vector3d p = mesh_.centroid(t.face);
       const std::shared_ptr<const GeodesicDisc> disc = disc_at(t.face);
       std::vector<std::int32_t> faces =
-          blown_by(mesh_, caster_, *disc, p + o_.standoff_m * t.ray, t.ray, o_, counted(i));
+          blown_by(mesh_, caster_, *disc, p + o_.standoff_m * t.ray, t.ray, o_, counted());
       const double g = gain(i, faces);
       if (g > best.gain) best = {g, i, t.face, *disc, std::move(faces), t.ray};
     }
@@ -861,12 +860,19 @@ class GapMover {
     Eigen::Vector3d ray = Eigen::Vector3d::Zero();  // zero: the cluster's normal
   };
 
-  // What the moves are priced on: the faces that can change shot i's gain,
+  // What the moves are priced on: the faces that can change a shot's gain,
   // open ones and those one shot blows. gain() skips every other face, so
   // its sum over these is the same to the bit; complete() casts for the
   // rest of the winner's.
-  std::function<bool(std::int32_t)> counted(std::size_t) const {
+  std::function<bool(std::int32_t)> counted() const {
     return [this](std::int32_t g) { return counts_[g] == 1 || open(g); };
+  }
+
+  // Shot i blows `faces` instead of what it blew.
+  void reblow(std::size_t i, std::vector<std::int32_t> faces) {
+    for (const std::int32_t f : blown_[i]) --counts_[f];
+    for (const std::int32_t f : faces) ++counts_[f];
+    blown_[i] = std::move(faces);
   }
 
   // The exact geodesic disc of radius r_c around a face's centroid, computed
